@@ -1,0 +1,261 @@
+//! Environment configuration: which task, which module, which reward, how long an episode is.
+
+use std::fmt;
+use std::str::FromStr;
+
+use crate::error::EnvError;
+
+/// The four Meta-World v3 tasks rebuilt here.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Task {
+    DrawerOpen,
+    DrawerClose,
+    WindowOpen,
+    WindowClose,
+}
+
+impl Task {
+    /// All tasks, in the HASAC paper's curriculum order (window-open, window-close, drawer-open, drawer-close).
+    pub const ALL: [Task; 4] = [Task::WindowOpen, Task::WindowClose, Task::DrawerOpen, Task::DrawerClose];
+
+    /// The short name, e.g. `"drawer-open"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Task::DrawerOpen => "drawer-open",
+            Task::DrawerClose => "drawer-close",
+            Task::WindowOpen => "window-open",
+            Task::WindowClose => "window-close",
+        }
+    }
+
+    /// Meta-World's name, e.g. `"drawer-open-v3"`.
+    pub fn metaworld_name(self) -> String {
+        format!("{}-v3", self.name())
+    }
+
+    /// Whether the task uses the drawer scene (else the window scene).
+    pub fn is_drawer(self) -> bool {
+        matches!(self, Task::DrawerOpen | Task::DrawerClose)
+    }
+}
+
+impl fmt::Display for Task {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Task {
+    type Err = EnvError;
+    /// Accepts `"drawer-open"` and Meta-World's `"drawer-open-v3"` (also with underscores).
+    fn from_str(s: &str) -> Result<Self, EnvError> {
+        let norm = s.trim().to_ascii_lowercase().replace('_', "-");
+        let base = norm.strip_suffix("-v3").unwrap_or(&norm);
+        Ok(match base {
+            "drawer-open" => Task::DrawerOpen,
+            "drawer-close" => Task::DrawerClose,
+            "window-open" => Task::WindowOpen,
+            "window-close" => Task::WindowClose,
+            _ => return Err(EnvError::UnknownTask(s.to_string())),
+        })
+    }
+}
+
+/// The two modules every task is split into (the HASAC paper's names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Module {
+    /// Bring the gripper to the handle in the pose the task needs.
+    Reach,
+    /// With the gripper at the handle, move the drawer/window to the goal.
+    PullLever,
+}
+
+impl Module {
+    /// Both modules, in curriculum order.
+    pub const ALL: [Module; 2] = [Module::Reach, Module::PullLever];
+
+    /// `"reach"` or `"pull-lever"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Module::Reach => "reach",
+            Module::PullLever => "pull-lever",
+        }
+    }
+}
+
+impl fmt::Display for Module {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Module {
+    type Err = EnvError;
+    fn from_str(s: &str) -> Result<Self, EnvError> {
+        match s.trim().to_ascii_lowercase().replace('_', "-").as_str() {
+            "reach" => Ok(Module::Reach),
+            "pull-lever" | "pull" | "pull-lever-module" => Ok(Module::PullLever),
+            _ => Err(EnvError::UnknownModule(s.to_string())),
+        }
+    }
+}
+
+/// Which reward a full-task environment returns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum RewardMode {
+    /// Meta-World v3's own reward, formula for formula (range [0, 10]).
+    #[default]
+    MetaWorld,
+    /// The staged dense reward built from the module rewards (range [0, 10], see docs/rewards.md).
+    Modular,
+}
+
+impl RewardMode {
+    /// `"metaworld"` or `"modular"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            RewardMode::MetaWorld => "metaworld",
+            RewardMode::Modular => "modular",
+        }
+    }
+}
+
+impl FromStr for RewardMode {
+    type Err = EnvError;
+    fn from_str(s: &str) -> Result<Self, EnvError> {
+        match s.trim().to_ascii_lowercase().replace(['_', '-'], "").as_str() {
+            "metaworld" => Ok(RewardMode::MetaWorld),
+            "modular" => Ok(RewardMode::Modular),
+            _ => Err(EnvError::UnknownRewardMode(s.to_string())),
+        }
+    }
+}
+
+/// Physics resolution. The defaults are the documented, tested choice (docs/physics.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhysicsConfig {
+    /// rapier solver substeps per env step (one rapier step of 0.0125 s per env step).
+    pub substeps: usize,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        Self { substeps: 4 }
+    }
+}
+
+/// Everything that defines an environment. Build with [`EnvConfig::new`] and the setters,
+/// then call [`EnvConfig::build`].
+///
+/// ```
+/// use rapierworld_env::{EnvConfig, Module};
+/// let env = EnvConfig::new("drawer-open-v3").unwrap().module(Some(Module::Reach)).horizon(200).build().unwrap();
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvConfig {
+    pub task: Task,
+    /// `None`: the whole task; `Some(m)`: the module environment `m`.
+    pub module: Option<Module>,
+    pub reward_mode: RewardMode,
+    /// Episode length in env steps (Meta-World: 500). The last step is `truncated`.
+    pub horizon: u32,
+    /// End the episode (`terminated = true`) at the first success. Meta-World default: off.
+    pub terminate_on_success: bool,
+    /// Put the goal into obs 36-38 (Meta-World MT1 behaviour, default) or zeros (ML1 behaviour).
+    pub goal_observable: bool,
+    pub physics: PhysicsConfig,
+}
+
+impl EnvConfig {
+    /// A configuration for `task` ("drawer-open" or "drawer-open-v3", ...), with Meta-World's defaults.
+    pub fn new(task: &str) -> Result<Self, EnvError> {
+        Ok(Self::for_task(task.parse()?))
+    }
+
+    /// A configuration for `task` with Meta-World's defaults.
+    pub fn for_task(task: Task) -> Self {
+        Self {
+            task,
+            module: None,
+            reward_mode: RewardMode::MetaWorld,
+            horizon: 500,
+            terminate_on_success: false,
+            goal_observable: true,
+            physics: PhysicsConfig::default(),
+        }
+    }
+
+    pub fn module(mut self, module: Option<Module>) -> Self {
+        self.module = module;
+        self
+    }
+    pub fn reward_mode(mut self, mode: RewardMode) -> Self {
+        self.reward_mode = mode;
+        self
+    }
+    pub fn horizon(mut self, horizon: u32) -> Self {
+        self.horizon = horizon;
+        self
+    }
+    pub fn terminate_on_success(mut self, on: bool) -> Self {
+        self.terminate_on_success = on;
+        self
+    }
+    pub fn goal_observable(mut self, on: bool) -> Self {
+        self.goal_observable = on;
+        self
+    }
+    pub fn physics(mut self, physics: PhysicsConfig) -> Self {
+        self.physics = physics;
+        self
+    }
+
+    /// Checks the configuration.
+    pub fn validate(&self) -> Result<(), EnvError> {
+        if self.horizon == 0 {
+            return Err(EnvError::InvalidConfig("horizon must be at least 1 env step".into()));
+        }
+        if self.module.is_some() && self.reward_mode == RewardMode::Modular {
+            return Err(EnvError::InvalidConfig(
+                "reward_mode 'modular' applies to full-task environments; a module environment always returns its module reward".into(),
+            ));
+        }
+        if !(1..=64).contains(&self.physics.substeps) {
+            return Err(EnvError::InvalidConfig("physics substeps must be in 1..=64".into()));
+        }
+        Ok(())
+    }
+
+    /// Builds the environment (not yet reset).
+    pub fn build(self) -> Result<crate::RapierWorldEnv, EnvError> {
+        crate::RapierWorldEnv::new(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_both_spellings_and_reject_unknown() {
+        for t in Task::ALL {
+            assert_eq!(t.name().parse::<Task>().unwrap(), t);
+            assert_eq!(t.metaworld_name().parse::<Task>().unwrap(), t);
+        }
+        assert_eq!("Drawer_Open-v3".parse::<Task>().unwrap(), Task::DrawerOpen);
+        let e = "door-open".parse::<Task>().unwrap_err();
+        assert!(e.to_string().contains("door-open"));
+        assert_eq!("pull-lever".parse::<Module>().unwrap(), Module::PullLever);
+        assert!("grasp".parse::<Module>().is_err());
+        assert_eq!("modular".parse::<RewardMode>().unwrap(), RewardMode::Modular);
+        assert!("sparse".parse::<RewardMode>().is_err());
+    }
+
+    #[test]
+    fn invalid_configs_are_rejected() {
+        let c = EnvConfig::for_task(Task::DrawerOpen);
+        assert!(c.clone().horizon(0).validate().is_err());
+        assert!(c.clone().module(Some(Module::Reach)).reward_mode(RewardMode::Modular).validate().is_err());
+        assert!(c.validate().is_ok());
+    }
+}

@@ -1,0 +1,530 @@
+//! The rapier world of one episode: table, gripper on a compliant mocap coupling, and the drawer or
+//! window with its sliding part. All Meta-World numbers come from the spec
+//! (`shared/reference/metaworld-v3-four-tasks.md`, sections 1.2, 1.3, 5.1, 5.4); docs/physics.md
+//! explains the model and every deviation from MuJoCo.
+
+use rapier3d::prelude::*;
+
+/// Physics timestep of one env step (spec 1.1: 5 × 0.0025 s).
+pub const ENV_DT: f64 = 0.0125;
+
+/// Hand coupling: natural frequency ω (rad/s) of the hand following its mocap target. Chosen so that
+/// the hand lags 3.4 cm at full speed (MuJoCo: 3.2-4.1 cm) and hangs 4.5 mm below the target at rest
+/// (MuJoCo: 4-5 mm); spec 1.4.
+pub const HAND_OMEGA: f64 = 46.7;
+/// Hand coupling damping ratio ζ (MuJoCo fits: 0.75-1.2).
+pub const HAND_ZETA: f64 = 1.0;
+/// Mass of the dynamic hand body, kg. With ω this gives a coupling stiffness of about 10.9 kN/m, so
+/// the hand can press about 1 kN against a limit with the target 10 cm away (MuJoCo: about 800 N).
+pub const HAND_MASS: f64 = 5.0;
+/// Static sag of the hand below its target under gravity, g / ω² (m).
+pub const HAND_SAG: f64 = 9.81 / (HAND_OMEGA * HAND_OMEGA);
+
+/// Finger slide ranges (spec 1.3): right [0, 0.04], left [-0.03, 0]; + closes the right finger.
+pub const FINGER_RANGE: [[f64; 2]; 2] = [[0.0, 0.04], [-0.03, 0.0]];
+/// Effective finger inertia: armature 100 + claw 0.0162 kg (spec 1.3).
+const FINGER_MASS: f64 = 100.0162;
+/// Finger joint damping, N·s/m.
+const FINGER_DAMPING: f64 = 1000.0;
+/// Position servo gain kp, N/m (targets ±1 m, so a near-constant force).
+const FINGER_KP: f64 = 400.0;
+/// Stiffness of the finger joint limits, N/m: 0.2 mm penetration under the 384 N servo force, which
+/// reproduces MuJoCo's measured closed opening 0.296 and open q_r = -0.00017.
+const FINGER_LIMIT_K: f64 = 1.9e6;
+/// Critical damping of the finger limit spring.
+const FINGER_LIMIT_C: f64 = 27_600.0;
+/// Finger integration substeps per env step (implicit Euler, 2.5 ms each like MuJoCo's timestep).
+const FINGER_SUBSTEPS: usize = 5;
+
+/// Drawer slide range (spec 5.1) and window slide range (spec 5.4).
+pub const DRAWER_RANGE: [f64; 2] = [-0.16, 0.0];
+pub const WINDOW_RANGE: [f64; 2] = [0.0, 0.2];
+/// Compliant slide limits: beyond its range the slide is pushed back by a spring-damper
+/// (N/m, N·s/m), like MuJoCo's soft limits. MuJoCo's drawer limit lets the scripted drawer-open pull
+/// reach q_d = -0.2026 (≈ 800 N over 4.3 cm); drawer-open success needs q_d ≤ -0.16, i.e. the drawer
+/// at or past its limit (spec 9, item 6). The window is stopped by contacts 1 mm past its limits in
+/// MuJoCo (measured 0.2035 / -0.0037), hence a stiffer spring.
+pub const DRAWER_LIMIT_SPRING: (f64, f64) = (30_000.0, 200.0);
+pub const WINDOW_LIMIT_SPRING: (f64, f64) = (300_000.0, 600.0);
+/// Rigid stops this far (m) beyond the compliant limits, which bound the slide whatever the force.
+pub const HARD_STOP_MARGIN: f64 = 0.06;
+/// Stiffness of the rigid stops' constraint (Hz).
+const HARD_STOP_HZ: f64 = 1000.0;
+/// Contact softness (natural frequency Hz, damping ratio). rapier scales contact stiffness with the
+/// bodies' masses; its 30 Hz default lets the 5 kg hand push a finger through the 0.38 kg drawer's
+/// handle under the ≈1 kN pull, 300 Hz keeps penetration below a millimetre.
+pub const CONTACT_SOFTNESS: (f64, f64) = (300.0, 1.0);
+
+const GROUP_STATIC: Group = Group::GROUP_1;
+const GROUP_GRIPPER: Group = Group::GROUP_2;
+const GROUP_OBJECT: Group = Group::GROUP_3;
+
+/// The articulated object of the scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Articulation {
+    /// Drawer body at P; the drawer slides along world y.
+    Drawer { p: [f64; 3] },
+    /// Window body at W; the pane slides along world x.
+    Window { w: [f64; 3] },
+}
+
+impl Articulation {
+    fn slide_axis(&self) -> usize {
+        match self {
+            Articulation::Drawer { .. } => 1,
+            Articulation::Window { .. } => 0,
+        }
+    }
+    /// The nominal slide range (m).
+    pub fn range(&self) -> [f64; 2] {
+        match self {
+            Articulation::Drawer { .. } => DRAWER_RANGE,
+            Articulation::Window { .. } => WINDOW_RANGE,
+        }
+    }
+    fn limit_spring(&self) -> (f64, f64) {
+        match self {
+            Articulation::Drawer { .. } => DRAWER_LIMIT_SPRING,
+            Articulation::Window { .. } => WINDOW_LIMIT_SPRING,
+        }
+    }
+    fn joint_axis(&self) -> JointAxis {
+        if self.slide_axis() == 0 {
+            JointAxis::LinX
+        } else {
+            JointAxis::LinY
+        }
+    }
+}
+
+/// Finger state: slide positions (m) and velocities (m/s), index 0 = right (`r_close`), 1 = left.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fingers {
+    pub q: [f64; 2],
+    pub v: [f64; 2],
+}
+
+impl Fingers {
+    /// Fully open and at rest, as after Meta-World's hand reset (q_r = -0.00017, q_l = +0.00017).
+    pub fn open() -> Self {
+        let pen = FINGER_KP * 1.0 / FINGER_LIMIT_K;
+        Self { q: [-pen, pen], v: [0.0; 2] }
+    }
+    /// Fully closed and at rest (q_r ≈ 0.0402, q_l ≈ -0.0302).
+    pub fn closed() -> Self {
+        let q_r = (FINGER_KP * (1.0 - 0.04) + FINGER_LIMIT_K * 0.04) / (FINGER_KP + FINGER_LIMIT_K);
+        let q_l = (FINGER_KP * (-1.0 + 0.03) - FINGER_LIMIT_K * 0.03) / (FINGER_KP + FINGER_LIMIT_K);
+        Self { q: [q_r, q_l], v: [0.0; 2] }
+    }
+
+    /// Advances the fingers by one env step under gripper effort `a4` (clamped to [-1, 1] like
+    /// MuJoCo's ctrlrange): f = kp (u − q) − c q̇ plus stiff limit springs, implicit Euler.
+    pub fn advance(&mut self, a4: f64) {
+        let a4 = a4.clamp(-1.0, 1.0);
+        let targets = [a4, -a4];
+        let h = ENV_DT / FINGER_SUBSTEPS as f64;
+        for _ in 0..FINGER_SUBSTEPS {
+            for i in 0..2 {
+                let (q0, v0) = (self.q[i], self.v[i]);
+                let [lo, hi] = FINGER_RANGE[i];
+                let mut lhs = FINGER_MASS + h * FINGER_DAMPING + h * h * FINGER_KP;
+                let mut rhs = FINGER_MASS * v0 + h * FINGER_KP * (targets[i] - q0);
+                let limit = if q0 < lo { Some(lo) } else if q0 > hi { Some(hi) } else { None };
+                if let Some(l) = limit {
+                    lhs += h * h * FINGER_LIMIT_K + h * FINGER_LIMIT_C;
+                    rhs -= h * FINGER_LIMIT_K * (q0 - l);
+                }
+                let v1 = rhs / lhs;
+                self.v[i] = v1;
+                self.q[i] = q0 + h * v1;
+            }
+        }
+    }
+
+    /// Gripper opening observation: clip(‖p_rightclaw − p_leftclaw‖ / 0.1, 0, 1).
+    pub fn opening(&self) -> f64 {
+        ((0.1 - self.q[0] + self.q[1]) / 0.1).clamp(0.0, 1.0)
+    }
+}
+
+/// The physics state of one episode.
+pub struct Scene {
+    pipeline: PhysicsPipeline,
+    params: IntegrationParameters,
+    gravity: Vector,
+    islands: IslandManager,
+    broad_phase: DefaultBroadPhase,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+    hand: RigidBodyHandle,
+    coupling: ImpulseJointHandle,
+    finger_colliders: [ColliderHandle; 2],
+    object: RigidBodyHandle,
+    object_joint: ImpulseJointHandle,
+    object_rest: [f64; 3],
+    articulation: Articulation,
+    /// Mocap target position (m), clipped to the mocap box.
+    pub mocap: [f64; 3],
+    pub fingers: Fingers,
+}
+
+fn v3(a: [f64; 3]) -> Vector {
+    Vector::new(a[0] as Real, a[1] as Real, a[2] as Real)
+}
+
+fn cuboid(center: [f64; 3], half: [f64; 3]) -> ColliderBuilder {
+    ColliderBuilder::cuboid(half[0] as Real, half[1] as Real, half[2] as Real).translation(v3(center))
+}
+
+/// Offset of a finger collider from the hand origin: claw and pad merged into one box.
+fn finger_pose(i: usize, q: f64) -> Pose {
+    let y = if i == 0 { -0.0485 + q } else { 0.0485 + q };
+    Pose::from_translation(v3([0.0, y, 0.0]))
+}
+
+impl Scene {
+    /// Builds the scene with the hand at rest at `hand` (m), its mocap target `HAND_SAG` above it,
+    /// the fingers in state `fingers`, and the articulation's slide at `q0`.
+    pub fn new(articulation: Articulation, q0: f64, hand: [f64; 3], fingers: Fingers, substeps: usize) -> Self {
+        let mut params = IntegrationParameters::default();
+        params.dt = ENV_DT as Real;
+        params.num_solver_iterations = substeps;
+        params.length_unit = 0.1;
+        params.contact_softness = SpringCoefficients::new(CONTACT_SOFTNESS.0 as Real, CONTACT_SOFTNESS.1 as Real);
+        params.static_contact_softness =
+            SpringCoefficients::new(2.0 * CONTACT_SOFTNESS.0 as Real, CONTACT_SOFTNESS.1 as Real);
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut joints = ImpulseJointSet::new();
+
+        let static_groups = InteractionGroups::new(GROUP_STATIC, GROUP_GRIPPER, InteractionTestMode::And);
+        let gripper_groups =
+            InteractionGroups::new(GROUP_GRIPPER, GROUP_STATIC | GROUP_OBJECT, InteractionTestMode::And);
+        let object_groups = InteractionGroups::new(GROUP_OBJECT, GROUP_GRIPPER, InteractionTestMode::And);
+        let static_mat = |b: ColliderBuilder| {
+            b.collision_groups(static_groups).friction(1.0).friction_combine_rule(CoefficientCombineRule::Max)
+        };
+
+        // Table top and retaining walls (spec 1.2).
+        let ground = bodies.insert(RigidBodyBuilder::fixed());
+        for (c, h) in [
+            ([0.0, 0.6, -0.46], [0.7, 0.4, 0.46]),
+            ([0.0, 0.21, 0.06], [0.7, 0.01, 0.06]),
+            ([0.0, 0.99, 0.06], [0.7, 0.01, 0.06]),
+            ([0.69, 0.6, 0.06], [0.01, 0.38, 0.06]),
+            ([-0.69, 0.6, 0.06], [0.01, 0.38, 0.06]),
+        ] {
+            colliders.insert_with_parent(static_mat(cuboid(c, h)), ground, &mut bodies);
+        }
+
+        // Articulated object: static part on the ground body, moving part on its own body.
+        let (origin, moving): ([f64; 3], Vec<ColliderBuilder>) = match articulation {
+            Articulation::Drawer { p } => {
+                // Spec 5.1: static case (relative to P).
+                for (c, h) in [
+                    ([-0.11, 0.0, 0.084], [0.008, 0.1, 0.084]),
+                    ([0.11, 0.0, 0.084], [0.008, 0.1, 0.084]),
+                    ([0.0, 0.092, 0.076], [0.102, 0.008, 0.076]),
+                    ([0.0, -0.008, 0.014], [0.102, 0.092, 0.014]),
+                    ([0.0, 0.0, 0.16], [0.102, 0.1, 0.008]),
+                ] {
+                    let c = [p[0] + c[0], p[1] + c[1], p[2] + c[2]];
+                    colliders.insert_with_parent(static_mat(cuboid(c, h)), ground, &mut bodies);
+                }
+                let mut parts: Vec<ColliderBuilder> = [
+                    ([0.0, -0.092, 0.098], [0.1, 0.008, 0.052]),
+                    ([0.0, 0.072, 0.098], [0.1, 0.008, 0.052]),
+                    ([0.092, -0.01, 0.098], [0.008, 0.074, 0.052]),
+                    ([-0.092, -0.01, 0.098], [0.008, 0.074, 0.052]),
+                    ([0.0, -0.01, 0.038], [0.1, 0.09, 0.008]),
+                ]
+                .into_iter()
+                .map(|(c, h)| cuboid(c, h))
+                .collect();
+                for x in [-0.05, 0.05] {
+                    parts.push(ColliderBuilder::capsule_y(0.03, 0.009).translation(v3([x, -0.13, 0.09])));
+                }
+                parts.push(ColliderBuilder::capsule_x(0.05, 0.009).translation(v3([0.0, -0.16, 0.09])));
+                (p, parts)
+            }
+            Articulation::Window { w } => {
+                // Spec 5.4: frame and fixed pane (relative to W).
+                for (c, h) in [
+                    ([-0.216, 0.0, 0.0], [0.015, 0.03, 0.181]),
+                    ([0.216, 0.0, 0.0], [0.015, 0.03, 0.181]),
+                    ([0.0, 0.0, -0.192], [0.25, 0.06, 0.01]),
+                    ([0.0, 0.0, -0.166], [0.201, 0.03, 0.015]),
+                    ([0.0, 0.0, 0.166], [0.201, 0.03, 0.015]),
+                    ([0.1, 0.013, 0.14], [0.08, 0.012, 0.01]),
+                    ([0.1, 0.013, -0.14], [0.08, 0.012, 0.01]),
+                    ([0.1, 0.008, 0.0], [0.08, 0.001, 0.13]),
+                    ([0.1, 0.004, 0.0], [0.08, 0.003, 0.005]),
+                    ([0.19, 0.013, 0.0], [0.01, 0.012, 0.15]),
+                    ([0.01, 0.013, 0.0], [0.01, 0.012, 0.15]),
+                ] {
+                    let c = [w[0] + c[0], w[1] + c[1], w[2] + c[2]];
+                    colliders.insert_with_parent(static_mat(cuboid(c, h)), ground, &mut bodies);
+                }
+                let mut parts: Vec<ColliderBuilder> = Vec::new();
+                for z in [-0.045, 0.045] {
+                    parts.push(ColliderBuilder::cylinder(0.003, 0.012).translation(v3([-0.014, -0.028, z])));
+                    parts.push(ColliderBuilder::capsule_y(0.035, 0.008).translation(v3([-0.014, -0.06, z])));
+                }
+                parts.push(ColliderBuilder::capsule_z(0.045, 0.008).translation(v3([-0.014, -0.095, 0.0])));
+                for (c, h) in [
+                    ([-0.014, -0.013, 0.0], [0.014, 0.012, 0.15]),
+                    ([-0.19, -0.013, 0.0], [0.01, 0.012, 0.15]),
+                    ([-0.104, -0.013, 0.14], [0.076, 0.012, 0.01]),
+                    ([-0.104, -0.013, -0.14], [0.076, 0.012, 0.01]),
+                    ([-0.104, -0.018, 0.0], [0.076, 0.001, 0.13]),
+                    ([-0.104, -0.022, 0.0], [0.076, 0.003, 0.005]),
+                ] {
+                    parts.push(cuboid(c, h));
+                }
+                (w, parts)
+            }
+        };
+        let axis = articulation.slide_axis();
+        let (mass, damping) = match articulation {
+            // Drawer: 0.38 kg + 0.001 armature, joint damping 2 N·s/m (spec 5.1).
+            Articulation::Drawer { .. } => (0.381, 2.0),
+            // Window pane: 0.6378 kg + 0.001 armature, damping 2 (spec 5.4).
+            Articulation::Window { .. } => (0.6388, 2.0),
+        };
+        let mut start = origin;
+        start[axis] += q0;
+        let object = bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(v3(start))
+                .enabled_translations(axis == 0, axis == 1, false)
+                .lock_rotations()
+                .linear_damping((damping / mass) as Real)
+                .additional_mass(mass as Real)
+                .can_sleep(false),
+        );
+        for part in moving {
+            let part = part
+                .density(0.0)
+                .collision_groups(object_groups)
+                .friction(1.0)
+                .friction_combine_rule(CoefficientCombineRule::Max);
+            colliders.insert_with_parent(part, object, &mut bodies);
+        }
+        let joint_axis = articulation.joint_axis();
+        let range = articulation.range();
+        let limit = GenericJointBuilder::new(JointAxesMask::empty())
+            .local_anchor1(v3(origin))
+            .local_anchor2(Vector::ZERO)
+            .limits(joint_axis, [(range[0] - HARD_STOP_MARGIN) as Real, (range[1] + HARD_STOP_MARGIN) as Real])
+            .softness(SpringCoefficients::new(HARD_STOP_HZ as Real, 1.0))
+            .build();
+        let object_joint = joints.insert(ground, object, limit, true);
+
+        // Gripper: one dynamic hand body carrying the base and the two fingers (spec 1.3).
+        let hand_body = bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(v3(hand))
+                .lock_rotations()
+                .additional_mass(HAND_MASS as Real)
+                .can_sleep(false),
+        );
+        let gripper = |b: ColliderBuilder, friction: Real| {
+            b.density(0.0)
+                .collision_groups(gripper_groups)
+                .friction(friction)
+                .friction_combine_rule(CoefficientCombineRule::Max)
+        };
+        // Gripper base: box fit of the "eGripperBase" hull.
+        colliders.insert_with_parent(
+            gripper(cuboid([-0.003, 0.0, 0.066], [0.027, 0.052, 0.027]), 1.0),
+            hand_body,
+            &mut bodies,
+        );
+        let mut finger_colliders = [ColliderHandle::invalid(); 2];
+        for (i, handle) in finger_colliders.iter_mut().enumerate() {
+            let b = ColliderBuilder::cuboid(0.015, 0.0045, 0.045).position(finger_pose(i, fingers.q[i]));
+            *handle = colliders.insert_with_parent(gripper(b, 2.0), hand_body, &mut bodies);
+        }
+        // Compliant coupling hand <- mocap target: three linear force-based PD motors on a free joint.
+        let k = HAND_MASS * HAND_OMEGA * HAND_OMEGA;
+        let c = 2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS;
+        let mocap = [hand[0], hand[1], hand[2] + HAND_SAG];
+        let mut coupling = GenericJointBuilder::new(JointAxesMask::empty());
+        for (i, ax) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ].into_iter().enumerate() {
+            coupling = coupling.motor_model(ax, MotorModel::ForceBased).motor_position(
+                ax,
+                mocap[i] as Real,
+                k as Real,
+                c as Real,
+            );
+        }
+        let coupling = joints.insert(ground, hand_body, coupling.build(), true);
+
+        Self {
+            pipeline: PhysicsPipeline::new(),
+            params,
+            gravity: Vector::new(0.0, 0.0, -9.81),
+            islands: IslandManager::new(),
+            broad_phase: DefaultBroadPhase::default(),
+            narrow_phase: NarrowPhase::new(),
+            bodies,
+            colliders,
+            joints,
+            multibody_joints: MultibodyJointSet::new(),
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+            hand: hand_body,
+            coupling,
+            finger_colliders,
+            object,
+            object_joint,
+            object_rest: origin,
+            articulation,
+            mocap,
+            fingers,
+        }
+    }
+
+    /// Advances one env step (0.0125 s) with the mocap target already moved and gripper effort `a4`.
+    pub fn step(&mut self, a4: f64) {
+        self.fingers.advance(a4);
+        for i in 0..2 {
+            if let Some(c) = self.colliders.get_mut(self.finger_colliders[i]) {
+                c.set_position_wrt_parent(finger_pose(i, self.fingers.q[i]));
+            }
+        }
+        let k = (HAND_MASS * HAND_OMEGA * HAND_OMEGA) as Real;
+        let c = (2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS) as Real;
+        if let Some(j) = self.joints.get_mut(self.coupling, true) {
+            for (i, ax) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ].into_iter().enumerate() {
+                j.data.set_motor_position(ax, self.mocap[i] as Real, k, c);
+            }
+        }
+        // Compliant limit: a spring toward the violated end of the range, switched per env step.
+        let q = self.slide();
+        let [lo, hi] = self.articulation.range();
+        let axis = self.articulation.joint_axis();
+        if let Some(j) = self.joints.get_mut(self.object_joint, true) {
+            let end = if q < lo { Some(lo) } else if q > hi { Some(hi) } else { None };
+            match end {
+                Some(end) => {
+                    let (k, c) = self.articulation.limit_spring();
+                    j.data.set_motor_model(axis, MotorModel::ForceBased);
+                    j.data.set_motor_position(axis, end as Real, k as Real, c as Real);
+                }
+                None => j.data.motor_axes.remove(axis.into()),
+            }
+        }
+        self.pipeline.step(
+            self.gravity,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+    }
+
+    /// World position of the hand body (obs 0-2), m.
+    pub fn hand_pos(&self) -> [f64; 3] {
+        let t = self.bodies[self.hand].translation();
+        [t.x as f64, t.y as f64, t.z as f64]
+    }
+
+    /// Hand velocity, m/s.
+    pub fn hand_vel(&self) -> [f64; 3] {
+        let v = self.bodies[self.hand].linvel();
+        [v.x as f64, v.y as f64, v.z as f64]
+    }
+
+    /// Tool-centre point: midpoint of the fingertips, H + (0, (q_r + q_l)/2, −0.045).
+    pub fn tcp(&self) -> [f64; 3] {
+        let h = self.hand_pos();
+        [h[0], h[1] + 0.5 * (self.fingers.q[0] + self.fingers.q[1]), h[2] - 0.045]
+    }
+
+    /// Slide joint position of the articulation (q_d or q_w), m.
+    pub fn slide(&self) -> f64 {
+        let axis = self.articulation.slide_axis();
+        let t = self.bodies[self.object].translation();
+        [t.x as f64, t.y as f64, t.z as f64][axis] - self.object_rest[axis]
+    }
+
+    /// Slide joint velocity, m/s.
+    pub fn slide_vel(&self) -> f64 {
+        let v = self.bodies[self.object].linvel();
+        [v.x as f64, v.y as f64, v.z as f64][self.articulation.slide_axis()]
+    }
+
+    /// True when every dynamic quantity is finite.
+    pub fn is_finite(&self) -> bool {
+        let all = [self.hand_pos(), self.hand_vel()];
+        all.iter().flatten().all(|x| x.is_finite())
+            && self.slide().is_finite()
+            && self.slide_vel().is_finite()
+            && self.fingers.q.iter().chain(self.fingers.v.iter()).all(|x| x.is_finite())
+    }
+
+    /// The articulation of this scene.
+    pub fn articulation(&self) -> Articulation {
+        self.articulation
+    }
+
+    /// Iterates over every collider shape with its world pose (for rendering).
+    pub fn colliders(&self) -> impl Iterator<Item = (&Collider, ColliderKind)> + '_ {
+        self.colliders.iter().map(move |(_, c)| {
+            let kind = match c.parent() {
+                Some(p) if p == self.hand => ColliderKind::Gripper,
+                Some(p) if p == self.object => ColliderKind::Object,
+                _ => ColliderKind::Static,
+            };
+            (c, kind)
+        })
+    }
+}
+
+/// What a collider belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColliderKind {
+    Static,
+    Gripper,
+    Object,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fingers_match_mujoco_timing() {
+        // Spec 1.3 table: from open, a4 = +1: q_r ≈ 0.0042 after 4 steps, ≈ 0.0147 after 8, settles ≈ 0.0402.
+        let mut f = Fingers::open();
+        let mut q = vec![];
+        for _ in 0..40 {
+            f.advance(1.0);
+            q.push(f.q[0]);
+        }
+        assert!((q[3] - 0.0042).abs() < 0.001, "{}", q[3]);
+        assert!((q[7] - 0.0147).abs() < 0.002, "{}", q[7]);
+        assert!((q[39] - 0.0402).abs() < 0.0003, "{}", q[39]);
+        assert!((f.opening() - 0.296).abs() < 0.002, "{}", f.opening());
+        assert!((Fingers::closed().opening() - f.opening()).abs() < 1e-3);
+        for _ in 0..40 {
+            f.advance(-1.0);
+        }
+        assert!(f.q[0].abs() < 0.0005 && f.q[1].abs() < 0.0005);
+        assert_eq!(f.opening(), 1.0);
+    }
+}

@@ -1,0 +1,149 @@
+//! Per-task facts: reset sampling box, initial joint state, target, the observed object point and
+//! the success test (spec section 5). Every Meta-World number of a task lives here.
+
+use crate::config::Task;
+use crate::scene::Articulation;
+
+/// Mocap box = hand box of all four tasks (spec 1.4).
+pub const MOCAP_LOW: [f64; 3] = [-0.5, 0.40, 0.05];
+pub const MOCAP_HIGH: [f64; 3] = [0.5, 1.0, 0.5];
+/// Hand translation per unit action per env step, m (spec 1.1).
+pub const ACTION_SCALE: f64 = 0.01;
+
+impl Task {
+    /// `hand_init_pos` (spec 5.0).
+    pub fn hand_init(self) -> [f64; 3] {
+        if self.is_drawer() {
+            [0.0, 0.6, 0.2]
+        } else {
+            [0.0, 0.4, 0.2]
+        }
+    }
+
+    /// The random reset box (`obj_low`, `obj_high`) of the task vector (spec 5.0).
+    pub fn task_vector_box(self) -> ([f64; 3], [f64; 3]) {
+        match self {
+            Task::DrawerOpen | Task::DrawerClose => ([-0.1, 0.9, 0.0], [0.1, 0.9, 0.0]),
+            Task::WindowOpen => ([-0.1, 0.7, 0.16], [0.1, 0.9, 0.16]),
+            Task::WindowClose => ([0.0, 0.75, 0.2], [0.0, 0.9, 0.2]),
+        }
+    }
+
+    /// The articulated object placed at the task vector (drawer body P or window body W).
+    pub fn articulation(self, v: [f64; 3]) -> Articulation {
+        if self.is_drawer() {
+            Articulation::Drawer { p: v }
+        } else {
+            Articulation::Window { w: v }
+        }
+    }
+
+    /// Slide position at reset: q_d = 0 / −0.15, q_w = 0 / 0.2 (spec 5.0).
+    pub fn initial_slide(self) -> f64 {
+        match self {
+            Task::DrawerOpen | Task::WindowOpen => 0.0,
+            Task::DrawerClose => -0.15,
+            Task::WindowClose => 0.2,
+        }
+    }
+
+    /// The goal G for task vector v (spec 5.0).
+    pub fn target(self, v: [f64; 3]) -> [f64; 3] {
+        match self {
+            Task::DrawerOpen => [v[0], v[1] - 0.36, v[2] + 0.09],
+            Task::DrawerClose => [v[0], v[1] - 0.16, v[2] + 0.09],
+            Task::WindowOpen => [v[0] + 0.2, v[1], v[2]],
+            Task::WindowClose => v,
+        }
+    }
+
+    /// The observed object point (obs 4-6) for task vector v and slide position q (spec 5.0).
+    pub fn object_point(self, v: [f64; 3], q: f64) -> [f64; 3] {
+        match self {
+            Task::DrawerOpen => [v[0], v[1] - 0.17 + q, v[2] + 0.09],
+            Task::DrawerClose => [v[0], v[1] - 0.17 + q, v[2] + 0.14],
+            Task::WindowOpen => [v[0] + q - 0.04, v[1] - 0.095, v[2]],
+            Task::WindowClose => [v[0] + q + 0.01, v[1] - 0.095, v[2]],
+        }
+    }
+
+    /// The object quaternion slot (obs 7-10): drawer-open reports the drawer's (1, 0, 0, 0), the
+    /// others (0, 0, 0, 0) (spec 2.1, kept for layout compatibility).
+    pub fn object_quat(self) -> [f64; 4] {
+        if self == Task::DrawerOpen {
+            [1.0, 0.0, 0.0, 0.0]
+        } else {
+            [0.0; 4]
+        }
+    }
+
+    /// `obj_init_pos` as the reward uses it: drawer-close o₀, window tasks W, drawer-open P.
+    pub fn obj_init_pos(self, v: [f64; 3]) -> [f64; 3] {
+        match self {
+            Task::DrawerClose => self.object_point(v, self.initial_slide()),
+            _ => v,
+        }
+    }
+
+    /// The window handle reference at reset (o₀): window-open W + (−0.04, −0.095, 0),
+    /// window-close W + (0.21, −0.095, 0). Drawer tasks: the object point at reset.
+    pub fn handle_init(self, v: [f64; 3]) -> [f64; 3] {
+        self.object_point(v, self.initial_slide())
+    }
+
+    /// Interval of slide positions in which the task counts as solved (spec 5.0, "success in joint
+    /// terms"), with infinite ends where the test is one-sided.
+    pub fn success_interval(self) -> [f64; 2] {
+        match self {
+            Task::DrawerOpen => [-0.22, -0.16],
+            Task::DrawerClose => [-(0.065f64 * 0.065 - 0.05 * 0.05).sqrt() + 0.01, f64::INFINITY],
+            Task::WindowOpen => [0.19, f64::INFINITY],
+            Task::WindowClose => [f64::NEG_INFINITY, 0.04],
+        }
+    }
+
+    /// The gripper effort the task is solved with (the scripted controllers' constant):
+    /// drawer-open hooks the handle with open fingers, the others push with closed ones.
+    pub fn gripper_effort(self) -> f64 {
+        if self == Task::DrawerOpen {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
+    /// Where the hand body must be relative to the object point to work the handle: the pose the
+    /// Meta-World scripted controller reaches before it starts to pull/push (spec 7.1).
+    pub fn handle_pose_offset(self) -> [f64; 3] {
+        match self {
+            Task::DrawerOpen => [0.0, 0.0, -0.02],
+            Task::DrawerClose => [0.0, -0.075, -0.02],
+            Task::WindowOpen => [-0.03, -0.03, -0.08],
+            Task::WindowClose => [0.03, -0.03, -0.08],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derived_points_match_spec_appendix_a() {
+        // Task 42 of MT1 seed 0 (spec Appendix A, sample reset observations).
+        let px = -0.083316;
+        let v = [px, 0.9, 0.0];
+        let o = Task::DrawerOpen.object_point(v, 0.0);
+        assert!((o[1] - 0.73).abs() < 1e-12 && (o[2] - 0.09).abs() < 1e-12);
+        assert_eq!(Task::DrawerOpen.target(v)[1], 0.9 - 0.36);
+        let o = Task::DrawerClose.object_point(v, -0.15);
+        assert!((o[1] - 0.58).abs() < 1e-12 && (o[2] - 0.14).abs() < 1e-12);
+        let w = [-0.083316, 0.810438, 0.16];
+        let o = Task::WindowOpen.object_point(w, 0.0);
+        assert!((o[0] - -0.123316).abs() < 1e-9 && (o[1] - 0.715438).abs() < 1e-9);
+        let w = [0.0, 0.832829, 0.2];
+        assert!((Task::WindowClose.handle_init(w)[0] - 0.21).abs() < 1e-12);
+        // success in joint terms: drawer-close q_d >= -0.031533
+        assert!((Task::DrawerClose.success_interval()[0] + 0.031533).abs() < 1e-6);
+    }
+}
