@@ -9,8 +9,9 @@
 //!   interval in joint terms, m_pull the distance from the initial slide position to I_success.
 //! * modular reward (full task) = 10 · ½ R_reach in the reach stage, 10 · (½ + ½ R_pull) in the
 //!   pull-lever stage; the pull-lever stage holds when the reach succeeds or the joint has moved
-//!   ≥ 1 cm toward I_success. Every pull-lever-stage value (≥ 5.5) exceeds every reach-stage value
-//!   (< 5), so the reward is monotone across stages.
+//!   ≥ 1 cm toward I_success. Every pull-lever-stage value (> 5, since R_pull > 0) exceeds every
+//!   reach-stage value (< 5, since R_reach < 1 until the reach succeeds), so the reward is monotone
+//!   across stages.
 
 use crate::config::{Module, Task};
 use crate::reward::{dist, tolerance, Sigmoid};

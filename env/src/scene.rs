@@ -129,9 +129,11 @@ impl Fingers {
                 let [lo, hi] = FINGER_RANGE[i];
                 let mut lhs = FINGER_MASS + h * FINGER_DAMPING + h * h * FINGER_KP;
                 let mut rhs = FINGER_MASS * v0 + h * FINGER_KP * (targets[i] - q0);
-                let limit = if q0 < lo { Some(lo) } else if q0 > hi { Some(hi) } else { None };
-                if let Some(l) = limit {
-                    lhs += h * h * FINGER_LIMIT_K + h * FINGER_LIMIT_C;
+                // The limit spring always pushes back; its damping only resists going deeper
+                // (a constraint never pulls the finger back into the limit).
+                let limit = if q0 < lo { Some((lo, v0 < 0.0)) } else if q0 > hi { Some((hi, v0 > 0.0)) } else { None };
+                if let Some((l, deeper)) = limit {
+                    lhs += h * h * FINGER_LIMIT_K + if deeper { h * FINGER_LIMIT_C } else { 0.0 };
                     rhs -= h * FINGER_LIMIT_K * (q0 - l);
                 }
                 let v1 = rhs / lhs;
@@ -516,7 +518,7 @@ mod tests {
             f.advance(1.0);
             q.push(f.q[0]);
         }
-        assert!((q[3] - 0.0042).abs() < 0.001, "{}", q[3]);
+        assert!((q[3] - 0.0042).abs() < 0.001, "{:?}", &q[..16]);
         assert!((q[7] - 0.0147).abs() < 0.002, "{}", q[7]);
         assert!((q[39] - 0.0402).abs() < 0.0003, "{}", q[39]);
         assert!((f.opening() - 0.296).abs() < 0.002, "{}", f.opening());

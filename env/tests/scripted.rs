@@ -1,0 +1,120 @@
+//! Meta-World's scripted controllers solve the rebuilt tasks as they solve MuJoCo's
+//! (spec 7.1: 20/20 success, first success at steps 78-89).
+
+mod common;
+use common::*;
+use rapierworld_env::{Env, Module};
+
+#[test]
+fn scripted_controllers_solve_every_task() {
+    for task in TASKS {
+        let mut env = env(task, None);
+        let episodes = 50;
+        let mut solved = 0;
+        let mut firsts = vec![];
+        for seed in 0..episodes {
+            let steps = scripted_episode(&mut env, seed);
+            assert_eq!(steps.len(), 500);
+            if let Some(i) = steps.iter().position(|s| s.info.success > 0.0) {
+                solved += 1;
+                firsts.push(i + 1);
+            }
+        }
+        assert!(solved * 100 >= 95 * episodes as usize, "{task}: {solved}/{episodes} solved");
+        let mean = firsts.iter().sum::<usize>() as f64 / firsts.len() as f64;
+        assert!((60.0..=130.0).contains(&mean), "{task}: mean first success {mean}");
+        assert!(firsts.iter().all(|&f| (40..=200).contains(&f)), "{task}: {firsts:?}");
+    }
+}
+
+#[test]
+fn scripted_returns_are_close_to_metaworld() {
+    // Spec 7.1 mean returns over 20 MT1 episodes: 4035, 4247, 1967, 3604; random-action baselines are
+    // 226-722, so being within 20 % of MuJoCo's returns means the same behaviour, step by step.
+    let reference = [4035.43, 4247.12, 1967.37, 3603.79];
+    for (task, mw) in TASKS.into_iter().zip(reference) {
+        let mut env = env(task, None);
+        let mean: f64 = (0..10)
+            .map(|seed| scripted_episode(&mut env, seed).iter().map(|s| s.reward).sum::<f64>())
+            .sum::<f64>()
+            / 10.0;
+        assert!((mean - mw).abs() / mw < 0.2, "{task}: mean return {mean}, Meta-World {mw}");
+    }
+}
+
+#[test]
+fn module_environments_are_solvable() {
+    for task in TASKS {
+        for module in Module::ALL {
+            let mut env = env(task, Some(module));
+            let mut solved = 0;
+            for seed in 0..20 {
+                let steps = scripted_episode(&mut env, seed);
+                for s in &steps {
+                    assert!((0.0..=1.0).contains(&s.reward), "{task}/{module}: reward {}", s.reward);
+                    assert_eq!(s.info.active_module, module);
+                }
+                if steps.iter().any(|s| s.info.success > 0.0) {
+                    solved += 1;
+                    let last = steps.iter().find(|s| s.info.success > 0.0).unwrap();
+                    assert_eq!(last.reward, 1.0, "{task}/{module}: reward at success");
+                }
+            }
+            assert!(solved >= 19, "{task}/{module}: {solved}/20");
+        }
+    }
+}
+
+#[test]
+fn pull_lever_starts_at_the_handle_and_reach_starts_at_task_start() {
+    for task in TASKS {
+        let mut reach = env(task, Some(Module::Reach));
+        let mut full = env(task, None);
+        assert_eq!(reach.reset(Some(3)).unwrap(), full.reset(Some(3)).unwrap());
+        let mut pull = env(task, Some(Module::PullLever));
+        let obs = pull.reset(Some(3)).unwrap();
+        // One zero-gripper-change step: the hand is at the handle pose, so the reach module is done.
+        let s = pull.step(&[0.0, 0.0, 0.0, task.gripper_effort() as f32]).unwrap();
+        assert!(s.info.reach_success > 0.0, "{task}: {:?} {:?}", &obs[..7], s.info);
+        assert!((s.info.pull_reward - 0.1).abs() < 0.02, "{task}: {:?}", s.info);
+    }
+}
+
+#[test]
+fn modular_reward_is_staged_and_reaches_ten() {
+    use rapierworld_env::{EnvConfig, RewardMode};
+    for task in TASKS {
+        let mut env = EnvConfig::for_task(task).reward_mode(RewardMode::Modular).build().unwrap();
+        let steps = scripted_episode(&mut env, 1);
+        let mut seen_pull = false;
+        for s in &steps {
+            assert!((0.0..=10.0).contains(&s.reward));
+            match s.info.active_module {
+                Module::Reach => {
+                    assert!(s.reward < 5.0);
+                    assert!((s.reward - 5.0 * s.info.reach_reward).abs() < 1e-12);
+                }
+                Module::PullLever => {
+                    seen_pull = true;
+                    assert!(s.reward > 5.0);
+                    assert!((s.reward - 5.0 - 5.0 * s.info.pull_reward).abs() < 1e-12);
+                }
+            }
+            // Meta-World's reward stays available in every mode.
+            assert!((0.0..=10.0).contains(&s.info.unscaled_reward));
+        }
+        assert!(seen_pull, "{task}: never reached the pull-lever stage");
+        assert!(steps.iter().any(|s| s.reward == 10.0), "{task}: never full reward");
+    }
+}
+
+#[test]
+fn terminate_on_success_ends_the_episode() {
+    use rapierworld_env::{EnvConfig, EnvError};
+    let mut env = EnvConfig::for_task(rapierworld_env::Task::DrawerClose).terminate_on_success(true).build().unwrap();
+    let steps = scripted_episode(&mut env, 0);
+    let last = steps.last().unwrap();
+    assert!(last.terminated && !last.truncated && last.info.success > 0.0);
+    assert!(steps.len() < 130);
+    assert!(matches!(env.step(&[0.0; 4]), Err(EnvError::EpisodeOver { .. })));
+}
