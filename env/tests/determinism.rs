@@ -73,7 +73,7 @@ fn vec_env_equals_single_envs_with_autoreset() {
     let cfg = EnvConfig::for_task(rapierworld_env::Task::WindowOpen).horizon(horizon);
     let mut venv = VecEnv::new(cfg.clone(), n, 2).unwrap();
     let mut singles: Vec<_> = (0..n).map(|_| cfg.clone().build().unwrap()).collect();
-    let vobs = venv.reset(Some(100)).unwrap();
+    let vobs = venv.reset(Some(100)).unwrap().to_vec();
     let mut sobs: Vec<_> = singles.iter_mut().enumerate().map(|(i, e)| e.reset(Some(100 + i as u64)).unwrap()).collect();
     for i in 0..n {
         assert_eq!(&vobs[i * 39..(i + 1) * 39], &sobs[i][..]);

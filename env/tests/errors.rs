@@ -82,7 +82,8 @@ fn vec_env_rejects_bad_batches_atomically() {
     let mut a = [0.0f32; 8];
     a[6] = f32::NAN;
     assert!(matches!(v.step(&a), Err(EnvError::NonFiniteAction { index: 6, .. })));
-    assert!(v.envs().iter().all(|e| e.elapsed_steps() == 0));
+    assert_eq!(v.elapsed_steps(), vec![0, 0]);
+    assert!(v.with_env(2, |_| ()).is_err());
 }
 
 #[test]
