@@ -41,3 +41,8 @@ pub use env::RapierWorldEnv;
 pub use error::EnvError;
 pub use scripted::{scripted_action, scripted_reach_action};
 pub use vec_env::{VecEnv, VecStep};
+
+/// The README's Rust example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;
