@@ -292,3 +292,24 @@ impl Env for RapierWorldEnv {
         crate::render::render(&ep.scene, self.config.task, ep.target, width, height)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_physics_is_an_error_not_garbage() {
+        let mut env = EnvConfig::for_task(Task::WindowClose).build().unwrap();
+        env.reset(Some(0)).unwrap();
+        env.step(&[0.0; 4]).unwrap();
+        // Corrupt the physics state as a solver blow-up would.
+        env.episode.as_mut().unwrap().scene.corrupt_hand_velocity();
+        let err = env.step(&[0.0; 4]).unwrap_err();
+        assert!(matches!(err, EnvError::PhysicsDiverged { step: 2, .. }), "{err:?}");
+        assert!(err.to_string().contains("reset"));
+        // The broken episode is gone: stepping asks for a reset, and a reset recovers.
+        assert_eq!(env.step(&[0.0; 4]).unwrap_err(), EnvError::NotReset);
+        env.reset(Some(0)).unwrap();
+        assert!(env.step(&[0.0; 4]).unwrap().obs.iter().all(|x| x.is_finite()));
+    }
+}

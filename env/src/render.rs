@@ -13,8 +13,8 @@ use crate::error::EnvError;
 use crate::scene::{ColliderKind, Scene};
 
 /// Camera eye, look-at point and vertical field of view (degrees).
-pub const CAMERA_EYE: [f32; 3] = [0.95, 0.15, 0.75];
-pub const CAMERA_TARGET: [f32; 3] = [0.0, 0.72, 0.08];
+pub const CAMERA_EYE: [f32; 3] = [0.75, 0.3, 0.6];
+pub const CAMERA_TARGET: [f32; 3] = [0.0, 0.75, 0.1];
 pub const CAMERA_FOVY_DEG: f32 = 45.0;
 /// Largest image side accepted.
 pub const MAX_SIDE: usize = 2048;

@@ -470,13 +470,24 @@ impl Scene {
         [v.x as f64, v.y as f64, v.z as f64][self.articulation.slide_axis()]
     }
 
-    /// True when every dynamic quantity is finite.
+    /// True when every dynamic quantity is finite and rapier did not quarantine anything in the last
+    /// step (rapier disables a body whose state went non-finite and restores its last pose: the
+    /// episode would go on silently with wrong physics).
     pub fn is_finite(&self) -> bool {
+        if !self.pipeline.quarantine().is_empty() {
+            return false;
+        }
         let all = [self.hand_pos(), self.hand_vel()];
         all.iter().flatten().all(|x| x.is_finite())
             && self.slide().is_finite()
             && self.slide_vel().is_finite()
             && self.fingers.q.iter().chain(self.fingers.v.iter()).all(|x| x.is_finite())
+    }
+
+    /// Test hook: makes the hand's velocity NaN, as a solver blow-up would.
+    #[cfg(test)]
+    pub(crate) fn corrupt_hand_velocity(&mut self) {
+        self.bodies[self.hand].set_linvel(Vector::new(Real::NAN, 0.0, 0.0), true);
     }
 
     /// The articulation of this scene.
