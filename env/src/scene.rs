@@ -131,7 +131,16 @@ impl Fingers {
                 let mut rhs = FINGER_MASS * v0 + h * FINGER_KP * (targets[i] - q0);
                 // The limit spring always pushes back; its damping only resists going deeper
                 // (a constraint never pulls the finger back into the limit).
-                let limit = if q0 < lo { Some((lo, v0 < 0.0)) } else if q0 > hi { Some((hi, v0 > 0.0)) } else { None };
+                // Activation on the predicted position, so the spring acts within the substep that
+                // would cross the limit (as MuJoCo's constraint does).
+                let q_pred = q0 + h * v0;
+                let limit = if q_pred < lo {
+                    Some((lo, v0 < 0.0))
+                } else if q_pred > hi {
+                    Some((hi, v0 > 0.0))
+                } else {
+                    None
+                };
                 if let Some((l, deeper)) = limit {
                     lhs += h * h * FINGER_LIMIT_K + if deeper { h * FINGER_LIMIT_C } else { 0.0 };
                     rhs -= h * FINGER_LIMIT_K * (q0 - l);
@@ -540,5 +549,15 @@ mod tests {
         }
         assert!(f.q[0].abs() < 0.0005 && f.q[1].abs() < 0.0005);
         assert_eq!(f.opening(), 1.0);
+        // Bang-bang efforts never push a finger more than 1 mm past its range (MuJoCo: 0.7 mm).
+        let mut worst: f64 = 0.0;
+        for k in 0..400 {
+            f.advance(if (k / 7) % 2 == 0 { 1.0 } else { -1.0 });
+            for i in 0..2 {
+                let [lo, hi] = FINGER_RANGE[i];
+                worst = worst.max(lo - f.q[i]).max(f.q[i] - hi);
+            }
+        }
+        assert!(worst < 0.001, "overshoot {worst}");
     }
 }

@@ -16,7 +16,13 @@ fn module_of(i: u8) -> Option<Module> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    // Fixed generator seed: CI runs the same cases every time (a failure is reproducible), no files written.
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20261213),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn random_actions_keep_the_state_physical(
