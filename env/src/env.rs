@@ -48,6 +48,11 @@ pub fn nominal_start_hand(task: Task) -> [f64; 3] {
     [h[0], h[1], h[2] - HAND_SAG]
 }
 
+/// The current 18-value frame of `scene` for `task` with task vector `v`.
+fn frame_of(task: Task, scene: &Scene, v: [f64; 3]) -> Frame {
+    Frame::new(scene.hand_pos(), scene.fingers.opening(), task.object_point(v, scene.slide()), task.object_quat())
+}
+
 fn tcp_of(hand: [f64; 3], fingers: &Fingers) -> [f64; 3] {
     [hand[0], hand[1] + 0.5 * (fingers.q[0] + fingers.q[1]), hand[2] - 0.045]
 }
@@ -120,11 +125,6 @@ impl RapierWorldEnv {
         self.episode.as_ref().map(|e| e.reward_constants)
     }
 
-    fn frame(&self, scene: &Scene, v: [f64; 3]) -> Frame {
-        let task = self.config.task;
-        Frame::new(scene.hand_pos(), scene.fingers.opening(), task.object_point(v, scene.slide()), task.object_quat())
-    }
-
     fn goal(&self, target: [f64; 3]) -> Option<[f64; 3]> {
         self.config.goal_observable.then_some(target)
     }
@@ -184,7 +184,7 @@ impl Env for RapierWorldEnv {
             handle_init: task.handle_init(v),
         };
         let module_constants = ModuleConstants::new(task, nominal_hand, obj0);
-        let frame = self.frame(&scene, v);
+        let frame = frame_of(task, &scene, v);
         let obs = obs::assemble(&frame, &frame, self.goal(target));
         self.episode = Some(Episode {
             scene,
@@ -230,12 +230,7 @@ impl Env for RapierWorldEnv {
         }
 
         let q = scene.slide();
-        let frame = Frame::new(
-            scene.hand_pos(),
-            scene.fingers.opening(),
-            task.object_point(ep.task_vector, q),
-            task.object_quat(),
-        );
+        let frame = frame_of(task, scene, ep.task_vector);
         let obs = obs::assemble(&frame, &ep.frame, goal_observable.then_some(ep.target));
         ep.frame = frame;
 

@@ -9,7 +9,7 @@ use rapier3d::prelude::*;
 pub const ENV_DT: f64 = 0.0125;
 
 /// Hand coupling: natural frequency ω (rad/s) of the hand following its mocap target. Chosen so that
-/// the hand lags 3.4 cm at full speed (MuJoCo: 3.2-4.1 cm) and hangs 4.5 mm below the target at rest
+/// the hand lags 3.1 cm at full speed (measured, example `coupling`; MuJoCo: 3.2-4.1 cm) and hangs 4.5 mm below the target at rest
 /// (MuJoCo: 4-5 mm); spec 1.4.
 pub const HAND_OMEGA: f64 = 46.7;
 /// Hand coupling damping ratio ζ (MuJoCo fits: 0.75-1.2).
@@ -17,6 +17,9 @@ pub const HAND_ZETA: f64 = 1.0;
 /// Mass of the dynamic hand body, kg. With ω this gives a coupling stiffness of about 10.9 kN/m, so
 /// the hand can press about 1 kN against a limit with the target 10 cm away (MuJoCo: about 800 N).
 pub const HAND_MASS: f64 = 5.0;
+/// Coupling stiffness k = M ω² (N/m) and damping c = 2 ζ ω M (N·s/m).
+pub const HAND_STIFFNESS: f64 = HAND_MASS * HAND_OMEGA * HAND_OMEGA;
+pub const HAND_DAMPING: f64 = 2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS;
 /// Static sag of the hand below its target under gravity, g / ω² (m).
 pub const HAND_SAG: f64 = 9.81 / (HAND_OMEGA * HAND_OMEGA);
 
@@ -52,7 +55,7 @@ pub const HARD_STOP_MARGIN: f64 = 0.06;
 const HARD_STOP_HZ: f64 = 1000.0;
 /// Contact softness (natural frequency Hz, damping ratio). rapier scales contact stiffness with the
 /// bodies' masses; its 30 Hz default lets the 5 kg hand push a finger through the 0.38 kg drawer's
-/// handle under the ≈1 kN pull, 300 Hz keeps penetration below a millimetre.
+/// handle under the ≈1 kN pull (measured: the finger reached the bar's axis), 300 Hz holds it (docs/physics.md).
 pub const CONTACT_SOFTNESS: (f64, f64) = (300.0, 1.0);
 
 const GROUP_STATIC: Group = Group::GROUP_1;
@@ -362,8 +365,7 @@ impl Scene {
             *handle = colliders.insert_with_parent(gripper(b, 2.0), hand_body, &mut bodies);
         }
         // Compliant coupling hand <- mocap target: three linear force-based PD motors on a free joint.
-        let k = HAND_MASS * HAND_OMEGA * HAND_OMEGA;
-        let c = 2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS;
+        let (k, c) = (HAND_STIFFNESS, HAND_DAMPING);
         let mocap = [hand[0], hand[1], hand[2] + HAND_SAG];
         let mut coupling = GenericJointBuilder::new(JointAxesMask::empty());
         for (i, ax) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ].into_iter().enumerate() {
@@ -409,8 +411,7 @@ impl Scene {
                 c.set_position_wrt_parent(finger_pose(i, self.fingers.q[i]));
             }
         }
-        let k = (HAND_MASS * HAND_OMEGA * HAND_OMEGA) as Real;
-        let c = (2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS) as Real;
+        let (k, c) = (HAND_STIFFNESS as Real, HAND_DAMPING as Real);
         if let Some(j) = self.joints.get_mut(self.coupling, true) {
             for (i, ax) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ].into_iter().enumerate() {
                 j.data.set_motor_position(ax, self.mocap[i] as Real, k, c);
