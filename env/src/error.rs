@@ -39,4 +39,17 @@ pub enum EnvError {
     /// A task vector outside the task's sampling box.
     #[error("invalid task vector {vector:?}: must be finite and inside [{low:?}, {high:?}]")]
     InvalidTaskVector { vector: [f64; 3], low: [f64; 3], high: [f64; 3] },
+    /// A bug inside the crate (a caught panic). The environment it happened in is abandoned; call `reset`.
+    #[error("internal error (a bug, please report it): {0}; call reset()")]
+    Internal(String),
+}
+
+/// Turns a caught panic payload into an [`EnvError::Internal`].
+pub fn panic_to_error(payload: Box<dyn std::any::Any + Send>) -> EnvError {
+    let msg = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "panic with a non-string payload".into());
+    EnvError::Internal(msg)
 }

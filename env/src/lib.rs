@@ -39,7 +39,7 @@ pub use api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM, OBS_DIM};
 pub use config::{EnvConfig, Module, PhysicsConfig, RewardMode, Task};
 pub use env::RapierWorldEnv;
 pub use error::EnvError;
-pub use scripted::{scripted_action, scripted_reach_action};
+pub use scripted::{scripted_action, scripted_policy, scripted_reach_action};
 pub use vec_env::{VecEnv, VecStep};
 
 /// The README's Rust example, compiled and run as a doctest.

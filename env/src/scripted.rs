@@ -82,3 +82,12 @@ pub fn scripted_reach_action(task: Task, obs: &[f32]) -> [f32; 4] {
         act(h, r, 10.0, grip)
     }
 }
+
+/// The scripted controller for an environment of `task` with `module`: the reach controller for
+/// the "reach" module, Meta-World's task controller otherwise (it also solves "pull-lever").
+pub fn scripted_policy(task: Task, module: Option<crate::Module>, obs: &[f32]) -> [f32; 4] {
+    match module {
+        Some(crate::Module::Reach) => scripted_reach_action(task, obs),
+        _ => scripted_action(task, obs),
+    }
+}

@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 use crate::api::{Env, StepInfo, ACT_DIM, OBS_DIM};
 use crate::config::{EnvConfig, Module};
 use crate::env::RapierWorldEnv;
-use crate::error::EnvError;
+use crate::error::{panic_to_error, EnvError};
 
 /// How long a waiting thread spins before it parks.
 const SPIN: Duration = Duration::from_micros(200);
@@ -73,7 +73,8 @@ impl VecStep {
 #[derive(Debug, Clone, Copy)]
 enum Job {
     Step,
-    Reset(Option<u64>),
+    /// Reset every env of the shard with its entry of `Shard::seeds`.
+    Reset,
 }
 
 /// A contiguous group of sub-envs handled by one thread.
@@ -83,17 +84,29 @@ struct Shard {
     needs_reset: Vec<bool>,
     actions: Vec<f32>,
     out: VecStep,
+    /// Per-env reset seeds for the next `Job::Reset`.
+    seeds: Vec<Option<u64>>,
     job: Job,
     error: Option<EnvError>,
 }
 
 impl Shard {
+    /// Runs the job; a panic inside (a bug) becomes `EnvError::Internal` and every env of the shard
+    /// is marked for reset, so the caller gets an error instead of a dead worker.
     fn run(&mut self) {
         self.error = None;
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.run_job()));
+        if let Err(payload) = result {
+            self.error = Some(panic_to_error(payload));
+            self.needs_reset.iter_mut().for_each(|r| *r = true);
+        }
+    }
+
+    fn run_job(&mut self) {
         match self.job {
-            Job::Reset(seed) => {
+            Job::Reset => {
                 for (i, env) in self.envs.iter_mut().enumerate() {
-                    match env.reset(seed.map(|s| s.wrapping_add((self.first + i) as u64))) {
+                    match env.reset(self.seeds[i]) {
                         Ok(o) => self.out.obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(&o),
                         Err(e) => self.error = Some(e),
                     }
@@ -205,6 +218,7 @@ impl VecEnv {
                 first,
                 envs,
                 needs_reset: vec![false; n],
+                seeds: vec![None; n],
                 actions: vec![0.0; n * ACT_DIM],
                 out: VecStep::new(n),
                 job: Job::Step,
@@ -263,10 +277,14 @@ impl VecEnv {
         (0..self.num_envs).map(|i| self.with_env(i, |e| e.elapsed_steps()).unwrap_or(0)).collect()
     }
 
-    fn run(&mut self, job: Job, actions: Option<&[f32]>) -> Result<(), EnvError> {
+    fn run(&mut self, job: Job, actions: Option<&[f32]>, seeds: Option<&[Option<u64>]>) -> Result<(), EnvError> {
         for w in &self.workers {
             let mut shard = lock(&w.shared.shard);
             shard.job = job;
+            if let Some(s) = seeds {
+                let (first, n) = (shard.first, shard.envs.len());
+                shard.seeds.copy_from_slice(&s[first..first + n]);
+            }
             if let Some(a) = actions {
                 let (s, n) = (shard.first * ACT_DIM, shard.envs.len() * ACT_DIM);
                 shard.actions.copy_from_slice(&a[s..s + n]);
@@ -278,6 +296,10 @@ impl VecEnv {
             }
         }
         self.local.job = job;
+        if let Some(s) = seeds {
+            let n = self.local.envs.len();
+            self.local.seeds.copy_from_slice(&s[..n]);
+        }
         if let Some(a) = actions {
             let n = self.local.envs.len() * ACT_DIM;
             self.local.actions.copy_from_slice(&a[..n]);
@@ -307,9 +329,27 @@ impl VecEnv {
     /// Resets every sub-env; with `Some(seed)`, sub-env i gets seed + i (Gymnasium's convention).
     /// Returns the observations, row-major.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32], EnvError> {
-        self.run(Job::Reset(seed), None)?;
+        let seeds: Vec<Option<u64>> = (0..self.num_envs).map(|i| seed.map(|s| s.wrapping_add(i as u64))).collect();
+        self.reset_each(&seeds)
+    }
+
+    /// Resets every sub-env, sub-env i with `seeds[i]` (`None` continues its generator).
+    pub fn reset_each(&mut self, seeds: &[Option<u64>]) -> Result<&[f32], EnvError> {
+        if seeds.len() != self.num_envs {
+            return Err(EnvError::InvalidConfig(format!(
+                "reset needs one seed per sub-env: got {} seeds for {} envs",
+                seeds.len(),
+                self.num_envs
+            )));
+        }
+        self.run(Job::Reset, None, Some(seeds))?;
         self.started = true;
         Ok(&self.out.obs)
+    }
+
+    /// The output of the last `step` (or the reset observations after `reset`).
+    pub fn last_step(&self) -> &VecStep {
+        &self.out
     }
 
     /// Steps every sub-env with its row of `actions` (num_envs × 4, row-major). Inputs are checked
@@ -325,7 +365,7 @@ impl VecEnv {
         if !self.started {
             return Err(EnvError::NotReset);
         }
-        self.run(Job::Step, Some(actions))?;
+        self.run(Job::Step, Some(actions), None)?;
         Ok(&self.out)
     }
 }

@@ -1,5 +1,5 @@
 #![allow(dead_code)]
-use rapierworld_env::{scripted_action, scripted_reach_action, Env, EnvConfig, Module, RapierWorldEnv, Step, Task};
+use rapierworld_env::{Env, EnvConfig, Module, RapierWorldEnv, Step, Task};
 
 pub const TASKS: [Task; 4] = [Task::DrawerOpen, Task::DrawerClose, Task::WindowOpen, Task::WindowClose];
 
@@ -9,10 +9,7 @@ pub fn env(task: Task, module: Option<Module>) -> RapierWorldEnv {
 
 /// The scripted action appropriate for `module` (the task policy for the full task and pull-lever).
 pub fn controller(task: Task, module: Option<Module>, obs: &[f32]) -> [f32; 4] {
-    match module {
-        Some(Module::Reach) => scripted_reach_action(task, obs),
-        _ => scripted_action(task, obs),
-    }
+    rapierworld_env::scripted_policy(task, module, obs)
 }
 
 /// Runs a whole scripted episode; returns the steps.

@@ -117,3 +117,22 @@ fn all_public_types_are_send() {
     is_send::<Box<dyn Env>>();
     is_send::<rapierworld_env::EnvError>();
 }
+
+#[test]
+fn vec_env_reset_each_uses_one_seed_per_env() {
+    let cfg = EnvConfig::new("window-open").unwrap();
+    let n = 5;
+    let mut venv = VecEnv::new(cfg.clone(), n, 2).unwrap();
+    let seeds = [Some(7), None, Some(1 << 40), Some(7), Some(3)];
+    let vobs = venv.reset_each(&seeds).unwrap().to_vec();
+    for (i, seed) in seeds.iter().enumerate() {
+        if let Some(s) = seed {
+            let mut single = cfg.clone().build().unwrap();
+            assert_eq!(&vobs[i * 39..(i + 1) * 39], &single.reset(Some(*s)).unwrap()[..], "env {i}");
+        }
+    }
+    // same seed -> same start, different seeds -> different starts
+    assert_eq!(&vobs[0..39], &vobs[3 * 39..4 * 39]);
+    assert_ne!(&vobs[0..39], &vobs[4 * 39..5 * 39]);
+    assert!(matches!(venv.reset_each(&[Some(1)]), Err(rapierworld_env::EnvError::InvalidConfig(_))));
+}

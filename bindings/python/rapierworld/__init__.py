@@ -1,0 +1,89 @@
+"""RapierWorld: Meta-World v3 drawer/window tasks on the rapier physics engine, in Rust, as
+Gymnasium environments.
+
+``import rapierworld`` registers:
+
+- ``RapierWorld/drawer-open-v0``, ``RapierWorld/drawer-close-v0``, ``RapierWorld/window-open-v0``,
+  ``RapierWorld/window-close-v0`` (max_episode_steps 500; kwargs module, reward_mode,
+  terminate_on_success, render_mode, ...; a native vector entry point for ``gymnasium.make_vec``);
+- ``RapierWorld/MT1`` (kwargs env_name, seed): a drop-in for ``Meta-World/MT1``.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+
+from . import _native
+from .envs import RapierWorldEnv, RapierWorldMT1Env
+from .errors import (
+    EpisodeOver,
+    InternalError,
+    InvalidAction,
+    InvalidArgument,
+    PhysicsDiverged,
+    RapierWorldError,
+    ResetNeeded,
+)
+from .vector import RapierWorldVectorEnv
+
+__version__ = _native.__version__
+
+TASKS: tuple[str, ...] = tuple(_native.TASKS)
+MODULES: tuple[str, ...] = tuple(_native.MODULES)
+REWARD_MODES: tuple[str, ...] = tuple(_native.REWARD_MODES)
+MAX_EPISODE_STEPS = 500
+
+
+def env_id(task: str) -> str:
+    """The Gymnasium id of a task: ``env_id("drawer-open") == "RapierWorld/drawer-open-v0"``."""
+    return f"RapierWorld/{task}-v0"
+
+
+def scripted_action(task: str, obs, module: str | None = None):
+    """Meta-World's scripted controller for ``task`` (the reach controller for module "reach")."""
+    return _native.scripted_action(task, obs, module)
+
+
+def mt1_task_vectors(env_name: str, seed: int):
+    """The 50 task vectors ``Meta-World/MT1`` builds for ``env_name`` and ``seed`` (50 × 3)."""
+    return _native.mt1_task_vectors_for(env_name, seed)
+
+
+def _register() -> None:
+    for task in TASKS:
+        if env_id(task) not in gymnasium.registry:
+            gymnasium.register(
+                id=env_id(task),
+                entry_point="rapierworld.envs:RapierWorldEnv",
+                vector_entry_point="rapierworld.vector:RapierWorldVectorEnv",
+                max_episode_steps=MAX_EPISODE_STEPS,
+                kwargs={"task": task},
+            )
+    if "RapierWorld/MT1" not in gymnasium.registry:
+        gymnasium.register(
+            id="RapierWorld/MT1",
+            entry_point="rapierworld.envs:RapierWorldMT1Env",
+            max_episode_steps=MAX_EPISODE_STEPS,
+        )
+
+
+_register()
+
+__all__ = [
+    "RapierWorldEnv",
+    "RapierWorldMT1Env",
+    "RapierWorldVectorEnv",
+    "RapierWorldError",
+    "InvalidAction",
+    "InvalidArgument",
+    "ResetNeeded",
+    "EpisodeOver",
+    "PhysicsDiverged",
+    "InternalError",
+    "TASKS",
+    "MODULES",
+    "REWARD_MODES",
+    "env_id",
+    "scripted_action",
+    "mt1_task_vectors",
+]

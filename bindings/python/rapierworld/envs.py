@@ -1,0 +1,175 @@
+"""Gymnasium environments over the Rust core: one task or module (:class:`RapierWorldEnv`) and
+Meta-World's multi-task MT1 entry (:class:`RapierWorldMT1Env`)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+
+from . import _native
+from .errors import InvalidArgument
+
+#: Env steps per second of simulated time (one env step is 0.0125 s, as in Meta-World).
+RENDER_FPS = 80
+#: Meta-World's default render size.
+DEFAULT_RENDER_SIZE = 480
+
+
+def _check_render(render_mode: str | None, width: int, height: int) -> None:
+    if render_mode not in (None, "rgb_array"):
+        raise InvalidArgument(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+    for name, v in (("width", width), ("height", height)):
+        if not isinstance(v, (int, np.integer)) or not 1 <= v <= 4096:
+            raise InvalidArgument(f"{name} must be an integer in 1..4096, got {v!r}")
+
+
+def _check_options(options: dict[str, Any] | None, allowed: tuple[str, ...] = ()) -> dict[str, Any]:
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise InvalidArgument(f"options must be a dict or None, got {type(options).__name__}")
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise InvalidArgument(f"unknown reset option(s) {unknown}; accepted: {list(allowed)}")
+    return options
+
+
+class RapierWorldEnv(gym.Env):
+    """One Meta-World v3 task (or one of its modules) simulated by rapier in Rust.
+
+    Args:
+        task: "drawer-open", "drawer-close", "window-open" or "window-close" (a "-v3" suffix is accepted).
+        module: None for the whole task, or "reach" / "pull-lever" for one HASAC module.
+        reward_mode: "metaworld" (Meta-World v3's reward; for a module, the module's reward) or
+            "modular" (the staged reach-then-pull reward of the whole task; see docs/rewards.md).
+        terminate_on_success: end the episode (terminated=True) at the first success.
+        render_mode: None or "rgb_array".
+        horizon: env steps after which the Rust env truncates (Meta-World: 500). ``gymnasium.make``
+            adds its own TimeLimit of ``max_episode_steps`` (500); set both to change the length.
+        width, height: render size in pixels.
+        goal_observable: put the goal in obs[36:39] (Meta-World's MT1 does); False gives zeros.
+
+    Observations are float32 arrays of 39 numbers (Meta-World's layout, spec 2.1); actions are
+    4 floats in [-1, 1] (Δx, Δy, Δz, gripper effort), clipped; NaN/inf or a wrong shape raise
+    ``InvalidAction``. ``info`` holds Meta-World's fields and the module fields as Python floats,
+    plus ``active_module``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS}
+
+    def __init__(
+        self,
+        task: str = "drawer-open",
+        module: str | None = None,
+        reward_mode: str = "metaworld",
+        terminate_on_success: bool = False,
+        render_mode: str | None = None,
+        horizon: int = 500,
+        width: int = DEFAULT_RENDER_SIZE,
+        height: int = DEFAULT_RENDER_SIZE,
+        goal_observable: bool = True,
+    ) -> None:
+        _check_render(render_mode, width, height)
+        if not isinstance(horizon, (int, np.integer)) or horizon < 1:
+            raise InvalidArgument(f"horizon must be a positive integer, got {horizon!r}")
+        self._env = _native.Env(
+            str(task),
+            None if module is None else str(module),
+            str(reward_mode),
+            bool(terminate_on_success),
+            int(horizon),
+            bool(goal_observable),
+        )
+        self.task = self._env.task
+        self.module = self._env.module
+        self.reward_mode = reward_mode
+        self.render_mode = render_mode
+        self.width, self.height = int(width), int(height)
+        low, high = self._env.observation_bounds()
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Starts an episode. ``seed`` fixes the task vector sampled for it (and reseeds
+        ``np_random``); without it the env's generator continues."""
+        _check_options(options)
+        super().reset(seed=seed)
+        return self._env.reset(seed), {}
+
+    def step(self, action):
+        return self._env.step(action)
+
+    def render(self):
+        """An RGB image (height × width × 3, uint8) with render_mode="rgb_array"; None otherwise."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called with render_mode=None; pass render_mode='rgb_array' to make().")
+            return None
+        return self._env.render(self.width, self.height)
+
+    # Read-only views of the Rust state, for analysis and tests.
+    @property
+    def task_vector(self) -> tuple[float, float, float] | None:
+        """The current episode's task vector (object position etc.; spec section 3)."""
+        v = self._env.task_vector
+        return None if v is None else tuple(v)
+
+    @property
+    def target(self) -> tuple[float, float, float] | None:
+        v = self._env.target
+        return None if v is None else tuple(v)
+
+    @property
+    def elapsed_steps(self) -> int:
+        return self._env.elapsed_steps
+
+    def set_task_vector(self, vector) -> None:
+        """Fixes the task vector of later resets (None: sample one per reset)."""
+        self._env.set_task_vector(None if vector is None else tuple(float(x) for x in vector))
+
+
+class RapierWorldMT1Env(RapierWorldEnv):
+    """Drop-in for ``gymnasium.make("Meta-World/MT1", env_name=..., seed=S)``.
+
+    At construction it builds the same 50 task vectors as Meta-World for the same ``seed``
+    (MT19937, spec section 6; bit-identical). Each ``reset`` draws one task uniformly with
+    replacement from ``np_random`` (PCG64 seeded with ``seed``), as Meta-World's
+    RandomTaskSelectWrapper does, so ``seed=0`` gives Meta-World's task sequence 42, 31, 25, ...
+    Unlike Meta-World, ``reset(seed=X)`` is honoured: it reseeds the task choice with X.
+    ``reset(options={"task_index": k})`` loads task k instead of drawing one.
+    With ``seed=None`` both the task vectors and the choice are nondeterministic, as in Meta-World.
+    """
+
+    NUM_TASKS = 50
+
+    def __init__(self, env_name: str = "drawer-open-v3", seed: int | None = None, **kwargs: Any) -> None:
+        if "task" in kwargs:
+            raise InvalidArgument("MT1 takes env_name (e.g. 'drawer-open-v3'), not task")
+        if seed is not None and (not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**32):
+            raise InvalidArgument(f"MT1 seed must be an integer in [0, 2**32) or None, got {seed!r}")
+        super().__init__(task=env_name, **kwargs)
+        self.env_name = env_name
+        task_seed = int(seed) if seed is not None else int(np.random.SeedSequence().generate_state(1)[0])
+        self.tasks = _native.mt1_task_vectors_for(self.task, task_seed)
+        self._np_random, self._np_random_seed = seeding.np_random(None if seed is None else int(seed))
+        if seed is not None:
+            self.action_space.seed(int(seed))
+            self.observation_space.seed(int(seed))
+        self.task_index: int | None = None
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        options = _check_options(options, allowed=("task_index",))
+        gym.Env.reset(self, seed=seed)
+        if "task_index" in options:
+            k = options["task_index"]
+            if not isinstance(k, (int, np.integer)) or not 0 <= k < self.NUM_TASKS:
+                raise InvalidArgument(f"task_index must be an integer in 0..{self.NUM_TASKS - 1}, got {k!r}")
+            index = int(k)
+        else:
+            index = int(self.np_random.choice(self.NUM_TASKS))
+        self.task_index = index
+        self._env.set_task_vector(tuple(float(x) for x in self.tasks[index]))
+        return self._env.reset(seed), {"task_index": index}

@@ -1,0 +1,115 @@
+"""A native Gymnasium vector env: N RapierWorld envs stepped on Rust threads, GIL released."""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _native
+from .envs import DEFAULT_RENDER_SIZE, RENDER_FPS, _check_options, _check_render
+from .errors import InvalidArgument
+
+
+class RapierWorldVectorEnv(VectorEnv):
+    """``num_envs`` copies of one RapierWorld env configuration, stepped in Rust.
+
+    Built by ``gymnasium.make_vec("RapierWorld/<task>-v0", num_envs=N,
+    vectorization_mode="vector_entrypoint")``. Semantics are Gymnasium 1.x's with
+    ``AutoresetMode.NEXT_STEP``: the step after a sub-env terminates or truncates resets it (its
+    action is ignored) and returns its reset observation with reward 0 and both flags False. Results
+    are bit-identical to ``SyncVectorEnv`` over N ``RapierWorldEnv`` with the same seeds
+    (``reset(seed=s)`` seeds sub-env i with s + i), infos included: each info key maps to an array
+    with a boolean ``_key`` mask, and sub-envs being reset have no entries.
+
+    Extra args (beside RapierWorldEnv's): ``max_episode_steps`` (the horizon, filled in by
+    ``make_vec`` from the registration: 500) and ``num_threads`` (None: one per available core,
+    never more than ``num_envs``).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS, "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        task: str = "drawer-open",
+        module: str | None = None,
+        reward_mode: str = "metaworld",
+        terminate_on_success: bool = False,
+        render_mode: str | None = None,
+        max_episode_steps: int = 500,
+        num_threads: int | None = None,
+        width: int = DEFAULT_RENDER_SIZE,
+        height: int = DEFAULT_RENDER_SIZE,
+        goal_observable: bool = True,
+    ) -> None:
+        _check_render(render_mode, width, height)
+        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise InvalidArgument(f"num_envs must be a positive integer, got {num_envs!r}")
+        if not isinstance(max_episode_steps, (int, np.integer)) or max_episode_steps < 1:
+            raise InvalidArgument(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
+        if num_threads is not None and (not isinstance(num_threads, (int, np.integer)) or num_threads < 1):
+            raise InvalidArgument(f"num_threads must be a positive integer or None, got {num_threads!r}")
+        self._venv = _native.VecEnv(
+            int(num_envs),
+            str(task),
+            None if module is None else str(module),
+            str(reward_mode),
+            bool(terminate_on_success),
+            int(max_episode_steps),
+            bool(goal_observable),
+            0 if num_threads is None else int(num_threads),
+        )
+        probe = _native.Env(str(task), None if module is None else str(module), str(reward_mode))
+        self.task = probe.task
+        self.module = probe.module
+        self.num_envs = int(num_envs)
+        self.render_mode = render_mode
+        self.width, self.height = int(width), int(height)
+        low, high = probe.observation_bounds()
+        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+
+    @property
+    def num_threads(self) -> int:
+        return self._venv.num_threads
+
+    def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
+        _check_options(options)
+        if seed is None:
+            seeds: list[int | None] = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)):
+            self._np_random, self._np_random_seed = seeding.np_random(int(seed))
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = [None if s is None else int(s) for s in seed]
+            if len(seeds) != self.num_envs:
+                raise InvalidArgument(f"reset got {len(seeds)} seeds for {self.num_envs} envs")
+        if any(s is not None and s < 0 for s in seeds):
+            raise InvalidArgument(f"seeds must be non-negative, got {seed!r}")
+        return self._venv.reset(seeds), {}
+
+    def step(self, actions):
+        return self._venv.step(actions)
+
+    def render(self):
+        """A tuple of RGB images, one per sub-env (as SyncVectorEnv returns), or None without render_mode."""
+        if self.render_mode is None:
+            return None
+        return tuple(self._venv.render(i, self.width, self.height) for i in range(self.num_envs))
+
+    def elapsed_steps(self) -> np.ndarray:
+        return np.asarray(self._venv.elapsed_steps(), dtype=np.int64)
+
+    def set_task_vector(self, index: int, vector) -> None:
+        self._venv.set_task_vector(int(index), None if vector is None else tuple(float(x) for x in vector))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        # Dropping the native object joins its worker threads.
+        self._venv = None
