@@ -19,7 +19,7 @@ class RapierWorldVectorEnv(VectorEnv):
     """``num_envs`` copies of one RapierWorld env configuration, stepped in Rust.
 
     Built by ``gymnasium.make_vec("RapierWorld/<task>-v0", num_envs=N,
-    vectorization_mode="vector_entrypoint")``. Semantics are Gymnasium 1.x's with
+    vectorization_mode="vector_entry_point")``. Semantics are Gymnasium 1.x's with
     ``AutoresetMode.NEXT_STEP``: the step after a sub-env terminates or truncates resets it (its
     action is ignored) and returns its reset observation with reward 0 and both flags False. Results
     are bit-identical to ``SyncVectorEnv`` over N ``RapierWorldEnv`` with the same seeds

@@ -1,0 +1,48 @@
+"""Shared helpers for the Python tests of the `rapierworld` package."""
+
+from __future__ import annotations
+
+import pathlib
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rapierworld
+
+DATA = pathlib.Path(__file__).parent / "data"
+GOLDEN = pathlib.Path(__file__).parent.parent / "env" / "tests" / "data" / "golden_trajectories.txt"
+TASKS = rapierworld.TASKS
+MODULES = (None, "reach", "pull-lever")
+
+
+def golden_action(t: int) -> np.ndarray:
+    """Action t of the golden sequence (env/tests/golden.rs), computed in float32."""
+    k = np.array([(t * 7 + j * 13) % 21 for j in range(4)], dtype=np.float32)
+    return k / np.float32(10.0) - np.float32(1.0)
+
+
+class Fnv:
+    """FNV-1a 64, as env/tests/golden.rs computes it."""
+
+    def __init__(self) -> None:
+        self.h = 0xCBF29CE484222325
+
+    def eat(self, data: bytes) -> None:
+        h = self.h
+        for b in data:
+            h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+        self.h = h
+
+
+def random_actions(n: int, seed: int, scale: float = 1.0) -> np.ndarray:
+    return (np.random.default_rng(seed).uniform(-scale, scale, size=(n, 4))).astype(np.float32)
+
+
+@pytest.fixture(params=TASKS)
+def task(request) -> str:
+    return request.param
+
+
+def make(task: str, **kwargs) -> gym.Env:
+    return gym.make(rapierworld.env_id(task), **kwargs)

@@ -1,0 +1,86 @@
+"""Same seed and actions give bit-identical trajectories through Python, equal to the Rust crate's."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import rapierworld
+from rapierworld import _native
+from conftest import GOLDEN, MODULES, Fnv, golden_action, make, random_actions
+
+
+def rollout_python(task, seed, actions, **kwargs):
+    env = make(task, **kwargs)
+    obs, _ = env.reset(seed=seed)
+    observations, rewards, infos = [obs], [], []
+    for a in actions:
+        obs, reward, terminated, truncated, info = env.step(a)
+        observations.append(obs)
+        rewards.append(reward)
+        infos.append(info)
+    return np.array(observations), np.array(rewards), infos
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_same_seed_same_actions_is_bit_identical(task, module):
+    actions = random_actions(300, seed=1)
+    o1, r1, i1 = rollout_python(task, 42, actions, module=module)
+    o2, r2, i2 = rollout_python(task, 42, actions, module=module)
+    assert o1.tobytes() == o2.tobytes()
+    assert r1.tobytes() == r2.tobytes()
+    assert i1 == i2
+    o3, _, _ = rollout_python(task, 43, actions, module=module)
+    assert o1.tobytes() != o3.tobytes()
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_python_env_equals_the_rust_rollout(task, module):
+    # mix random and scripted actions so that the hand reaches and moves the object
+    actions = random_actions(400, seed=2)
+    env = make(task, module=module)
+    obs, _ = env.reset(seed=8)
+    for t in range(len(actions)):
+        if t % 4:
+            actions[t] = rapierworld.scripted_action(task, obs, module)
+        obs, *_ = env.step(actions[t])
+    o_py, r_py, _ = rollout_python(task, 8, actions, module=module)
+    o_rs, r_rs, term, trunc = _native.rollout(task, 8, actions, module=module)
+    assert o_rs.shape == (401, 39) and o_rs.dtype == np.float32
+    assert o_py.tobytes() == o_rs.tobytes()
+    assert r_py.tobytes() == r_rs.tobytes()
+    assert not term.any() and not trunc.any()
+
+
+def test_python_reproduces_the_rust_crates_golden_trajectories():
+    """env/tests/golden.rs checks the same file against the Rust crate compiled on its own."""
+    lines = [l.split() for l in GOLDEN.read_text().splitlines() if not l.startswith("#")]
+    assert len(lines) == 4
+    for task, seed, steps, obs_hash, rew_hash, ret in lines:
+        env = make(task)
+        obs_h, rew_h = Fnv(), Fnv()
+        obs, _ = env.reset(seed=int(seed))
+        obs_h.eat(obs.tobytes())
+        total = 0.0
+        for t in range(int(steps)):
+            obs, reward, *_ = env.step(golden_action(t))
+            obs_h.eat(obs.tobytes())
+            rew_h.eat(np.float64(reward).tobytes())
+            total += reward
+        assert f"{obs_h.h:016x}" == obs_hash, task
+        assert f"{rew_h.h:016x}" == rew_hash, task
+        assert f"{total:.12f}" == ret
+
+
+def test_unseeded_reset_continues_the_stream_and_history_does_not_leak():
+    env = make("window-open")
+    first, _ = env.reset(seed=5)
+    second, _ = env.reset()
+    env2 = make("window-open")
+    env2.reset(seed=5)
+    # a different amount of stepping before the unseeded reset does not change it
+    for a in random_actions(37, seed=0):
+        env2.step(a)
+    again, _ = env2.reset()
+    assert second.tobytes() == again.tobytes()
+    assert first.tobytes() != second.tobytes()

@@ -1,0 +1,133 @@
+"""Registration, spaces, metadata, info contents and the Gymnasium/SB3 env checkers."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import rapierworld
+from conftest import MODULES, TASKS, make, random_actions
+
+INFO_FLOATS = (
+    "success", "near_object", "grasp_success", "grasp_reward", "in_place_reward", "obj_to_target",
+    "unscaled_reward", "task_success", "reach_reward", "pull_reward", "reach_success",
+)
+
+
+def test_every_id_is_registered():
+    for task in TASKS:
+        spec = gym.spec(rapierworld.env_id(task))
+        assert spec.max_episode_steps == 500
+        assert spec.vector_entry_point is not None
+    assert gym.spec("RapierWorld/MT1").max_episode_steps == 500
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_make_every_task_and_module(task, module):
+    env = make(task, module=module)
+    u = env.unwrapped
+    assert isinstance(u, rapierworld.RapierWorldEnv)
+    assert (u.task, u.module) == (task, module)
+    assert u.metadata["render_modes"] == ["rgb_array"] and u.metadata["render_fps"] == 80
+    assert env.observation_space.shape == (39,) and env.observation_space.dtype == np.float32
+    assert np.all(np.isfinite(env.observation_space.low)) and np.all(np.isfinite(env.observation_space.high))
+    assert env.action_space == gym.spaces.Box(-1, 1, (4,), np.float32)
+    obs, info = env.reset(seed=3)
+    assert obs.dtype == np.float32 and obs.shape == (39,) and info == {}
+    assert env.observation_space.contains(obs)
+    # random actions at twice the bounds (clipped by the env) keep observations inside the space
+    for a in random_actions(200, seed=4, scale=2.0):
+        obs, reward, terminated, truncated, info = env.step(a)
+        assert env.observation_space.contains(obs), obs
+        assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
+        assert set(info) == set(INFO_FLOATS) | {"active_module"}
+        assert all(type(info[k]) is float for k in INFO_FLOATS)
+        assert info["active_module"] in ("reach", "pull-lever")
+        if module is not None:
+            assert info["active_module"] == module
+            assert 0.0 <= reward <= 1.0
+        else:
+            assert 0.0 <= reward <= 10.0 and reward == info["unscaled_reward"]
+
+
+def test_episode_is_truncated_at_500_steps(task):
+    env = make(task)
+    env.reset(seed=0)
+    a = np.zeros(4, np.float32)
+    for t in range(1, 501):
+        _, _, terminated, truncated, _ = env.step(a)
+        assert not terminated
+        assert truncated == (t == 500)
+
+
+def test_terminate_on_success_ends_the_episode_at_the_first_success():
+    env = make("drawer-open", terminate_on_success=True)
+    obs, _ = env.reset(seed=1)
+    for t in range(500):
+        obs, _, terminated, truncated, info = env.step(rapierworld.scripted_action("drawer-open", obs))
+        assert terminated == (info["success"] == 1.0)
+        if terminated:
+            break
+    assert terminated and t < 200
+
+
+def test_scripted_controller_solves_every_task_through_gymnasium(task):
+    env = make(task)
+    obs, _ = env.reset(seed=5)
+    first = None
+    for t in range(500):
+        obs, _, _, _, info = env.step(rapierworld.scripted_action(task, obs))
+        if info["success"] and first is None:
+            first = t + 1
+    assert first is not None and first < 150
+    assert info["success"] == 1.0
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_gymnasium_check_env_without_warnings(task, module):
+    env = make(task, module=module).unwrapped
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env)
+
+
+def test_gymnasium_check_env_rgb_array_and_mt1():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(make("drawer-close", render_mode="rgb_array", width=48, height=32).unwrapped)
+        check_env(gym.make("RapierWorld/MT1", env_name="window-open-v3", seed=7).unwrapped)
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_stable_baselines3_check_env(module):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(make("window-open", module=module), warn=True)
+
+
+def test_action_space_seeding_follows_gymnasium():
+    env = make("drawer-open")
+    env.action_space.seed(11)
+    a = env.action_space.sample()
+    env.action_space.seed(11)
+    assert np.array_equal(a, env.action_space.sample())
+    # reset(seed) seeds np_random as gymnasium.Env does
+    env.reset(seed=9)
+    x = env.unwrapped.np_random.random()
+    env.reset(seed=9)
+    assert env.unwrapped.np_random.random() == x
+
+
+def test_reward_modes_and_goal_visibility():
+    env = make("window-open", reward_mode="modular")
+    obs, _ = env.reset(seed=0)
+    _, reward, _, _, info = env.step(np.zeros(4, np.float32))
+    assert 0.0 <= reward < 5.0 and reward != info["unscaled_reward"]  # staged: still in the reach stage
+    hidden = make("window-open", goal_observable=False)
+    obs, _ = hidden.reset(seed=0)
+    assert np.all(obs[36:] == 0.0)

@@ -1,0 +1,71 @@
+"""rgb_array rendering (Rust ray casting through parry) and the video command."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import warnings
+
+import imageio.v2 as imageio
+import numpy as np
+import pytest
+
+import rapierworld
+from conftest import make
+
+
+def test_render_shape_dtype_and_content(task):
+    env = make(task, render_mode="rgb_array", width=96, height=64)
+    env.reset(seed=0)
+    img = env.render()
+    assert img.shape == (64, 96, 3) and img.dtype == np.uint8
+    # a lit scene, not a blank frame: many distinct colours, table and background both present
+    assert len(np.unique(img.reshape(-1, 3), axis=0)) > 50
+    assert img.std() > 10
+
+
+def test_two_different_states_give_different_images(task):
+    env = make(task, render_mode="rgb_array", width=80, height=80)
+    obs, _ = env.reset(seed=0)
+    before = env.render()
+    assert np.array_equal(before, env.render())  # same state, same image
+    for _ in range(120):
+        obs, *_ = env.step(rapierworld.scripted_action(task, obs))
+    after = env.render()
+    changed = np.any(before != after, axis=2).mean()
+    assert changed > 0.005, changed
+
+
+def test_default_size_is_metaworlds_480():
+    env = make("window-open", render_mode="rgb_array")
+    env.reset(seed=0)
+    assert env.render().shape == (480, 480, 3)
+
+
+def test_render_errors():
+    env = make("drawer-open")
+    env.reset(seed=0)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        assert env.unwrapped.render() is None
+    assert w
+    raw = rapierworld.RapierWorldEnv("drawer-open", render_mode="rgb_array")
+    with pytest.raises(rapierworld.ResetNeeded):
+        raw.render()
+    with pytest.raises(ValueError):
+        rapierworld.RapierWorldEnv("drawer-open", render_mode="human")
+    with pytest.raises(ValueError):
+        rapierworld.RapierWorldEnv("drawer-open", render_mode="rgb_array", width=0)
+
+
+def test_video_command_writes_a_gif(tmp_path):
+    out = tmp_path / "episode.gif"
+    r = subprocess.run([sys.executable, "-m", "rapierworld.video", "--task", "window-close", "--steps", "40",
+                        "--size", "48", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    frames = imageio.mimread(out)
+    assert len(frames) == 21 and frames[0].shape[:2] == (48, 48)
+    assert not np.array_equal(frames[0], frames[-1])
+    bad = subprocess.run([sys.executable, "-m", "rapierworld.video", "--task", "door-open", "--out", str(out)],
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "unknown task" in bad.stderr
