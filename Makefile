@@ -2,17 +2,44 @@
 CARGO ?= cargo
 PYTHON ?= python3
 VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(VENV)/bin/pip
 
-.PHONY: help test demo bench bench-anchors clean
+.PHONY: help test test-rust test-python python demo bench bench-anchors bench-python clean
 
 help:
-	@echo "make test           build and run the whole test suite (what CI runs)"
+	@echo "make test           the whole test suite (what CI runs): Rust tests, then the Python tests in $(VENV)"
+	@echo "make test-rust      cargo test --workspace --release"
+	@echo "make test-python    build the rapierworld package into $(VENV) (created if missing) and run python_tests/"
+	@echo "make python         create $(VENV) with the rapierworld package and its test dependencies"
 	@echo "make demo           run Meta-World's scripted controllers on the four tasks and print their results"
 	@echo "make bench          criterion benchmarks of step/reset (env crate)"
-	@echo "make bench-anchors  env throughput vs Meta-World (MuJoCo) and envpool, same machine, same run"
+	@echo "make bench-anchors  Rust env throughput vs Meta-World (MuJoCo) and envpool, same machine, same run"
+	@echo "make bench-python   Gymnasium env / vector env throughput vs Meta-World and envpool, same run"
 
-test:
+test: test-rust test-python
+
+test-rust:
 	$(CARGO) test --workspace --release
+
+# The virtual environment: the package's dependencies and the test extras (torch comes with
+# stable-baselines3: a few minutes and ~6 GB the first time). Rebuilt when pyproject.toml changes.
+$(VENV)/.deps: bindings/pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+	$(PIP) install -q "./bindings[test]"
+	touch $@
+
+# The anchors of the speed comparisons (Meta-World, envpool).
+$(VENV)/.bench: $(VENV)/.deps
+	$(PIP) install -q "./bindings[bench]"
+	touch $@
+
+python: $(VENV)/.deps
+	$(PIP) install -q --no-deps --force-reinstall ./bindings
+
+test-python: python
+	cd python_tests && ../$(PY) -m pytest -q -p no:cacheprovider .
 
 demo:
 	$(CARGO) run --release -p rapierworld-env --example scripted -- 20
@@ -20,14 +47,12 @@ demo:
 bench:
 	$(CARGO) bench -p rapierworld-env --bench step
 
-$(VENV)/.anchors:
-	$(PYTHON) -m venv $(VENV)
-	$(VENV)/bin/pip install -q "metaworld>=3.0" "envpool>=1.2" numpy
-	touch $@
-
-bench-anchors: $(VENV)/.anchors
+bench-anchors: $(VENV)/.bench
 	$(CARGO) build --release -p rapierworld-env --examples
-	$(VENV)/bin/python benches/env_anchors.py --rust target/release/examples/speed
+	$(PY) benches/env_anchors.py --rust target/release/examples/speed
+
+bench-python: $(VENV)/.bench python
+	$(PY) benches/python_anchors.py
 
 clean:
 	$(CARGO) clean
