@@ -23,8 +23,8 @@ def _check_render(render_mode: str | None, width: int, height: int) -> None:
     if render_mode not in (None, "rgb_array"):
         raise InvalidArgument(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
     for name, v in (("width", width), ("height", height)):
-        if not isinstance(v, (int, np.integer)) or not 1 <= v <= 4096:
-            raise InvalidArgument(f"{name} must be an integer in 1..4096, got {v!r}")
+        if not isinstance(v, (int, np.integer)) or not 1 <= v <= 2048:
+            raise InvalidArgument(f"{name} must be an integer in 1..2048, got {v!r}")
 
 
 def _check_options(options: dict[str, Any] | None, allowed: tuple[str, ...] = ()) -> dict[str, Any]:
