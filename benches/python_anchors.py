@@ -17,27 +17,10 @@ import platform
 import statistics
 import sys
 import time
-import warnings
 
 import numpy as np
 
-TASKS = ["drawer-open", "drawer-close", "window-open", "window-close"]
-ENVPOOL_IDS = {
-    "drawer-open": "MetaWorld/DrawerOpen-v3",
-    "drawer-close": "MetaWorld/DrawerClose-v3",
-    "window-open": "MetaWorld/WindowOpen-v3",
-    "window-close": "MetaWorld/WindowClose-v3",
-}
-
-
-def time_loop(step, reset, actions, horizon=500):
-    reset()
-    t0 = time.perf_counter()
-    for i, a in enumerate(actions):
-        step(a)
-        if (i + 1) % horizon == 0:
-            reset()
-    return len(actions) / (time.perf_counter() - t0)
+from env_anchors import ENVPOOL_IDS, TASKS, metaworld_rate, time_loop  # same protocol, same code
 
 
 def median_rate(fn, runs):
@@ -45,13 +28,7 @@ def median_rate(fn, runs):
 
 
 def metaworld_single(task, actions, runs):
-    import gymnasium as gym
-    import metaworld  # noqa: F401  (registers the ids)
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # Meta-World's out-of-bounds observation warnings
-        env = gym.make("Meta-World/MT1", env_name=f"{task}-v3", seed=0)
-        return median_rate(lambda: time_loop(env.step, env.reset, actions), runs)
+    return median_rate(lambda: metaworld_rate(task, actions), runs)
 
 
 def envpool_make(task, num_envs, num_threads):
