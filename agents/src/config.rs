@@ -1,0 +1,183 @@
+//! Hyperparameters. [`SacConfig::default`] is stable-baselines3's SAC default (the baseline is
+//! apples to apples); [`SacConfig::paper`] is the HASAC paper's Table 1 where it applies to SAC.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::AgentError;
+use crate::replay::EliteThreshold;
+
+/// SAC hyperparameters (names as in stable-baselines3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SacConfig {
+    /// Units per hidden layer (actor and critics).
+    pub hidden: usize,
+    /// Hidden layers (actor and critics). Supported shapes: 2×64, 2×256, 3×256.
+    pub layers: usize,
+    /// Adam learning rate of actor, critics and entropy coefficient.
+    pub learning_rate: f64,
+    pub gamma: f64,
+    /// Polyak coefficient of the target critics: θ' ← τ θ + (1 − τ) θ'.
+    pub tau: f64,
+    pub batch_size: usize,
+    pub buffer_size: usize,
+    /// Env steps of uniform random actions before learning starts.
+    pub learning_starts: u64,
+    /// Env steps between updates, and gradient steps per update.
+    pub train_freq: u64,
+    pub gradient_steps: usize,
+    /// Initial entropy coefficient α (learned when `auto_entropy`).
+    pub ent_coef_init: f64,
+    pub auto_entropy: bool,
+    /// Target entropy; None = −|A| = −4.
+    pub target_entropy: Option<f64>,
+    pub target_update_interval: usize,
+    /// Step the two critics' updates on two threads (results are identical either way).
+    pub parallel_critics: bool,
+}
+
+impl Default for SacConfig {
+    /// stable-baselines3 2.x `SAC` defaults: net_arch [256, 256], lr 3e-4, buffer 1e6, learning_starts 100,
+    /// batch 256, τ 0.005, γ 0.99, train_freq 1, gradient_steps 1, ent_coef "auto" (init 1.0),
+    /// target_entropy "auto" (−|A|), target_update_interval 1.
+    fn default() -> Self {
+        Self {
+            hidden: 256,
+            layers: 2,
+            learning_rate: 3e-4,
+            gamma: 0.99,
+            tau: 0.005,
+            batch_size: 256,
+            buffer_size: 1_000_000,
+            learning_starts: 100,
+            train_freq: 1,
+            gradient_steps: 1,
+            ent_coef_init: 1.0,
+            auto_entropy: true,
+            target_entropy: None,
+            target_update_interval: 1,
+            parallel_critics: true,
+        }
+    }
+}
+
+impl SacConfig {
+    /// The HASAC paper's Table 1 where it applies to SAC: Adam, 3 hidden layers of 256 ReLU units,
+    /// learning rate 1e-3 (actor and critic), γ = 0.98, buffer 1e6. Kept from SAC: batch 256 (Table 1's
+    /// 1e4 belongs to its HER-style epoch/cycle schedule, 40 batches per cycle, not to one update per
+    /// env step), τ, automatic entropy. Not applicable to SAC and left out (DDPG/HER settings):
+    /// random-action probability 0.3, Gaussian noise 0.2, action L2 1.0, observation and normalised
+    /// clipping. See docs/agents.md.
+    pub fn paper() -> Self {
+        Self { hidden: 256, layers: 3, learning_rate: 1e-3, gamma: 0.98, ..Self::default() }
+    }
+
+    /// A named preset: "sb3" (the default) or "paper".
+    pub fn preset(name: &str) -> Result<Self, AgentError> {
+        match name {
+            "sb3" | "default" => Ok(Self::default()),
+            "paper" => Ok(Self::paper()),
+            other => Err(AgentError::Config(format!("unknown preset '{other}': expected 'sb3' or 'paper'"))),
+        }
+    }
+
+    pub fn target_entropy(&self) -> f64 {
+        self.target_entropy.unwrap_or(-(rapierworld_env::ACT_DIM as f64))
+    }
+
+    pub fn validate(&self) -> Result<(), AgentError> {
+        let err = |m: String| Err(AgentError::Config(m));
+        if !matches!((self.layers, self.hidden), (2, 64) | (2, 256) | (3, 256)) {
+            return err(format!(
+                "network shape {}x{} is not built in: use 2x64, 2x256 (stable-baselines3) or 3x256 (paper)",
+                self.layers, self.hidden
+            ));
+        }
+        if !(self.learning_rate > 0.0 && self.learning_rate.is_finite()) {
+            return err(format!("learning_rate must be positive, got {}", self.learning_rate));
+        }
+        if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.tau) {
+            return err(format!("gamma and tau must be in [0, 1], got {} and {}", self.gamma, self.tau));
+        }
+        if self.batch_size == 0 || self.buffer_size == 0 || self.train_freq == 0 || self.gradient_steps == 0 {
+            return err("batch_size, buffer_size, train_freq and gradient_steps must be positive".into());
+        }
+        if self.target_update_interval == 0 {
+            return err("target_update_interval must be positive".into());
+        }
+        if !(self.ent_coef_init > 0.0 && self.ent_coef_init.is_finite()) {
+            return err(format!("ent_coef_init must be positive, got {}", self.ent_coef_init));
+        }
+        Ok(())
+    }
+}
+
+/// HASAC's elite replay buffer D_e.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EliteConfig {
+    pub capacity: usize,
+    pub threshold: EliteThreshold,
+    /// Fraction of every batch drawn from D_e (when it is not empty).
+    pub fraction: f64,
+}
+
+impl Default for EliteConfig {
+    /// ζ = the 0.9-quantile of the last 10 000 rewards, 25% of each batch elite, D_e of 1e5.
+    fn default() -> Self {
+        Self { capacity: 100_000, threshold: EliteThreshold::Quantile { q: 0.9, window: 10_000 }, fraction: 0.25 }
+    }
+}
+
+/// HASAC's curriculum (docs/hasac.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HasacConfig {
+    pub sac: SacConfig,
+    pub elite: EliteConfig,
+    /// Task order (default: the paper's window-open, window-close, drawer-open, drawer-close).
+    pub tasks: Vec<String>,
+    /// Fractions of each task's env-step budget spent on the "reach" and "pull-lever" modules; the rest
+    /// goes to the full task. Module steps count against the budget.
+    pub reach_fraction: f64,
+    pub pull_fraction: f64,
+}
+
+impl Default for HasacConfig {
+    fn default() -> Self {
+        Self {
+            sac: SacConfig::default(),
+            elite: EliteConfig::default(),
+            tasks: ["window-open", "window-close", "drawer-open", "drawer-close"].map(String::from).to_vec(),
+            reach_fraction: 0.25,
+            pull_fraction: 0.25,
+        }
+    }
+}
+
+impl HasacConfig {
+    pub fn validate(&self) -> Result<(), AgentError> {
+        self.sac.validate()?;
+        if self.tasks.is_empty() {
+            return Err(AgentError::Config("HASAC needs at least one task".into()));
+        }
+        for t in &self.tasks {
+            t.parse::<rapierworld_env::Task>()?;
+        }
+        let (r, p) = (self.reach_fraction, self.pull_fraction);
+        if !(r > 0.0 && p > 0.0 && r + p < 1.0) {
+            return Err(AgentError::Config(format!(
+                "module fractions must be positive and leave steps for the task: reach {r} + pull {p} < 1"
+            )));
+        }
+        if !(0.0..=1.0).contains(&self.elite.fraction) || self.elite.capacity == 0 {
+            return Err(AgentError::Config("elite fraction must be in [0, 1] and capacity positive".into()));
+        }
+        if let EliteThreshold::Quantile { q, window } = self.elite.threshold {
+            if !(0.0..=1.0).contains(&q) || window == 0 {
+                return Err(AgentError::Config("elite quantile must be in [0, 1] with a positive window".into()));
+            }
+        }
+        Ok(())
+    }
+}

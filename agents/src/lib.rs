@@ -1,0 +1,22 @@
+//! # rapierworld-agents
+//!
+//! SAC (as stable-baselines3 implements it) and HASAC (Hyper-Actor Soft Actor-Critic, the reading in
+//! docs/hasac.md) with dfdx on the CPU, programming against `rapierworld_env::Env` only; their replay
+//! and elite buffers, a generic training loop with periodic evaluation, safetensors checkpoints,
+//! metrics.csv / summary.json logs with transfer metrics, and the `rapierworld` CLI.
+
+pub mod agent;
+pub mod checkpoint;
+pub mod config;
+pub mod error;
+pub mod hasac;
+pub mod metrics;
+pub mod nets;
+pub mod replay;
+pub mod sac;
+pub mod train;
+
+pub use agent::{Agent, Policy};
+pub use config::{EliteConfig, HasacConfig, SacConfig};
+pub use error::AgentError;
+pub use train::{evaluate, train, EvalResult, Summary, TrainSpec};

@@ -1,0 +1,127 @@
+//! Checkpoints: round trip, atomic writes, and clear errors for corrupt or mismatched files.
+
+use std::path::Path;
+
+use rapierworld_agents::checkpoint::{load_policy, load_sac_into, save_actor, save_sac, Header, Loaded};
+use rapierworld_agents::config::SacConfig;
+use rapierworld_agents::replay::{Replay, Transition};
+use rapierworld_agents::sac::Sac;
+use rapierworld_agents::{AgentError, Policy};
+use rapierworld_env::rng::Rng;
+
+fn cfg() -> SacConfig {
+    SacConfig { hidden: 64, layers: 2, batch_size: 32, learning_starts: 50, ..SacConfig::default() }
+}
+
+fn trained_agent() -> Sac<64, 1> {
+    let mut sac = Sac::<64, 1>::new(cfg(), Replay::plain(1000), 5);
+    let mut rng = Rng::seed_from_u64(1);
+    for _ in 0..120 {
+        let o: Vec<f32> = (0..39).map(|_| rng.next_f64() as f32).collect();
+        let a = sac.explore(&o);
+        sac.observe(&Transition { obs: &o, action: &a, reward: rng.next_f64() as f32, next_obs: &o, terminated: false }).unwrap();
+    }
+    assert!(sac.learner.updates > 0);
+    sac
+}
+
+fn header() -> Header {
+    Header::new("sac", "agent", &cfg(), "drawer-open", Some("reach"), 5)
+}
+
+fn probe_obs() -> Vec<Vec<f32>> {
+    let mut rng = Rng::seed_from_u64(9);
+    (0..8).map(|_| (0..39).map(|_| rng.next_f64() as f32).collect()).collect()
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("rw-ckpt-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn err_text(r: Result<impl Sized, AgentError>) -> String {
+    match r {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn round_trip_gives_the_same_actions_and_counters() {
+    let dir = tmp("roundtrip");
+    let path = dir.join("agent.safetensors");
+    let sac = trained_agent();
+    save_sac(&sac, &path, &header()).unwrap();
+    // no temporary file left behind
+    let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("agent.safetensors")]);
+
+    let mut fresh = Sac::<64, 1>::new(cfg(), Replay::plain(10), 99);
+    let ck = Loaded::read(&path).unwrap();
+    assert_eq!(ck.header.kind, "sac");
+    assert_eq!(ck.header.num_timesteps, 120);
+    load_sac_into(&ck, &mut fresh).unwrap();
+    assert_eq!(fresh.num_timesteps, sac.num_timesteps);
+    assert_eq!(fresh.learner.updates, sac.learner.updates);
+    assert_eq!(fresh.learner.log_alpha, sac.learner.log_alpha);
+    let (mut policy, h) = load_policy(&path, 0).unwrap();
+    assert_eq!(h.task, "drawer-open");
+    for o in probe_obs() {
+        let a = sac.learner.act(&o, true);
+        assert_eq!(a, fresh.learner.act(&o, true));
+        assert_eq!(a, policy.act(&o, true));
+        assert!(a.iter().all(|x| x.abs() < 1.0));
+    }
+    // an actor-only file loads as a policy with the same actions
+    let p2 = dir.join("policy.safetensors");
+    save_actor(&sac.learner.actor, &p2, &header()).unwrap();
+    let (mut policy2, h2) = load_policy(&p2, 0).unwrap();
+    assert_eq!(h2.kind, "policy");
+    for o in probe_obs() {
+        assert_eq!(sac.learner.act(&o, true), policy2.act(&o, true));
+    }
+    // but it cannot resume a whole agent
+    let msg = err_text(load_sac_into(&Loaded::read(&p2).unwrap(), &mut fresh));
+    assert!(msg.contains("'policy' checkpoint"), "{msg}");
+}
+
+fn corrupt(path: &Path) -> String {
+    err_text(Loaded::read(path))
+}
+
+#[test]
+fn corrupt_and_mismatched_files_give_clear_errors() {
+    let dir = tmp("corrupt");
+    let good = dir.join("good.safetensors");
+    save_sac(&trained_agent(), &good, &header()).unwrap();
+    let bytes = std::fs::read(&good).unwrap();
+
+    let garbage = dir.join("garbage.safetensors");
+    std::fs::write(&garbage, b"this is not a checkpoint").unwrap();
+    assert!(corrupt(&garbage).contains("not a safetensors file or corrupt"), "{}", corrupt(&garbage));
+
+    let truncated = dir.join("truncated.safetensors");
+    std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(corrupt(&truncated).contains("corrupt"), "{}", corrupt(&truncated));
+
+    let flipped = dir.join("flipped.safetensors");
+    let mut b = bytes.clone();
+    b[0] ^= 0xFF; // the header length
+    std::fs::write(&flipped, &b).unwrap();
+    assert!(corrupt(&flipped).contains("corrupt"));
+
+    let foreign = dir.join("foreign.safetensors");
+    let data: Vec<u8> = vec![0; 16];
+    let view = safetensors::tensor::TensorView::new(safetensors::Dtype::F32, vec![4], &data).unwrap();
+    std::fs::write(&foreign, safetensors::serialize([("x", view)], &None).unwrap()).unwrap();
+    assert!(corrupt(&foreign).contains("no RapierWorld header"), "{}", corrupt(&foreign));
+
+    let missing = dir.join("missing.safetensors");
+    assert!(corrupt(&missing).contains("missing.safetensors"));
+
+    // a 2x64 agent cannot be loaded into a 2x256 one
+    let mut big = Sac::<256, 1>::new(SacConfig::default(), Replay::plain(10), 0);
+    let msg = err_text(load_sac_into(&Loaded::read(&good).unwrap(), &mut big));
+    assert!(msg.contains("network shape mismatch"), "{msg}");
+}

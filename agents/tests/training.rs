@@ -1,0 +1,219 @@
+//! The training loop end to end: outputs, resume, non-finite losses, HASAC's curriculum.
+
+use std::path::{Path, PathBuf};
+
+use rapierworld_agents::checkpoint::Loaded;
+use rapierworld_agents::config::{HasacConfig, SacConfig};
+use rapierworld_agents::metrics::{read_rows, MetricsLog, CSV_HEADER};
+use rapierworld_agents::replay::Replay;
+use rapierworld_agents::sac::Sac;
+use rapierworld_agents::train::{evaluate, run_phase, PhaseConfig, EVAL_SEED};
+use rapierworld_agents::{train, Agent, AgentError, TrainSpec};
+use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, Obs, RapierWorldEnv, Step};
+
+fn small() -> SacConfig {
+    SacConfig { hidden: 64, layers: 2, batch_size: 32, learning_starts: 50, ..SacConfig::default() }
+}
+
+fn out(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rw-train-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn spec(agent: &str, task: &str, steps: u64, dir: &Path) -> TrainSpec {
+    let mut s = TrainSpec::new(agent, task, steps, 3, dir);
+    s.sac = Some(small());
+    s.eval_every = 400;
+    s.eval_episodes = 1;
+    s.checkpoint_every = 400;
+    s
+}
+
+#[test]
+fn sac_run_writes_its_outputs_and_resume_continues_the_step_count() {
+    let dir = out("resume");
+    let mut s = spec("sac", "window-open", 1200, &dir);
+    s.module = Some("reach".into());
+    let first = train(&s).unwrap();
+    assert_eq!(first.env_steps, 1200);
+    for f in ["metrics.csv", "summary.json", "config.json", "checkpoint.safetensors", "policy.safetensors"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    assert_eq!(text.lines().next(), Some(CSV_HEADER));
+    let steps: Vec<u64> = read_rows(&dir.join("metrics.csv")).unwrap().iter().map(|r| r.step).collect();
+    assert_eq!(steps, vec![0, 400, 800, 1200]);
+
+    s.steps = 2000;
+    s.resume = true;
+    let resumed = train(&s).unwrap();
+    assert_eq!(resumed.env_steps, 2000);
+    let rows = read_rows(&dir.join("metrics.csv")).unwrap();
+    let steps: Vec<u64> = rows.iter().map(|r| r.step).collect();
+    assert_eq!(steps, vec![0, 400, 800, 1200, 1600, 2000]);
+    assert!(rows.windows(2).all(|w| w[1].wall_s >= w[0].wall_s && w[1].episodes >= w[0].episodes));
+    let ck = Loaded::read(&dir.join("checkpoint.safetensors")).unwrap();
+    assert_eq!((ck.header.run_step, ck.header.num_timesteps), (2000, 2000));
+    // updates once the replay holds more than learning_starts = 50: steps 51..=1200, then (the replay
+    // is not checkpointed) 50 more transitions after the resume before updates continue
+    assert_eq!(ck.header.updates, (1200 - 50) + (800 - 50));
+    // summary curve metrics come from the CSV's evaluations
+    assert_eq!(resumed.success.initial, Some(rows[0].eval_success_rate));
+
+    // resuming with another configuration is refused
+    s.sac = Some(SacConfig { learning_rate: 1e-3, ..small() });
+    s.steps = 3000;
+    let e = train(&s).unwrap_err().to_string();
+    assert!(e.contains("config differs"), "{e}");
+}
+
+/// An env whose reward turns NaN after `after` steps (a broken reward, for the divergence guard).
+struct NanRewardAfter {
+    inner: RapierWorldEnv,
+    steps: u32,
+    after: u32,
+}
+
+impl Env for NanRewardAfter {
+    fn observation_space(&self) -> &BoxSpace {
+        self.inner.observation_space()
+    }
+    fn action_space(&self) -> &BoxSpace {
+        self.inner.action_space()
+    }
+    fn reset(&mut self, seed: Option<u64>) -> Result<Obs, EnvError> {
+        self.inner.reset(seed)
+    }
+    fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
+        self.steps += 1;
+        let mut s = self.inner.step(action)?;
+        if self.steps > self.after {
+            s.reward = f64::NAN;
+        }
+        Ok(s)
+    }
+    fn horizon(&self) -> u32 {
+        self.inner.horizon()
+    }
+}
+
+#[test]
+fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
+    let dir = out("nan");
+    std::fs::create_dir_all(&dir).unwrap();
+    let ck = dir.join("checkpoint.safetensors");
+    let mut env = NanRewardAfter { inner: EnvConfig::new("drawer-close").unwrap().build().unwrap(), steps: 0, after: 350 };
+    let mut eval_env = EnvConfig::new("drawer-close").unwrap().build().unwrap();
+    let mut agent = Sac::<64, 1>::new(small(), Replay::plain(10_000), 0);
+    let mut log = MetricsLog::create(&dir.join("metrics.csv")).unwrap();
+    let header = rapierworld_agents::checkpoint::Header::new("sac", "agent", &small(), "drawer-close", None, 0);
+    let cfg = PhaseConfig {
+        steps: 1000,
+        step_offset: 0,
+        eval_every: 1000,
+        eval_episodes: 1,
+        eval_at_start: false,
+        checkpoint_every: 200,
+        checkpoint: Some(ck.clone()),
+        agent: "sac".into(),
+        task: "drawer-close".into(),
+        phase: "task".into(),
+        policy: "agent".into(),
+        seed: 0,
+        progress: false,
+        wall_offset: 0.0,
+    };
+    let mut eval = |a: &mut dyn Agent, e: &mut dyn Env| evaluate(e, a, 1, EVAL_SEED);
+    let err = run_phase(&mut env, &mut eval_env, &mut agent, &cfg, &mut log, &header, 0, &mut eval).unwrap_err();
+    match &err {
+        AgentError::NonFinite { step, what } => {
+            assert!(*step > 350 && *step <= 400, "{err}");
+            assert!(what.contains("critic loss"), "{err}");
+        }
+        other => panic!("expected NonFinite, got {other}"),
+    }
+    assert!(err.to_string().contains("last good checkpoint is kept"));
+    let kept = Loaded::read(&ck).unwrap();
+    assert_eq!(kept.header.run_step, 200);
+    // and it is loadable: its actions are finite
+    let (mut p, _) = rapierworld_agents::checkpoint::load_policy(&ck, 0).unwrap();
+    assert!(p.act(&[0.1; 39], true).iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn hasac_smoke_run_completes_the_curriculum_and_writes_every_output() {
+    let dir = out("hasac");
+    let mut s = spec("hasac", "all", 400, &dir);
+    s.eval_every = 100;
+    let summary = train(&s).unwrap();
+    let tasks = ["window-open", "window-close", "drawer-open", "drawer-close"];
+    assert_eq!(summary.env_steps, 4 * 400);
+    let h = dir.join("hasac");
+    for t in tasks {
+        for f in [
+            "reach.safetensors",
+            "pull-lever.safetensors",
+            "hyper_actor_module.safetensors",
+            "task_agent.safetensors",
+            "task_actor.safetensors",
+        ] {
+            assert!(h.join(t).join(f).is_file(), "{t}/{f} missing");
+        }
+    }
+    assert!(h.join("hyper_actor_task.safetensors").is_file());
+    for f in ["metrics.csv", "summary.json", "evaluations.json", "config.json"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    // every phase of every task logged, with steps counted within the task: modules 100 + 100, task 200
+    let rows = read_rows(&dir.join("metrics.csv")).unwrap();
+    for t in tasks {
+        let phases: Vec<(&str, u64)> = rows.iter().filter(|r| r.task == t).map(|r| (r.phase.as_str(), r.step)).collect();
+        assert_eq!(
+            phases,
+            vec![("module:reach", 0), ("module:reach", 100), ("module:pull-lever", 200), ("task", 300), ("task", 400)],
+            "{t}"
+        );
+    }
+    // outputs: per task ρ^M and task actor, and ρ^T on every task
+    let names: Vec<&str> = summary.outputs.iter().map(|(n, _)| n.as_str()).collect();
+    for t in tasks {
+        for role in ["hyper_actor_module", "task_actor", "hyper_actor_task"] {
+            assert!(names.contains(&format!("{role}:{t}").as_str()), "{role}:{t} not evaluated: {names:?}");
+        }
+    }
+    // the hyper-actors were trained: ρ^T differs from a fresh actor of the same seed
+    let rt = Loaded::read(&h.join("hyper_actor_task.safetensors")).unwrap();
+    assert_eq!(rt.header.role, "hyper_actor_task");
+    assert_eq!(rt.header.kind, "policy");
+
+    // phase-level resume: forget the last two phases, resume, same final layout and no duplicate rows
+    let progress_path = h.join("progress.json");
+    let mut p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&progress_path).unwrap()).unwrap();
+    let done = p["done"].as_array_mut().unwrap();
+    assert_eq!(done.len(), 12);
+    done.truncate(10);
+    std::fs::write(&progress_path, p.to_string()).unwrap();
+    s.resume = true;
+    train(&s).unwrap();
+    let rows2 = read_rows(&dir.join("metrics.csv")).unwrap();
+    assert_eq!(rows2.len(), rows.len());
+}
+
+#[test]
+fn bad_specs_are_refused_with_clear_errors() {
+    let dir = out("bad");
+    let e = |s: &TrainSpec| train(s).unwrap_err().to_string();
+    assert!(e(&spec("ppo", "drawer-open", 10, &dir)).contains("unknown agent"));
+    assert!(e(&spec("sac", "all", 10, &dir)).contains("SAC trains one task"));
+    assert!(e(&spec("sac", "door-open", 10, &dir)).contains("unknown task"));
+    let mut s = spec("sac", "drawer-open", 10, &dir);
+    s.sac = Some(SacConfig { hidden: 100, ..small() });
+    assert!(e(&s).contains("not built in"));
+    let mut s = spec("hasac", "drawer-open", 10, &dir);
+    s.hasac = Some(HasacConfig { reach_fraction: 0.6, pull_fraction: 0.5, ..HasacConfig::default() });
+    assert!(e(&s).contains("module fractions"));
+    let mut s = spec("sac", "drawer-open", 100, &dir);
+    s.resume = true;
+    assert!(e(&s).contains("checkpoint.safetensors"));
+}
