@@ -209,9 +209,9 @@ impl<const H: usize, const R: usize> Learner<H, R> {
 
         // 3. soft Bellman target
         let (a_next, logp_next) = self.actor.sample(next_obs.clone(), &dev);
-        let q_next = self.targets[0]
-            .q(next_obs.clone(), a_next.clone())
-            .minimum(self.targets[1].q(next_obs, a_next));
+        let [t0, t1] = &self.targets;
+        let (qt0, qt1) = self.pair(|| t0.q(next_obs.clone(), a_next.clone()), || t1.q(next_obs.clone(), a_next.clone()));
+        let q_next = qt0.minimum(qt1);
         let v_next = q_next - logp_next * alpha as f32;
         let not_done: Vec<f32> = b.done.iter().map(|d| (1.0 - d) * self.cfg.gamma as f32).collect();
         let target = self.column(&b.reward) + self.column(&not_done) * v_next;
@@ -231,12 +231,31 @@ impl<const H: usize, const R: usize> Learner<H, R> {
         };
         let critic_loss = r0? + r1?;
 
-        // 5. actor against the updated critics
-        let q0 = self.critics[0].q_traced(obs.clone(), a_pi.with_empty_tape());
-        let q1 = self.critics[1].q_traced(obs.clone(), a_pi);
-        let loss = (logp * alpha as f32 - q0.minimum(q1)).mean();
-        let actor_loss = finite(loss.array(), "actor loss")?;
-        let mut grads = loss.backward();
+        // 5. actor against the updated critics. The two critics' passes are independent, so each runs
+        //    on its own thread and returns Q_i(s, a_π) and ∂Q_i/∂a at a_π; the actor is then
+        //    backpropagated through the surrogate mean(α log π) + Σ a_π ⊙ G with G = −∂ min_i Q_i/∂a / n,
+        //    whose gradient in φ is exactly that of mean[α log π − min_i Q_i(s, a_π)].
+        let a_vals = a_pi.as_vec();
+        let [c0, c1] = &self.critics;
+        let ((q0, g0), (q1, g1)) = self.pair(
+            || q_and_action_grad(c0, &obs, &a_vals, &dev),
+            || q_and_action_grad(c1, &obs, &a_vals, &dev),
+        );
+        let mut g = vec![0.0f32; n * ACT_DIM];
+        let mut min_q_sum = 0.0f64;
+        for r in 0..n {
+            // torch.min keeps the first on ties
+            let (q, src) = if q0[r] <= q1[r] { (q0[r], &g0) } else { (q1[r], &g1) };
+            min_q_sum += f64::from(q);
+            for j in 0..ACT_DIM {
+                g[r * ACT_DIM + j] = -src[r * ACT_DIM + j] / n as f32;
+            }
+        }
+        let g_t: NetBatch<ACT_DIM> = self.tensor(n, &g);
+        let logp_mean = logp.with_empty_tape().mean().array();
+        let surrogate = (logp * alpha as f32).mean() + (a_pi * g_t).sum();
+        let actor_loss = finite((alpha * f64::from(logp_mean) - min_q_sum / n as f64) as f32, "actor loss")?;
+        let mut grads = surrogate.backward();
         self.actor_opt.0.update(&mut self.actor.net, &grads).map_err(|e| format!("actor update: {e:?}"))?;
         self.actor.net.zero_grads(&mut grads);
         self.actor_grads = Some(grads);
@@ -256,6 +275,15 @@ impl<const H: usize, const R: usize> Learner<H, R> {
             }
         }
         Ok(UpdateStats { critic_loss, actor_loss, ent_coef: alpha, hyper_loss })
+    }
+
+    /// Runs two independent computations, on two threads if `parallel_critics`.
+    fn pair<A: Send, B: Send>(&self, a: impl FnOnce() -> A + Send, b: impl FnOnce() -> B + Send) -> (A, B) {
+        if self.cfg.parallel_critics {
+            rayon::join(a, b)
+        } else {
+            (a(), b())
+        }
     }
 
     /// The action for one observation: tanh(μ) if `deterministic`, a sample otherwise.
@@ -281,6 +309,21 @@ fn critic_step<const H: usize, const R: usize>(
     critic.net.zero_grads(&mut g);
     *grads = Some(g);
     Ok(value)
+}
+
+/// Q(s, a) of one critic for a batch, and ∂Q/∂a (rows of 4), at the given action values.
+fn q_and_action_grad<const H: usize, const R: usize>(
+    critic: &Critic<H, R>,
+    obs: &NetBatch<OBS_DIM>,
+    a: &[f32],
+    dev: &Dev,
+) -> (Vec<f32>, Vec<f32>) {
+    let n = obs.shape().0;
+    let leaf: NetBatch<ACT_DIM> = dev.tensor_from_vec(a.to_vec(), (n, Const::<ACT_DIM>));
+    let q = critic.q_traced(obs.clone(), leaf.clone().traced(Gradients::leaky()));
+    let q_vals = q.with_empty_tape().as_vec();
+    let grads = q.sum().backward();
+    (q_vals, grads.get(&leaf).as_vec())
 }
 
 /// One action of `actor` for one observation.
@@ -347,5 +390,51 @@ impl<const H: usize, const R: usize> Sac<H, R> {
             self.last_stats = Some(self.learner.gradient_step(&self.batch, self.hyper.as_mut())?);
         }
         Ok(self.last_stats)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nets::flatten;
+
+    /// The surrogate actor loss of step 5 gives the same actor update as backpropagating
+    /// mean[α log π − min_i Q_i(s, a_π)] through the critics in one graph.
+    #[test]
+    fn surrogate_actor_gradient_equals_the_direct_one() {
+        let cfg = SacConfig { hidden: 64, layers: 2, ..SacConfig::default() };
+        let n = 48;
+        let mut rng = Rng::seed_from_u64(11);
+        let obs_v: Vec<f32> = (0..n * OBS_DIM).map(|_| rng.next_f64() as f32).collect();
+        let learner = Learner::<64, 1>::new(cfg.clone(), 3);
+        let alpha = 0.37f32;
+        let run = |direct: bool| -> Vec<f32> {
+            let dev = Dev::seed_from_u64(5); // same noise ε in both variants
+            let mut actor = learner.actor.clone();
+            let mut opt = dfdx::optim::Sgd::new(&actor.net, dfdx::optim::SgdConfig { lr: 1.0, momentum: None, weight_decay: None });
+            let obs: NetBatch<OBS_DIM> = dev.tensor_from_vec(obs_v.clone(), (n, Const::<OBS_DIM>));
+            let (a_pi, logp) = actor.sample_traced(obs.clone().traced(actor.net.alloc_grads()), &dev);
+            let grads = if direct {
+                let q0 = learner.critics[0].q_traced(obs.clone(), a_pi.with_empty_tape());
+                let q1 = learner.critics[1].q_traced(obs.clone(), a_pi);
+                (logp * alpha - q0.minimum(q1)).mean().backward()
+            } else {
+                let a_vals = a_pi.as_vec();
+                let (q0, g0) = q_and_action_grad(&learner.critics[0], &obs, &a_vals, &dev);
+                let (q1, g1) = q_and_action_grad(&learner.critics[1], &obs, &a_vals, &dev);
+                let g: Vec<f32> = (0..n * ACT_DIM)
+                    .map(|k| -(if q0[k / ACT_DIM] <= q1[k / ACT_DIM] { g0[k] } else { g1[k] }) / n as f32)
+                    .collect();
+                let g_t: NetBatch<ACT_DIM> = dev.tensor_from_vec(g, (n, Const::<ACT_DIM>));
+                ((logp * alpha).mean() + (a_pi * g_t).sum()).backward()
+            };
+            // SGD with lr 1: the parameter change is the gradient itself
+            opt.update(&mut actor.net, &grads).unwrap();
+            flatten(&actor.net)
+        };
+        let (a, b) = (run(true), run(false));
+        let max = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+        assert!(max < 1e-5, "max gradient difference {max}");
+        assert_ne!(a, flatten(&learner.actor.net), "the update moved nothing");
     }
 }

@@ -550,6 +550,106 @@ fn rollout<'py>(
     })
 }
 
+// ---------------------------------------------------------------------------------------------
+// Agents
+
+fn agent_err(e: rapierworld_agents::AgentError) -> PyErr {
+    use rapierworld_agents::AgentError as A;
+    match e {
+        A::Env(e) => env_err(e),
+        A::Config(m) => raise(Kind::InvalidArgument, format!("invalid agent configuration: {m}")),
+        A::Checkpoint { .. } => raise(Kind::InvalidArgument, e.to_string()),
+        A::Io { .. } => pyo3::exceptions::PyOSError::new_err(e.to_string()),
+        A::NonFinite { .. } => raise(Kind::PhysicsDiverged, e.to_string()),
+    }
+}
+
+/// The SAC configuration of a preset ("sb3" or "paper"), as JSON.
+#[pyfunction]
+fn sac_config_json(preset: &str) -> PyResult<String> {
+    guarded(|| {
+        let c = rapierworld_agents::SacConfig::preset(preset).map_err(agent_err)?;
+        serde_json::to_string(&c).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    })
+}
+
+/// HASAC's default curriculum configuration, as JSON.
+#[pyfunction]
+fn hasac_config_json() -> PyResult<String> {
+    serde_json::to_string(&rapierworld_agents::HasacConfig::default()).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// Trains an agent from a JSON `TrainSpec` (see `rapierworld.agents.train`), with the GIL released.
+/// Returns summary.json's content.
+#[pyfunction]
+fn train_json(py: Python<'_>, spec: &str) -> PyResult<String> {
+    guarded(|| {
+        let spec: rapierworld_agents::TrainSpec =
+            serde_json::from_str(spec).map_err(|e| raise(Kind::InvalidArgument, format!("invalid training spec: {e}")))?;
+        let summary = py
+            .detach(|| catch_unwind(AssertUnwindSafe(|| rapierworld_agents::train(&spec))))
+            .map_err(|p| env_err(panic_to_error(p)))?
+            .map_err(agent_err)?;
+        serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    })
+}
+
+/// A trained policy loaded from a checkpoint.
+#[pyclass(module = "rapierworld._native", name = "Policy")]
+struct PyPolicy {
+    policy: std::sync::Mutex<Box<dyn rapierworld_agents::Policy>>,
+    header: String,
+    obs: Vec<f32>,
+}
+
+#[pymethods]
+impl PyPolicy {
+    #[new]
+    #[pyo3(signature = (path, seed=0))]
+    fn new(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
+        guarded(|| {
+            let (policy, header) = rapierworld_agents::checkpoint::load_policy(&path, seed).map_err(agent_err)?;
+            let header = serde_json::to_string(&header).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            Ok(Self { policy: std::sync::Mutex::new(policy), header, obs: Vec::with_capacity(OBS_DIM) })
+        })
+    }
+
+    /// The checkpoint's JSON header.
+    #[getter]
+    fn header_json(&self) -> &str {
+        &self.header
+    }
+
+    /// The action for one observation (39 floats): tanh(μ) if deterministic, else a sample.
+    #[pyo3(signature = (obs, deterministic=true))]
+    fn act<'py>(&mut self, py: Python<'py>, obs: &Bound<'py, PyAny>, deterministic: bool) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        guarded(|| {
+            read_f32(obs, &[OBS_DIM], "obs", &mut self.obs)?;
+            if let Some(i) = self.obs.iter().position(|x| !x.is_finite()) {
+                return Err(raise(Kind::InvalidArgument, format!("obs component {i} is not finite")));
+            }
+            let mut p = self.policy.lock().unwrap_or_else(|e| e.into_inner());
+            Ok(PyArray1::from_slice(py, &p.act(&self.obs, deterministic)))
+        })
+    }
+
+    /// Deterministic evaluation on a task (module None = the whole task); returns JSON.
+    #[pyo3(signature = (task, module=None, episodes=10))]
+    fn evaluate_json(&mut self, py: Python<'_>, task: &str, module: Option<&str>, episodes: usize) -> PyResult<String> {
+        guarded(|| {
+            let mut env = make_config(task, module, "metaworld", false, 500, true)?.build().map_err(env_err)?;
+            let policy = &self.policy;
+            let r = py
+                .detach(|| {
+                    let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
+                    rapierworld_agents::evaluate(&mut env, p.as_mut(), episodes, rapierworld_agents::train::EVAL_SEED)
+                })
+                .map_err(agent_err)?;
+            serde_json::to_string(&r).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+        })
+    }
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -565,5 +665,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rollout, m)?)?;
     m.add_function(wrap_pyfunction!(_register_errors, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
+    m.add_class::<PyPolicy>()?;
+    m.add_function(wrap_pyfunction!(sac_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(hasac_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(train_json, m)?)?;
     Ok(())
 }

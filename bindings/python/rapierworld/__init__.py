@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import gymnasium
 
-from . import _native
+from . import _native, agents
 from .envs import RapierWorldEnv, RapierWorldMT1Env
 from .errors import (
     EpisodeOver,

@@ -1,0 +1,85 @@
+"""Training throughput, side by side in one run: Rust SAC (dfdx) against stable-baselines3 SAC (PyTorch) on the same
+RapierWorld task, env steps per second with one gradient step per env step.
+
+    make bench-train            # or: python benches/train_throughput.py [--layers 3 --hidden 256 --steps 1500]
+
+Both: batch 256, networks L x H (default 3 x 256, the paper's), Adam, automatic entropy, RapierWorld drawer-open
+(the same Rust dynamics), 2 threads (torch.set_num_threads(2); Rust: rayon's pool of 2 plus the critic threads).
+The rate is measured after the warm-up: stable-baselines3 between env steps W and W + N with a callback; Rust as
+N / (T(W + N) - T(W)) from two runs with the same seed (the warm-up and the evaluation at step 0 cancel). Median of
+--runs repetitions.
+"""
+import argparse
+import statistics
+import tempfile
+import time
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import SAC
+from stable_baselines3.common.callbacks import BaseCallback
+
+import rapierworld
+from rapierworld import agents
+
+
+class Clock(BaseCallback):
+    def __init__(self, start, end):
+        super().__init__()
+        self.start, self.end, self.t = start, end, {}
+
+    def _on_step(self):
+        if self.num_timesteps in (self.start, self.end):
+            self.t[self.num_timesteps] = time.perf_counter()
+        return True
+
+
+def sb3_rate(task, warmup, n, layers, hidden, seed):
+    env = gym.make(rapierworld.env_id(task))
+    model = SAC("MlpPolicy", env, batch_size=256, learning_starts=warmup, seed=seed, device="cpu", verbose=0,
+                policy_kwargs=dict(net_arch=[hidden] * layers))
+    clock = Clock(warmup, warmup + n)
+    model.learn(total_timesteps=warmup + n, callback=clock)
+    return n / (clock.t[warmup + n] - clock.t[warmup])
+
+
+def rust_time(task, steps, warmup, layers, hidden, seed):
+    with tempfile.TemporaryDirectory() as out:
+        t = time.perf_counter()
+        agents.train("sac", task, steps, seed, out, sac=dict(layers=layers, hidden=hidden, learning_starts=warmup),
+                     eval_every=10**9, eval_episodes=1, checkpoint_every=10**9, progress=False)
+        return time.perf_counter() - t
+
+
+def rust_rate(task, warmup, n, layers, hidden, seed):
+    return n / (rust_time(task, warmup + n, warmup, layers, hidden, seed) - rust_time(task, warmup, warmup, layers, hidden, seed))
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--task", default="drawer-open")
+    p.add_argument("--layers", type=int, default=3)
+    p.add_argument("--hidden", type=int, default=256)
+    p.add_argument("--warmup", type=int, default=500)
+    p.add_argument("--steps", type=int, default=1500, help="measured env steps (each with one gradient step)")
+    p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--threads", type=int, default=2)
+    args = p.parse_args()
+    torch.set_num_threads(args.threads)
+    rs, sb = [], []
+    for r in range(args.runs):
+        rs.append(rust_rate(args.task, args.warmup, args.steps, args.layers, args.hidden, r))
+        sb.append(sb3_rate(args.task, args.warmup, args.steps, args.layers, args.hidden, r))
+    rust, sb3 = statistics.median(rs), statistics.median(sb)
+    print(f"task {args.task}, networks {args.layers}x{args.hidden}, batch 256, 1 gradient step per env step, "
+          f"{args.steps} measured steps after {args.warmup} warm-up, torch {torch.__version__} on {args.threads} threads, "
+          f"median of {args.runs}\n")
+    print("| agent | env steps/s (median) | runs | vs stable-baselines3 |")
+    print("|---|---|---|---|")
+    print(f"| stable-baselines3 SAC (PyTorch) | {sb3:.1f} | {', '.join(f'{x:.1f}' for x in sb)} | 1.00x |")
+    print(f"| RapierWorld SAC (Rust, dfdx) | {rust:.1f} | {', '.join(f'{x:.1f}' for x in rs)} | {rust / sb3:.2f}x |")
+
+
+if __name__ == "__main__":
+    main()
