@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 
-.PHONY: help test test-rust test-python python demo bench bench-anchors bench-python clean
+.PHONY: help test test-rust test-python python demo bench bench-anchors bench-python bench-train clean
 
 help:
 	@echo "make test           the whole test suite (what CI runs): Rust tests, then the Python tests in $(VENV)"
@@ -16,6 +16,7 @@ help:
 	@echo "make bench          criterion benchmarks of step/reset (env crate)"
 	@echo "make bench-anchors  Rust env throughput vs Meta-World (MuJoCo) and envpool, same machine, same run"
 	@echo "make bench-python   Gymnasium env / vector env throughput vs Meta-World and envpool, same run"
+	@echo "make bench-train    Rust SAC vs stable-baselines3 SAC training throughput, same run"
 
 test: test-rust test-python
 
@@ -53,6 +54,9 @@ bench-anchors: $(VENV)/.bench
 
 bench-python: $(VENV)/.bench python
 	$(PY) benches/python_anchors.py
+
+bench-train: python
+	$(PY) benches/train_throughput.py
 
 clean:
 	$(CARGO) clean
