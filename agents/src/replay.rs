@@ -130,14 +130,17 @@ impl ReplayBuffer {
     }
 }
 
+/// Rewards a quantile threshold needs before it is first set.
+pub const ELITE_MIN_REWARDS: usize = 1000;
+
 /// How the elite threshold ζ is set.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EliteThreshold {
     /// A fixed reward: r > ζ goes to the elite buffer.
     Absolute(f64),
-    /// The q-quantile of the last `window` rewards (recomputed every window/16 pushes; nothing is
-    /// elite until the window is full).
+    /// The q-quantile of the last `window` rewards: first set once min(window, 1000) rewards are seen
+    /// (nothing is elite before), then recomputed every window/16 pushes.
     Quantile { q: f64, window: usize },
 }
 
@@ -263,11 +266,14 @@ impl EliteState {
             self.recent_next = (self.recent_next + 1) % window;
             self.recent_len = (self.recent_len + 1).min(window);
             self.since_update += 1;
-            if self.recent_len == window && self.since_update >= (window / 16).max(1) {
+            // ζ is first set once min(window, 1000) rewards are seen (short runs get elite data too),
+            // then refreshed every window/16 pushes over the rewards in the window
+            let warm = self.recent_len >= window.min(ELITE_MIN_REWARDS);
+            if warm && (self.current.is_infinite() || self.since_update >= (window / 16).max(1)) {
                 self.since_update = 0;
                 self.scratch.clear();
-                self.scratch.extend_from_slice(&self.recent);
-                let k = ((window - 1) as f64 * q).round() as usize;
+                self.scratch.extend_from_slice(&self.recent[..self.recent_len]);
+                let k = ((self.recent_len - 1) as f64 * q).round() as usize;
                 let (_, v, _) = self.scratch.select_nth_unstable_by(k, f32::total_cmp);
                 self.current = f64::from(*v);
             }
@@ -347,6 +353,20 @@ mod tests {
         assert_eq!(rp.elite_threshold(), Some(89.0));
         rp.push(&t(95.0, &o));
         rp.push(&t(50.0, &o));
+        assert_eq!(rp.elite().unwrap().len(), 1);
+    }
+
+    #[test]
+    fn elite_quantile_starts_before_a_long_window_fills() {
+        let mut rp = Replay::with_elite(5000, 5000, EliteThreshold::Quantile { q: 0.9, window: 10_000 }, 0.5);
+        let o = [0.0; OBS_DIM];
+        for i in 0..999 {
+            rp.push(&t(i as f32, &o));
+        }
+        assert_eq!(rp.elite_threshold(), Some(f64::INFINITY));
+        rp.push(&t(999.0, &o));
+        assert_eq!(rp.elite_threshold(), Some(899.0)); // 0.9-quantile of 0..=999
+        rp.push(&t(950.0, &o));
         assert_eq!(rp.elite().unwrap().len(), 1);
     }
 

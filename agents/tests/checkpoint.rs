@@ -6,7 +6,7 @@ use rapierworld_agents::checkpoint::{load_policy, load_sac_into, save_actor, sav
 use rapierworld_agents::config::SacConfig;
 use rapierworld_agents::replay::{Replay, Transition};
 use rapierworld_agents::sac::Sac;
-use rapierworld_agents::{AgentError, Policy};
+use rapierworld_agents::AgentError;
 use rapierworld_env::rng::Rng;
 
 fn cfg() -> SacConfig {
