@@ -29,11 +29,11 @@ use crate::agent::{ActorPolicy, Agent, Policy};
 use crate::checkpoint::{self, Header, Loaded};
 use crate::config::HasacConfig;
 use crate::error::AgentError;
-use crate::metrics::{read_rows, CurveMetrics, MetricsLog, Row};
+use crate::metrics::{read_rows, CurveMetrics, MetricsLog};
 use crate::nets::{Actor, Critic, Dev};
 use crate::replay::Replay;
 use crate::sac::{HyperActor, Learner, Sac};
-use crate::train::{curves, env_config, evaluate, run_phase, write_json, EvalResult, PhaseConfig, PhaseReport, Summary, TrainSpec, EVAL_SEED};
+use crate::train::{curves, env_config, evaluate, row_eval, run_phase, write_json, EvalResult, PhaseConfig, PhaseReport, Summary, TrainSpec, EVAL_SEED};
 
 const MODULES: [Module; 2] = [Module::Reach, Module::PullLever];
 
@@ -295,16 +295,6 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
     };
     write_json(&out.join("summary.json"), &summary)?;
     Ok(summary)
-}
-
-fn row_eval(r: &Row) -> (u64, EvalResult) {
-    (r.step, EvalResult {
-        episodes: 0,
-        mean_return: r.eval_return,
-        success_rate: r.eval_success_rate,
-        mean_first_success: r.eval_first_success.is_finite().then_some(r.eval_first_success),
-        ..Default::default()
-    })
 }
 
 /// Whether `path` holds a finished HASAC run (summary.json present).

@@ -61,14 +61,9 @@ where
 }
 
 /// The actor π(a|s): helpers over the dfdx module.
+#[derive(Clone)]
 pub struct Actor<const H: usize, const R: usize> {
     pub net: ActorNet<H, R>,
-}
-
-impl<const H: usize, const R: usize> Clone for Actor<H, R> {
-    fn clone(&self) -> Self {
-        Self { net: self.net.clone() }
-    }
 }
 
 impl<const H: usize, const R: usize> Actor<H, R> {
@@ -98,14 +93,9 @@ impl<const H: usize, const R: usize> Actor<H, R> {
 }
 
 /// One soft Q network Q(s, a).
+#[derive(Clone)]
 pub struct Critic<const H: usize, const R: usize> {
     pub net: CriticNet<H, R>,
-}
-
-impl<const H: usize, const R: usize> Clone for Critic<H, R> {
-    fn clone(&self) -> Self {
-        Self { net: self.net.clone() }
-    }
 }
 
 impl<const H: usize, const R: usize> Critic<H, R> {

@@ -301,6 +301,17 @@ pub(crate) fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<(), AgentEr
     std::fs::write(&tmp, s).and_then(|_| std::fs::rename(&tmp, path)).map_err(|e| AgentError::io(path, e))
 }
 
+/// The evaluation recorded in a metrics.csv row (per-episode lists are not in the CSV).
+pub(crate) fn row_eval(r: &Row) -> (u64, EvalResult) {
+    (r.step, EvalResult {
+        episodes: 0,
+        mean_return: r.eval_return,
+        success_rate: r.eval_success_rate,
+        mean_first_success: r.eval_first_success.is_finite().then_some(r.eval_first_success),
+        ..Default::default()
+    })
+}
+
 /// Curves of a run's evaluations: (success points, return points).
 pub(crate) fn curves(evals: &[(u64, EvalResult)]) -> (Vec<Point>, Vec<Point>) {
     (
@@ -362,18 +373,7 @@ fn train_sac_shaped<const H: usize, const R: usize>(
         checkpoint::load_sac_into(&ck, &mut agent)?;
         let (log, rows) = MetricsLog::resume(&out.join("metrics.csv"), ck.header.run_step)?;
         let wall = rows.last().map_or(0.0, |r| r.wall_s);
-        let evals: Vec<(u64, EvalResult)> = rows
-            .iter()
-            .map(|r| {
-                (r.step, EvalResult {
-                    episodes: spec.eval_episodes,
-                    mean_return: r.eval_return,
-                    success_rate: r.eval_success_rate,
-                    mean_first_success: r.eval_first_success.is_finite().then_some(r.eval_first_success),
-                    ..Default::default()
-                })
-            })
-            .collect();
+        let evals: Vec<(u64, EvalResult)> = rows.iter().map(row_eval).collect();
         (log, ck.header.run_step, ck.header.episodes, wall, evals)
     } else {
         (MetricsLog::create(&out.join("metrics.csv"))?, 0, 0, 0.0, vec![])
