@@ -36,7 +36,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     # the whole pipeline in well under 3 minutes (tests, the README's main job)
     "smoke": dict(tasks=["drawer-open"], agents=list(AGENTS), seeds=2, steps=1500, eval_every=500, eval_episodes=2,
                   sac=dict(hidden=64, layers=2, learning_starts=200, batch_size=64)),
-    # a meaningful result in about an hour on 2 cores
+    # a meaningful result in well under an hour on 2 cores (24 min measured, docs/results.md)
     "quick": dict(tasks=["drawer-open"], agents=list(AGENTS), seeds=3, steps=20_000, eval_every=2000,
                   eval_episodes=10, sac=dict(hidden=256, layers=2, learning_starts=1000, batch_size=256)),
     # the paper-scale study (the paper's networks, all four tasks, 5 seeds)
@@ -412,7 +412,7 @@ def cmd_report(args) -> int:
             v = np.array([m["average_reward"] for m in ms])
             lines.append(f"| {agent} | {len(v)} | {v.mean():.2f} | {v.std(ddof=0):.2f} | {v.max():.2f} | {v.min():.2f} |")
         lines += ["", "Final success and task completion:", "",
-                  "| agent | final success (mean) | 95% CI | IQM | mean first-success step | asymptotic return | "
+                  "| agent | final success (mean) | 95% CI | IQM [95% CI] | mean first-success step | asymptotic return | "
                   "time to 90% success | wall-clock s (mean) | env steps/s |", "|---|---|---|---|---|---|---|---|---|"]
         for agent, ms in sorted(by_agent.items()):
             s = [m["final_success"] for m in ms]
@@ -421,7 +421,8 @@ def cmd_report(args) -> int:
             ttt = [m["time_to_threshold"] for m in ms if m["time_to_threshold"] is not None]
             first = f"{np.mean(fs):.1f}" if fs else "-"
             ttt_s = f"{np.mean(ttt):.0f} ({len(ttt)}/{len(ms)} runs)" if ttt else "never"
-            lines.append(f"| {agent} | {np.mean(s):.2f} | [{lo:.2f}, {hi:.2f}] | {iqm(s):.2f} | {first} | "
+            qlo, qhi = bootstrap_ci(s, stat=iqm)
+            lines.append(f"| {agent} | {np.mean(s):.2f} | [{lo:.2f}, {hi:.2f}] | {iqm(s):.2f} [{qlo:.2f}, {qhi:.2f}] | {first} | "
                          f"{np.mean([m['asymptotic_return'] for m in ms]):.1f} | {ttt_s} | "
                          f"{np.mean([m['wall_s'] for m in ms]):.1f} | {np.mean([m['steps_per_s'] for m in ms]):.1f} |")
         if "sac" in by_agent:
