@@ -3,14 +3,16 @@
 
 use std::path::Path;
 
+use rapierworld_env::rng::Rng;
 use rapierworld_env::ACT_DIM;
 
 use crate::checkpoint::{self, Header};
 use crate::config::SacConfig;
 use crate::error::AgentError;
-use crate::nets::{Actor, Dev};
+use crate::mlp::{self, Acts, Layout};
+use crate::nets::Actor;
 use crate::replay::{Replay, Transition};
-use crate::sac::{act_with, HyperActor, Sac, UpdateStats};
+use crate::sac::{HyperActor, Sac, UpdateStats};
 
 /// Anything that maps observations to actions.
 pub trait Policy: Send {
@@ -38,15 +40,24 @@ pub trait Agent: Policy {
     }
 }
 
-/// A trained actor used for evaluation (its own device, so its noise stream is its own).
+/// A trained actor used for evaluation, with its own noise stream.
 pub struct ActorPolicy<const H: usize, const R: usize> {
     pub actor: Actor<H, R>,
-    pub dev: Dev,
+    rng: Rng,
+    layout: Layout,
+    acts: Acts,
+}
+
+impl<const H: usize, const R: usize> ActorPolicy<H, R> {
+    /// The policy of `actor`; `seed` seeds its action noise.
+    pub fn new(actor: Actor<H, R>, seed: u64) -> Self {
+        Self { actor, rng: Rng::seed_from_u64(seed), layout: Actor::<H, R>::layout(), acts: Acts::default() }
+    }
 }
 
 impl<const H: usize, const R: usize> Policy for ActorPolicy<H, R> {
     fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
-        act_with(&self.actor, &self.dev, obs, deterministic)
+        mlp::act(&self.layout, &self.actor.params, obs, deterministic, &mut self.rng, &mut self.acts)
     }
 }
 
@@ -82,7 +93,7 @@ impl<const H: usize, const R: usize> Agent for Sac<H, R> {
 
 impl<const H: usize, const R: usize> Policy for HyperActor<H, R> {
     fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
-        act_with(&self.actor, &self.dev, obs, deterministic)
+        HyperActor::act(self, obs, deterministic)
     }
 }
 

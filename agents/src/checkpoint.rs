@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::agent::{ActorPolicy, Policy};
 use crate::config::SacConfig;
 use crate::error::AgentError;
-use crate::nets::{flatten, unflatten, Actor, Dev};
+use crate::nets::Actor;
 use crate::sac::Sac;
 
 pub const FORMAT: &str = "rapierworld-checkpoint/1";
@@ -147,10 +147,18 @@ impl Loaded {
         Ok(b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect())
     }
 
-    /// Loads tensor `name` into a module's parameters.
-    pub fn load_into<M: dfdx::prelude::TensorCollection<f32, Dev>>(&self, name: &str, m: &mut M) -> Result<(), AgentError> {
+    /// Loads tensor `name` into a flat parameter vector of the same length.
+    pub fn load_into(&self, name: &str, params: &mut Vec<f32>) -> Result<(), AgentError> {
         let v = self.f32s(name)?;
-        unflatten(m, &v).map_err(|e| AgentError::checkpoint(&self.path, format!("tensor '{name}': {e} (network shape mismatch?)")))
+        if v.len() != params.len() {
+            let msg = format!("tensor '{name}': expected {} parameters, found {} (network shape mismatch?)", params.len(), v.len());
+            return Err(AgentError::checkpoint(&self.path, msg));
+        }
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(AgentError::checkpoint(&self.path, format!("tensor '{name}' holds non-finite values")));
+        }
+        *params = v;
+        Ok(())
     }
 
     fn require_kind(&self, kind: &str) -> Result<(), AgentError> {
@@ -177,12 +185,19 @@ pub fn save_sac<const H: usize, const R: usize>(sac: &Sac<H, R>, path: &Path, he
         path,
         &h,
         vec![
-            ("actor", Dtype::F32, f32_bytes(&flatten(&l.actor.net))),
-            ("critic0", Dtype::F32, f32_bytes(&flatten(&l.critics[0].net))),
-            ("critic1", Dtype::F32, f32_bytes(&flatten(&l.critics[1].net))),
-            ("target0", Dtype::F32, f32_bytes(&flatten(&l.targets[0].net))),
-            ("target1", Dtype::F32, f32_bytes(&flatten(&l.targets[1].net))),
+            ("actor", Dtype::F32, f32_bytes(&l.actor.params)),
+            ("critic0", Dtype::F32, f32_bytes(&l.critics[0].params)),
+            ("critic1", Dtype::F32, f32_bytes(&l.critics[1].params)),
+            ("target0", Dtype::F32, f32_bytes(&l.targets[0].params)),
+            ("target1", Dtype::F32, f32_bytes(&l.targets[1].params)),
             ("entropy", Dtype::F64, f64_bytes(&[l.log_alpha, a.m, a.v, a.t as f64])),
+            ("adam_actor_m", Dtype::F32, f32_bytes(&l.actor_adam.m)),
+            ("adam_actor_v", Dtype::F32, f32_bytes(&l.actor_adam.v)),
+            ("adam_critic0_m", Dtype::F32, f32_bytes(&l.critic_adams[0].m)),
+            ("adam_critic0_v", Dtype::F32, f32_bytes(&l.critic_adams[0].v)),
+            ("adam_critic1_m", Dtype::F32, f32_bytes(&l.critic_adams[1].m)),
+            ("adam_critic1_v", Dtype::F32, f32_bytes(&l.critic_adams[1].v)),
+            ("adam_steps", Dtype::F64, f64_bytes(&[l.actor_adam.t, l.critic_adams[0].t, l.critic_adams[1].t].map(|t| t as f64))),
         ],
     )
 }
@@ -191,17 +206,17 @@ pub fn save_sac<const H: usize, const R: usize>(sac: &Sac<H, R>, path: &Path, he
 pub fn save_actor<const H: usize, const R: usize>(actor: &Actor<H, R>, path: &Path, header: &Header) -> Result<(), AgentError> {
     let mut h = header.clone();
     h.kind = "policy".into();
-    write(path, &h, vec![("actor", Dtype::F32, f32_bytes(&flatten(&actor.net)))])
+    write(path, &h, vec![("actor", Dtype::F32, f32_bytes(&actor.params))])
 }
 
 /// Loads a saved SAC agent's networks, entropy state and counters into `sac` (same shape).
 pub fn load_sac_into<const H: usize, const R: usize>(ck: &Loaded, sac: &mut Sac<H, R>) -> Result<(), AgentError> {
     ck.require_kind("sac")?;
     let l = &mut sac.learner;
-    ck.load_into("actor", &mut l.actor.net)?;
+    ck.load_into("actor", &mut l.actor.params)?;
     for i in 0..2 {
-        ck.load_into(&format!("critic{i}"), &mut l.critics[i].net)?;
-        ck.load_into(&format!("target{i}"), &mut l.targets[i].net)?;
+        ck.load_into(&format!("critic{i}"), &mut l.critics[i].params)?;
+        ck.load_into(&format!("target{i}"), &mut l.targets[i].params)?;
     }
     let e = ck.f64s("entropy")?;
     if e.len() != 4 || e.iter().any(|x| !x.is_finite()) {
@@ -211,6 +226,19 @@ pub fn load_sac_into<const H: usize, const R: usize>(ck: &Loaded, sac: &mut Sac<
     l.alpha_opt.m = e[1];
     l.alpha_opt.v = e[2];
     l.alpha_opt.t = e[3] as u64;
+    ck.load_into("adam_actor_m", &mut l.actor_adam.m)?;
+    ck.load_into("adam_actor_v", &mut l.actor_adam.v)?;
+    for i in 0..2 {
+        ck.load_into(&format!("adam_critic{i}_m"), &mut l.critic_adams[i].m)?;
+        ck.load_into(&format!("adam_critic{i}_v"), &mut l.critic_adams[i].v)?;
+    }
+    let t = ck.f64s("adam_steps")?;
+    if t.len() != 3 || t.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+        return Err(AgentError::checkpoint(&ck.path, "tensor 'adam_steps' must hold 3 step counts"));
+    }
+    l.actor_adam.t = t[0] as u64;
+    l.critic_adams[0].t = t[1] as u64;
+    l.critic_adams[1].t = t[2] as u64;
     l.updates = ck.header.updates;
     sac.num_timesteps = ck.header.num_timesteps;
     Ok(())
@@ -221,10 +249,9 @@ pub fn load_policy(path: &Path, seed: u64) -> Result<(Box<dyn Policy>, Header), 
     let ck = Loaded::read(path)?;
     let header = ck.header.clone();
     let policy = crate::with_shape!(&header.config, |H, R| {
-        let dev = Dev::seed_from_u64(seed);
-        let mut actor = Actor::<H, R>::new(&dev);
-        ck.load_into("actor", &mut actor.net)?;
-        Ok(Box::new(ActorPolicy { actor, dev }) as Box<dyn Policy>)
+        let mut actor = Actor::<H, R>::from_params(vec![0.0; Actor::<H, R>::layout().len]).expect("layout length");
+        ck.load_into("actor", &mut actor.params)?;
+        Ok(Box::new(ActorPolicy::new(actor, seed)) as Box<dyn Policy>)
     })?;
     Ok((policy, header))
 }
@@ -232,6 +259,6 @@ pub fn load_policy(path: &Path, seed: u64) -> Result<(Box<dyn Policy>, Header), 
 /// Loads the actor of a checkpoint into `actor` (same shape).
 pub fn load_actor_into<const H: usize, const R: usize>(path: &Path, actor: &mut Actor<H, R>) -> Result<Header, AgentError> {
     let ck = Loaded::read(path)?;
-    ck.load_into("actor", &mut actor.net)?;
+    ck.load_into("actor", &mut actor.params)?;
     Ok(ck.header)
 }

@@ -178,7 +178,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
             } else {
                 let init = last_of_module[mi].clone().or_else(|| prev_in_task.clone());
                 let learner = match init {
-                    Some((actor, critics)) => Learner::from_parts(Dev::seed_from_u64(phase_seed), hc.sac.clone(), actor, critics),
+                    Some((actor, critics)) => Learner::from_parts(phase_seed, hc.sac.clone(), actor, critics),
                     None => Learner::new(hc.sac.clone(), phase_seed),
                 };
                 let mut a = Sac::with_learner(learner, cx.replay(), phase_seed);
@@ -220,7 +220,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
         } else {
             let phase_seed = seed.wrapping_add(1000 * ti as u64 + 500);
             let learner = Learner::from_parts(
-                Dev::seed_from_u64(phase_seed),
+                phase_seed,
                 hc.sac.clone(),
                 hyper_module.actor.clone(),
                 [Critic::new(&Dev::seed_from_u64(phase_seed ^ 1)), Critic::new(&Dev::seed_from_u64(phase_seed ^ 2))],
@@ -244,10 +244,10 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
                 &cx.header("hyper_actor_task", task, None),
             )?;
             // evaluations of this task's outputs
-            let mut pm = ActorPolicy { actor: hyper_module.actor.clone(), dev: dev.clone() };
+            let mut pm = ActorPolicy::new(hyper_module.actor.clone(), seed);
             let rm = evaluate(&mut eval_env, &mut pm, n, EVAL_SEED)?;
             cx.progress.outputs.push((format!("hyper_actor_module:{}", task.name()), rm));
-            let mut pt = ActorPolicy { actor: a.learner.actor.clone(), dev: dev.clone() };
+            let mut pt = ActorPolicy::new(a.learner.actor.clone(), seed);
             let rt = evaluate(&mut eval_env, &mut pt, n, EVAL_SEED)?;
             cx.progress.outputs.push((format!("task_actor:{}", task.name()), rt));
             cx.finish_phase(task, &phase, report)?;
@@ -258,7 +258,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
     let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
     checkpoint::save_actor(&hyper_task.actor, &hyper_task_path, &cx.header("hyper_actor_task", *tasks.last().expect("tasks"), None))?;
     let mut outputs = cx.progress.outputs.clone();
-    let mut pt = ActorPolicy { actor: hyper_task.actor.clone(), dev: dev.clone() };
+    let mut pt = ActorPolicy::new(hyper_task.actor.clone(), seed);
     for &task in tasks {
         let mut env = env_config(task, None).build()?;
         outputs.push((format!("hyper_actor_task:{}", task.name()), evaluate(&mut env, &mut pt, spec.eval_episodes, EVAL_SEED)?));

@@ -11,6 +11,7 @@ pub mod config;
 pub mod error;
 pub mod hasac;
 pub mod metrics;
+pub mod mlp;
 pub mod nets;
 pub mod replay;
 pub mod sac;

@@ -9,23 +9,13 @@
 //! 6. (HASAC) the hyper-actor, when attached, takes the same policy loss against these critics.
 //! 7. Every `target_update_interval` steps: Q'_i ← τ Q_i + (1 − τ) Q'_i.
 
-use dfdx::optim::{Adam, AdamConfig};
-use dfdx::prelude::*;
-
 use rapierworld_env::rng::Rng;
-use rapierworld_env::{ACT_DIM, OBS_DIM};
+use rapierworld_env::ACT_DIM;
 
 use crate::config::SacConfig;
-use crate::nets::{batch, critic_input, Actor, ActorNet, Batch as NetBatch, Column, Critic, CriticNet, Dev, CRITIC_IN};
+use crate::mlp::{self, critic_rows, pair, Acts, Adam, CriticWork, Layout, PolicyPass};
+use crate::nets::{Actor, Critic, Dev};
 use crate::replay::{Batch, Replay, Transition};
-
-/// dfdx's `Adam` carries a `PhantomData<*const M>` marker, which makes it `!Send` although it owns
-/// only gradients (plain `Vec<f32>` buffers). This wrapper restores `Send` so optimisers can move
-/// into the critic threads and agents can live in Python objects.
-pub struct Opt<M>(pub Adam<M, f32, Dev>);
-// SAFETY: `Adam<M, f32, Cpu>` holds an `AdamConfig`, a step counter and two `Gradients<f32, Cpu>`
-// (maps of `Vec<f32>`); the raw pointer is only inside `PhantomData` and never dereferenced.
-unsafe impl<M> Send for Opt<M> {}
 
 /// Adam on one scalar (the log entropy coefficient), as `torch.optim.Adam` computes it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,27 +55,30 @@ pub struct UpdateStats {
     pub hyper_loss: Option<f64>,
 }
 
-fn adam_cfg(lr: f64) -> AdamConfig {
-    AdamConfig { lr, betas: [ScalarAdam::BETA1, ScalarAdam::BETA2], eps: ScalarAdam::EPS, weight_decay: None }
-}
-
-fn finite(v: f32, what: &str) -> Result<f64, String> {
+fn finite(v: f64, what: &str) -> Result<f64, String> {
     if v.is_finite() {
-        Ok(f64::from(v))
+        Ok(v)
     } else {
         Err(format!("{what} ({v})"))
     }
 }
 
+/// Seeds the action-noise stream of a learner or policy from its seed.
+fn noise_rng(seed: u64) -> Rng {
+    Rng::seed_from_u64(seed ^ 0x4E01_5E00_4E01_5E00)
+}
+
 /// An extra actor trained with the policy loss of another learner's critics (HASAC's Hyper-Actor).
 pub struct HyperActor<const H: usize, const R: usize> {
     pub actor: Actor<H, R>,
-    opt: Opt<ActorNet<H, R>>,
-    grads: Option<Gradients<f32, Dev>>,
+    pub adam: Adam,
     /// Gradient steps it has taken.
     pub updates: u64,
-    /// Its own device (its own noise stream when it acts stochastically).
-    pub dev: Dev,
+    /// Its own noise stream.
+    rng: Rng,
+    layout: Layout,
+    pass: PolicyPass,
+    acts: Acts,
 }
 
 impl<const H: usize, const R: usize> HyperActor<H, R> {
@@ -94,75 +87,92 @@ impl<const H: usize, const R: usize> HyperActor<H, R> {
     }
 
     pub fn from_actor(actor: Actor<H, R>, lr: f64) -> Self {
-        let opt = Opt(Adam::new(&actor.net, adam_cfg(lr)));
-        let grads = Some(actor.net.alloc_grads());
-        Self { actor, opt, grads, updates: 0, dev: Dev::seed_from_u64(0x4859_5045) }
+        let layout = Actor::<H, R>::layout();
+        Self {
+            adam: Adam::new(layout.len, lr),
+            actor,
+            updates: 0,
+            rng: noise_rng(0x4859_5045),
+            layout,
+            pass: PolicyPass::default(),
+            acts: Acts::default(),
+        }
     }
 
     /// One step on mean[α log π_h(a|s) − min_i Q_i(s, a)], a ~ π_h(·|s), against `critics`.
-    pub fn update(&mut self, critics: &[Critic<H, R>; 2], obs: &NetBatch<OBS_DIM>, alpha: f64, dev: &Dev) -> Result<f64, String> {
-        let grads = self.grads.take().unwrap_or_else(|| self.actor.net.alloc_grads());
-        let (a, logp) = self.actor.sample_traced(obs.clone().traced(grads), dev);
-        let q0 = critics[0].q_traced(obs.clone(), a.with_empty_tape());
-        let q1 = critics[1].q_traced(obs.clone(), a);
-        let loss = (logp * alpha as f32 - q0.minimum(q1)).mean();
-        let value = finite(loss.array(), "hyper-actor loss")?;
-        let mut grads = loss.backward();
-        self.opt.0.update(&mut self.actor.net, &grads).map_err(|e| format!("hyper-actor update: {e:?}"))?;
-        self.actor.net.zero_grads(&mut grads);
-        self.grads = Some(grads);
+    pub fn update(&mut self, critics: [&[f32]; 2], cl: &Layout, obs: &[f32], rows: usize, alpha: f64, parallel: bool) -> Result<f64, String> {
+        self.pass.draw(&mut self.rng, rows);
+        self.pass.sample(&self.layout, &self.actor.params, obs);
+        let (loss, g) = self.pass.loss_grad(&self.layout, &self.actor.params, obs, cl, critics, alpha as f32, parallel);
+        let loss = finite(loss, "hyper-actor loss")?;
+        self.adam.step(&mut self.actor.params, g);
         self.updates += 1;
-        Ok(value)
+        Ok(loss)
     }
+
+    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
+        mlp::act(&self.layout, &self.actor.params, obs, deterministic, &mut self.rng, &mut self.acts)
+    }
+}
+
+/// The learner's preallocated per-step buffers.
+#[derive(Default)]
+struct Work {
+    pi: PolicyPass,
+    next: PolicyPass,
+    x: Vec<f32>,
+    x_next: Vec<f32>,
+    y: Vec<f32>,
+    critics: [CriticWork; 2],
+    acts: Acts,
 }
 
 /// SAC's networks, optimisers and entropy coefficient.
 pub struct Learner<const H: usize, const R: usize> {
-    pub dev: Dev,
     pub cfg: SacConfig,
     pub actor: Actor<H, R>,
-    actor_opt: Opt<ActorNet<H, R>>,
-    actor_grads: Option<Gradients<f32, Dev>>,
+    pub actor_adam: Adam,
     pub critics: [Critic<H, R>; 2],
     pub targets: [Critic<H, R>; 2],
-    critic_opts: [Opt<CriticNet<H, R>>; 2],
-    critic_grads: [Option<Gradients<f32, Dev>>; 2],
+    pub critic_adams: [Adam; 2],
     pub log_alpha: f64,
     pub alpha_opt: ScalarAdam,
     /// Gradient steps taken.
     pub updates: u64,
+    /// The action-noise stream (training samples and stochastic actions).
+    pub rng: Rng,
+    al: Layout,
+    cl: Layout,
+    work: Work,
 }
 
 impl<const H: usize, const R: usize> Learner<H, R> {
-    /// Fresh networks from `seed` (dfdx's device RNG drives initialisation and action noise).
+    /// Fresh networks from `seed` (dfdx's initialisation from a device seeded with `seed`).
     pub fn new(cfg: SacConfig, seed: u64) -> Self {
         let dev = Dev::seed_from_u64(seed);
         let actor = Actor::new(&dev);
         let critics = [Critic::new(&dev), Critic::new(&dev)];
-        Self::from_parts(dev, cfg, actor, critics)
+        Self::from_parts(seed, cfg, actor, critics)
     }
 
-    /// A learner around given networks (targets start equal to the critics).
-    pub fn from_parts(dev: Dev, cfg: SacConfig, actor: Actor<H, R>, critics: [Critic<H, R>; 2]) -> Self {
+    /// A learner around given networks (targets start equal to the critics); `seed` seeds the noise.
+    pub fn from_parts(seed: u64, cfg: SacConfig, actor: Actor<H, R>, critics: [Critic<H, R>; 2]) -> Self {
+        let (al, cl) = (Actor::<H, R>::layout(), Critic::<H, R>::layout());
         let lr = cfg.learning_rate;
-        let actor_opt = Opt(Adam::new(&actor.net, adam_cfg(lr)));
-        let critic_opts = [Opt(Adam::new(&critics[0].net, adam_cfg(lr))), Opt(Adam::new(&critics[1].net, adam_cfg(lr)))];
-        let actor_grads = Some(actor.net.alloc_grads());
-        let critic_grads = [Some(critics[0].net.alloc_grads()), Some(critics[1].net.alloc_grads())];
-        let targets = critics.clone();
         Self {
             log_alpha: cfg.ent_coef_init.ln(),
             alpha_opt: ScalarAdam::new(lr),
-            dev,
-            cfg,
-            actor,
-            actor_opt,
-            actor_grads,
+            actor_adam: Adam::new(al.len, lr),
+            critic_adams: [Adam::new(cl.len, lr), Adam::new(cl.len, lr)],
+            targets: critics.clone(),
             critics,
-            targets,
-            critic_opts,
-            critic_grads,
+            actor,
+            cfg,
             updates: 0,
+            rng: noise_rng(seed),
+            al,
+            cl,
+            work: Work::default(),
         }
     }
 
@@ -170,168 +180,93 @@ impl<const H: usize, const R: usize> Learner<H, R> {
         self.log_alpha.exp()
     }
 
-    fn tensor<const N: usize>(&self, rows: usize, data: &[f32]) -> NetBatch<N> {
-        let mut t: NetBatch<N> = self.dev.zeros_like(&(rows, Const::<N>));
-        t.copy_from(data);
-        t
-    }
-
-    fn column(&self, data: &[f32]) -> Column {
-        let mut t: Column = self.dev.zeros_like(&(data.len(),));
-        t.copy_from(data);
-        t
+    pub fn critic_layout(&self) -> &Layout {
+        &self.cl
     }
 
     /// One SAC gradient step on `b` (steps 1–7 of the module docs). `Err` names the first non-finite
     /// quantity; the networks may then hold a partial update and should be discarded.
     pub fn gradient_step(&mut self, b: &Batch, hyper: Option<&mut HyperActor<H, R>>) -> Result<UpdateStats, String> {
         let n = b.rows;
-        let dev = self.dev.clone();
-        let obs = self.tensor::<OBS_DIM>(n, &b.obs);
-        let next_obs = self.tensor::<OBS_DIM>(n, &b.next_obs);
+        let par = self.cfg.parallel_critics;
+        let (al, cl) = (&self.al, &self.cl);
+        let w = &mut self.work;
 
-        // 1. actions of the current policy, graph kept for step 5
-        let grads = self.actor_grads.take().unwrap_or_else(|| self.actor.net.alloc_grads());
-        let (a_pi, logp) = self.actor.sample_traced(obs.clone().traced(grads), &dev);
+        // 1 and 3 (sampling part): a_π ~ π(·|s) and a' ~ π(·|s'), noise drawn in this order
+        w.pi.draw(&mut self.rng, n);
+        w.next.draw(&mut self.rng, n);
+        let actor = &self.actor.params;
+        let (pi, next) = (&mut w.pi, &mut w.next);
+        pair(par, || pi.sample(al, actor, &b.obs), || next.sample(al, actor, &b.next_obs));
 
         // 2. entropy coefficient (the value before its update is used below, as stable-baselines3)
-        let alpha = self.alpha();
+        let alpha = self.log_alpha.exp();
         if self.cfg.auto_entropy {
-            let logp_v = logp.as_vec();
-            let mean = logp_v.iter().map(|x| f64::from(*x)).sum::<f64>() / n as f64;
             // d/d log α of −log α · mean(log π + H̄)
-            let g = -(mean + self.cfg.target_entropy());
+            let g = -(w.pi.logp_mean() + self.cfg.target_entropy());
             if !g.is_finite() {
                 return Err(format!("entropy-coefficient gradient ({g})"));
             }
             self.log_alpha += self.alpha_opt.step(g);
         }
 
-        // 3. soft Bellman target
-        let (a_next, logp_next) = self.actor.sample(next_obs.clone(), &dev);
+        // 3. soft Bellman target y = r + γ (1 − d) [min_i Q'_i(s', a') − α log π(a'|s')]
+        critic_rows(&b.next_obs, &w.next.a, n, &mut w.x_next);
+        let [cw0, cw1] = &mut w.critics;
         let [t0, t1] = &self.targets;
-        let (qt0, qt1) = self.pair(|| t0.q(next_obs.clone(), a_next.clone()), || t1.q(next_obs.clone(), a_next.clone()));
-        let q_next = qt0.minimum(qt1);
-        let v_next = q_next - logp_next * alpha as f32;
-        let not_done: Vec<f32> = b.done.iter().map(|d| (1.0 - d) * self.cfg.gamma as f32).collect();
-        let target = self.column(&b.reward) + self.column(&not_done) * v_next;
+        let xn = &w.x_next;
+        let (q0, q1) = pair(par, || cw0.target_q(cl, &t0.params, xn, n), || cw1.target_q(cl, &t1.params, xn, n));
+        w.y.resize(n, 0.0);
+        let gamma = self.cfg.gamma as f32;
+        for r in 0..n {
+            let v = q0[r].min(q1[r]) - alpha as f32 * w.next.logp[r];
+            w.y[r] = b.reward[r] + (1.0 - b.done[r]) * gamma * v;
+        }
 
         // 4. the two critics, independent: one thread each
-        let x = self.tensor::<CRITIC_IN>(n, &critic_input(&b.obs, &b.action, n));
+        critic_rows(&b.obs, &b.action, n, &mut w.x);
+        let (x, y) = (&w.x, &w.y);
         let [c0, c1] = &mut self.critics;
-        let [o0, o1] = &mut self.critic_opts;
-        let [g0, g1] = &mut self.critic_grads;
-        let (r0, r1) = if self.cfg.parallel_critics {
-            rayon::join(
-                || critic_step(c0, o0, g0, x.clone(), target.clone()),
-                || critic_step(c1, o1, g1, x.clone(), target.clone()),
-            )
-        } else {
-            (critic_step(c0, o0, g0, x.clone(), target.clone()), critic_step(c1, o1, g1, x.clone(), target.clone()))
-        };
-        let critic_loss = r0? + r1?;
-
-        // 5. actor against the updated critics. The two critics' passes are independent, so each runs
-        //    on its own thread and returns Q_i(s, a_π) and ∂Q_i/∂a at a_π; the actor is then
-        //    backpropagated through the surrogate mean(α log π) + Σ a_π ⊙ G with G = −∂ min_i Q_i/∂a / n,
-        //    whose gradient in φ is exactly that of mean[α log π − min_i Q_i(s, a_π)].
-        let a_vals = a_pi.as_vec();
-        let [c0, c1] = &self.critics;
-        let ((q0, g0), (q1, g1)) = self.pair(
-            || q_and_action_grad(c0, &obs, &a_vals, &dev),
-            || q_and_action_grad(c1, &obs, &a_vals, &dev),
-        );
-        let mut g = vec![0.0f32; n * ACT_DIM];
-        let mut min_q_sum = 0.0f64;
-        for r in 0..n {
-            // torch.min keeps the first on ties
-            let (q, src) = if q0[r] <= q1[r] { (q0[r], &g0) } else { (q1[r], &g1) };
-            min_q_sum += f64::from(q);
-            for j in 0..ACT_DIM {
-                g[r * ACT_DIM + j] = -src[r * ACT_DIM + j] / n as f32;
+        let [o0, o1] = &mut self.critic_adams;
+        let step = |c: &mut Critic<H, R>, o: &mut Adam, cw: &mut CriticWork| {
+            let loss = cw.loss_grad(cl, &c.params, x, y);
+            if loss.is_finite() {
+                o.step(&mut c.params, &cw.grad);
             }
-        }
-        let g_t: NetBatch<ACT_DIM> = self.tensor(n, &g);
-        let logp_mean = logp.with_empty_tape().mean().array();
-        let surrogate = (logp * alpha as f32).mean() + (a_pi * g_t).sum();
-        let actor_loss = finite((alpha * f64::from(logp_mean) - min_q_sum / n as f64) as f32, "actor loss")?;
-        let mut grads = surrogate.backward();
-        self.actor_opt.0.update(&mut self.actor.net, &grads).map_err(|e| format!("actor update: {e:?}"))?;
-        self.actor.net.zero_grads(&mut grads);
-        self.actor_grads = Some(grads);
+            loss
+        };
+        let (l0, l1) = pair(par, || step(c0, o0, cw0), || step(c1, o1, cw1));
+        let critic_loss = finite(l0 + l1, "critic loss")?;
+
+        // 5. actor against the updated critics, with the sample of step 1
+        let critics = [&self.critics[0].params[..], &self.critics[1].params[..]];
+        let (actor_loss, g) = w.pi.loss_grad(al, &self.actor.params, &b.obs, cl, critics, alpha as f32, par);
+        let actor_loss = finite(actor_loss, "actor loss")?;
+        self.actor_adam.step(&mut self.actor.params, g);
 
         // 6. HASAC's hyper-actor, same loss against the same critics
         let hyper_loss = match hyper {
-            Some(h) => Some(h.update(&self.critics, &obs, alpha, &dev)?),
+            Some(h) => Some(h.update(critics, cl, &b.obs, n, alpha, par)?),
             None => None,
         };
 
         // 7. Polyak averaging of the targets
         self.updates += 1;
         if self.updates % self.cfg.target_update_interval as u64 == 0 {
-            let decay = 1.0 - self.cfg.tau;
+            let tau = self.cfg.tau as f32;
             for (t, c) in self.targets.iter_mut().zip(&self.critics) {
-                t.net.ema(&c.net, decay);
+                for (t, c) in t.params.iter_mut().zip(&c.params) {
+                    *t = *t * (1.0 - tau) + *c * tau;
+                }
             }
         }
         Ok(UpdateStats { critic_loss, actor_loss, ent_coef: alpha, hyper_loss })
     }
 
-    /// Runs two independent computations, on two threads if `parallel_critics`.
-    fn pair<A: Send, B: Send>(&self, a: impl FnOnce() -> A + Send, b: impl FnOnce() -> B + Send) -> (A, B) {
-        if self.cfg.parallel_critics {
-            rayon::join(a, b)
-        } else {
-            (a(), b())
-        }
-    }
-
     /// The action for one observation: tanh(μ) if `deterministic`, a sample otherwise.
-    pub fn act(&self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
-        act_with(&self.actor, &self.dev, obs, deterministic)
+    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
+        mlp::act(&self.al, &self.actor.params, obs, deterministic, &mut self.rng, &mut self.work.acts)
     }
-}
-
-/// ½ mean (Q(s, a) − y)² for one critic, and its Adam step.
-fn critic_step<const H: usize, const R: usize>(
-    critic: &mut Critic<H, R>,
-    opt: &mut Opt<CriticNet<H, R>>,
-    grads: &mut Option<Gradients<f32, Dev>>,
-    x: NetBatch<CRITIC_IN>,
-    target: Column,
-) -> Result<f64, String> {
-    let g = grads.take().unwrap_or_else(|| critic.net.alloc_grads());
-    let q = critic.q_train(x.traced(g));
-    let loss = mse_loss(q, target) * 0.5;
-    let value = finite(loss.array(), "critic loss")?;
-    let mut g = loss.backward();
-    opt.0.update(&mut critic.net, &g).map_err(|e| format!("critic update: {e:?}"))?;
-    critic.net.zero_grads(&mut g);
-    *grads = Some(g);
-    Ok(value)
-}
-
-/// Q(s, a) of one critic for a batch, and ∂Q/∂a (rows of 4), at the given action values.
-fn q_and_action_grad<const H: usize, const R: usize>(
-    critic: &Critic<H, R>,
-    obs: &NetBatch<OBS_DIM>,
-    a: &[f32],
-    dev: &Dev,
-) -> (Vec<f32>, Vec<f32>) {
-    let n = obs.shape().0;
-    let leaf: NetBatch<ACT_DIM> = dev.tensor_from_vec(a.to_vec(), (n, Const::<ACT_DIM>));
-    let q = critic.q_traced(obs.clone(), leaf.clone().traced(Gradients::leaky()));
-    let q_vals = q.with_empty_tape().as_vec();
-    let grads = q.sum().backward();
-    (q_vals, grads.get(&leaf).as_vec())
-}
-
-/// One action of `actor` for one observation.
-pub fn act_with<const H: usize, const R: usize>(actor: &Actor<H, R>, dev: &Dev, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
-    let x: NetBatch<OBS_DIM> = batch(dev, 1, obs.to_vec());
-    let a = if deterministic { actor.mean_action(x) } else { actor.sample(x, dev).0 };
-    let v = a.as_vec();
-    [v[0], v[1], v[2], v[3]]
 }
 
 /// A SAC agent: learner, replay, exploration schedule.
@@ -393,48 +328,3 @@ impl<const H: usize, const R: usize> Sac<H, R> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::nets::flatten;
-
-    /// The surrogate actor loss of step 5 gives the same actor update as backpropagating
-    /// mean[α log π − min_i Q_i(s, a_π)] through the critics in one graph.
-    #[test]
-    fn surrogate_actor_gradient_equals_the_direct_one() {
-        let cfg = SacConfig { hidden: 64, layers: 2, ..SacConfig::default() };
-        let n = 48;
-        let mut rng = Rng::seed_from_u64(11);
-        let obs_v: Vec<f32> = (0..n * OBS_DIM).map(|_| rng.next_f64() as f32).collect();
-        let learner = Learner::<64, 1>::new(cfg.clone(), 3);
-        let alpha = 0.37f32;
-        let run = |direct: bool| -> Vec<f32> {
-            let dev = Dev::seed_from_u64(5); // same noise ε in both variants
-            let mut actor = learner.actor.clone();
-            let mut opt = dfdx::optim::Sgd::new(&actor.net, dfdx::optim::SgdConfig { lr: 1.0, momentum: None, weight_decay: None });
-            let obs: NetBatch<OBS_DIM> = dev.tensor_from_vec(obs_v.clone(), (n, Const::<OBS_DIM>));
-            let (a_pi, logp) = actor.sample_traced(obs.clone().traced(actor.net.alloc_grads()), &dev);
-            let grads = if direct {
-                let q0 = learner.critics[0].q_traced(obs.clone(), a_pi.with_empty_tape());
-                let q1 = learner.critics[1].q_traced(obs.clone(), a_pi);
-                (logp * alpha - q0.minimum(q1)).mean().backward()
-            } else {
-                let a_vals = a_pi.as_vec();
-                let (q0, g0) = q_and_action_grad(&learner.critics[0], &obs, &a_vals, &dev);
-                let (q1, g1) = q_and_action_grad(&learner.critics[1], &obs, &a_vals, &dev);
-                let g: Vec<f32> = (0..n * ACT_DIM)
-                    .map(|k| -(if q0[k / ACT_DIM] <= q1[k / ACT_DIM] { g0[k] } else { g1[k] }) / n as f32)
-                    .collect();
-                let g_t: NetBatch<ACT_DIM> = dev.tensor_from_vec(g, (n, Const::<ACT_DIM>));
-                ((logp * alpha).mean() + (a_pi * g_t).sum()).backward()
-            };
-            // SGD with lr 1: the parameter change is the gradient itself
-            opt.update(&mut actor.net, &grads).unwrap();
-            flatten(&actor.net)
-        };
-        let (a, b) = (run(true), run(false));
-        let max = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
-        assert!(max < 1e-5, "max gradient difference {max}");
-        assert_ne!(a, flatten(&learner.actor.net), "the update moved nothing");
-    }
-}

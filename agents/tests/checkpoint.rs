@@ -51,7 +51,7 @@ fn err_text(r: Result<impl Sized, AgentError>) -> String {
 fn round_trip_gives_the_same_actions_and_counters() {
     let dir = tmp("roundtrip");
     let path = dir.join("agent.safetensors");
-    let sac = trained_agent();
+    let mut sac = trained_agent();
     save_sac(&sac, &path, &header()).unwrap();
     // no temporary file left behind
     let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();

@@ -1,14 +1,17 @@
 //! SAC's arithmetic: squashed-Gaussian log-probability, Polyak averaging, entropy-coefficient updates.
 
-use dfdx::prelude::*;
 use rapierworld_agents::config::SacConfig;
-use rapierworld_agents::nets::{flatten, squash, unflatten, Batch as NetBatch, Dev};
+use rapierworld_agents::mlp::squash;
 use rapierworld_agents::replay::{Batch, Replay, Transition};
 use rapierworld_agents::sac::{Learner, ScalarAdam};
 use rapierworld_env::rng::Rng;
 
-fn tensor(dev: &Dev, rows: usize, v: &[f32]) -> NetBatch<4> {
-    dev.tensor_from_vec(v.to_vec(), (rows, Const::<4>))
+/// `mlp::squash` for `rows` rows: (a, log π).
+fn squashed(mu: &[f32], ls: &[f32], eps: &[f32]) -> (Vec<f32>, Vec<f32>) {
+    let rows = mu.len() / 4;
+    let (mut a, mut logp, mut std) = (vec![0.0; rows * 4], vec![0.0; rows], vec![0.0; rows * 4]);
+    squash(mu, ls, eps, &mut a, &mut logp, &mut std);
+    (a, logp)
 }
 
 /// log of the density of a = tanh(u), u ~ N(μ, σ²), computed independently in f64 with a
@@ -28,15 +31,13 @@ fn numeric_logp(mu: &[f64], log_std: &[f64], eps: &[f64]) -> f64 {
 
 #[test]
 fn tanh_gaussian_log_prob_matches_a_numerical_change_of_variables() {
-    let dev = Dev::seed_from_u64(0);
     let mut rng = Rng::seed_from_u64(7);
     let rows = 64;
     let mut r = |a: f64, b: f64| (a + (b - a) * rng.next_f64()) as f32;
     let mu: Vec<f32> = (0..rows * 4).map(|_| r(-1.5, 1.5)).collect();
     let ls: Vec<f32> = (0..rows * 4).map(|_| r(-2.0, 0.5)).collect();
     let eps: Vec<f32> = (0..rows * 4).map(|_| r(-2.0, 2.0)).collect();
-    let (a, logp) = squash(tensor(&dev, rows, &mu), tensor(&dev, rows, &ls), tensor(&dev, rows, &eps));
-    let (a, logp) = (a.as_vec(), logp.as_vec());
+    let (a, logp) = squashed(&mu, &ls, &eps);
     for i in 0..rows {
         let f = |v: &[f32]| v[i * 4..(i + 1) * 4].iter().map(|x| f64::from(*x)).collect::<Vec<_>>();
         let expected = numeric_logp(&f(&mu), &f(&ls), &f(&eps));
@@ -51,11 +52,14 @@ fn tanh_gaussian_log_prob_matches_a_numerical_change_of_variables() {
 
 #[test]
 fn log_std_is_clamped_like_stable_baselines3() {
-    let dev = Dev::seed_from_u64(0);
     let z = [0.0f32; 4];
-    let (_, lp_hi) = squash(tensor(&dev, 1, &z), tensor(&dev, 1, &[50.0; 4]), tensor(&dev, 1, &z));
-    let (_, lp_2) = squash(tensor(&dev, 1, &z), tensor(&dev, 1, &[2.0; 4]), tensor(&dev, 1, &z));
-    assert_eq!(lp_hi.as_vec(), lp_2.as_vec());
+    let (_, lp_hi) = squashed(&z, &[50.0; 4], &z);
+    let (_, lp_2) = squashed(&z, &[2.0; 4], &z);
+    let (_, lp_lo) = squashed(&z, &[-50.0; 4], &z);
+    let (_, lp_20) = squashed(&z, &[-20.0; 4], &z);
+    assert_eq!(lp_hi, lp_2);
+    assert_eq!(lp_lo, lp_20);
+    assert_ne!(lp_2, lp_20);
 }
 
 fn filled_replay(n: usize) -> Replay {
@@ -78,14 +82,14 @@ fn polyak_update_of_the_targets_is_exact() {
     let cfg = small(SacConfig { tau: 0.1, ..SacConfig::default() });
     let mut l = Learner::<64, 1>::new(cfg, 1);
     // make targets differ from the critics first
-    let t0: Vec<f32> = flatten(&l.targets[0].net).iter().map(|x| x + 0.5).collect();
-    unflatten(&mut l.targets[0].net, &t0).unwrap();
+    let t0: Vec<f32> = l.targets[0].params.iter().map(|x| x + 0.5).collect();
+    l.targets[0].params.copy_from_slice(&t0);
     let replay = filled_replay(200);
     let mut b = Batch::with_capacity(32);
     replay.sample(&mut Rng::seed_from_u64(0), 32, &mut b);
     l.gradient_step(&b, None).unwrap();
-    let critic = flatten(&l.critics[0].net);
-    let target = flatten(&l.targets[0].net);
+    let critic = l.critics[0].params.clone();
+    let target = l.targets[0].params.clone();
     for k in 0..critic.len() {
         let expected = 0.9 * t0[k] + 0.1 * critic[k];
         assert!((target[k] - expected).abs() < 1e-6, "param {k}: {} vs {expected}", target[k]);
@@ -96,14 +100,14 @@ fn polyak_update_of_the_targets_is_exact() {
 fn target_update_interval_skips_steps() {
     let cfg = small(SacConfig { target_update_interval: 2, ..SacConfig::default() });
     let mut l = Learner::<64, 1>::new(cfg, 1);
-    let before = flatten(&l.targets[1].net);
+    let before = l.targets[1].params.clone();
     let replay = filled_replay(100);
     let mut b = Batch::with_capacity(32);
     replay.sample(&mut Rng::seed_from_u64(0), 32, &mut b);
     l.gradient_step(&b, None).unwrap();
-    assert_eq!(flatten(&l.targets[1].net), before, "step 1 of interval 2 must not move the targets");
+    assert_eq!(l.targets[1].params.clone(), before, "step 1 of interval 2 must not move the targets");
     l.gradient_step(&b, None).unwrap();
-    assert_ne!(flatten(&l.targets[1].net), before);
+    assert_ne!(l.targets[1].params.clone(), before);
 }
 
 #[test]
@@ -155,7 +159,7 @@ fn parallel_and_serial_critics_give_identical_updates() {
             replay.sample(&mut rng, 32, &mut b);
             l.gradient_step(&b, None).unwrap();
         }
-        out.push((flatten(&l.actor.net), flatten(&l.critics[0].net), flatten(&l.critics[1].net), l.log_alpha));
+        out.push((l.actor.params.clone(), l.critics[0].params.clone(), l.critics[1].params.clone(), l.log_alpha));
     }
     assert!(out[0] == out[1], "parallel critics changed the arithmetic");
 }
