@@ -1,4 +1,4 @@
-"""Training throughput, side by side in one run: Rust SAC (dfdx) against stable-baselines3 SAC (PyTorch) on the same
+"""Training throughput, side by side in one run: Rust SAC (fused kernels on dfdx-built networks) against stable-baselines3 SAC (PyTorch) on the same
 RapierWorld task, env steps per second with one gradient step per env step.
 
     make bench-train            # or: python benches/train_throughput.py [--layers 3 --hidden 256 --steps 1500]
@@ -78,7 +78,7 @@ def main():
     print("| agent | env steps/s (median) | runs | vs stable-baselines3 |")
     print("|---|---|---|---|")
     print(f"| stable-baselines3 SAC (PyTorch) | {sb3:.1f} | {', '.join(f'{x:.1f}' for x in sb)} | 1.00x |")
-    print(f"| RapierWorld SAC (Rust, dfdx) | {rust:.1f} | {', '.join(f'{x:.1f}' for x in rs)} | {rust / sb3:.2f}x |")
+    print(f"| RapierWorld SAC (Rust) | {rust:.1f} | {', '.join(f'{x:.1f}' for x in rs)} | {rust / sb3:.2f}x |")
 
 
 if __name__ == "__main__":

@@ -23,6 +23,119 @@ use crate::nets::{CRITIC_IN, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS};
 /// −½ ln 2π, the log density of N(0, 1) at 0 up to the quadratic term.
 const HALF_LN_2PI: f32 = 0.918_938_5;
 
+/// Defines `fn $name(args)` that runs the loop `$body` compiled for AVX-512, else AVX2, else
+/// baseline x86-64 / other targets, picked at run time. The loops are elementwise (lane-independent
+/// IEEE operations, no reassociation), so every path gives bit-identical results.
+macro_rules! simd_fn {
+    ($(#[$m:meta])* fn $name:ident($($a:ident: $t:ty),* $(,)?) $body:block) => {
+        $(#[$m])*
+        fn $name($($a: $t),*) {
+            #[inline(always)]
+            fn generic($($a: $t),*) $body
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f")]
+                unsafe fn avx512($($a: $t),*) {
+                    generic($($a),*)
+                }
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2($($a: $t),*) {
+                    generic($($a),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU supports the instructions the function was compiled with.
+                    return unsafe { avx512($($a),*) };
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: as above.
+                    return unsafe { avx2($($a),*) };
+                }
+            }
+            generic($($a),*)
+        }
+    };
+}
+
+simd_fn! {
+    /// y ← max(y + b, 0) (ReLU) or y + b, row by row.
+    fn add_bias(y: &mut [f32], bias: &[f32], relu: bool) {
+        let n = bias.len();
+        for row in y.chunks_exact_mut(n) {
+            if relu {
+                for (v, b) in row.iter_mut().zip(bias) {
+                    *v = (*v + b).max(0.0);
+                }
+            } else {
+                for (v, b) in row.iter_mut().zip(bias) {
+                    *v += b;
+                }
+            }
+        }
+    }
+}
+
+simd_fn! {
+    /// g ← g where y > 0, else 0 (the ReLU's backward pass, from its output).
+    fn relu_mask(g: &mut [f32], y: &[f32]) {
+        for (g, y) in g.iter_mut().zip(y) {
+            *g = if *y > 0.0 { *g } else { 0.0 };
+        }
+    }
+}
+
+simd_fn! {
+    /// db ← Σ over the rows of `d` (`rows × db.len()`), rows in order.
+    fn col_sum(d: &[f32], db: &mut [f32]) {
+        db.fill(0.0);
+        for row in d.chunks_exact(db.len()) {
+            for (s, v) in db.iter_mut().zip(row) {
+                *s += v;
+            }
+        }
+    }
+}
+
+simd_fn! {
+    /// a ← a + b.
+    fn add_assign(a: &mut [f32], b: &[f32]) {
+        for (a, b) in a.iter_mut().zip(b) {
+            *a += b;
+        }
+    }
+}
+
+simd_fn! {
+    /// Polyak averaging: t ← (1 − τ) t + τ c.
+    fn polyak_kernel(t: &mut [f32], c: &[f32], tau: f32) {
+        for (t, c) in t.iter_mut().zip(c) {
+            *t = *t * (1.0 - tau) + *c * tau;
+        }
+    }
+}
+
+/// Polyak averaging of a target network's parameters toward `c`: t ← (1 − τ) t + τ c.
+pub fn polyak(t: &mut [f32], c: &[f32], tau: f32) {
+    assert_eq!(t.len(), c.len(), "target and network differ in size");
+    polyak_kernel(t, c, tau);
+}
+
+simd_fn! {
+    /// The Adam update of a slice (coefficients k = [lr, 1/(1−β₁ᵗ), 1/(1−β₂ᵗ)]).
+    fn adam_kernel(p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], k: [f32; 3]) {
+        let [lr, c1, c2] = k;
+        for (((p, g), m), v) in p.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+            let mm = *m * Adam::BETA1 + g * (1.0 - Adam::BETA1);
+            let vv = *v * Adam::BETA2 + g * g * (1.0 - Adam::BETA2);
+            // Subnormal moments are flushed to zero: arithmetic on them takes a microcode assist
+            // (~100 cycles) on x86, and dead ReLU units leave many m decaying through that range.
+            // Their share of θ's update is below 10⁻³⁰, far under f32 resolution of θ.
+            *m = if mm.abs() < f32::MIN_POSITIVE { 0.0 } else { mm };
+            *v = if vv < f32::MIN_POSITIVE { 0.0 } else { vv };
+            *p -= lr * (*m * c1) / ((*v * c2).sqrt() + Adam::EPS);
+        }
+    }
+}
+
 /// Where one dense layer lives in a flat parameter vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Dense {
@@ -159,18 +272,7 @@ impl Acts {
 /// y = x Wᵀ + b (and ReLU) for `rows` rows.
 fn dense_forward(d: &Dense, p: &[f32], x: &[f32], rows: usize, y: &mut [f32], relu: bool) {
     matmul(rows, d.out, d.inp, y, false, View::rows(x, d.inp), View::t(&p[d.w..d.b], d.inp));
-    let bias = &p[d.b..d.b + d.out];
-    for row in y[..rows * d.out].chunks_exact_mut(d.out) {
-        if relu {
-            for (v, b) in row.iter_mut().zip(bias) {
-                *v = (*v + b).max(0.0);
-            }
-        } else {
-            for (v, b) in row.iter_mut().zip(bias) {
-                *v += b;
-            }
-        }
-    }
+    add_bias(&mut y[..rows * d.out], &p[d.b..d.b + d.out], relu);
 }
 
 /// The forward pass of `rows` input rows `x` (`rows × l.input`) into `acts`.
@@ -194,23 +296,6 @@ pub fn forward(l: &Layout, p: &[f32], x: &[f32], rows: usize, acts: &mut Acts) {
 pub struct Scratch {
     a: Vec<f32>,
     b: Vec<f32>,
-}
-
-/// g ← g where y > 0, else 0 (branch-free, so it vectorises).
-fn relu_mask(g: &mut [f32], y: &[f32]) {
-    for (g, y) in g.iter_mut().zip(y) {
-        *g = if *y > 0.0 { *g } else { 0.0 };
-    }
-}
-
-/// Σ over rows of `d` (`rows × out`) into `db`.
-fn col_sum(d: &[f32], out: usize, db: &mut [f32]) {
-    db.fill(0.0);
-    for row in d.chunks_exact(out) {
-        for (s, v) in db.iter_mut().zip(row) {
-            *s += v;
-        }
-    }
 }
 
 /// The backward pass over rows `r0..r1` of a forward pass.
@@ -256,7 +341,7 @@ pub fn backward(
         matmul(n, h, hd.out, d, k > 0, View::rows(dy, hd.out), View::rows(&p[hd.w..hd.b], h));
         if let Some(g) = grad.as_deref_mut() {
             matmul(hd.out, h, n, &mut g[hd.w..hd.b], false, View::t(dy, hd.out), View::rows(last, h));
-            col_sum(&dy[..n * hd.out], hd.out, &mut g[hd.b..hd.b + hd.out]);
+            col_sum(&dy[..n * hd.out], &mut g[hd.b..hd.b + hd.out]);
         }
     }
     let mut dx = dx;
@@ -267,7 +352,7 @@ pub fn backward(
         let input = layer_in(i);
         if let Some(g) = grad.as_deref_mut() {
             matmul(dl.out, dl.inp, n, &mut g[dl.w..dl.b], false, View::t(d, h), View::rows(input, dl.inp));
-            col_sum(&d[..n * h], h, &mut g[dl.b..dl.b + dl.out]);
+            col_sum(&d[..n * h], &mut g[dl.b..dl.b + dl.out]);
         }
         if i > 0 {
             matmul(n, dl.inp, h, prev, false, View::rows(d, h), View::rows(&p[dl.w..dl.b], dl.inp));
@@ -300,17 +385,22 @@ impl Adam {
 
     /// m ← β₁m + (1−β₁)g, v ← β₂v + (1−β₂)g², θ ← θ − lr · m̂ / (√v̂ + ε).
     pub fn step(&mut self, p: &mut [f32], g: &[f32]) {
+        self.step_split(p, g, false);
+    }
+
+    /// [`Adam::step`] with the vector cut in two halves updated on two threads if `parallel`
+    /// (the same arithmetic either way).
+    pub fn step_split(&mut self, p: &mut [f32], g: &[f32], parallel: bool) {
         assert!(p.len() == self.m.len() && g.len() == p.len(), "Adam state does not match the parameters");
         self.t += 1;
         let t = self.t.min(i32::MAX as u64) as i32;
-        let c1 = (1.0 - Self::BETA1.powi(t)).recip();
-        let c2 = (1.0 - Self::BETA2.powi(t)).recip();
-        let lr = self.lr;
-        for (((p, g), m), v) in p.iter_mut().zip(g).zip(self.m.iter_mut()).zip(self.v.iter_mut()) {
-            *m = *m * Self::BETA1 + g * (1.0 - Self::BETA1);
-            *v = *v * Self::BETA2 + g * g * (1.0 - Self::BETA2);
-            *p -= lr * (*m * c1) / ((*v * c2).sqrt() + Self::EPS);
-        }
+        let k = [self.lr, (1.0 - Self::BETA1.powi(t)).recip(), (1.0 - Self::BETA2.powi(t)).recip()];
+        let h = p.len() / 2;
+        let (p0, p1) = p.split_at_mut(h);
+        let (g0, g1) = g.split_at(h);
+        let (m0, m1) = self.m.split_at_mut(h);
+        let (v0, v1) = self.v.split_at_mut(h);
+        pair(parallel, || adam_kernel(p0, g0, m0, v0, k), || adam_kernel(p1, g1, m1, v1, k));
     }
 }
 
@@ -494,9 +584,10 @@ impl PolicyPass {
             backward(al, p, obs, acts, r0, r1, &hd, Some(&mut g[..]), None, s);
         };
         pair(parallel, || back(0, half, g0, s0), || back(half, n, g1, s1));
-        for (a, b) in g0.iter_mut().zip(g1.iter()) {
-            *a += b;
-        }
+        let h = al.len / 2;
+        let (a0, a1) = g0.split_at_mut(h);
+        let (b0, b1) = g1.split_at(h);
+        pair(parallel, || add_assign(a0, b0), || add_assign(a1, b1));
         let loss = f64::from(alpha) * self.logp_mean() - min_q_sum / n as f64;
         (loss, &self.grads[0])
     }
@@ -681,6 +772,40 @@ mod tests {
         let mut p = vec![1.0f32, 2.0, 3.0];
         a.step(&mut p, &[0.5, -2.0, 0.0]);
         assert!((p[0] - 0.99).abs() < 1e-6 && (p[1] - 2.01).abs() < 1e-6 && p[2] == 3.0);
+    }
+
+    #[test]
+    fn adam_flushes_subnormal_moments_without_moving_theta_differently() {
+        // m decays by β₁ each step once the gradient is 0; reaching the subnormal range it is set to 0
+        let mut a = Adam::new(1, 1e-3);
+        let mut p = [0.5f32];
+        a.step(&mut p, &[1e-3]);
+        let mut reference = p[0];
+        let (mut m, mut v) = (f64::from(a.m[0]), f64::from(a.v[0]));
+        for t in 2..2000 {
+            a.step(&mut p, &[0.0]);
+            m *= 0.9;
+            v *= 0.999;
+            let upd = 1e-3 * (m / (1.0 - 0.9f64.powi(t))) / ((v / (1.0 - 0.999f64.powi(t))).sqrt() + 1e-8);
+            reference -= upd as f32;
+            assert!(a.m[0] == 0.0 || a.m[0].abs() >= f32::MIN_POSITIVE, "step {t}: subnormal m {}", a.m[0]);
+        }
+        assert_eq!(a.m[0], 0.0);
+        assert!((p[0] - reference).abs() < 1e-7, "{} vs {reference}", p[0]);
+    }
+
+    #[test]
+    fn adam_split_equals_serial() {
+        let mut rng = Rng::seed_from_u64(9);
+        let g: Vec<f32> = (0..1001).map(|_| rng.next_f64() as f32 - 0.5).collect();
+        let (mut a, mut b) = (Adam::new(1001, 0.01), Adam::new(1001, 0.01));
+        let (mut p, mut q) = (vec![0.1f32; 1001], vec![0.1f32; 1001]);
+        for _ in 0..3 {
+            a.step(&mut p, &g);
+            b.step_split(&mut q, &g, true);
+        }
+        assert_eq!(p, q);
+        assert_eq!(a, b);
     }
 
     #[test]

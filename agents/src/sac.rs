@@ -7,7 +7,8 @@
 //! 4. For each critic i (in parallel): minimise ½ mean (Q_i(s, a) − y)².
 //! 5. Actor: minimise mean [ α log π(a_π|s) − min_i Q_i(s, a_π) ] with the updated critics.
 //! 6. (HASAC) the hyper-actor, when attached, takes the same policy loss against these critics.
-//! 7. Every `target_update_interval` steps: Q'_i ← τ Q_i + (1 − τ) Q'_i.
+//! 7. Every `target_update_interval` steps: Q'_i ← τ Q_i + (1 − τ) Q'_i (computed on each critic's
+//!    thread right after its step 4; the critics do not change in steps 5–6, so this is the same).
 
 use rapierworld_env::rng::Rng;
 use rapierworld_env::ACT_DIM;
@@ -105,7 +106,7 @@ impl<const H: usize, const R: usize> HyperActor<H, R> {
         self.pass.sample(&self.layout, &self.actor.params, obs);
         let (loss, g) = self.pass.loss_grad(&self.layout, &self.actor.params, obs, cl, critics, alpha as f32, parallel);
         let loss = finite(loss, "hyper-actor loss")?;
-        self.adam.step(&mut self.actor.params, g);
+        self.adam.step_split(&mut self.actor.params, g, parallel);
         self.updates += 1;
         Ok(loss)
     }
@@ -228,21 +229,29 @@ impl<const H: usize, const R: usize> Learner<H, R> {
         let (x, y) = (&w.x, &w.y);
         let [c0, c1] = &mut self.critics;
         let [o0, o1] = &mut self.critic_adams;
-        let step = |c: &mut Critic<H, R>, o: &mut Adam, cw: &mut CriticWork| {
+        let [t0, t1] = &mut self.targets;
+        // 7 (done here, on the critic's thread: the critics do not change after their step). Polyak
+        // averaging of the targets every `target_update_interval` gradient steps.
+        let polyak = (self.updates + 1) % self.cfg.target_update_interval as u64 == 0;
+        let tau = self.cfg.tau as f32;
+        let step = |c: &mut Critic<H, R>, t: &mut Critic<H, R>, o: &mut Adam, cw: &mut CriticWork| {
             let loss = cw.loss_grad(cl, &c.params, x, y);
             if loss.is_finite() {
                 o.step(&mut c.params, &cw.grad);
+                if polyak {
+                    mlp::polyak(&mut t.params, &c.params, tau);
+                }
             }
             loss
         };
-        let (l0, l1) = pair(par, || step(c0, o0, cw0), || step(c1, o1, cw1));
+        let (l0, l1) = pair(par, || step(c0, t0, o0, cw0), || step(c1, t1, o1, cw1));
         let critic_loss = finite(l0 + l1, "critic loss")?;
 
         // 5. actor against the updated critics, with the sample of step 1
         let critics = [&self.critics[0].params[..], &self.critics[1].params[..]];
         let (actor_loss, g) = w.pi.loss_grad(al, &self.actor.params, &b.obs, cl, critics, alpha as f32, par);
         let actor_loss = finite(actor_loss, "actor loss")?;
-        self.actor_adam.step(&mut self.actor.params, g);
+        self.actor_adam.step_split(&mut self.actor.params, g, par);
 
         // 6. HASAC's hyper-actor, same loss against the same critics
         let hyper_loss = match hyper {
@@ -250,16 +259,7 @@ impl<const H: usize, const R: usize> Learner<H, R> {
             None => None,
         };
 
-        // 7. Polyak averaging of the targets
         self.updates += 1;
-        if self.updates % self.cfg.target_update_interval as u64 == 0 {
-            let tau = self.cfg.tau as f32;
-            for (t, c) in self.targets.iter_mut().zip(&self.critics) {
-                for (t, c) in t.params.iter_mut().zip(&c.params) {
-                    *t = *t * (1.0 - tau) + *c * tau;
-                }
-            }
-        }
         Ok(UpdateStats { critic_loss, actor_loss, ent_coef: alpha, hyper_loss })
     }
 

@@ -65,6 +65,11 @@ fn round_trip_gives_the_same_actions_and_counters() {
     assert_eq!(fresh.num_timesteps, sac.num_timesteps);
     assert_eq!(fresh.learner.updates, sac.learner.updates);
     assert_eq!(fresh.learner.log_alpha, sac.learner.log_alpha);
+    // the optimisers' moments and step counts come back too (resuming does not restart Adam)
+    assert!(sac.learner.actor_adam.t > 0 && sac.learner.actor_adam.m.iter().any(|m| *m != 0.0));
+    assert_eq!(fresh.learner.actor_adam, sac.learner.actor_adam);
+    assert_eq!(fresh.learner.critic_adams, sac.learner.critic_adams);
+    assert_eq!(fresh.learner.targets, sac.learner.targets);
     let (mut policy, h) = load_policy(&path, 0).unwrap();
     assert_eq!(h.task, "drawer-open");
     for o in probe_obs() {
