@@ -2,8 +2,9 @@
 //! metadata (key `rapierworld`): format, kind, algorithm, role, config, task, counters.
 //!
 //! Tensors (flat, in dfdx's parameter order): `actor` (f32) always; for kind "sac" also `critic0`,
-//! `critic1`, `target0`, `target1` (f32) and `entropy` (f64: log α, Adam m, v, t). Adam moments of the
-//! networks and the replay buffer are not stored (docs/agents.md: what resuming restores).
+//! `critic1`, `target0`, `target1` (f32), `entropy` (f64: log α, Adam m, v, t), the networks' Adam
+//! moments `adam_{actor,critic0,critic1}_{m,v}` (f32) and `adam_steps` (f64). The replay buffer and
+//! the noise stream are not stored (docs/agents.md: what resuming restores).
 //! Files are written to a temporary name and renamed, so a crash never leaves a half-written file.
 
 use std::collections::HashMap;

@@ -1,7 +1,8 @@
 //! # rapierworld-agents
 //!
 //! SAC (as stable-baselines3 implements it) and HASAC (Hyper-Actor Soft Actor-Critic, the reading in
-//! docs/hasac.md) with dfdx on the CPU, programming against `rapierworld_env::Env` only; their replay
+//! docs/hasac.md) on the CPU (networks defined and initialised by dfdx, trained by the fused kernels
+//! of [`mlp`]), programming against `rapierworld_env::Env` only; their replay
 //! and elite buffers, a generic training loop with periodic evaluation, safetensors checkpoints,
 //! metrics.csv / summary.json logs with transfer metrics, and the `rapierworld` CLI.
 
