@@ -1,7 +1,7 @@
 //! Soft Actor-Critic as stable-baselines3 implements it (Haarnoja et al. 2018, the variant without a
 //! state-value network), readable top to bottom. One gradient step ([`Learner::gradient_step`]):
 //!
-//! 1. a_π, log π(a_π|s) ← actor(s) with its graph kept (reparameterised, tanh-squashed).
+//! 1. a_π, log π(a_π|s) ← actor(s), its forward pass kept for step 5 (reparameterised, tanh-squashed).
 //! 2. α = exp(log α); if automatic: log α ← Adam(−mean(log π + H̄)) (H̄ = target entropy = −|A|).
 //! 3. y = r + γ (1 − d) [ min_i Q'_i(s', a') − α log π(a'|s') ], a' ~ π(·|s') (no gradients).
 //! 4. For each critic i (in parallel): minimise ½ mean (Q_i(s, a) − y)².

@@ -36,16 +36,17 @@ PRESETS: dict[str, dict[str, Any]] = {
     # the whole pipeline in well under 3 minutes (tests, the README's main job)
     "smoke": dict(tasks=["drawer-open"], agents=list(AGENTS), seeds=2, steps=1500, eval_every=500, eval_episodes=2,
                   sac=dict(hidden=64, layers=2, learning_starts=200, batch_size=64)),
-    # a meaningful result in well under an hour on 2 cores (24 min measured, docs/results.md)
+    # a meaningful result in well under an hour on 2 cores (14.8 min measured, docs/results.md)
     "quick": dict(tasks=["drawer-open"], agents=list(AGENTS), seeds=3, steps=20_000, eval_every=2000,
                   eval_episodes=10, sac=dict(hidden=256, layers=2, learning_starts=1000, batch_size=256)),
     # the paper-scale study (the paper's networks, all four tasks, 5 seeds)
     "full": dict(tasks=list(TASKS), agents=list(AGENTS), seeds=5, steps=500_000, eval_every=10_000,
                  eval_episodes=10, sac=dict(hidden=256, layers=3, learning_starts=10_000, batch_size=256)),
 }
-# Training env steps/s per network shape on this project's 2-core machine with one job per core (docs/benchmarks.md),
-# for the cost estimate printed before a run starts.
-RATES = {(2, 64): 250.0, (2, 256): 55.0, (3, 256): 30.0}
+# Training env steps/s per network shape on this project's 2-core machine with one job per core, averaged over the
+# three agents (2 x 256: the quick study, 9 x 20 000 steps in 14.8 min on 2 jobs, docs/results.md; 3 x 256 scaled by
+# the FLOP ratio), for the cost estimate printed before a run starts.
+RATES = {(2, 64): 250.0, (2, 256): 100.0, (3, 256): 55.0}
 
 
 # ------------------------------------------------------------------------------------------------ running
