@@ -329,9 +329,23 @@ pub(crate) fn env_config(task: Task, module: Option<Module>) -> EnvConfig {
 pub fn train(spec: &TrainSpec) -> Result<Summary, AgentError> {
     spec.validate()?;
     std::fs::create_dir_all(&spec.out).map_err(|e| AgentError::io(&spec.out, e))?;
-    match spec.agent.as_str() {
+    // The run executes on a thread of rayon's pool, so the learner's two-thread splits are local
+    // joins: called from outside the pool, every join would go through rayon's global injector
+    // queue, which allocates a block every 63 jobs and wakes a sleeping worker each time.
+    on_pool(|| match spec.agent.as_str() {
         "sac" => train_sac(spec),
         _ => crate::hasac::train_hasac(spec),
+    })
+}
+
+/// Runs `f` on a thread of rayon's global pool (the caller waits), or in place if already on one.
+pub fn on_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    if rayon::current_thread_index().is_some() {
+        f()
+    } else {
+        let mut out = None;
+        rayon::scope(|_| out = Some(f()));
+        out.expect("the scope ran its closure")
     }
 }
 
