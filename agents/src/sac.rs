@@ -232,7 +232,7 @@ impl<const H: usize, const R: usize> Learner<H, R> {
         let [t0, t1] = &mut self.targets;
         // 7 (done here, on the critic's thread: the critics do not change after their step). Polyak
         // averaging of the targets every `target_update_interval` gradient steps.
-        let polyak = (self.updates + 1) % self.cfg.target_update_interval as u64 == 0;
+        let polyak = (self.updates + 1).is_multiple_of(self.cfg.target_update_interval as u64);
         let tau = self.cfg.tau as f32;
         let step = |c: &mut Critic<H, R>, t: &mut Critic<H, R>, o: &mut Adam, cw: &mut CriticWork| {
             let loss = cw.loss_grad(cl, &c.params, x, y);
