@@ -181,10 +181,6 @@ impl<const H: usize, const R: usize> Learner<H, R> {
         self.log_alpha.exp()
     }
 
-    pub fn critic_layout(&self) -> &Layout {
-        &self.cl
-    }
-
     /// One SAC gradient step on `b` (steps 1–7 of the module docs). `Err` names the first non-finite
     /// quantity; the networks may then hold a partial update and should be discarded.
     pub fn gradient_step(&mut self, b: &Batch, hyper: Option<&mut HyperActor<H, R>>) -> Result<UpdateStats, String> {

@@ -73,7 +73,7 @@ fn check() {
 
         // the agent: explore, observe (replay push, sampling, gradient step)
         let mut sac = Sac::<64, 1>::new(cfg, Replay::plain(10_000), 3);
-        let mut step = |sac: &mut Sac<64, 1>, rng: &mut Rng| {
+        let step = |sac: &mut Sac<64, 1>, rng: &mut Rng| {
             let (o, _, r, o2) = transition(rng);
             let a = sac.explore(&o);
             sac.observe(&Transition { obs: &o, action: &a, reward: r, next_obs: &o2, terminated: false }).unwrap();
