@@ -117,7 +117,7 @@ impl<const H: usize, const R: usize> HyperActor<H, R> {
 }
 
 /// The learner's preallocated per-step buffers.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct Work {
     pi: PolicyPass,
     next: PolicyPass,
@@ -129,6 +129,7 @@ struct Work {
 }
 
 /// SAC's networks, optimisers and entropy coefficient.
+#[derive(Clone)]
 pub struct Learner<const H: usize, const R: usize> {
     pub cfg: SacConfig,
     pub actor: Actor<H, R>,
@@ -145,6 +146,8 @@ pub struct Learner<const H: usize, const R: usize> {
     al: Layout,
     cl: Layout,
     work: Work,
+    /// Whether every thread of the pool has sized its GEMM buffers (see `ready_threads`).
+    threads_ready: bool,
 }
 
 impl<const H: usize, const R: usize> Learner<H, R> {
@@ -174,7 +177,27 @@ impl<const H: usize, const R: usize> Learner<H, R> {
             al,
             cl,
             work: Work::default(),
+            threads_ready: false,
         }
+    }
+
+    /// Before the first parallel step: every thread of rayon's pool runs one serial gradient step
+    /// on a throw-away copy of the learner, so that each thread's GEMM packing buffers (kept per
+    /// thread, vendor/README.md) reach the size of every pass. Which thread runs which half of a
+    /// `join` varies from step to step (an idle thread may steal nothing for many steps), so without
+    /// this a thread could meet its first large GEMM, and allocate, at any later step. The serial
+    /// passes are at least as large as the split ones. The copies' results are dropped.
+    fn ready_threads(&mut self, b: &Batch) {
+        self.threads_ready = true;
+        let mut copy = self.clone();
+        copy.cfg.parallel_critics = false;
+        copy.threads_ready = true;
+        let copy = &copy;
+        rayon::broadcast(|_| {
+            let mut c = copy.clone();
+            // only the buffers matter: a non-finite loss on the copy is the real step's to report
+            let _ = c.gradient_step(b, None);
+        });
     }
 
     pub fn alpha(&self) -> f64 {
@@ -186,6 +209,9 @@ impl<const H: usize, const R: usize> Learner<H, R> {
     pub fn gradient_step(&mut self, b: &Batch, hyper: Option<&mut HyperActor<H, R>>) -> Result<UpdateStats, String> {
         let n = b.rows;
         let par = self.cfg.parallel_critics;
+        if par && !self.threads_ready {
+            self.ready_threads(b);
+        }
         let (al, cl) = (&self.al, &self.cl);
         let w = &mut self.work;
 

@@ -45,6 +45,9 @@ fn warmed_up_training_allocates_nothing() {
 }
 
 fn check() {
+    // the pool's other threads may still be starting (and allocating their own state) when this
+    // runs: wait until each has run something, so that only the training is counted
+    rayon::broadcast(|_| ());
     // both code paths: two threads and one
     for parallel in [false, true] {
         let cfg = SacConfig { hidden: 64, layers: 2, batch_size: 64, learning_starts: 100, parallel_critics: parallel, ..SacConfig::default() };
