@@ -1,5 +1,5 @@
 //! Prints where a trained policy's hand goes relative to the object point, for diagnosis.
-//! `cargo run --release -p rapierworld-agents --example trace_policy -- CHECKPOINT [task] [module]`
+//! `cargo run --release -p rapierworld-agents --example trace_policy -- CHECKPOINT [task] [module] [episodes]`
 use rapierworld_agents::checkpoint::load_policy;
 use rapierworld_env::{Env, EnvConfig, Module};
 
@@ -9,7 +9,10 @@ fn main() {
     let task = a.get(2).cloned().unwrap_or(h.task.clone());
     let module = a.get(3).cloned().or(h.module.clone()).filter(|m| m != "none").map(|m| m.parse::<Module>().unwrap());
     let mut env = EnvConfig::new(&task).unwrap().module(module).build().unwrap();
-    let mut obs = env.reset(Some(1_000_000)).unwrap();
+    let episodes: u64 = a.get(4).map_or(1, |e| e.parse().unwrap());
+    for e in 0..episodes {
+    println!("episode {e}");
+    let mut obs = env.reset(Some(1_000_000 + e)).unwrap();
     for t in 0..500 {
         let act = p.act(&obs, true);
         let s = env.step(&act).unwrap();
@@ -18,5 +21,6 @@ fn main() {
             println!("t {t:3} hand {:?} hand-obj {:?} grip {:.2} act {:?} r {:.3} reach_succ {}", &s.obs[..3], d, s.obs[3], act, s.reward, s.info.reach_success);
         }
         obs = s.obs;
+    }
     }
 }

@@ -1,23 +1,43 @@
-//! SAC learns: a seeded run reaches ≥ 90 % evaluation success on a module within a CI-sized budget.
+//! SAC learns: seeded runs reach ≥ 90 % evaluation success on drawer-open's modules within
+//! CI-sized budgets.
 //!
-//! The module is drawer-open's "pull-lever" (the hand starts at the handle; pull the drawer open).
-//! Measured (docs/agents.md, "Learning"): SAC 2×64, lr 1e-3 reaches 10/10 at 5000 env steps for seeds
-//! 0 and 1. The "reach" modules are much harder for SAC at these budgets (the 2 cm handle pose: with
-//! closed fingers the hand stops 2.7 cm short of drawer-open's handle), see the same section.
+//! * "reach" (from the task's start to the pre-grasp pose above the handle): SAC 2×64, lr 1e-3,
+//!   seed 0 reaches 10/10 at 30 000 env steps and holds it to 60 000 (docs/agents.md, "Learning",
+//!   which also lists the seeds that are slower).
+//! * "pull-lever" (the hand starts at the handle; pull the drawer open): 10/10 at 5000 env steps
+//!   for seeds 0 and 1.
 
 use rapierworld_agents::config::SacConfig;
 use rapierworld_agents::{train, TrainSpec};
 
-#[test]
-fn sac_learns_the_drawer_open_pull_lever_module() {
-    let out = std::env::temp_dir().join(format!("rw-learning-{}", std::process::id()));
+fn learn(module: &str, steps: u64, eval_every: u64) -> rapierworld_agents::train::Summary {
+    let out = std::env::temp_dir().join(format!("rw-learning-{module}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let mut spec = TrainSpec::new("sac", "drawer-open", 8000, 0, &out);
-    spec.module = Some("pull-lever".into());
+    let mut spec = TrainSpec::new("sac", "drawer-open", steps, 0, &out);
+    spec.module = Some(module.into());
     spec.sac = Some(SacConfig { hidden: 64, layers: 2, learning_rate: 1e-3, ..SacConfig::default() });
-    spec.eval_every = 2000;
+    spec.eval_every = eval_every;
     spec.eval_episodes = 10;
     let s = train(&spec).unwrap();
+    let _ = std::fs::remove_dir_all(&out);
+    s
+}
+
+#[test]
+fn sac_learns_the_drawer_open_reach_module() {
+    let s = learn("reach", 40_000, 10_000);
+    let evals = &s.phases[0].evals;
+    let (first, last) = (&evals[0].1, &evals.last().unwrap().1);
+    assert_eq!((evals[0].0, evals.last().unwrap().0), (0, 40_000));
+    assert!(first.success_rate <= 0.2, "the untrained policy already succeeds: {}", first.success_rate);
+    assert!(last.success_rate >= 0.9, "SAC did not learn reach in 40 000 steps: {:?}",
+        evals.iter().map(|e| (e.0, e.1.success_rate)).collect::<Vec<_>>());
+    assert!(last.mean_return > 4.0 * first.mean_return);
+}
+
+#[test]
+fn sac_learns_the_drawer_open_pull_lever_module() {
+    let s = learn("pull-lever", 8000, 2000);
     let evals = &s.phases[0].evals;
     let (first, last) = (&evals[0].1, &evals.last().unwrap().1);
     assert_eq!(evals[0].0, 0);
@@ -25,5 +45,4 @@ fn sac_learns_the_drawer_open_pull_lever_module() {
     assert!(last.success_rate >= 0.9, "SAC did not learn pull-lever in 8000 steps: {:?}",
         evals.iter().map(|e| (e.0, e.1.success_rate)).collect::<Vec<_>>());
     assert!(last.mean_return > 4.0 * first.mean_return);
-    let _ = std::fs::remove_dir_all(&out);
 }

@@ -48,11 +48,11 @@ pub struct StepInfo {
     pub unscaled_reward: f64,
     /// Meta-World task success, whatever the environment's module.
     pub task_success: f64,
-    /// Dense "reach" module reward, in [0, 1].
+    /// Dense "reach" module reward, in [0, 2] (shaping term plus the success bonus; docs/rewards.md).
     pub reach_reward: f64,
     /// Dense "pull-lever" module reward, in [0, 1].
     pub pull_reward: f64,
-    /// "reach" module success (hand at the handle pose), 0.0 or 1.0.
+    /// "reach" module success (hand within 2 cm of the reach point), 0.0 or 1.0.
     pub reach_success: f64,
     /// The module the agent is in now: the env's module, or for a full task the current stage.
     pub active_module: Module,

@@ -2,16 +2,23 @@
 //! rewards (docs/rewards.md has the formulas).
 //!
 //! * reach point r = o + Δ_task, where o is the object point (obs 4-6) and Δ_task the hand pose the
-//!   Meta-World scripted controller takes before it pulls or pushes ([`Task::handle_pose_offset`]).
-//! * R_reach = T(‖hand − r‖; [0, 0.02], m_reach, long-tail), m_reach = ‖hand₀ − r₀‖ − 0.02 measured
-//!   from the task's nominal start.
+//!   Meta-World scripted controller takes before it pulls or pushes ([`Task::handle_pose_offset`]),
+//!   except drawer-open: the pre-grasp pose 20 cm above it ([`Task::reach_pose_offset`]).
+//! * R_reach = T(‖hand − r‖; [0, 0], m_reach, long-tail) + 1[‖hand − r‖ ≤ 0.02] (in [0, 2]),
+//!   m_reach = ‖hand₀ − r₀‖ measured from the task's nominal start (so the shaping term is 0.1
+//!   there). The shaping term peaks at r itself, so it still rises inside the 2 cm success ball; the
+//!   success bonus makes the ball worth entering (a long-tail term flat over [0, 0.02] left SAC
+//!   hovering just outside it, at 0.98).
+//! * the pull-lever module starts at the handle pose h = o + [`Task::handle_pose_offset`] (for
+//!   drawer-open 20 cm below r: the descent belongs to neither module; the full task learns it).
 //! * R_pull = T(q; I_success, m_pull, long-tail): q is the slide joint, I_success the task's success
 //!   interval in joint terms, m_pull the distance from the initial slide position to I_success.
-//! * modular reward (full task) = 10 · ½ R_reach in the reach stage, 10 · (½ + ½ R_pull) in the
-//!   pull-lever stage; the pull-lever stage holds when the reach succeeds or the joint has moved
-//!   ≥ 1 cm toward I_success. Every pull-lever-stage value (> 5, since R_pull > 0) exceeds every
-//!   reach-stage value (< 5, since R_reach < 1 until the reach succeeds), so the reward is monotone
-//!   across stages.
+//! * modular reward (full task) = 10 · ½ T(‖hand − h‖; [0, 0], m_h, LT) in the reach stage,
+//!   10 · (½ + ½ R_pull) in the pull-lever stage; the pull-lever stage holds when the hand is within
+//!   2 cm of the handle pose h or the joint has moved ≥ 1 cm toward I_success. Every pull-lever-stage
+//!   value (> 5, since R_pull > 0) exceeds every reach-stage value (< 5), so the reward is monotone
+//!   across stages. (It leads to h, not to drawer-open's pre-grasp pose: the full task includes the
+//!   descent.)
 
 use crate::config::{Module, Task};
 use crate::reward::{dist, tolerance, Sigmoid};
@@ -25,6 +32,8 @@ pub const ENGAGE_PROGRESS: f64 = 0.01;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModuleConstants {
     pub reach_margin: f64,
+    /// Margin of the modular mode's approach term (distance from the nominal start to the handle pose).
+    pub handle_margin: f64,
     pub pull_margin: f64,
 }
 
@@ -45,16 +54,25 @@ impl ModuleConstants {
     pub fn new(task: Task, nominal_hand0: [f64; 3], obj0: [f64; 3]) -> Self {
         let r0 = reach_point(task, obj0);
         Self {
-            reach_margin: (dist(nominal_hand0, r0) - REACH_TOLERANCE).max(0.05),
+            reach_margin: dist(nominal_hand0, r0).max(0.05),
+            handle_margin: dist(nominal_hand0, handle_pose(task, obj0)).max(0.05),
             pull_margin: interval_distance(task.initial_slide(), task.success_interval()),
         }
     }
 }
 
-/// The hand position at which the handle can be worked: r = o + Δ_task.
+/// The "reach" module's target: r = o + Δ_task (the handle pose; drawer-open's pre-grasp pose).
 pub fn reach_point(task: Task, obj: [f64; 3]) -> [f64; 3] {
-    let d = task.handle_pose_offset();
-    [obj[0] + d[0], obj[1] + d[1], obj[2] + d[2]]
+    offset(obj, task.reach_pose_offset())
+}
+
+/// The hand position at which the handle can be worked (where the pull-lever module starts).
+pub fn handle_pose(task: Task, obj: [f64; 3]) -> [f64; 3] {
+    offset(obj, task.handle_pose_offset())
+}
+
+fn offset(p: [f64; 3], d: [f64; 3]) -> [f64; 3] {
+    [p[0] + d[0], p[1] + d[1], p[2] + d[2]]
 }
 
 /// Module quantities of one step.
@@ -64,28 +82,36 @@ pub struct ModuleRewards {
     pub reach_success: bool,
     pub pull_reward: f64,
     pub pull_success: bool,
-    /// Stage of the full task: pull-lever once the handle is reached or the joint has moved.
+    /// Stage of the full task: pull-lever once the hand is at the handle pose or the joint has moved.
     pub stage: Module,
+    /// The modular mode's reach-stage term T(‖hand − h‖; [0, 0], m_h, LT), h the handle pose (equal
+    /// to the reach module's shaping term where r = h, i.e. except drawer-open).
+    pub approach_reward: f64,
 }
 
 impl ModuleRewards {
     /// Computes the module rewards from the hand position, object point and slide position.
     pub fn compute(task: Task, k: &ModuleConstants, hand: [f64; 3], obj: [f64; 3], q: f64) -> Self {
         let d_reach = dist(hand, reach_point(task, obj));
-        let reach_reward = tolerance(d_reach, 0.0, REACH_TOLERANCE, k.reach_margin, Sigmoid::LongTail);
+        let reach_success = d_reach <= REACH_TOLERANCE;
+        let bonus = if reach_success { 1.0 } else { 0.0 };
+        let reach_reward = tolerance(d_reach, 0.0, 0.0, k.reach_margin, Sigmoid::LongTail) + bonus;
         let interval = task.success_interval();
         let [lo, hi] = interval;
         let pull_reward = tolerance(q, lo, hi, k.pull_margin, Sigmoid::LongTail);
-        let reach_success = d_reach <= REACH_TOLERANCE;
         let progress = k.pull_margin - interval_distance(q, interval);
-        let stage = if reach_success || progress >= ENGAGE_PROGRESS { Module::PullLever } else { Module::Reach };
-        Self { reach_reward, reach_success, pull_reward, pull_success: lo <= q && q <= hi, stage }
+        let d_handle = dist(hand, handle_pose(task, obj));
+        let approach_reward = tolerance(d_handle, 0.0, 0.0, k.handle_margin, Sigmoid::LongTail);
+        let engaged = d_handle <= REACH_TOLERANCE || progress >= ENGAGE_PROGRESS;
+        let stage = if engaged { Module::PullLever } else { Module::Reach };
+        Self { reach_reward, reach_success, pull_reward, pull_success: lo <= q && q <= hi, stage, approach_reward }
     }
 
-    /// The staged "modular" reward of the full task, in [0, 10].
+    /// The staged "modular" reward of the full task, in [0, 10]: the reach stage leads to the handle
+    /// pose (through drawer-open's pre-grasp pose or not), its term is below 1 until the hand is there.
     pub fn modular_reward(&self) -> f64 {
         match self.stage {
-            Module::Reach => 10.0 * 0.5 * self.reach_reward,
+            Module::Reach => 10.0 * 0.5 * self.approach_reward,
             Module::PullLever => 10.0 * (0.5 + 0.5 * self.pull_reward),
         }
     }
@@ -107,15 +133,25 @@ mod tests {
             assert!((m.reach_reward - 0.1).abs() < 1e-9 || k.reach_margin == 0.05, "{task}: {m:?}");
             assert!((m.pull_reward - 0.1).abs() < 1e-9, "{task}: {m:?}");
             assert_eq!(m.stage, Module::Reach);
-            // At the handle: reach success, pull stage, reward above any reach-stage value.
+            // At the reach point: reach success; at the handle pose (the same point except in
+            // drawer-open): pull stage, reward above any reach-stage value.
             let r = reach_point(task, obj0);
+            let h = handle_pose(task, obj0);
             let m2 = ModuleRewards::compute(task, &k, r, obj0, task.initial_slide());
-            assert!(m2.reach_success && m2.stage == Module::PullLever);
-            assert!(m2.modular_reward() > 5.0 && m.modular_reward() < 5.0);
+            assert!(m2.reach_success);
+            assert_eq!(m2.stage == Module::PullLever, task != Task::DrawerOpen, "{task}");
+            let mh = ModuleRewards::compute(task, &k, h, obj0, task.initial_slide());
+            assert!(mh.stage == Module::PullLever && mh.modular_reward() > 5.0 && m.modular_reward() < 5.0);
+            assert_eq!(m2.reach_reward, 2.0, "{task}: shaping 1 at r, plus the success bonus");
+            // The shaping term rises inside the success ball, and the bonus is a step at its edge.
+            let at = |dz: f64| ModuleRewards::compute(task, &k, [r[0], r[1], r[2] + dz], obj0, task.initial_slide());
+            assert!(at(0.01).reach_reward < 2.0 && at(0.01).reach_reward > at(0.019).reach_reward);
+            assert!(at(0.0199).reach_reward - at(0.0201).reach_reward > 0.99);
+            assert!(!at(0.0201).reach_success);
             // Inside the success interval: pull reward 1 and modular reward 10.
             let [lo, hi] = task.success_interval();
             let q = if lo.is_finite() { lo } else { hi };
-            let m3 = ModuleRewards::compute(task, &k, r, obj0, q);
+            let m3 = ModuleRewards::compute(task, &k, h, obj0, q);
             assert!(m3.pull_success && m3.pull_reward == 1.0 && m3.modular_reward() == 10.0);
         }
     }

@@ -43,7 +43,11 @@ proptest! {
             prop_assert!(s.obs.iter().all(|x| x.is_finite()));
             prop_assert!(env.observation_space().contains(&s.obs), "obs outside the space: {:?}", s.obs);
             prop_assert!(s.reward.is_finite());
-            let max_reward = if module.is_some() { 1.0 } else { 10.0 };
+            let max_reward = match module {
+                Some(Module::Reach) => 2.0,
+                Some(Module::PullLever) => 1.0,
+                None => 10.0,
+            };
             prop_assert!((0.0..=max_reward).contains(&s.reward), "reward {}", s.reward);
             let q = env.slide().unwrap();
             prop_assert!(q >= lo - HARD_STOP_MARGIN - 0.01 && q <= hi + HARD_STOP_MARGIN + 0.01, "slide {q}");
@@ -51,9 +55,12 @@ proptest! {
             for i in 0..2 {
                 prop_assert!(f.q[i] >= FINGER_RANGE[i][0] - 0.001 && f.q[i] <= FINGER_RANGE[i][1] + 0.001);
             }
-            for x in [s.info.reach_reward, s.info.pull_reward, s.info.grasp_reward, s.info.in_place_reward] {
+            for x in [s.info.pull_reward, s.info.grasp_reward, s.info.in_place_reward] {
                 prop_assert!((0.0..=1.0).contains(&x));
             }
+            // shaping in [0, 1] plus the success bonus
+            let bonus = s.info.reach_success;
+            prop_assert!((bonus..=1.0 + bonus).contains(&s.info.reach_reward), "{:?}", s.info);
         }
     }
 }

@@ -3,7 +3,8 @@
 
 mod common;
 use common::*;
-use rapierworld_env::{Env, Module};
+use rapierworld_env::modules::handle_pose;
+use rapierworld_env::{Env, Module, Task};
 
 #[test]
 fn scripted_controllers_solve_every_task() {
@@ -50,14 +51,20 @@ fn module_environments_are_solvable() {
             let mut solved = 0;
             for seed in 0..20 {
                 let steps = scripted_episode(&mut env, seed);
+                // reach: shaping in [0, 1] plus the success bonus 1; pull-lever: [0, 1]
+                let top = if module == Module::Reach { 2.0 } else { 1.0 };
                 for s in &steps {
-                    assert!((0.0..=1.0).contains(&s.reward), "{task}/{module}: reward {}", s.reward);
+                    assert!((0.0..=top).contains(&s.reward), "{task}/{module}: reward {}", s.reward);
                     assert_eq!(s.info.active_module, module);
                 }
                 if steps.iter().any(|s| s.info.success > 0.0) {
                     solved += 1;
                     let last = steps.iter().find(|s| s.info.success > 0.0).unwrap();
-                    assert_eq!(last.reward, 1.0, "{task}/{module}: reward at success");
+                    if module == Module::Reach {
+                        assert!(last.reward > 1.8, "{task}/{module}: reward at success {}", last.reward);
+                    } else {
+                        assert_eq!(last.reward, 1.0, "{task}/{module}: reward at success");
+                    }
                 }
             }
             assert!(solved >= 19, "{task}/{module}: {solved}/20");
@@ -73,9 +80,14 @@ fn pull_lever_starts_at_the_handle_and_reach_starts_at_task_start() {
         assert_eq!(reach.reset(Some(3)).unwrap(), full.reset(Some(3)).unwrap());
         let mut pull = env(task, Some(Module::PullLever));
         let obs = pull.reset(Some(3)).unwrap();
-        // One zero-gripper-change step: the hand is at the handle pose, so the reach module is done.
+        // One zero-gripper-change step: the hand is at the handle pose (for every task but
+        // drawer-open also the reach point; drawer-open's is the pre-grasp pose 20 cm above).
         let s = pull.step(&[0.0, 0.0, 0.0, task.gripper_effort() as f32]).unwrap();
-        assert!(s.info.reach_success > 0.0, "{task}: {:?} {:?}", &obs[..7], s.info);
+        let f = |o: &[f32]| [o[0], o[1], o[2]].map(f64::from);
+        let h = handle_pose(task, [s.obs[4], s.obs[5], s.obs[6]].map(f64::from));
+        let d = f(&s.obs).iter().zip(h).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+        assert!(d < 0.01, "{task}: {d} from the handle pose, {:?}", &obs[..7]);
+        assert_eq!(s.info.reach_success > 0.0, task != Task::DrawerOpen, "{task}: {:?}", s.info);
         assert!((s.info.pull_reward - 0.1).abs() < 0.02, "{task}: {:?}", s.info);
     }
 }
@@ -92,7 +104,10 @@ fn modular_reward_is_staged_and_reaches_ten() {
             match s.info.active_module {
                 Module::Reach => {
                     assert!(s.reward < 5.0);
-                    assert!((s.reward - 5.0 * s.info.reach_reward).abs() < 1e-12);
+                    // the reach module's shaping term, where its target is the handle pose
+                    if task != Task::DrawerOpen {
+                        assert!((s.reward - 5.0 * s.info.reach_reward).abs() < 1e-12);
+                    }
                 }
                 Module::PullLever => {
                     seen_pull = true;
