@@ -7,20 +7,37 @@ fn main() {
     let a: Vec<String> = std::env::args().collect();
     let (mut p, h) = load_policy(std::path::Path::new(&a[1]), 0).unwrap();
     let task = a.get(2).cloned().unwrap_or(h.task.clone());
-    let module = a.get(3).cloned().or(h.module.clone()).filter(|m| m != "none").map(|m| m.parse::<Module>().unwrap());
-    let mut env = EnvConfig::new(&task).unwrap().module(module).build().unwrap();
+    let module = a
+        .get(3)
+        .cloned()
+        .or(h.module.clone())
+        .filter(|m| m != "none")
+        .map(|m| m.parse::<Module>().unwrap());
+    let mut env = EnvConfig::new(&task)
+        .unwrap()
+        .module(module)
+        .build()
+        .unwrap();
     let episodes: u64 = a.get(4).map_or(1, |e| e.parse().unwrap());
     for e in 0..episodes {
-    println!("episode {e}");
-    let mut obs = env.reset(Some(1_000_000 + e)).unwrap();
-    for t in 0..500 {
-        let act = p.act(&obs, true);
-        let s = env.step(&act).unwrap();
-        if t % 50 == 0 || t == 499 {
-            let d: Vec<f32> = (0..3).map(|i| s.obs[i] - s.obs[4 + i]).collect();
-            println!("t {t:3} hand {:?} hand-obj {:?} grip {:.2} act {:?} r {:.3} reach_succ {}", &s.obs[..3], d, s.obs[3], act, s.reward, s.info.reach_success);
+        println!("episode {e}");
+        let mut obs = env.reset(Some(1_000_000 + e)).unwrap();
+        for t in 0..500 {
+            let act = p.act(&obs, true);
+            let s = env.step(&act).unwrap();
+            if t % 50 == 0 || t == 499 {
+                let d: Vec<f32> = (0..3).map(|i| s.obs[i] - s.obs[4 + i]).collect();
+                println!(
+                    "t {t:3} hand {:?} hand-obj {:?} grip {:.2} act {:?} r {:.3} reach_succ {}",
+                    &s.obs[..3],
+                    d,
+                    s.obs[3],
+                    act,
+                    s.reward,
+                    s.info.reach_success
+                );
+            }
+            obs = s.obs;
         }
-        obs = s.obs;
-    }
     }
 }
