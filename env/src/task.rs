@@ -125,9 +125,9 @@ impl Task {
 
     /// The "reach" module's target relative to the object point. The handle pose itself, except for
     /// drawer-open: there it is the pre-grasp pose 20 cm above the handle pose (hand z = o_z + 0.18),
-    /// where the fingertips (9 cm below the hand) clear the drawer case's top (z = 0.168). The handle
+    /// where the fingertips (4.5 cm below the hand) are 5.7 cm above the case top (z = 0.168). The handle
     /// pose puts the open fingers on both sides of the handle bar, which can only be entered from
-    /// above, and its back finger 5 mm from the case front (a hand that overshoots by 1.7 cm in y
+    /// above, and its back finger 1.7 cm from the case front (a hand that overshoots by that in y
     /// jams there); SAC does not learn it (docs/agents.md, "Learning"). Meta-World's scripted
     /// drawer-open policy also first goes above the handle (30 cm), then descends.
     pub fn reach_pose_offset(self) -> [f64; 3] {
