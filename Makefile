@@ -5,16 +5,18 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 
-.PHONY: help test test-rust test-python python compare compare-quick demo bench bench-anchors bench-python bench-train clean
+.PHONY: help test test-rust test-python python compare compare-sequence compare-quick demo bench bench-anchors bench-python bench-train clean
 
 help:
 	@echo "make test           the whole test suite (what CI runs): Rust tests, then the Python tests in $(VENV)"
 	@echo "make test-rust      cargo test --workspace --release"
 	@echo "make test-python    build the rapierworld package into $(VENV) (created if missing) and run python_tests/"
 	@echo "make python         create $(VENV) with the rapierworld package and its test dependencies"
-	@echo "make compare        main job: SAC (stable-baselines3), Rust SAC and Rust HASAC on drawer-open, 2 seeds, short budget;"
-	@echo "                    writes results/smoke/report.md and its plots"
-	@echo "make compare-quick  the same at a meaningful budget (about an hour on 2 cores): results/quick/report.md"
+	@echo "make compare        main job: stable-baselines3 SAC and Rust SAC learn drawer-close side by side (2 seeds,"
+	@echo "                    10 000 env steps, a few minutes); writes results/demo/report.md and its plots"
+	@echo "make compare-sequence  the paper's study at this machine's scale: HASAC over the four-task sequence vs SAC"
+	@echo "                    from scratch, with the ablations (about 75 min on 2 cores): results/sequence-quick/"
+	@echo "make compare-quick  the single-task study on drawer-open (about 15 min on 2 cores): results/quick/report.md"
 	@echo "make demo           run Meta-World's scripted controllers on the four tasks and print their results"
 	@echo "make bench          criterion benchmarks of step/reset (env crate)"
 	@echo "make bench-anchors  Rust env throughput vs Meta-World (MuJoCo) and envpool, same machine, same run"
@@ -46,8 +48,12 @@ test-python: python
 	cd python_tests && ../$(PY) -m pytest -q -p no:cacheprovider .
 
 compare: python
-	$(PY) -m rapierworld.compare run --preset smoke --out results/smoke --jobs 2
-	$(PY) -m rapierworld.compare report results/smoke
+	$(PY) -m rapierworld.compare run --preset demo --out results/demo --jobs 2
+	$(PY) -m rapierworld.compare report results/demo
+
+compare-sequence: python
+	$(PY) -m rapierworld.compare run --preset sequence-quick --out results/sequence-quick --jobs 2
+	$(PY) -m rapierworld.compare report results/sequence-quick
 
 compare-quick: python
 	$(PY) -m rapierworld.compare run --preset quick --out results/quick --jobs 2

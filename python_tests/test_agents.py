@@ -68,6 +68,12 @@ def test_presets_and_configs():
     paper = agents.sac_config("paper")
     assert (paper["layers"], paper["learning_rate"], paper["gamma"]) == (3, 1e-3, 0.98)
     assert agents.hasac_config()["tasks"] == ["window-open", "window-close", "drawer-open", "drawer-close"]
+    # transfer options: partial overrides merge into the defaults, unknown ones are refused
+    h = agents.hasac_config(transfer=dict(critic_warmup_steps=7))
+    assert h["transfer"]["critic_warmup_steps"] == 7 and h["transfer"]["skip_random_warmup"] is True
+    assert agents.hasac_config(hyper_actors=False)["hyper_actors"] is False
+    with pytest.raises(ValueError, match="unknown HASAC transfer option"):
+        agents.hasac_config(transfer=dict(warmup=1))
 
 
 def test_bad_arguments_raise_clear_errors(tmp_path):

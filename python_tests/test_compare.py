@@ -1,4 +1,5 @@
-"""The comparison pipeline end to end on the smoke preset: runs, CSV schema, plots, report numbers."""
+"""The comparison: the single and sequence protocols end to end on tiny budgets (runs, CSV schema, every policy,
+plots, report numbers), the report's per-task split and both x-axes on fabricated CSVs, grid checks, statistics."""
 
 from __future__ import annotations
 
@@ -9,21 +10,39 @@ import sys
 
 import numpy as np
 import pytest
+from scipy import stats as sstats
 
 from rapierworld import compare
+from rapierworld.compare import curves, metrics, report, stats
+from rapierworld.compare.schema import CSV_COLUMNS, TASKS
 
 PNG = b"\x89PNG\r\n\x1a\n"
+MODULE_POLICIES = {"hyper_actor_module", "module_actor_on_task", "module_actor", "hyper_actor_task"}
+TASK_POLICIES = {"task_actor", "hyper_actor_task", "hyper_actor_module"}
+
+
+def run_cli(*args, timeout=900):
+    return subprocess.run([sys.executable, "-m", "rapierworld.compare", *args], capture_output=True, text=True,
+                          timeout=timeout)
 
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     out = tmp_path_factory.mktemp("smoke")
-    r = subprocess.run([sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--out", str(out),
-                        "--jobs", "2"], capture_output=True, text=True, timeout=600)
+    r = run_cli("run", "--preset", "smoke", "--out", str(out), "--jobs", "2")
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "6 runs (0 already complete)" in r.stdout and "estimated" in r.stdout
-    rep = subprocess.run([sys.executable, "-m", "rapierworld.compare", "report", str(out)],
-                         capture_output=True, text=True, timeout=300)
+    assert "10 runs (0 already complete)" in r.stdout and "estimated" in r.stdout and "ETA" in r.stdout
+    rep = run_cli("report", str(out), timeout=300)
+    assert rep.returncode == 0, rep.stdout + rep.stderr
+    return out
+
+
+@pytest.fixture(scope="module")
+def sequence(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sequence")
+    r = run_cli("run", "--preset", "sequence-smoke", "--out", str(out), "--jobs", "2")
+    assert r.returncode == 0, r.stdout + r.stderr
+    rep = run_cli("report", str(out), timeout=300)
     assert rep.returncode == 0, rep.stdout + rep.stderr
     return out
 
@@ -34,20 +53,25 @@ def rows(path):
 
 
 def test_every_run_logs_the_common_schema_and_records_its_setup(results):
-    for agent in ("sb3", "sac", "hasac"):
+    for agent in compare.AGENTS:
         for seed in (0, 1):
             d = results / "drawer-open" / agent / f"seed{seed}"
             with open(d / "metrics.csv", newline="") as f:
                 assert next(csv.reader(f)) == compare.CSV_COLUMNS
             rs = rows(d / "metrics.csv")
-            assert rs[0]["step"] == "0" and rs[-1]["step"] == "1500"
+            assert rs[0]["step"] == "0" and rs[-1]["step"] == "2000"
             assert all(0 <= float(r["eval_success_rate"]) <= 1 for r in rs)
             run = json.loads((d / "run.json").read_text())
-            assert run["complete"] and run["seed"] == seed and run["steps"] == 1500
+            assert run["complete"] and run["seed"] == seed and run["steps"] == 2000
             assert run["sac"]["hidden"] == 64 and "rapierworld" in run["machine"]
     # the same evaluation schedule for SAC and stable-baselines3
     assert [r["step"] for r in rows(results / "drawer-open/sb3/seed0/metrics.csv")] == \
-        [r["step"] for r in rows(results / "drawer-open/sac/seed0/metrics.csv")] == ["0", "500", "1000", "1500"]
+        [r["step"] for r in rows(results / "drawer-open/sac/seed0/metrics.csv")] == ["0", "500", "1000", "1500", "2000"]
+    # the ablations are what they say: SAC with an elite buffer, HASAC without hyper-actors
+    assert json.loads((results / "drawer-open/sac-elite/seed0/run.json").read_text())["elite"]["fraction"] > 0
+    cur = json.loads((results / "drawer-open/curriculum/seed0/run.json").read_text())["hasac"]
+    assert cur["hyper_actors"] is False
+    assert not any(r["policy"].startswith("hyper") for r in rows(results / "drawer-open/curriculum/seed0/metrics.csv"))
 
 
 def test_plots_are_non_empty_pngs(results):
@@ -59,30 +83,168 @@ def test_plots_are_non_empty_pngs(results):
 
 
 def test_report_tables_hold_numbers_computed_from_the_csvs(results):
-    report = (results / "report.md").read_text()
+    report_md = (results / "report.md").read_text()
     # recompute the Table 2 row of Rust SAC: per run the mean evaluation return, then mean/std/max/min over seeds
     per_run = [np.mean([float(r["eval_return"]) for r in rows(results / f"drawer-open/sac/seed{s}/metrics.csv")])
                for s in (0, 1)]
     expected = f"| sac | 2 | {np.mean(per_run):.2f} | {np.std(per_run):.2f} | {max(per_run):.2f} | {min(per_run):.2f} |"
-    assert expected in report, expected
-    # final success of stable-baselines3 (mean over seeds) as the report prints it
+    assert expected in report_md, expected
+    # final success of stable-baselines3 with its interval, as the report prints it
     final = [float(rows(results / f"drawer-open/sb3/seed{s}/metrics.csv")[-1]["eval_success_rate"]) for s in (0, 1)]
-    assert f"| sb3 | {np.mean(final):.2f} |" in report
-    for section in ("Transfer metrics", "HASAC's output policies", "hyper_actor_task:drawer-open", "IQM"):
-        assert section in report
+    assert f"| sb3 | {stats.estimate(final).fmt()} |" in report_md
+    for section in ("Transfer against Rust SAC", "HASAC's output policies", "hyper_actor_task:drawer-open", "IQM",
+                    "n = 2 seeds", "module env at the end of its phase"):
+        assert section in report_md, section
 
 
-def test_run_skips_complete_runs_and_rejects_unknown_agents(results):
-    r = subprocess.run([sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--out", str(results)],
-                       capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0 and "6 already complete" in r.stdout
-    bad = subprocess.run([sys.executable, "-m", "rapierworld.compare", "run", "--agents", "ppo", "--out",
-                          str(results)], capture_output=True, text=True, timeout=60)
+def test_run_skips_complete_runs_and_rejects_unknown_agents_and_changed_setups(results):
+    r = run_cli("run", "--preset", "smoke", "--out", str(results), timeout=120)
+    assert r.returncode == 0 and "10 already complete" in r.stdout
+    bad = run_cli("run", "--agents", "ppo", "--out", str(results), timeout=60)
     assert bad.returncode == 2 and "unknown agent" in bad.stderr
+    changed = run_cli("run", "--preset", "smoke", "--steps", "3000", "--out", str(results), timeout=60)
+    assert changed.returncode == 2 and "another setup" in changed.stderr
 
 
-def test_statistics_helpers():
-    assert compare.iqm([0, 1, 2, 3, 4, 5, 6, 100]) == pytest.approx(np.mean([2, 3, 4, 5]))
-    lo, hi = compare.bootstrap_ci([1.0, 2.0, 3.0, 4.0])
-    assert 1.0 <= lo < 2.5 < hi <= 4.0
+def test_report_of_a_missing_directory_is_a_clear_error(tmp_path):
+    r = run_cli("report", str(tmp_path / "nothing"), timeout=60)
+    assert r.returncode == 2 and "is not a results directory" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_sequence_protocol_trains_hasac_once_over_all_tasks_with_every_policy(sequence):
+    for agent in ("hasac", "curriculum"):
+        for seed in (0, 1):
+            d = sequence / "sequence" / agent / f"seed{seed}"
+            rs = rows(d / "metrics.csv")
+            assert [t for t in dict.fromkeys(r["task"] for r in rs)] == list(TASKS)
+            for task in TASKS:
+                t_rows = [r for r in rs if r["task"] == task]
+                mod = {r["policy"] for r in t_rows if r["phase"].startswith("module:")}
+                tsk = {r["policy"] for r in t_rows if r["phase"] == "task"}
+                if agent == "hasac":
+                    assert mod == MODULE_POLICIES and tsk == TASK_POLICIES, task
+                else:
+                    assert mod == {"module_actor_on_task", "module_actor"} and tsk == {"task_actor"}, task
+            if agent == "hasac":
+                ev = dict((k, v) for k, v in json.loads((d / "evaluations.json").read_text()))
+                assert {f"hyper_actor_task:{t}" for t in TASKS} <= set(ev)
+    # the from-scratch agents run each task on its own, with the same per-task budget
+    for agent in ("sb3", "sac", "sac-elite"):
+        for task in TASKS:
+            rs = rows(sequence / task / agent / "seed0" / "metrics.csv")
+            assert [int(r["step"]) for r in rs] == [0, 100, 200, 300, 400]
+    rep = (sequence / "report.md").read_text()
+    assert "## Primary endpoint: drawer-close" in rep and "ρ^T on every task" in rep
+    assert rep.index("Primary endpoint") < rep.index("## window-open")
+    for task in TASKS:
+        png = sequence / "plots" / f"{task}_success.png"
+        assert png.read_bytes()[:8] == PNG
+
+
+# ------------------------------------------------------------------------ fabricated studies: hand-computed values
+
+def write_run(d, agent, tasks, steps, rows_, extra=None):
+    d.mkdir(parents=True)
+    with open(d / "metrics.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(CSV_COLUMNS)
+        for r in rows_:
+            w.writerow([r["step"], r.get("wall_s", 1.0), 0, "", r["ret"], r["succ"], "", agent, r["task"], r["phase"],
+                        r["policy"]])
+    rec = dict(agent=agent, tasks=tasks, steps=steps, complete=True, wall_s=100.0, **(extra or {}))
+    (d / "run.json").write_text(json.dumps(rec))
+
+
+def fabricated(tmp_path, sac_grid=(0, 50, 100)):
+    """Two tasks, B = 100 per task; HASAC modules 25 + 25, task stage 50; eval every 25."""
+    out = tmp_path / "fab"
+    tasks = ["drawer-open", "drawer-close"]
+    hrows = []
+    for i, task in enumerate(tasks):
+        for phase, steps in (("module:reach", (0, 25)), ("module:pull-lever", (25, 50))):
+            for s in steps:
+                for pol in MODULE_POLICIES:
+                    succ = 0.1 * i if pol == "hyper_actor_module" else 0.0
+                    hrows.append(dict(step=s, task=task, phase=phase, policy=pol, ret=10 * i + s, succ=succ))
+        for s, succ in ((50, 0.2), (75, 0.6), (100, 1.0)):
+            for pol in TASK_POLICIES:
+                hrows.append(dict(step=s, task=task, phase="task", policy=pol, ret=100 + s + i,
+                                  succ=succ if pol == "task_actor" else 0.3))
+    write_run(out / "sequence" / "hasac" / "seed0", "hasac", tasks, 100, hrows)
+    for seed, base in ((0, 0.0), (1, 0.5)):
+        for task in tasks:
+            srows = [dict(step=s, task=task, phase="task", policy="agent", ret=s + 10 * base, succ=base * (s / 100))
+                     for s in sac_grid]
+            write_run(out / task / "sac" / f"seed{seed}", "sac", [task], 100, srows)
+    (out / "study.json").write_text(json.dumps(dict(preset="fab", protocol="sequence", tasks=tasks, seeds=2,
+                                                    steps=100, eval_every=25, eval_episodes=1, sac={}, hasac={})))
+    return out
+
+
+def test_per_task_split_and_both_axes_match_hand_computed_values(tmp_path):
+    out = fabricated(tmp_path)
+    runs = curves.load(out)
+    h = next(r for r in runs if r.agent == "hasac")
+    assert h.tasks == ["drawer-open", "drawer-close"] and h.steps == 100
+    # task-local: only the task stage, x = 0 at its start
+    c = curves.curve(h, "drawer-close", "task-local")
+    assert c.x.tolist() == [0, 25, 50] and c.success.tolist() == [0.2, 0.6, 1.0] and c.ret.tolist() == [151, 176, 201]
+    # cumulative: i * B + step within the task, rho^{M_i} in the module stages, then the task actor
+    c = curves.curve(h, "drawer-close", "cumulative")
+    assert c.x.tolist() == [100, 125, 125, 150, 150, 175, 200]
+    assert c.success.tolist() == [0.1, 0.1, 0.1, 0.1, 0.2, 0.6, 1.0]
+    c0 = curves.curve(h, "drawer-open", "cumulative")
+    assert c0.x.tolist() == [0, 25, 25, 50, 50, 75, 100]
+    # a from-scratch run: both axes are its own steps
+    s = next(r for r in runs if r.agent == "sac" and r.seed == 1 and r.tasks == ["drawer-close"])
+    assert curves.curve(s, "drawer-close", "cumulative").x.tolist() == [0, 50, 100]
+    assert curves.curve(s, "drawer-close", "task-local").x.tolist() == [0, 50, 100]
+    # thresholds on both axes: 50 % is first reached at task-local 25 = cumulative 175
+    assert metrics.time_to(curves.curve(h, "drawer-close", "task-local"), 0.5) == 25
+    assert metrics.time_to(curves.curve(h, "drawer-close", "cumulative"), 0.5) == 175
+    # module ends and jumpstarts, from the report's numbers
+    tm = report.task_metrics(curves.by_task_agent(runs)["drawer-close"], "drawer-close")
+    m = tm["hasac"][0]
+    sac_start_succ, sac_start_ret = 0.0, np.mean([0 + 0, 0 + 5])  # SAC's step-0 success and return, over seeds
+    assert m["jumpstart_actor"]["success"] == pytest.approx(0.2 - sac_start_succ)
+    assert m["jumpstart_actor"]["ret"] == pytest.approx(151 - sac_start_ret)
+    assert m["jumpstart_rho_T"]["ret"] == pytest.approx(10 - sac_start_ret)  # rho^T at task 2's step 0: ret 10 * 1 + 0
+    assert "jumpstart_rho_T" not in report.task_metrics(curves.by_task_agent(runs)["drawer-open"], "drawer-open")["hasac"][0]
+    assert m["modules"]["reach"]["step"] == 25 and m["modules"]["pull-lever"]["step"] == 50
+    # transfer ratio on the task-local axis: HASAC's area over [0, 50] / SAC's mean area over [0, 50]
+    hasac_area = (151 + 176) / 2 * 25 + (176 + 201) / 2 * 25
+    sac_area = np.mean([(0 + 50) / 2 * 50, (5 + 55) / 2 * 50])
+    assert m["transfer_ratio"] == pytest.approx(hasac_area / sac_area)
+    assert m["task-local"]["final_success"] == 1.0 and m["cumulative"]["time_to_90"] == 200
+    # the whole report builds, with the primary endpoint first
+    path, _ = report.write(out)
+    text = path.read_text()
+    assert text.index("## Primary endpoint: drawer-close") < text.index("## drawer-open")
+
+
+def test_unequal_evaluation_grids_fail_loudly(tmp_path):
+    out = fabricated(tmp_path)
+    # seed 1 of SAC on drawer-close evaluated on another grid
+    d = out / "drawer-close" / "sac" / "seed1"
+    srows = [dict(step=s, task="drawer-close", phase="task", policy="agent", ret=s, succ=0.0) for s in (0, 40, 100)]
+    import shutil
+
+    shutil.rmtree(d)
+    write_run(d, "sac", ["drawer-close"], 100, srows)
+    with pytest.raises(ValueError, match="evaluation grids differ"):
+        report.write(out)
+    r = run_cli("report", str(out), timeout=60)
+    assert r.returncode == 2 and "evaluation grids differ" in r.stderr
+
+
+def test_statistics_come_from_scipy():
+    v = [0, 1, 2, 3, 4, 5, 6, 100]
+    assert compare.iqm(v) == pytest.approx(np.mean([2, 3, 4, 5])) == pytest.approx(sstats.trim_mean(v, 0.25))
+    e = stats.estimate([1.0, 2.0, 3.0, 4.0])
+    assert e.n == 4 and e.value == 2.5 and 1.0 <= e.lo < 2.5 < e.hi <= 4.0
+    assert stats.estimate([0.7, 0.7, 0.7]).fmt() == "0.70 [0.70, 0.70]"
+    d = stats.difference([1.0, 1.0, 0.9], [0.0, 0.1, 0.0])
+    assert d.value == pytest.approx(0.9333, abs=1e-3) and d.lo > 0
+    # exact permutation test: the most extreme of C(6, 3) = 20 splits, two-sided
+    assert d.p == pytest.approx(0.1) == pytest.approx(stats.smallest_p(3, 3))
     assert compare.area(np.array([0, 10]), np.array([0.0, 1.0])) == 5.0

@@ -38,6 +38,14 @@ pub trait Agent: Policy {
     fn hyper_policy(&mut self) -> Option<&mut dyn Policy> {
         None
     }
+    /// Env steps taken with uniform random actions so far.
+    fn random_steps(&self) -> u64 {
+        0
+    }
+    /// Gradient steps that updated the critics alone so far (critic warm-up).
+    fn critic_only_updates(&self) -> u64 {
+        0
+    }
 }
 
 /// A trained actor used for evaluation, with its own noise stream.
@@ -88,6 +96,12 @@ impl<const H: usize, const R: usize> Agent for Sac<H, R> {
     }
     fn hyper_policy(&mut self) -> Option<&mut dyn Policy> {
         self.hyper.as_mut().map(|h| h as &mut dyn Policy)
+    }
+    fn random_steps(&self) -> u64 {
+        self.random_steps
+    }
+    fn critic_only_updates(&self) -> u64 {
+        self.learner.critic_only_updates
     }
 }
 

@@ -129,6 +129,44 @@ impl Default for EliteConfig {
     }
 }
 
+/// What a learner keeps at a phase boundary when it starts from transferred weights (docs/hasac.md,
+/// "Transfer at phase boundaries"). Each option is switchable for ablation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransferConfig {
+    /// No random warm-up for a learner that starts from transferred weights: its first
+    /// `learning_starts` env steps are collected with the transferred policy (stochastic samples),
+    /// not with uniform random actions. Learning still starts once the buffer holds `learning_starts`.
+    pub skip_random_warmup: bool,
+    /// Carry the entropy coefficient log α and its Adam state over from the source learner.
+    pub carry_entropy: bool,
+    /// Carry the Adam moments (and step counts) of every transferred network whose shape matches:
+    /// actor and critics between modules; into the task stage, the actor's from the hyper-actor ρ^{M_i}
+    /// it starts from (or, without hyper-actors, from the last module's actor).
+    pub carry_optimiser: bool,
+    /// When a phase starts with fresh critics under a transferred actor (the task stage): its first N
+    /// gradient steps update the critics (and their targets) alone; actor, α and hyper-actor stay frozen.
+    /// They replace, not add to, the first N ordinary gradient steps (env steps are unchanged).
+    pub critic_warmup_steps: u64,
+}
+
+impl Default for TransferConfig {
+    /// The defaults chosen with the pilot of docs/hasac.md ("Pilot"): keep the transferred policy's
+    /// data, α and optimiser state; no critic warm-up (1000 critic-only steps cost about 300 of the
+    /// task stage's mean return there).
+    fn default() -> Self {
+        Self { skip_random_warmup: true, carry_entropy: true, carry_optimiser: true, critic_warmup_steps: 0 }
+    }
+}
+
+impl TransferConfig {
+    /// Every option off: the behaviour before these options existed (each learner restarts random
+    /// warm-up, α = ent_coef_init, fresh Adam states, no critic warm-up).
+    pub fn none() -> Self {
+        Self { skip_random_warmup: false, carry_entropy: false, carry_optimiser: false, critic_warmup_steps: 0 }
+    }
+}
+
 /// HASAC's curriculum (docs/hasac.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -139,8 +177,21 @@ pub struct HasacConfig {
     pub tasks: Vec<String>,
     /// Fractions of each task's env-step budget spent on the "reach" and "pull-lever" modules; the rest
     /// goes to the full task. Module steps count against the budget.
+    /// `steps × fraction` must be a multiple of `eval_every`, so that every run's evaluations fall on
+    /// one grid.
     pub reach_fraction: f64,
     pub pull_fraction: f64,
+    /// What survives a phase boundary.
+    #[serde(default)]
+    pub transfer: TransferConfig,
+    /// The hyper-actors ρ^{M_i} and ρ^T. Off: the curriculum ablation (modules, transfer and elite
+    /// replay, no hyper-actors; the task stage starts from the last module's actor).
+    #[serde(default = "yes")]
+    pub hyper_actors: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for HasacConfig {
@@ -151,6 +202,8 @@ impl Default for HasacConfig {
             tasks: ["window-open", "window-close", "drawer-open", "drawer-close"].map(String::from).to_vec(),
             reach_fraction: 0.25,
             pull_fraction: 0.25,
+            transfer: TransferConfig::default(),
+            hyper_actors: true,
         }
     }
 }

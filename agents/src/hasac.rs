@@ -23,13 +23,14 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use rapierworld_env::{Env, Module, Task};
+use rapierworld_env::{Module, Task};
 
 use crate::agent::{ActorPolicy, Agent, Policy};
 use crate::checkpoint::{self, Header, Loaded};
 use crate::config::HasacConfig;
 use crate::error::AgentError;
 use crate::metrics::{read_rows, CurveMetrics, MetricsLog};
+use crate::mlp::Adam;
 use crate::nets::{Actor, Critic, Dev};
 use crate::replay::Replay;
 use crate::sac::{HyperActor, Learner, Sac};
@@ -75,19 +76,19 @@ impl Ctx<'_> {
         Header::new("hasac", role, &self.hc.sac, task.name(), module.map(Module::name), self.spec.seed)
     }
 
-    fn phase_config(&self, task: Task, phase: &str, policy: &str, steps: u64, offset: u64, seed: u64) -> PhaseConfig {
+    /// Every phase evaluates at its start too: the jumpstart of what it was handed.
+    fn phase_config(&self, task: Task, phase: &str, steps: u64, offset: u64, seed: u64) -> PhaseConfig {
         PhaseConfig {
             steps,
             step_offset: offset,
             eval_every: self.spec.eval_every,
             eval_episodes: self.spec.eval_episodes,
-            eval_at_start: offset == 0,
+            eval_at_start: true,
             checkpoint_every: self.spec.checkpoint_every,
             checkpoint: None,
             agent: "hasac".into(),
             task: task.name().into(),
             phase: phase.into(),
-            policy: policy.into(),
             seed,
             progress: self.spec.progress,
             wall_offset: self.progress.wall_s,
@@ -112,7 +113,19 @@ pub fn train_hasac(spec: &TrainSpec) -> Result<Summary, AgentError> {
     if spec.module.is_some() {
         return Err(AgentError::Config("HASAC trains whole tasks through their modules: --module is for SAC".into()));
     }
+    if spec.elite.is_some() {
+        return Err(AgentError::Config("HASAC's elite buffer is set in its HASAC config (elite), not in the spec".into()));
+    }
     hc.validate()?;
+    let (reach, pull, _) = split_budget(spec.steps, &hc);
+    let e = spec.eval_every;
+    if spec.steps % e != 0 || reach % e != 0 || pull % e != 0 {
+        return Err(AgentError::Config(format!(
+            "HASAC's budgets must be multiples of eval_every = {e} so that every run evaluates on one grid: \
+             {} steps per task split into reach {reach} and pull-lever {pull} (fractions {} and {})",
+            spec.steps, hc.reach_fraction, hc.pull_fraction
+        )));
+    }
     let tasks: Vec<Task> = hc.tasks.iter().map(|t| t.parse()).collect::<Result<_, _>>()?;
     crate::with_shape!(&hc.sac.clone(), |H, R| train_shaped::<H, R>(spec, &hc, &tasks))
 }
@@ -122,6 +135,55 @@ pub fn split_budget(steps: u64, hc: &HasacConfig) -> (u64, u64, u64) {
     let reach = ((steps as f64 * hc.reach_fraction).round() as u64).max(1);
     let pull = ((steps as f64 * hc.pull_fraction).round() as u64).max(1);
     (reach, pull, steps.saturating_sub(reach + pull).max(1))
+}
+
+/// The policy whose evaluations are "HASAC's curve" in a phase (docs/compare.md): ρ^{M_i} on the
+/// full task in the module stages (without hyper-actors: the module's actor on the full task), the
+/// task actor in the task stage.
+pub fn curve_policy(phase: &str, hyper_actors: bool) -> &'static str {
+    match (phase, hyper_actors) {
+        ("task", _) => "task_actor",
+        (_, true) => "hyper_actor_module",
+        (_, false) => "module_actor_on_task",
+    }
+}
+
+/// The learner of a phase that starts from transferred weights (docs/hasac.md, "Transfer at phase
+/// boundaries"): `actor` with `actor_adam` (its optimiser state, where it has one), the critics of
+/// `source` if `keep_critics` else fresh ones, and what `hc.transfer` says to carry from `source`.
+fn transferred_learner<const H: usize, const R: usize>(
+    hc: &HasacConfig,
+    seed: u64,
+    actor: Actor<H, R>,
+    actor_adam: &Adam,
+    source: &Learner<H, R>,
+    keep_critics: bool,
+) -> Learner<H, R> {
+    let t = &hc.transfer;
+    let critics = if keep_critics {
+        source.critics.clone()
+    } else {
+        [Critic::new(&Dev::seed_from_u64(seed ^ 1)), Critic::new(&Dev::seed_from_u64(seed ^ 2))]
+    };
+    let mut l = Learner::from_parts(seed, hc.sac.clone(), actor, critics);
+    if t.carry_entropy {
+        l.log_alpha = source.log_alpha;
+        l.alpha_opt = source.alpha_opt;
+    }
+    if t.carry_optimiser {
+        l.actor_adam = actor_adam.clone();
+        if keep_critics {
+            l.critic_adams = source.critic_adams.clone();
+        }
+    }
+    if !keep_critics {
+        l.critic_warmup_left = t.critic_warmup_steps;
+    }
+    l
+}
+
+fn named(policy: &str, r: EvalResult) -> (String, EvalResult) {
+    (policy.to_string(), r)
 }
 
 fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<Summary, AgentError> {
@@ -147,18 +209,22 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
     let mut cx = Ctx { spec, hc, dir, log, progress };
     let lr = hc.sac.learning_rate;
     let seed = spec.seed;
+    let n = spec.eval_episodes;
     let dev = Dev::seed_from_u64(seed ^ 0x4A5A_C000);
-    let mut hyper_task = HyperActor::<H, R>::new(&dev, lr);
-    // the last trained (actor, critics) of each module kind, from earlier tasks
-    let mut last_of_module: [Option<(Actor<H, R>, [Critic<H, R>; 2])>; 2] = [None, None];
+    // ρ^T; every hyper-actor has its own noise stream, seeded from the run's seed
+    let mut hyper_task = hc.hyper_actors.then(|| HyperActor::<H, R>::new(&dev, lr, seed ^ 0x5EED_7A5C));
+    // the last trained learner of each module kind, from earlier tasks
+    let mut last_of_module: [Option<Learner<H, R>>; 2] = [None, None];
     let (reach_steps, pull_steps, task_steps) = split_budget(spec.steps, hc);
 
     for (ti, &task) in tasks.iter().enumerate() {
         let tdir = cx.task_dir(task);
         std::fs::create_dir_all(&tdir).map_err(|e| AgentError::io(&tdir, e))?;
         let mut eval_env = env_config(task, None).build()?;
-        let mut hyper_module = HyperActor::<H, R>::new(&dev, lr);
-        let mut prev_in_task: Option<(Actor<H, R>, [Critic<H, R>; 2])> = None;
+        // created whether or not it is used, so that the weight stream does not depend on the options
+        let fresh_module_hyper = HyperActor::<H, R>::new(&dev, lr, seed.wrapping_add(ti as u64) ^ 0x5EED_3000);
+        let mut hyper_module = hc.hyper_actors.then_some(fresh_module_hyper);
+        let mut prev_in_task: Option<Learner<H, R>> = None;
         let mut offset = 0u64;
 
         // ---- modules ----
@@ -167,86 +233,109 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
             let agent_path = tdir.join(format!("{}.safetensors", module.name()));
             let hyper_path = tdir.join(format!("hyper_actor_module.after-{}.safetensors", module.name()));
             let phase_seed = seed.wrapping_add(1000 * ti as u64 + 10 * mi as u64);
-            let mut agent = if cx.progress.is_done(task, &phase) {
+            let learner = if cx.progress.is_done(task, &phase) {
                 // resume: reload what this phase produced
                 let mut a = Sac::<H, R>::new(hc.sac.clone(), Replay::plain(1), phase_seed);
                 checkpoint::load_sac_into(&Loaded::read(&agent_path)?, &mut a)?;
-                let mut h = Actor::<H, R>::new(&dev);
-                checkpoint::load_actor_into(&hyper_path, &mut h)?;
-                hyper_module = HyperActor::from_actor(h, lr);
-                a
+                if let Some(hm) = hyper_module.as_mut() {
+                    checkpoint::load_actor_into(&hyper_path, &mut hm.actor)?;
+                }
+                a.learner
             } else {
-                let init = last_of_module[mi].clone().or_else(|| prev_in_task.clone());
-                let learner = match init {
-                    Some((actor, critics)) => Learner::from_parts(phase_seed, hc.sac.clone(), actor, critics),
+                let source = last_of_module[mi].as_ref().or(prev_in_task.as_ref());
+                let learner = match source {
+                    Some(src) => transferred_learner(hc, phase_seed, src.actor.clone(), &src.actor_adam, src, true),
                     None => Learner::new(hc.sac.clone(), phase_seed),
                 };
                 let mut a = Sac::with_learner(learner, cx.replay(), phase_seed);
-                a.hyper = Some(hyper_module);
+                a.random_warmup = !(source.is_some() && hc.transfer.skip_random_warmup);
+                a.hyper = hyper_module.take();
                 let mut env = env_config(task, Some(module)).build()?;
-                let pc = cx.phase_config(task, &phase, "hyper_actor_module", steps, offset, phase_seed);
-                let n = spec.eval_episodes;
-                let mut eval = |a: &mut dyn Agent, e: &mut dyn Env| match a.hyper_policy() {
-                    Some(h) => evaluate(e, h, n, EVAL_SEED),
-                    None => Err(AgentError::Config("the module agent lost its hyper-actor".into())),
+                let mut module_eval_env = env_config(task, Some(module)).build()?;
+                let pc = cx.phase_config(task, &phase, steps, offset, phase_seed);
+                let ht = &mut hyper_task;
+                let mut eval = |a: &mut dyn Agent| {
+                    let mut out = vec![];
+                    if let Some(h) = a.hyper_policy() {
+                        out.push(named("hyper_actor_module", evaluate(&mut eval_env, h, n, EVAL_SEED)?));
+                    }
+                    out.push(named("module_actor_on_task", evaluate(&mut eval_env, a, n, EVAL_SEED)?));
+                    out.push(named("module_actor", evaluate(&mut module_eval_env, a, n, EVAL_SEED)?));
+                    if let Some(h) = ht.as_mut() {
+                        out.push(named("hyper_actor_task", evaluate(&mut eval_env, h, n, EVAL_SEED)?));
+                    }
+                    Ok(out)
                 };
                 let header = cx.header("module_agent", task, Some(module));
-                let report = run_phase(&mut env, &mut eval_env, &mut a, &pc, &mut cx.log, &header, 0, &mut eval)?;
-                hyper_module = a.hyper.take().expect("hyper-actor attached");
+                let report = run_phase(&mut env, &mut a, &pc, &mut cx.log, &header, 0, &mut eval)?;
+                hyper_module = a.hyper.take();
                 let mut h = header.clone();
                 h.run_step = offset + steps;
                 checkpoint::save_sac(&a, &agent_path, &h)?;
-                checkpoint::save_actor(&hyper_module.actor, &hyper_path, &cx.header("hyper_actor_module", task, None))?;
+                if let Some(hm) = &hyper_module {
+                    checkpoint::save_actor(&hm.actor, &hyper_path, &cx.header("hyper_actor_module", task, None))?;
+                }
                 cx.finish_phase(task, &phase, report)?;
-                a
+                a.learner
             };
-            let params = (agent.learner.actor.clone(), agent.learner.critics.clone());
-            last_of_module[mi] = Some(params.clone());
-            prev_in_task = Some(params);
-            agent.replay = Replay::plain(1); // free the module's buffers now
+            last_of_module[mi] = Some(learner.clone());
+            prev_in_task = Some(learner);
             offset += steps;
         }
-        let hm_path = tdir.join("hyper_actor_module.safetensors");
-        checkpoint::save_actor(&hyper_module.actor, &hm_path, &cx.header("hyper_actor_module", task, None))?;
+        if let Some(hm) = &hyper_module {
+            let hm_path = tdir.join("hyper_actor_module.safetensors");
+            checkpoint::save_actor(&hm.actor, &hm_path, &cx.header("hyper_actor_module", task, None))?;
+        }
 
-        // ---- the full task, actor initialised from ρ^{M_i} ----
+        // ---- the full task: actor from ρ^{M_i} (without hyper-actors: the last module's actor), fresh critics ----
         let phase = "task".to_string();
         let task_path = tdir.join("task_agent.safetensors");
         let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
+        let after_path = hyper_task_path.with_extension(format!("after-{}.safetensors", task.name()));
         if cx.progress.is_done(task, &phase) {
-            let mut h = Actor::<H, R>::new(&dev);
-            checkpoint::load_actor_into(&hyper_task_path.with_extension(format!("after-{}.safetensors", task.name())), &mut h)?;
-            hyper_task = HyperActor::from_actor(h, lr);
+            if let Some(ht) = hyper_task.as_mut() {
+                checkpoint::load_actor_into(&after_path, &mut ht.actor)?;
+            }
         } else {
             let phase_seed = seed.wrapping_add(1000 * ti as u64 + 500);
-            let learner = Learner::from_parts(
-                phase_seed,
-                hc.sac.clone(),
-                hyper_module.actor.clone(),
-                [Critic::new(&Dev::seed_from_u64(phase_seed ^ 1)), Critic::new(&Dev::seed_from_u64(phase_seed ^ 2))],
-            );
+            let last_module = prev_in_task.as_ref().expect("the module phases ran");
+            let (actor, adam) = match &hyper_module {
+                Some(hm) => (hm.actor.clone(), &hm.adam),
+                None => (last_module.actor.clone(), &last_module.actor_adam),
+            };
+            let learner = transferred_learner(hc, phase_seed, actor, adam, last_module, false);
             let mut a = Sac::with_learner(learner, cx.replay(), phase_seed);
-            a.hyper = Some(hyper_task);
+            a.random_warmup = !hc.transfer.skip_random_warmup;
+            a.hyper = hyper_task.take();
             let mut env = env_config(task, None).build()?;
-            let pc = cx.phase_config(task, &phase, "task_actor", task_steps, offset, phase_seed);
-            let n = spec.eval_episodes;
-            let mut eval = |a: &mut dyn Agent, e: &mut dyn Env| evaluate(e, a, n, EVAL_SEED);
+            let pc = cx.phase_config(task, &phase, task_steps, offset, phase_seed);
+            let hm = &mut hyper_module;
+            let mut eval = |a: &mut dyn Agent| {
+                let mut out = vec![named("task_actor", evaluate(&mut eval_env, a, n, EVAL_SEED)?)];
+                if let Some(h) = a.hyper_policy() {
+                    out.push(named("hyper_actor_task", evaluate(&mut eval_env, h, n, EVAL_SEED)?));
+                }
+                if let Some(h) = hm.as_mut() {
+                    out.push(named("hyper_actor_module", evaluate(&mut eval_env, h, n, EVAL_SEED)?));
+                }
+                Ok(out)
+            };
             let header = cx.header("task_agent", task, None);
-            let report = run_phase(&mut env, &mut eval_env, &mut a, &pc, &mut cx.log, &header, 0, &mut eval)?;
-            hyper_task = a.hyper.take().expect("hyper-actor attached");
+            let report = run_phase(&mut env, &mut a, &pc, &mut cx.log, &header, 0, &mut eval)?;
+            hyper_task = a.hyper.take();
             let mut h = header.clone();
             h.run_step = offset + task_steps;
             checkpoint::save_sac(&a, &task_path, &h)?;
             checkpoint::save_actor(&a.learner.actor, &tdir.join("task_actor.safetensors"), &cx.header("task_actor", task, None))?;
-            checkpoint::save_actor(
-                &hyper_task.actor,
-                &hyper_task_path.with_extension(format!("after-{}.safetensors", task.name())),
-                &cx.header("hyper_actor_task", task, None),
-            )?;
+            if let Some(ht) = &hyper_task {
+                checkpoint::save_actor(&ht.actor, &after_path, &cx.header("hyper_actor_task", task, None))?;
+            }
             // evaluations of this task's outputs
-            let mut pm = ActorPolicy::new(hyper_module.actor.clone(), seed);
-            let rm = evaluate(&mut eval_env, &mut pm, n, EVAL_SEED)?;
-            cx.progress.outputs.push((format!("hyper_actor_module:{}", task.name()), rm));
+            if let Some(hm) = &hyper_module {
+                let mut pm = ActorPolicy::new(hm.actor.clone(), seed);
+                let rm = evaluate(&mut eval_env, &mut pm, n, EVAL_SEED)?;
+                cx.progress.outputs.push((format!("hyper_actor_module:{}", task.name()), rm));
+            }
             let mut pt = ActorPolicy::new(a.learner.actor.clone(), seed);
             let rt = evaluate(&mut eval_env, &mut pt, n, EVAL_SEED)?;
             cx.progress.outputs.push((format!("task_actor:{}", task.name()), rt));
@@ -254,21 +343,27 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
         }
     }
 
-    // ---- the multi-task policy ρ^T ----
-    let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
-    checkpoint::save_actor(&hyper_task.actor, &hyper_task_path, &cx.header("hyper_actor_task", *tasks.last().expect("tasks"), None))?;
+    // ---- the multi-task policy ρ^T, evaluated on every task of the sequence ----
     let mut outputs = cx.progress.outputs.clone();
-    let mut pt = ActorPolicy::new(hyper_task.actor.clone(), seed);
-    for &task in tasks {
-        let mut env = env_config(task, None).build()?;
-        outputs.push((format!("hyper_actor_task:{}", task.name()), evaluate(&mut env, &mut pt, spec.eval_episodes, EVAL_SEED)?));
+    if let Some(ht) = &hyper_task {
+        let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
+        checkpoint::save_actor(&ht.actor, &hyper_task_path, &cx.header("hyper_actor_task", *tasks.last().expect("tasks"), None))?;
+        let mut pt = ActorPolicy::new(ht.actor.clone(), seed);
+        for &task in tasks {
+            let mut env = env_config(task, None).build()?;
+            outputs.push((format!("hyper_actor_task:{}", task.name()), evaluate(&mut env, &mut pt, n, EVAL_SEED)?));
+        }
     }
     write_json(&out.join("evaluations.json"), &outputs)?;
 
-    // ---- summary: curves of the last task of the sequence (the one HASAC is judged on) ----
+    // ---- summary: HASAC's curve (docs/compare.md) on the last task of the sequence ----
     let rows = read_rows(&metrics)?;
     let last = tasks.last().expect("tasks").name();
-    let evals: Vec<(u64, EvalResult)> = rows.iter().filter(|r| r.task == last).map(row_eval).collect();
+    let evals: Vec<(u64, EvalResult)> = rows
+        .iter()
+        .filter(|r| r.task == last && r.policy == curve_policy(&r.phase, hc.hyper_actors))
+        .map(row_eval)
+        .collect();
     let (succ, ret) = curves(&evals);
     let reports = cx.progress.reports.clone();
     let env_steps = spec.steps * tasks.len() as u64;
@@ -307,4 +402,61 @@ pub fn evaluate_checkpoint(path: &Path, task: Task, module: Option<Module>, epis
     let (mut p, _) = checkpoint::load_policy(path, seed)?;
     let mut env = env_config(task, module).build()?;
     evaluate(&mut env, p.as_mut() as &mut dyn Policy, episodes, EVAL_SEED)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{SacConfig, TransferConfig};
+
+    fn hc(transfer: TransferConfig) -> HasacConfig {
+        HasacConfig { sac: SacConfig { hidden: 64, layers: 2, ..SacConfig::default() }, transfer, ..HasacConfig::default() }
+    }
+
+    /// A source learner whose α and optimiser states differ from a fresh learner's.
+    fn trained_source(cfg: &SacConfig) -> Learner<64, 1> {
+        let mut src = Learner::<64, 1>::new(cfg.clone(), 5);
+        src.log_alpha = -2.5;
+        src.alpha_opt.t = 7;
+        src.alpha_opt.m = 0.3;
+        src.actor_adam.t = 11;
+        src.actor_adam.m.iter_mut().for_each(|m| *m = 0.01);
+        src.critic_adams[1].t = 13;
+        src
+    }
+
+    #[test]
+    fn each_transfer_option_carries_what_it_says() {
+        let all = hc(TransferConfig { skip_random_warmup: true, carry_entropy: true, carry_optimiser: true, critic_warmup_steps: 40 });
+        let src = trained_source(&all.sac);
+        // between modules: actor and critics transferred, with their optimiser states and α
+        let l = transferred_learner(&all, 1, src.actor.clone(), &src.actor_adam, &src, true);
+        assert_eq!((l.log_alpha, l.alpha_opt), (src.log_alpha, src.alpha_opt));
+        assert_eq!(l.actor_adam, src.actor_adam);
+        assert_eq!(l.critic_adams, src.critic_adams);
+        assert_eq!(l.critics[0].params, src.critics[0].params);
+        assert_eq!(l.critic_warmup_left, 0, "critics were transferred: no critic warm-up");
+        // into the task stage: fresh critics (fresh Adam), the warm-up armed
+        let l = transferred_learner(&all, 1, src.actor.clone(), &src.actor_adam, &src, false);
+        assert_ne!(l.critics[0].params, src.critics[0].params);
+        assert_eq!(l.critic_adams[1].t, 0);
+        assert_eq!(l.critic_warmup_left, 40);
+        assert_eq!(l.log_alpha, -2.5);
+        // every option off: α from ent_coef_init, fresh Adam states, no warm-up
+        let none = hc(TransferConfig::none());
+        let l = transferred_learner(&none, 1, src.actor.clone(), &src.actor_adam, &src, true);
+        assert_eq!(l.log_alpha, none.sac.ent_coef_init.ln());
+        assert_eq!((l.alpha_opt.t, l.actor_adam.t, l.critic_adams[1].t), (0, 0, 0));
+        assert_eq!(l.actor.params, src.actor.params, "the weights are transferred in any case");
+        let l = transferred_learner(&none, 1, src.actor.clone(), &src.actor_adam, &src, false);
+        assert_eq!(l.critic_warmup_left, 0);
+    }
+
+    #[test]
+    fn the_curve_policy_of_each_stage() {
+        assert_eq!(curve_policy("module:reach", true), "hyper_actor_module");
+        assert_eq!(curve_policy("module:pull-lever", false), "module_actor_on_task");
+        assert_eq!(curve_policy("task", true), "task_actor");
+        assert_eq!(curve_policy("task", false), "task_actor");
+    }
 }

@@ -19,6 +19,6 @@ pub mod sac;
 pub mod train;
 
 pub use agent::{Agent, Policy};
-pub use config::{EliteConfig, HasacConfig, SacConfig};
+pub use config::{EliteConfig, HasacConfig, SacConfig, TransferConfig};
 pub use error::AgentError;
 pub use train::{evaluate, train, EvalResult, Summary, TrainSpec};

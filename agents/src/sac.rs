@@ -9,6 +9,9 @@
 //! 6. (HASAC) the hyper-actor, when attached, takes the same policy loss against these critics.
 //! 7. Every `target_update_interval` steps: Q'_i ← τ Q_i + (1 − τ) Q'_i (computed on each critic's
 //!    thread right after its step 4; the critics do not change in steps 5–6, so this is the same).
+//!
+//! During a critic warm-up ([`Learner::critic_warmup_left`] > 0, HASAC's task stage) a gradient step
+//! is steps 3, 4 and 7 only: actor, α and hyper-actor stay frozen.
 
 use rapierworld_env::rng::Rng;
 use rapierworld_env::ACT_DIM;
@@ -69,6 +72,11 @@ fn noise_rng(seed: u64) -> Rng {
     Rng::seed_from_u64(seed ^ 0x4E01_5E00_4E01_5E00)
 }
 
+/// Seeds a hyper-actor's own noise stream (its training samples): distinct from every learner's.
+fn hyper_noise_rng(seed: u64) -> Rng {
+    Rng::seed_from_u64(seed ^ 0x4859_5045_5241_4354)
+}
+
 /// An extra actor trained with the policy loss of another learner's critics (HASAC's Hyper-Actor).
 pub struct HyperActor<const H: usize, const R: usize> {
     pub actor: Actor<H, R>,
@@ -83,17 +91,19 @@ pub struct HyperActor<const H: usize, const R: usize> {
 }
 
 impl<const H: usize, const R: usize> HyperActor<H, R> {
-    pub fn new(dev: &Dev, lr: f64) -> Self {
-        Self::from_actor(Actor::new(dev), lr)
+    /// A freshly initialised hyper-actor (weights from `dev`), its noise stream seeded by `seed`
+    /// (each run and each hyper-actor of a run passes its own).
+    pub fn new(dev: &Dev, lr: f64, seed: u64) -> Self {
+        Self::from_actor(Actor::new(dev), lr, seed)
     }
 
-    pub fn from_actor(actor: Actor<H, R>, lr: f64) -> Self {
+    pub fn from_actor(actor: Actor<H, R>, lr: f64, seed: u64) -> Self {
         let layout = Actor::<H, R>::layout();
         Self {
             adam: Adam::new(layout.len, lr),
             actor,
             updates: 0,
-            rng: noise_rng(0x4859_5045),
+            rng: hyper_noise_rng(seed),
             layout,
             pass: PolicyPass::default(),
             acts: Acts::default(),
@@ -141,6 +151,10 @@ pub struct Learner<const H: usize, const R: usize> {
     pub alpha_opt: ScalarAdam,
     /// Gradient steps taken.
     pub updates: u64,
+    /// Critic-only gradient steps still to take before actor and α learn (HASAC's critic warm-up).
+    pub critic_warmup_left: u64,
+    /// Critic-only gradient steps taken.
+    pub critic_only_updates: u64,
     /// The action-noise stream (training samples and stochastic actions).
     pub rng: Rng,
     al: Layout,
@@ -173,6 +187,8 @@ impl<const H: usize, const R: usize> Learner<H, R> {
             actor,
             cfg,
             updates: 0,
+            critic_warmup_left: 0,
+            critic_only_updates: 0,
             rng: noise_rng(seed),
             al,
             cl,
@@ -192,6 +208,7 @@ impl<const H: usize, const R: usize> Learner<H, R> {
         let mut copy = self.clone();
         copy.cfg.parallel_critics = false;
         copy.threads_ready = true;
+        copy.critic_warmup_left = 0; // the full step sizes every buffer
         let copy = &copy;
         rayon::broadcast(|_| {
             let mut c = copy.clone();
@@ -204,27 +221,34 @@ impl<const H: usize, const R: usize> Learner<H, R> {
         self.log_alpha.exp()
     }
 
-    /// One SAC gradient step on `b` (steps 1–7 of the module docs). `Err` names the first non-finite
-    /// quantity; the networks may then hold a partial update and should be discarded.
+    /// One SAC gradient step on `b` (steps 1–7 of the module docs; steps 3, 4, 7 alone during a
+    /// critic warm-up). `Err` names the first non-finite quantity; the networks may then hold a
+    /// partial update and should be discarded.
     pub fn gradient_step(&mut self, b: &Batch, hyper: Option<&mut HyperActor<H, R>>) -> Result<UpdateStats, String> {
         let n = b.rows;
         let par = self.cfg.parallel_critics;
         if par && !self.threads_ready {
             self.ready_threads(b);
         }
+        let critics_only = self.critic_warmup_left > 0;
         let (al, cl) = (&self.al, &self.cl);
         let w = &mut self.work;
 
         // 1 and 3 (sampling part): a_π ~ π(·|s) and a' ~ π(·|s'), noise drawn in this order
-        w.pi.draw(&mut self.rng, n);
-        w.next.draw(&mut self.rng, n);
         let actor = &self.actor.params;
-        let (pi, next) = (&mut w.pi, &mut w.next);
-        pair(par, || pi.sample(al, actor, &b.obs), || next.sample(al, actor, &b.next_obs));
+        if critics_only {
+            w.next.draw(&mut self.rng, n);
+            w.next.sample(al, actor, &b.next_obs);
+        } else {
+            w.pi.draw(&mut self.rng, n);
+            w.next.draw(&mut self.rng, n);
+            let (pi, next) = (&mut w.pi, &mut w.next);
+            pair(par, || pi.sample(al, actor, &b.obs), || next.sample(al, actor, &b.next_obs));
+        }
 
         // 2. entropy coefficient (the value before its update is used below, as stable-baselines3)
         let alpha = self.log_alpha.exp();
-        if self.cfg.auto_entropy {
+        if self.cfg.auto_entropy && !critics_only {
             // d/d log α of −log α · mean(log π + H̄)
             let g = -(w.pi.logp_mean() + self.cfg.target_entropy());
             if !g.is_finite() {
@@ -268,6 +292,12 @@ impl<const H: usize, const R: usize> Learner<H, R> {
         };
         let (l0, l1) = pair(par, || step(c0, t0, o0, cw0), || step(c1, t1, o1, cw1));
         let critic_loss = finite(l0 + l1, "critic loss")?;
+        if critics_only {
+            self.critic_warmup_left -= 1;
+            self.critic_only_updates += 1;
+            self.updates += 1;
+            return Ok(UpdateStats { critic_loss, actor_loss: f64::NAN, ent_coef: alpha, hyper_loss: None });
+        }
 
         // 5. actor against the updated critics, with the sample of step 1
         let critics = [&self.critics[0].params[..], &self.critics[1].params[..]];
@@ -302,6 +332,11 @@ pub struct Sac<const H: usize, const R: usize> {
     /// HASAC: a hyper-actor updated at every gradient step against this agent's critics.
     pub hyper: Option<HyperActor<H, R>>,
     pub last_stats: Option<UpdateStats>,
+    /// Whether the first `learning_starts` env steps take uniform random actions (stable-baselines3);
+    /// off for a learner that starts from transferred weights (HASAC's `skip_random_warmup`).
+    pub random_warmup: bool,
+    /// Env steps taken with uniform random actions.
+    pub random_steps: u64,
 }
 
 impl<const H: usize, const R: usize> Sac<H, R> {
@@ -319,13 +354,16 @@ impl<const H: usize, const R: usize> Sac<H, R> {
             num_timesteps: 0,
             hyper: None,
             last_stats: None,
+            random_warmup: true,
+            random_steps: 0,
         }
     }
 
-    /// The exploration action: uniform random during warm-up (`num_timesteps < learning_starts`),
-    /// a policy sample afterwards.
+    /// The exploration action: uniform random during warm-up (`num_timesteps < learning_starts`, when
+    /// `random_warmup`), a policy sample otherwise.
     pub fn explore(&mut self, obs: &[f32]) -> [f32; ACT_DIM] {
-        if self.num_timesteps < self.learner.cfg.learning_starts {
+        if self.random_warmup && self.num_timesteps < self.learner.cfg.learning_starts {
+            self.random_steps += 1;
             [0; ACT_DIM].map(|_| (self.rng.next_f64() * 2.0 - 1.0) as f32)
         } else {
             self.learner.act(obs, false)

@@ -12,7 +12,7 @@ use rapierworld_env::{Env, EnvConfig, Module, Task};
 
 use crate::agent::{Agent, Policy};
 use crate::checkpoint::{self, Header, Loaded};
-use crate::config::SacConfig;
+use crate::config::{EliteConfig, SacConfig};
 use crate::error::AgentError;
 use crate::metrics::{CurveMetrics, MetricsLog, Point, Row};
 use crate::replay::{Replay, Transition};
@@ -78,7 +78,6 @@ pub struct PhaseConfig {
     pub agent: String,
     pub task: String,
     pub phase: String,
-    pub policy: String,
     pub seed: u64,
     pub progress: bool,
     /// Seconds already spent by the run (resume, later phases).
@@ -94,8 +93,18 @@ pub struct PhaseReport {
     pub wall_s: f64,
     /// Env steps per second over the phase (training, evaluations excluded).
     pub train_steps_per_s: f64,
+    /// The evaluations of the phase's first (primary) policy.
     pub evals: Vec<(u64, EvalResult)>,
+    /// Env steps taken with uniform random actions (warm-up).
+    #[serde(default)]
+    pub random_steps: u64,
+    /// Gradient steps of the critics alone (critic warm-up).
+    #[serde(default)]
+    pub critic_only_updates: u64,
 }
+
+/// The evaluations taken at one evaluation point: (policy name, result), the primary policy first.
+pub type Evaluations = Vec<(String, EvalResult)>;
 
 fn progress_bar(cfg: &PhaseConfig) -> ProgressBar {
     let pb = ProgressBar::with_draw_target(
@@ -113,18 +122,17 @@ fn progress_bar(cfg: &PhaseConfig) -> ProgressBar {
     pb
 }
 
-/// Trains `agent` on `env` for `cfg.steps` env steps. `eval` evaluates the policy of interest
-/// (the agent itself, or HASAC's hyper-actor) on `eval_env`.
-#[allow(clippy::too_many_arguments)]
+/// Trains `agent` on `env` for `cfg.steps` env steps. At every evaluation point `eval` evaluates
+/// every policy of interest (the agent itself; for HASAC also its hyper-actors) on the envs it holds,
+/// and each result becomes one metrics.csv row with its policy name.
 pub fn run_phase(
     env: &mut dyn Env,
-    eval_env: &mut dyn Env,
     agent: &mut dyn Agent,
     cfg: &PhaseConfig,
     log: &mut MetricsLog,
     header: &Header,
     episodes_before: u64,
-    eval: &mut dyn FnMut(&mut dyn Agent, &mut dyn Env) -> Result<EvalResult, AgentError>,
+    eval: &mut dyn FnMut(&mut dyn Agent) -> Result<Evaluations, AgentError>,
 ) -> Result<PhaseReport, AgentError> {
     let start = Instant::now();
     let mut eval_time = 0.0;
@@ -135,23 +143,27 @@ pub fn run_phase(
 
     let mut do_eval = |agent: &mut dyn Agent, step: u64, episodes: u64, recent: &[f64], report: &mut PhaseReport, eval_time: &mut f64| {
         let t = Instant::now();
-        let r = eval(agent, eval_env)?;
+        let results = eval(agent)?;
         *eval_time += t.elapsed().as_secs_f64();
         let train_return = if recent.is_empty() { f64::NAN } else { recent.iter().sum::<f64>() / recent.len() as f64 };
-        log.write(&Row {
-            step,
-            wall_s: cfg.wall_offset + start.elapsed().as_secs_f64(),
-            episodes,
-            train_return,
-            eval_return: r.mean_return,
-            eval_success_rate: r.success_rate,
-            eval_first_success: r.mean_first_success.unwrap_or(f64::NAN),
-            agent: cfg.agent.clone(),
-            task: cfg.task.clone(),
-            phase: cfg.phase.clone(),
-            policy: cfg.policy.clone(),
-        })?;
-        report.evals.push((step, r));
+        let wall_s = cfg.wall_offset + start.elapsed().as_secs_f64();
+        for (policy, r) in &results {
+            log.write(&Row {
+                step,
+                wall_s,
+                episodes,
+                train_return,
+                eval_return: r.mean_return,
+                eval_success_rate: r.success_rate,
+                eval_first_success: r.mean_first_success.unwrap_or(f64::NAN),
+                agent: cfg.agent.clone(),
+                task: cfg.task.clone(),
+                phase: cfg.phase.clone(),
+                policy: policy.clone(),
+            })?;
+        }
+        let primary = results.into_iter().next().ok_or_else(|| AgentError::Config("an evaluation evaluated no policy".into()))?;
+        report.evals.push((step, primary.1));
         Ok::<(), AgentError>(())
     };
 
@@ -199,6 +211,8 @@ pub fn run_phase(
         pb.inc(1);
     }
     pb.finish_and_clear();
+    report.random_steps = agent.random_steps();
+    report.critic_only_updates = agent.critic_only_updates();
     report.env_steps = cfg.steps;
     report.episodes = episodes - episodes_before;
     report.wall_s = start.elapsed().as_secs_f64();
@@ -229,6 +243,9 @@ pub struct TrainSpec {
     pub sac: Option<SacConfig>,
     /// HASAC's curriculum overrides.
     pub hasac: Option<crate::config::HasacConfig>,
+    /// SAC only: replay with HASAC's elite buffer D_e (the "SAC + elite replay" ablation).
+    #[serde(default)]
+    pub elite: Option<EliteConfig>,
     /// Success rate at which `time_to_threshold` is measured.
     pub success_threshold: f64,
 }
@@ -250,6 +267,7 @@ impl TrainSpec {
             progress: false,
             sac: None,
             hasac: None,
+            elite: None,
             success_threshold: 0.9,
         }
     }
@@ -370,7 +388,11 @@ fn train_sac_shaped<const H: usize, const R: usize>(
     let env_cfg = env_config(task, module);
     let mut env = env_cfg.clone().build()?;
     let mut eval_env = env_cfg.build()?;
-    let mut agent = Sac::<H, R>::new(cfg.clone(), Replay::plain(cfg.buffer_size), spec.seed);
+    let replay = match &spec.elite {
+        Some(e) => Replay::with_elite(cfg.buffer_size, e.capacity, e.threshold, e.fraction),
+        None => Replay::plain(cfg.buffer_size),
+    };
+    let mut agent = Sac::<H, R>::new(cfg.clone(), replay, spec.seed);
     let header = Header::new("sac", "agent", &cfg, task.name(), module.map(Module::name), spec.seed);
 
     let (mut log, start_step, episodes, wall_offset, mut evals) = if spec.resume {
@@ -408,14 +430,13 @@ fn train_sac_shaped<const H: usize, const R: usize>(
         agent: "sac".into(),
         task: task.name().into(),
         phase: module.map_or("task".into(), |m| format!("module:{}", m.name())),
-        policy: "agent".into(),
         seed: spec.seed.wrapping_add(start_step),
         progress: spec.progress,
         wall_offset,
     };
     let n_eval = spec.eval_episodes;
-    let mut eval = |a: &mut dyn Agent, e: &mut dyn Env| evaluate(e, a, n_eval, EVAL_SEED);
-    let report = run_phase(&mut env, &mut eval_env, &mut agent, &phase, &mut log, &header, episodes, &mut eval)?;
+    let mut eval = |a: &mut dyn Agent| Ok(vec![("agent".to_string(), evaluate(&mut eval_env, a, n_eval, EVAL_SEED)?)]);
+    let report = run_phase(&mut env, &mut agent, &phase, &mut log, &header, episodes, &mut eval)?;
     checkpoint::save_actor(&agent.learner.actor, &out.join("policy.safetensors"), &{
         let mut h = header.clone();
         h.run_step = spec.steps;

@@ -163,3 +163,31 @@ fn parallel_and_serial_critics_give_identical_updates() {
     }
     assert!(out[0] == out[1], "parallel critics changed the arithmetic");
 }
+
+#[test]
+fn critic_warmup_steps_update_the_critics_alone() {
+    let mut l = Learner::<64, 1>::new(small(SacConfig::default()), 1);
+    let mut hyper = rapierworld_agents::sac::HyperActor::<64, 1>::from_actor(l.actor.clone(), 3e-4, 9);
+    l.critic_warmup_left = 2;
+    let replay = filled_replay(200);
+    let mut b = Batch::with_capacity(32);
+    replay.sample(&mut Rng::seed_from_u64(0), 32, &mut b);
+    let (actor0, critic0, alpha0, hyper0) = (l.actor.params.clone(), l.critics[0].params.clone(), l.log_alpha, hyper.actor.params.clone());
+    for k in 1..=2 {
+        let s = l.gradient_step(&b, Some(&mut hyper)).unwrap();
+        assert!(s.actor_loss.is_nan() && s.hyper_loss.is_none(), "step {k}: {s:?}");
+        assert_eq!(l.actor.params, actor0, "step {k}: the actor moved during the critic warm-up");
+        assert_eq!(hyper.actor.params, hyper0, "step {k}: the hyper-actor moved");
+        assert_eq!(l.log_alpha, alpha0, "step {k}: alpha moved");
+        assert_eq!(l.actor_adam.t, 0);
+        assert_eq!(l.critic_only_updates, k);
+    }
+    assert_ne!(l.critics[0].params, critic0, "the critics did not learn");
+    assert_eq!((l.critic_warmup_left, l.updates), (0, 2));
+    // the warm-up is over: the next step is a full one
+    let s = l.gradient_step(&b, Some(&mut hyper)).unwrap();
+    assert!(s.actor_loss.is_finite() && s.hyper_loss.is_some());
+    assert_ne!(l.actor.params, actor0);
+    assert_ne!(l.log_alpha, alpha0);
+    assert_eq!(l.critic_only_updates, 2);
+}

@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use rapierworld_agents::checkpoint::Loaded;
-use rapierworld_agents::config::{HasacConfig, SacConfig};
+use rapierworld_agents::config::{HasacConfig, SacConfig, TransferConfig};
 use rapierworld_agents::metrics::{read_rows, MetricsLog, CSV_HEADER};
-use rapierworld_agents::replay::Replay;
+use rapierworld_agents::replay::{EliteThreshold, Replay};
 use rapierworld_agents::sac::Sac;
 use rapierworld_agents::train::{evaluate, run_phase, PhaseConfig, EVAL_SEED};
 use rapierworld_agents::{train, Agent, AgentError, TrainSpec};
@@ -119,13 +119,12 @@ fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
         agent: "sac".into(),
         task: "drawer-close".into(),
         phase: "task".into(),
-        policy: "agent".into(),
         seed: 0,
         progress: false,
         wall_offset: 0.0,
     };
-    let mut eval = |a: &mut dyn Agent, e: &mut dyn Env| evaluate(e, a, 1, EVAL_SEED);
-    let err = run_phase(&mut env, &mut eval_env, &mut agent, &cfg, &mut log, &header, 0, &mut eval).unwrap_err();
+    let mut eval = |a: &mut dyn Agent| Ok(vec![("agent".to_string(), evaluate(&mut eval_env, a, 1, EVAL_SEED)?)]);
+    let err = run_phase(&mut env, &mut agent, &cfg, &mut log, &header, 0, &mut eval).unwrap_err();
     match &err {
         AgentError::NonFinite { step, what } => {
             assert!(*step > 350 && *step <= 400, "{err}");
@@ -165,15 +164,40 @@ fn hasac_smoke_run_completes_the_curriculum_and_writes_every_output() {
     for f in ["metrics.csv", "summary.json", "evaluations.json", "config.json"] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
-    // every phase of every task logged, with steps counted within the task: modules 100 + 100, task 200
+    // every phase of every task logged, with steps counted within the task (modules 100 + 100, task
+    // 200), each phase evaluated at its start and every 100 steps, every existing policy at each point
     let rows = read_rows(&dir.join("metrics.csv")).unwrap();
+    let module_policies = ["hyper_actor_module", "module_actor_on_task", "module_actor", "hyper_actor_task"];
+    let task_policies = ["task_actor", "hyper_actor_task", "hyper_actor_module"];
     for t in tasks {
-        let phases: Vec<(&str, u64)> = rows.iter().filter(|r| r.task == t).map(|r| (r.phase.as_str(), r.step)).collect();
-        assert_eq!(
-            phases,
-            vec![("module:reach", 0), ("module:reach", 100), ("module:pull-lever", 200), ("task", 300), ("task", 400)],
-            "{t}"
-        );
+        let got: Vec<(&str, u64, &str)> =
+            rows.iter().filter(|r| r.task == t).map(|r| (r.phase.as_str(), r.step, r.policy.as_str())).collect();
+        let mut want = vec![];
+        for (phase, steps, policies) in [
+            ("module:reach", vec![0, 100], &module_policies[..]),
+            ("module:pull-lever", vec![100, 200], &module_policies[..]),
+            ("task", vec![200, 300, 400], &task_policies[..]),
+        ] {
+            for step in steps {
+                want.extend(policies.iter().map(|p| (phase, step, *p)));
+            }
+        }
+        assert_eq!(got, want, "{t}");
+    }
+    // the module actor is evaluated on its module env: the reach reward is at most 2 a step
+    for r in rows.iter().filter(|r| r.policy == "module_actor" && r.phase == "module:reach") {
+        assert!(r.eval_return <= 2.0 * 500.0 + 1e-9, "{r:?}");
+    }
+    // transfer (defaults): no random warm-up for transferred learners (all but the first reach),
+    // and critic-only gradient steps at the start of the task stages if configured
+    let c = HasacConfig::default().transfer;
+    assert!(c.skip_random_warmup);
+    for (i, p) in summary.phases.iter().enumerate() {
+        let first = i == 0;
+        assert_eq!(p.random_steps, if first { 50 } else { 0 }, "phase {i} {}: random steps", p.phase);
+        let updates = p.env_steps.saturating_sub(50); // learning_starts 50, one update per env step after
+        let critic_only = if p.phase == "task" { updates.min(c.critic_warmup_steps) } else { 0 };
+        assert_eq!(p.critic_only_updates, critic_only, "phase {i} {}", p.phase);
     }
     // outputs: per task ρ^M and task actor, and ρ^T on every task
     let names: Vec<&str> = summary.outputs.iter().map(|(n, _)| n.as_str()).collect();
@@ -216,4 +240,90 @@ fn bad_specs_are_refused_with_clear_errors() {
     let mut s = spec("sac", "drawer-open", 100, &dir);
     s.resume = true;
     assert!(e(&s).contains("checkpoint.safetensors"));
+    // HASAC's module budgets off the evaluation grid
+    let mut s = spec("hasac", "drawer-open", 1000, &dir);
+    s.eval_every = 200; // reach and pull-lever get 250 each
+    assert!(e(&s).contains("multiples of eval_every = 200"), "{}", e(&s));
+}
+
+#[test]
+fn transfer_options_off_restore_random_warmup_and_no_critic_warmup() {
+    let dir = out("transfer-off");
+    let mut s = spec("hasac", "window-open", 400, &dir);
+    s.eval_every = 100;
+    s.hasac = Some(HasacConfig { transfer: TransferConfig::none(), ..HasacConfig::default() });
+    let summary = train(&s).unwrap();
+    for p in &summary.phases {
+        assert_eq!(p.random_steps, 50, "{}: every learner warms up with random actions", p.phase);
+        assert_eq!(p.critic_only_updates, 0, "{}", p.phase);
+    }
+    // a critic warm-up of 30 steps: counted in the task stage only
+    let dir = out("transfer-30");
+    let mut s = spec("hasac", "window-open", 400, &dir);
+    s.eval_every = 100;
+    let transfer = TransferConfig { critic_warmup_steps: 30, ..TransferConfig::default() };
+    s.hasac = Some(HasacConfig { transfer, ..HasacConfig::default() });
+    let summary = train(&s).unwrap();
+    let counts: Vec<(&str, u64)> = summary.phases.iter().map(|p| (p.phase.as_str(), p.critic_only_updates)).collect();
+    assert_eq!(counts, vec![("module:reach", 0), ("module:pull-lever", 0), ("task", 30)]);
+    // with a critic warm-up longer than the task stage, its actor never moves: the task actor saved
+    // at the end is the hyper-actor-module it started from
+    let dir = out("transfer-frozen");
+    let mut s = spec("hasac", "window-open", 400, &dir);
+    s.eval_every = 100;
+    let transfer = TransferConfig { critic_warmup_steps: 10_000, ..TransferConfig::default() };
+    s.hasac = Some(HasacConfig { transfer, ..HasacConfig::default() });
+    train(&s).unwrap();
+    let h = dir.join("hasac").join("window-open");
+    let actor = Loaded::read(&h.join("task_actor.safetensors")).unwrap().f32s("actor").unwrap();
+    let hyper = Loaded::read(&h.join("hyper_actor_module.safetensors")).unwrap().f32s("actor").unwrap();
+    assert_eq!(actor, hyper);
+}
+
+#[test]
+fn curriculum_without_hyper_actors_transfers_the_last_module_actor() {
+    let dir = out("curriculum");
+    let mut s = spec("hasac", "window-close", 400, &dir);
+    s.eval_every = 100;
+    let transfer = TransferConfig { critic_warmup_steps: 10_000, ..TransferConfig::default() };
+    s.hasac = Some(HasacConfig { hyper_actors: false, transfer, ..HasacConfig::default() });
+    let summary = train(&s).unwrap();
+    let rows = read_rows(&dir.join("metrics.csv")).unwrap();
+    assert!(rows.iter().all(|r| !r.policy.starts_with("hyper_actor")), "no hyper-actor may be evaluated");
+    assert!(summary.outputs.iter().all(|(k, _)| !k.starts_with("hyper_actor")));
+    let h = dir.join("hasac").join("window-close");
+    assert!(!h.join("hyper_actor_module.safetensors").exists());
+    // frozen task actor (warm-up longer than the stage) = the pull-lever module's actor
+    let actor = Loaded::read(&h.join("task_actor.safetensors")).unwrap().f32s("actor").unwrap();
+    let pull = Loaded::read(&h.join("pull-lever.safetensors")).unwrap().f32s("actor").unwrap();
+    assert_eq!(actor, pull);
+}
+
+#[test]
+fn sac_with_elite_replay_fills_the_elite_buffer() {
+    use rapierworld_agents::EliteConfig;
+    let dir = out("sac-elite");
+    let mut s = spec("sac", "drawer-close", 1200, &dir);
+    // every positive reward is elite from the first step (an absolute ζ = 0)
+    s.elite = Some(EliteConfig { threshold: EliteThreshold::Absolute(0.0), ..EliteConfig::default() });
+    let plain_dir = out("sac-plain");
+    let plain = train(&spec("sac", "drawer-close", 1200, &plain_dir)).unwrap();
+    let elite = train(&s).unwrap();
+    // same seed: the same step-0 evaluation; then 25 % elite rows in every batch make the updates part
+    assert_eq!(plain.phases[0].evals[0], elite.phases[0].evals[0], "step 0 is before any update");
+    let actor = |d: &Path| Loaded::read(&d.join("policy.safetensors")).unwrap().f32s("actor").unwrap();
+    assert_ne!(actor(&plain_dir), actor(&dir), "the elite buffer changed nothing");
+    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["spec"]["elite"]["fraction"], 0.25);
+    // with the default quantile ζ nothing is elite before 1000 rewards are seen: at 900 steps the
+    // two runs are the same run
+    let (d1, d2) = (out("sac-900-plain"), out("sac-900-elite"));
+    let mut s1 = spec("sac", "drawer-close", 900, &d1);
+    s1.eval_every = 300;
+    let mut s2 = s1.clone();
+    s2.out = d2.clone();
+    s2.elite = Some(EliteConfig::default());
+    train(&s1).unwrap();
+    train(&s2).unwrap();
+    assert_eq!(actor(&d1), actor(&d2), "before the threshold is set, nothing is elite");
 }

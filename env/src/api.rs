@@ -50,7 +50,8 @@ pub struct StepInfo {
     pub task_success: f64,
     /// Dense "reach" module reward, in [0, 2] (shaping term plus the success bonus; docs/rewards.md).
     pub reach_reward: f64,
-    /// Dense "pull-lever" module reward, in [0, 1].
+    /// The "pull-lever" module reward R_pull, in [0, 1] (the joint term; for drawer-open staged: the
+    /// descent onto the handle, then ½ + ½ joint term; docs/rewards.md).
     pub pull_reward: f64,
     /// "reach" module success (hand within 2 cm of the reach point), 0.0 or 1.0.
     pub reach_success: f64,

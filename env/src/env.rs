@@ -3,7 +3,7 @@
 use crate::api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM};
 use crate::config::{EnvConfig, Module, RewardMode, Task};
 use crate::error::EnvError;
-use crate::modules::{handle_pose, ModuleConstants, ModuleRewards};
+use crate::modules::{reach_point, ModuleConstants, ModuleRewards};
 use crate::obs::{self, Frame};
 use crate::reward::{metaworld_reward, RewardConstants, RewardInput};
 use crate::rng::Rng;
@@ -171,7 +171,7 @@ impl Env for RapierWorldEnv {
         let (hand, fingers) = match self.config.module {
             Some(Module::PullLever) => {
                 let f = if task.gripper_effort() > 0.0 { Fingers::closed() } else { Fingers::open() };
-                (handle_pose(task, obj0), f)
+                (reach_point(task, obj0), f)
             }
             _ => (nominal_hand, Fingers::open()),
         };

@@ -9,12 +9,18 @@
 //!   there). The shaping term peaks at r itself, so it still rises inside the 2 cm success ball; the
 //!   success bonus makes the ball worth entering (a long-tail term flat over [0, 0.02] left SAC
 //!   hovering just outside it, at 0.98).
-//! * the pull-lever module starts at the handle pose h = o + [`Task::handle_pose_offset`] (for
-//!   drawer-open 20 cm below r: the descent belongs to neither module; the full task learns it).
-//! * R_pull = T(q; I_success, m_pull, long-tail): q is the slide joint, I_success the task's success
+//! * the pull-lever module starts where reach ends, at the reach point r, with the fingers as the
+//!   task's scripted policy holds them. Its job is to take the hand from r to the handle pose
+//!   h = o + [`Task::handle_pose_offset`] and work the joint. For every task but drawer-open r = h;
+//!   drawer-open's r is 20 cm above h, so the descent onto the handle belongs to pull-lever.
+//! * R_joint = T(q; I_success, m_pull, long-tail): q is the slide joint, I_success the task's success
 //!   interval in joint terms, m_pull the distance from the initial slide position to I_success.
+//! * R_pull (the pull-lever module's reward, in [0, 1]) = R_joint where r = h. Where r ≠ h
+//!   (drawer-open) it is staged like the modular mode: ½ T(‖hand − h‖; [0, 0], ‖r₀ − h₀‖, LT) until
+//!   the stage is engaged (below), ½ + ½ R_joint after, so the descent is rewarded and every engaged
+//!   value exceeds every descent value.
 //! * modular reward (full task) = 10 · ½ T(‖hand − h‖; [0, 0], m_h, LT) in the reach stage,
-//!   10 · (½ + ½ R_pull) in the pull-lever stage; the pull-lever stage holds when the hand is within
+//!   10 · (½ + ½ R_joint) in the pull-lever stage; the pull-lever stage holds when the hand is within
 //!   2 cm of the handle pose h or the joint has moved ≥ 1 cm toward I_success. Every pull-lever-stage
 //!   value (> 5, since R_pull > 0) exceeds every reach-stage value (< 5), so the reward is monotone
 //!   across stages. (It leads to h, not to drawer-open's pre-grasp pose: the full task includes the
@@ -35,6 +41,9 @@ pub struct ModuleConstants {
     /// Margin of the modular mode's approach term (distance from the nominal start to the handle pose).
     pub handle_margin: f64,
     pub pull_margin: f64,
+    /// Margin of the pull-lever module's descent term, ‖r₀ − h₀‖ (0 where the reach point is the
+    /// handle pose: no descent, R_pull = R_joint).
+    pub descent_margin: f64,
 }
 
 /// Distance from `q` to the interval `[lo, hi]`.
@@ -57,6 +66,7 @@ impl ModuleConstants {
             reach_margin: dist(nominal_hand0, r0).max(0.05),
             handle_margin: dist(nominal_hand0, handle_pose(task, obj0)).max(0.05),
             pull_margin: interval_distance(task.initial_slide(), task.success_interval()),
+            descent_margin: dist(r0, handle_pose(task, obj0)),
         }
     }
 }
@@ -80,6 +90,9 @@ fn offset(p: [f64; 3], d: [f64; 3]) -> [f64; 3] {
 pub struct ModuleRewards {
     pub reach_reward: f64,
     pub reach_success: bool,
+    /// R_joint: progress of the joint toward the success interval, in [0, 1].
+    pub joint_reward: f64,
+    /// R_pull: the pull-lever module's reward, in [0, 1] (R_joint where there is no descent).
     pub pull_reward: f64,
     pub pull_success: bool,
     /// Stage of the full task: pull-lever once the hand is at the handle pose or the joint has moved.
@@ -98,13 +111,21 @@ impl ModuleRewards {
         let reach_reward = tolerance(d_reach, 0.0, 0.0, k.reach_margin, Sigmoid::LongTail) + bonus;
         let interval = task.success_interval();
         let [lo, hi] = interval;
-        let pull_reward = tolerance(q, lo, hi, k.pull_margin, Sigmoid::LongTail);
+        let joint_reward = tolerance(q, lo, hi, k.pull_margin, Sigmoid::LongTail);
         let progress = k.pull_margin - interval_distance(q, interval);
         let d_handle = dist(hand, handle_pose(task, obj));
         let approach_reward = tolerance(d_handle, 0.0, 0.0, k.handle_margin, Sigmoid::LongTail);
         let engaged = d_handle <= REACH_TOLERANCE || progress >= ENGAGE_PROGRESS;
         let stage = if engaged { Module::PullLever } else { Module::Reach };
-        Self { reach_reward, reach_success, pull_reward, pull_success: lo <= q && q <= hi, stage, approach_reward }
+        let pull_reward = if k.descent_margin == 0.0 {
+            joint_reward
+        } else if engaged {
+            0.5 + 0.5 * joint_reward
+        } else {
+            0.5 * tolerance(d_handle, 0.0, 0.0, k.descent_margin, Sigmoid::LongTail)
+        };
+        let pull_success = lo <= q && q <= hi;
+        Self { reach_reward, reach_success, joint_reward, pull_reward, pull_success, stage, approach_reward }
     }
 
     /// The staged "modular" reward of the full task, in [0, 10]: the reach stage leads to the handle
@@ -112,7 +133,7 @@ impl ModuleRewards {
     pub fn modular_reward(&self) -> f64 {
         match self.stage {
             Module::Reach => 10.0 * 0.5 * self.approach_reward,
-            Module::PullLever => 10.0 * (0.5 + 0.5 * self.pull_reward),
+            Module::PullLever => 10.0 * (0.5 + 0.5 * self.joint_reward),
         }
     }
 }
@@ -131,7 +152,7 @@ mod tests {
             // At the nominal start: reach reward 0.1 (one margin away), pull reward 0.1.
             let m = ModuleRewards::compute(task, &k, hand0, obj0, task.initial_slide());
             assert!((m.reach_reward - 0.1).abs() < 1e-9 || k.reach_margin == 0.05, "{task}: {m:?}");
-            assert!((m.pull_reward - 0.1).abs() < 1e-9, "{task}: {m:?}");
+            assert!((m.joint_reward - 0.1).abs() < 1e-9, "{task}: {m:?}");
             assert_eq!(m.stage, Module::Reach);
             // At the reach point: reach success; at the handle pose (the same point except in
             // drawer-open): pull stage, reward above any reach-stage value.
@@ -153,6 +174,19 @@ mod tests {
             let q = if lo.is_finite() { lo } else { hi };
             let m3 = ModuleRewards::compute(task, &k, h, obj0, q);
             assert!(m3.pull_success && m3.pull_reward == 1.0 && m3.modular_reward() == 10.0);
+            // The pull-lever module at its start (the reach point): R_joint where r = h; for
+            // drawer-open the descent term ½ T(‖r − h‖ = margin) = 0.05, below every engaged value.
+            let start = ModuleRewards::compute(task, &k, r, obj0, task.initial_slide());
+            if task == Task::DrawerOpen {
+                assert!((k.descent_margin - 0.2).abs() < 1e-9, "{k:?}");
+                assert!((start.pull_reward - 0.05).abs() < 1e-9, "{start:?}");
+                let half = ModuleRewards::compute(task, &k, [h[0], h[1], h[2] + 0.1], obj0, task.initial_slide());
+                assert!(half.pull_reward > start.pull_reward && half.pull_reward < 0.5, "{half:?}");
+                assert!((mh.pull_reward - (0.5 + 0.5 * mh.joint_reward)).abs() < 1e-12);
+            } else {
+                assert_eq!(k.descent_margin, 0.0);
+                assert_eq!(start.pull_reward, start.joint_reward);
+            }
         }
     }
 }

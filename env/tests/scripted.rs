@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use rapierworld_env::modules::handle_pose;
+use rapierworld_env::modules::{handle_pose, reach_point};
 use rapierworld_env::{Env, Module, Task};
 
 #[test]
@@ -73,22 +73,29 @@ fn module_environments_are_solvable() {
 }
 
 #[test]
-fn pull_lever_starts_at_the_handle_and_reach_starts_at_task_start() {
+fn pull_lever_starts_where_reach_ends_and_reach_starts_at_task_start() {
     for task in TASKS {
         let mut reach = env(task, Some(Module::Reach));
         let mut full = env(task, None);
         assert_eq!(reach.reset(Some(3)).unwrap(), full.reset(Some(3)).unwrap());
         let mut pull = env(task, Some(Module::PullLever));
         let obs = pull.reset(Some(3)).unwrap();
-        // One zero-gripper-change step: the hand is at the handle pose (for every task but
-        // drawer-open also the reach point; drawer-open's is the pre-grasp pose 20 cm above).
+        // One zero-gripper-change step: the hand is at the reach point, where the reach module
+        // succeeds (for every task but drawer-open the handle pose; drawer-open's is the pre-grasp
+        // pose 20 cm above it, so pull-lever starts with the descent).
         let s = pull.step(&[0.0, 0.0, 0.0, task.gripper_effort() as f32]).unwrap();
         let f = |o: &[f32]| [o[0], o[1], o[2]].map(f64::from);
-        let h = handle_pose(task, [s.obs[4], s.obs[5], s.obs[6]].map(f64::from));
-        let d = f(&s.obs).iter().zip(h).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
-        assert!(d < 0.01, "{task}: {d} from the handle pose, {:?}", &obs[..7]);
-        assert_eq!(s.info.reach_success > 0.0, task != Task::DrawerOpen, "{task}: {:?}", s.info);
-        assert!((s.info.pull_reward - 0.1).abs() < 0.02, "{task}: {:?}", s.info);
+        let obj = [s.obs[4], s.obs[5], s.obs[6]].map(f64::from);
+        let dist = |p: [f64; 3]| f(&s.obs).iter().zip(p).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+        let (r, h) = (reach_point(task, obj), handle_pose(task, obj));
+        assert!(dist(r) < 0.01, "{task}: {} from the reach point, {:?}", dist(r), &obs[..7]);
+        assert!(s.info.reach_success > 0.0, "{task}: {:?}", s.info);
+        if task == Task::DrawerOpen {
+            assert!((dist(h) - 0.2).abs() < 0.01, "{task}: {} from the handle pose", dist(h));
+            assert!((s.info.pull_reward - 0.05).abs() < 0.01, "{task}: descent term, {:?}", s.info);
+        } else {
+            assert!((s.info.pull_reward - 0.1).abs() < 0.02, "{task}: {:?}", s.info);
+        }
     }
 }
 
@@ -112,7 +119,9 @@ fn modular_reward_is_staged_and_reaches_ten() {
                 Module::PullLever => {
                     seen_pull = true;
                     assert!(s.reward > 5.0);
-                    assert!((s.reward - 5.0 - 5.0 * s.info.pull_reward).abs() < 1e-12);
+                    // 10 (½ + ½ R_joint); drawer-open's pull-lever module reward is ½ + ½ R_joint once engaged
+                    let joint = if task == Task::DrawerOpen { 2.0 * s.info.pull_reward - 1.0 } else { s.info.pull_reward };
+                    assert!((s.reward - 5.0 - 5.0 * joint).abs() < 1e-9, "{task}: {} vs {:?}", s.reward, s.info);
                 }
             }
             // Meta-World's reward stays available in every mode.

@@ -80,6 +80,13 @@ struct TrainArgs {
     /// Success rate at which "time to threshold" is measured.
     #[arg(long, default_value_t = 0.9)]
     success_threshold: f64,
+    /// SAC only: replay with HASAC's elite buffer (default elite settings; the "SAC + elite" ablation).
+    #[arg(long)]
+    elite: bool,
+    /// HASAC only: a JSON file with a complete HASAC config (`python -c "from rapierworld import agents;
+    /// print(agents.hasac_config())"` prints the defaults): module fractions, transfer options, hyper-actors.
+    #[arg(long)]
+    hasac_config: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -134,6 +141,15 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
         cfg.learning_rate = lr;
     }
     spec.sac = Some(cfg);
+    if a.elite {
+        spec.elite = Some(rapierworld_agents::EliteConfig::default());
+    }
+    if let Some(path) = &a.hasac_config {
+        let text = std::fs::read_to_string(path).map_err(|e| AgentError::io(path, e))?;
+        let hc: rapierworld_agents::HasacConfig =
+            serde_json::from_str(&text).map_err(|e| AgentError::Config(format!("{}: not a HASAC config: {e}", path.display())))?;
+        spec.hasac = Some(hc);
+    }
     let s = rapierworld_agents::train(&spec)?;
     println!(
         "{} on {}: {} env steps in {:.1} s ({:.1} train steps/s); final eval success {:.2}, return {:.1}; outputs in {}",

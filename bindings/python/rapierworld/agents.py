@@ -38,24 +38,34 @@ def sac_config(preset: str = "sb3", **overrides: Any) -> dict:
 
 
 def hasac_config(**overrides: Any) -> dict:
-    """HASAC's curriculum configuration (task order, module fractions, elite buffer) with overrides."""
+    """HASAC's curriculum configuration (task order, module fractions, elite buffer, transfer options, hyper-actors
+    on/off) with overrides; ``transfer`` and ``elite`` may be partial dicts (merged into the defaults)."""
     cfg = json.loads(_native.hasac_config_json())
     unknown = sorted(set(overrides) - set(cfg))
     if unknown:
         raise InvalidArgument(f"unknown HASAC option(s) {unknown}; known: {sorted(cfg)}")
+    for key in ("transfer", "elite"):
+        if isinstance(overrides.get(key), dict):
+            sub = dict(overrides.pop(key))
+            bad = sorted(set(sub) - set(cfg[key]))
+            if bad:
+                raise InvalidArgument(f"unknown HASAC {key} option(s) {bad}; known: {sorted(cfg[key])}")
+            cfg[key].update(sub)
     cfg.update(overrides)
     return cfg
 
 
 def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, *, module: str | None = None,
-          preset: str | None = None, sac: dict | None = None, hasac: dict | None = None, eval_every: int = 5000,
+          preset: str | None = None, sac: dict | None = None, hasac: dict | None = None, elite: dict | None = None,
+          eval_every: int = 5000,
           eval_episodes: int = 10, checkpoint_every: int = 10_000, resume: bool = False, progress: bool = True,
           success_threshold: float = 0.9) -> dict:
     """Trains a Rust agent and returns its summary (summary.json) as a dict.
 
     ``agent``: "sac" or "hasac". ``task``: a task name (HASAC also "all": the paper's task sequence).
     ``steps``: env-step budget (HASAC: per task, module steps included). ``sac``: a full or partial SAC
-    config dict (see :func:`sac_config`); ``preset`` picks its base. ``hasac``: curriculum overrides.
+    config dict (see :func:`sac_config`); ``preset`` picks its base. ``hasac``: curriculum overrides (see
+    :func:`hasac_config`). ``elite``: SAC only, replay with HASAC's elite buffer (``hasac_config()["elite"]``).
     """
     if agent not in AGENTS:
         raise InvalidArgument(f"unknown agent {agent!r}: expected one of {AGENTS}")
@@ -72,7 +82,7 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
         "agent": agent, "task": task, "module": module, "steps": int(steps), "seed": int(seed),
         "out": os.fspath(out), "preset": preset, "eval_every": int(eval_every), "eval_episodes": int(eval_episodes),
         "checkpoint_every": int(checkpoint_every), "resume": bool(resume), "progress": bool(progress),
-        "sac": sac_cfg, "hasac": hasac_cfg, "success_threshold": float(success_threshold),
+        "sac": sac_cfg, "hasac": hasac_cfg, "elite": elite, "success_threshold": float(success_threshold),
     }
     return json.loads(_native.train_json(json.dumps(spec)))
 

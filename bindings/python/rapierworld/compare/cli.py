@@ -1,0 +1,72 @@
+"""python -m rapierworld.compare run|report: the command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+
+from . import report
+from .presets import PRESETS, preset
+from .runner import run_all
+from .schema import AGENTS, PROTOCOLS, TASKS
+
+
+def cmd_run(args) -> int:
+    cfg = preset(args.preset)
+    for key, value in (("tasks", args.tasks), ("agents", args.agents)):
+        if value:
+            cfg[key] = value.split(",")
+    for key in ("seeds", "steps", "protocol"):
+        if getattr(args, key):
+            cfg[key] = getattr(args, key)
+    bad = [a for a in cfg["agents"] if a not in AGENTS] + [t for t in cfg["tasks"] if t not in TASKS]
+    if bad:
+        print(f"error: unknown agent(s)/task(s) {bad}; agents {AGENTS}, tasks {TASKS}", file=sys.stderr)
+        return 2
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    study = out / "study.json"
+    record = dict(cfg, jobs=args.jobs)
+    if study.exists():
+        old = json.loads(study.read_text())
+        if {k: v for k, v in old.items() if k != "jobs"} != {k: v for k, v in record.items() if k != "jobs"}:
+            print(f"error: {out} holds a study with another setup ({study}); use a new --out", file=sys.stderr)
+            return 2
+    study.write_text(json.dumps(record, indent=2))
+    failed = run_all(cfg, out, args.jobs, log=lambda s: print(s, flush=True))
+    print(f"runs in {out}; report: python -m rapierworld.compare report {out}")
+    return 1 if failed else 0
+
+
+def cmd_report(args) -> int:
+    out = pathlib.Path(args.results)
+    try:
+        path, files = report.write(out)
+    except (FileNotFoundError, ValueError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {path} and {len(files)} plots in {out / 'plots'}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    from . import __doc__ as doc
+
+    p = argparse.ArgumentParser(prog="python -m rapierworld.compare", description=doc,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="train every run of a preset; skips complete runs")
+    r.add_argument("--preset", choices=sorted(PRESETS), default="smoke")
+    r.add_argument("--out", required=True)
+    r.add_argument("--protocol", choices=PROTOCOLS, help="single or sequence (default: the preset's)")
+    r.add_argument("--tasks", help="comma-separated tasks, in sequence order (default: the preset's)")
+    r.add_argument("--agents", help=f"comma-separated agents among {', '.join(AGENTS)} (default: the preset's)")
+    r.add_argument("--seeds", type=int, help="number of seeds (default: the preset's)")
+    r.add_argument("--steps", type=int, help="env-step budget per run and task (default: the preset's)")
+    r.add_argument("--jobs", type=int, default=2, help="runs in parallel (processes)")
+    rep = sub.add_parser("report", help="plots, report.md and report.json from a results directory")
+    rep.add_argument("results")
+    args = p.parse_args(argv)
+    return cmd_run(args) if args.command == "run" else cmd_report(args)

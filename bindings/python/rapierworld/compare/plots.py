@@ -1,0 +1,73 @@
+"""Plots of a study: per task, success and return curves (mean and 95 % bootstrap band over seeds) on both x-axes
+side by side; final success bars per task and agent with HASAC's multi-task policy rho^T."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+
+import numpy as np
+
+from . import stats
+from .curves import AXES, AXIS_LABELS, Run, by_task_agent, curve, stack
+
+
+def _setup():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def learning_curves(runs: list[Run], out: pathlib.Path) -> list[pathlib.Path]:
+    plt = _setup()
+    files = []
+    for task, by_agent in by_task_agent(runs).items():
+        for key, label in (("success", "evaluation success rate"), ("ret", "evaluation return")):
+            fig, axes = plt.subplots(1, len(AXES), figsize=(6 * len(AXES), 4), sharey=True)
+            for ax, axis in zip(axes, AXES):
+                for agent, rs in sorted(by_agent.items()):
+                    x, ys = stack([curve(r, task, axis) for r in rs], f"{task} {agent} ({axis})", key)
+                    m, lo, hi = stats.band(ys)
+                    ax.plot(x, m, label=f"{agent} (n={len(rs)})")
+                    ax.fill_between(x, lo, hi, alpha=0.2)
+                ax.set_xlabel(AXIS_LABELS[axis])
+                ax.set_title(f"{task}: {axis} axis")
+                ax.grid(alpha=0.3)
+            axes[0].set_ylabel(f"{label} (mean, 95% bootstrap band)")
+            axes[-1].legend(fontsize=8)
+            fig.tight_layout()
+            path = out / f"{task}_{'success' if key == 'success' else 'return'}.png"
+            fig.savefig(path, dpi=100)
+            plt.close(fig)
+            files.append(path)
+    return files
+
+
+def success_bars(runs: list[Run], finals: dict, out: pathlib.Path) -> pathlib.Path:
+    """``finals[task][group]`` = list of final success values (one per seed)."""
+    plt = _setup()
+    tasks = list(finals)
+    groups = sorted({g for t in finals.values() for g in t})
+    fig, ax = plt.subplots(figsize=(max(7, 2 * len(tasks)), 4))
+    w = 0.8 / max(len(groups), 1)
+    for gi, g in enumerate(groups):
+        means, errs = [], []
+        for task in tasks:
+            e = stats.estimate(finals[task].get(g, []))
+            m = e.value if math.isfinite(e.value) else 0.0
+            means.append(m)
+            errs.append((m - e.lo, e.hi - m) if math.isfinite(e.value) else (0.0, 0.0))
+        ax.bar(np.arange(len(tasks)) + gi * w, means, w, yerr=np.array(errs).T, capsize=3, label=g)
+    ax.set_xticks(np.arange(len(tasks)) + w * (len(groups) - 1) / 2, tasks)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("final evaluation success rate")
+    ax.set_title("final success (mean, 95% bootstrap CI over seeds)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = out / "success_bars.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -1,0 +1,131 @@
+"""Planning and running a study: one job per run (a from-scratch run of one task, or one sequence run), run in a
+process pool, each in its own directory with run.json; complete runs are skipped, so a stopped study resumes."""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import platform
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+import numpy as np
+
+from .curves import is_complete
+from .presets import estimate_hours, hasac_overrides
+from .schema import AGENT_KINDS, SEQUENCE_DIR
+
+
+def run_dir(out: pathlib.Path, agent: str, seed: int, task: str | None) -> pathlib.Path:
+    """``out/<task>/<agent>/seed<k>``, or ``out/sequence/<agent>/seed<k>`` for a sequence run (task None)."""
+    return out / (task or SEQUENCE_DIR) / agent / f"seed{seed}"
+
+
+def machine() -> dict:
+    import gymnasium
+
+    import rapierworld
+
+    info = dict(python=platform.python_version(), platform=platform.platform(), processor=platform.processor(),
+                cpus=os.cpu_count(), rapierworld=rapierworld.__version__, gymnasium=gymnasium.__version__,
+                numpy=np.__version__)
+    try:
+        import stable_baselines3
+        import torch
+
+        info.update(stable_baselines3=stable_baselines3.__version__, torch=torch.__version__)
+    except ImportError:
+        pass
+    return info
+
+
+def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
+    """Every run of a study: in the sequence protocol the sequential agents (HASAC, the curriculum ablation) run
+    once per seed over all tasks, the others once per task and seed; in the single protocol every agent runs once
+    per task and seed."""
+    jobs = []
+    for agent in cfg["agents"]:
+        kind = AGENT_KINDS[agent]
+        sequence = cfg["protocol"] == "sequence" and kind.sequential
+        for seed in range(cfg["seeds"]):
+            for task in ([None] if sequence else cfg["tasks"]):
+                d = run_dir(out, agent, seed, task)
+                jobs.append(dict(agent=agent, engine=kind.engine, task=task, tasks=cfg["tasks"] if task is None else
+                                 [task], seed=seed, steps=cfg["steps"], eval_every=cfg["eval_every"],
+                                 eval_episodes=cfg["eval_episodes"], sac=cfg["sac"], hasac=cfg.get("hasac", {}),
+                                 dir=str(d), done=is_complete(d)))
+    # longest first, so that the pool is not left waiting for one long sequence run at the end
+    jobs.sort(key=lambda j: -len(j["tasks"]))
+    return jobs
+
+
+def one_run(job: dict) -> dict:
+    """A single training run (in a worker process)."""
+    threads = job["threads"]
+    os.environ["RAYON_NUM_THREADS"] = str(threads)
+    d = pathlib.Path(job["dir"])
+    d.mkdir(parents=True, exist_ok=True)
+    from rapierworld import agents
+
+    sac = agents.sac_config("sb3", **job["sac"])
+    record = dict(agent=job["agent"], task=job["task"] or "all", tasks=job["tasks"], seed=job["seed"],
+                  steps=job["steps"], eval_every=job["eval_every"], eval_episodes=job["eval_episodes"], sac=sac,
+                  threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False)
+    hasac = None
+    if job["engine"] == "hasac":
+        hasac = agents.hasac_config(**hasac_overrides(job["agent"], job["hasac"]), tasks=job["tasks"])
+        record["hasac"] = hasac
+    elite = agents.hasac_config()["elite"] if job["agent"] == "sac-elite" else None
+    if elite:
+        record["elite"] = elite
+    (d / "run.json").write_text(json.dumps(record, indent=2))
+    t = time.perf_counter()
+    if job["engine"] == "sb3":
+        import torch
+
+        from .baseline import sb3_train
+
+        torch.set_num_threads(threads)
+        sb3_train(job["task"], job["seed"], job["steps"], sac, job["eval_every"], job["eval_episodes"], d)
+    else:
+        agents.train(job["engine"], job["task"] or "all", job["steps"], job["seed"], d, sac=sac, hasac=hasac,
+                     elite=elite, eval_every=job["eval_every"], eval_episodes=job["eval_episodes"],
+                     checkpoint_every=max(job["steps"] // 4, 1), progress=False)
+    record.update(complete=True, wall_s=time.perf_counter() - t)
+    (d / "run.json").write_text(json.dumps(record, indent=2))
+    return record
+
+
+def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print) -> int:
+    """Runs every incomplete job of the study; prints progress (runs done, env steps/s, ETA). Returns the number of
+    failed runs."""
+    jobs = plan(cfg, out)
+    todo = [j for j in jobs if not j["done"]]
+    threads = max(1, (os.cpu_count() or 2) // jobs_in_parallel)
+    for j in todo:
+        j["threads"] = threads
+    hours = estimate_hours(cfg, jobs_in_parallel, todo)
+    log(f"{cfg['preset']} ({cfg['protocol']} protocol): {len(jobs)} runs ({len(jobs) - len(todo)} already complete), "
+        f"{cfg['steps']} env steps per run and task, {jobs_in_parallel} parallel jobs; estimated {hours:.2f} h on "
+        "this machine")
+    total_steps = sum(j["steps"] * len(j["tasks"]) for j in todo)
+    start = time.perf_counter()
+    failed, done_steps = 0, 0
+    with ProcessPoolExecutor(max_workers=jobs_in_parallel) as pool:
+        futures = {pool.submit(one_run, j): j for j in todo}
+        for n, fut in enumerate(as_completed(futures), 1):
+            j = futures[fut]
+            try:
+                fut.result()
+                status = "done"
+            except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
+                failed += 1
+                status = f"FAILED: {e}"
+            done_steps += j["steps"] * len(j["tasks"])
+            el = time.perf_counter() - start
+            rate = done_steps / el
+            eta = (total_steps - done_steps) / rate if rate else float("nan")
+            log(f"[{n}/{len(todo)}] {j['task'] or 'sequence'} {j['agent']} seed {j['seed']}: {status} "
+                f"({rate:.0f} env steps/s over all jobs, elapsed {el / 60:.1f} min, ETA {eta / 60:.1f} min)")
+    return failed

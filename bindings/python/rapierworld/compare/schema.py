@@ -1,0 +1,67 @@
+"""The facts every part of the comparison shares: agents, tasks, the metrics.csv schema, evaluation seeds, and which
+policy is each agent's curve in each stage (docs/compare.md)."""
+
+from __future__ import annotations
+
+import csv
+import math
+import pathlib
+
+# Evaluation episodes start from seeds EVAL_SEED + k for every agent (the Rust agents' train::EVAL_SEED).
+EVAL_SEED = 1_000_000
+CSV_COLUMNS = ["step", "wall_s", "episodes", "train_return", "eval_return", "eval_success_rate", "eval_first_success",
+               "agent", "task", "phase", "policy"]
+# The paper's task order (HASAC's default sequence): window-open, window-close, drawer-open, drawer-close.
+TASKS = ("window-open", "window-close", "drawer-open", "drawer-close")
+PRIMARY_TASK = "drawer-close"  # the paper's claim is strongest on the last task of the sequence
+PROTOCOLS = ("single", "sequence")
+
+
+class AgentKind:
+    """How an agent of the comparison is trained."""
+
+    def __init__(self, name: str, engine: str, sequential: bool, description: str):
+        self.name = name
+        self.engine = engine          # "sb3" (Python), "sac" or "hasac" (Rust, rapierworld.agents.train)
+        self.sequential = sequential  # trains once over the task sequence in the "sequence" protocol
+        self.description = description
+
+
+AGENT_KINDS = {a.name: a for a in (
+    AgentKind("sb3", "sb3", False, "stable-baselines3 SAC, each task from scratch"),
+    AgentKind("sac", "sac", False, "Rust SAC (stable-baselines3's algorithm), each task from scratch"),
+    AgentKind("sac-elite", "sac", False, "ablation: Rust SAC with HASAC's elite replay only, each task from scratch"),
+    AgentKind("curriculum", "hasac", True, "ablation: HASAC's module curriculum and transfer, no hyper-actors"),
+    AgentKind("hasac", "hasac", True, "HASAC: modules, transfer, hyper-actors, elite replay"),
+)}
+AGENTS = tuple(AGENT_KINDS)
+SEQUENCE_DIR = "sequence"  # out/sequence/<agent>/seed<k>: one run over all tasks
+
+
+def curve_policy(agent: str, phase: str) -> str:
+    """The policy whose evaluations are the agent's learning curve in `phase` (the Rust side's
+    hasac::curve_policy): SAC agents their own actor; HASAC rho^{M_i} on the task during the module stages
+    (the curriculum ablation, without hyper-actors: the module's actor on the task), then the task actor."""
+    kind = AGENT_KINDS[agent]
+    if kind.engine != "hasac":
+        return "agent"
+    if phase == "task":
+        return "task_actor"
+    return "hyper_actor_module" if agent == "hasac" else "module_actor_on_task"
+
+
+def read_csv(path: pathlib.Path) -> list[dict]:
+    with open(path, newline="") as f:
+        r = csv.DictReader(f)
+        if r.fieldnames != CSV_COLUMNS:
+            raise ValueError(f"{path}: columns {r.fieldnames} are not the metrics.csv schema {CSV_COLUMNS}")
+        return list(r)
+
+
+def num(s: str) -> float:
+    return float(s) if s != "" else math.nan
+
+
+def fmt(x: float | None) -> str:
+    """A CSV number: empty for missing or non-finite values."""
+    return "" if x is None or (isinstance(x, float) and not math.isfinite(x)) else repr(float(x))
