@@ -1,19 +1,21 @@
-//! SAC learns: seeded runs reach ≥ 90 % evaluation success on drawer-open's modules within
-//! CI-sized budgets.
+//! SAC learns: seeded runs reach ≥ 90 % evaluation success on a module of each kind within
+//! CI-sized budgets (docs/agents.md, "Learning", has the measurements).
 //!
-//! * "reach" (from the task's start to the pre-grasp pose above the handle): SAC 2×64, lr 1e-3,
-//!   seed 0 reaches 10/10 at 30 000 env steps and holds it to 60 000 (docs/agents.md, "Learning",
-//!   which also lists the seeds that are slower).
-//! * "pull-lever" (the hand starts at the handle; pull the drawer open): 10/10 at 5000 env steps
-//!   for seeds 0 and 1.
+//! * drawer-open "reach" (from the task's start to the pre-grasp pose above the handle): SAC 2×64,
+//!   lr 1e-3, seed 0 reaches 10/10 at 30 000 env steps and holds it to 60 000 (docs/agents.md also
+//!   lists the seeds that are slower).
+//! * window-open "pull-lever" (the hand starts at the handle; push the window open): 10/10 from
+//!   4 000 env steps for seeds 0 and 1. (Drawer-open's pull-lever now starts at the pre-grasp pose
+//!   and includes the descent onto the handle; SAC does not learn it within 20 000 steps, so it is
+//!   no CI-sized test: docs/agents.md.)
 
 use rapierworld_agents::config::SacConfig;
 use rapierworld_agents::{train, TrainSpec};
 
-fn learn(module: &str, steps: u64, eval_every: u64) -> rapierworld_agents::train::Summary {
-    let out = std::env::temp_dir().join(format!("rw-learning-{module}-{}", std::process::id()));
+fn learn(task: &str, module: &str, steps: u64, eval_every: u64) -> rapierworld_agents::train::Summary {
+    let out = std::env::temp_dir().join(format!("rw-learning-{task}-{module}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let mut spec = TrainSpec::new("sac", "drawer-open", steps, 0, &out);
+    let mut spec = TrainSpec::new("sac", task, steps, 0, &out);
     spec.module = Some(module.into());
     spec.sac = Some(SacConfig { hidden: 64, layers: 2, learning_rate: 1e-3, ..SacConfig::default() });
     spec.eval_every = eval_every;
@@ -25,7 +27,7 @@ fn learn(module: &str, steps: u64, eval_every: u64) -> rapierworld_agents::train
 
 #[test]
 fn sac_learns_the_drawer_open_reach_module() {
-    let s = learn("reach", 40_000, 10_000);
+    let s = learn("drawer-open", "reach", 40_000, 10_000);
     let evals = &s.phases[0].evals;
     let (first, last) = (&evals[0].1, &evals.last().unwrap().1);
     assert_eq!((evals[0].0, evals.last().unwrap().0), (0, 40_000));
@@ -36,8 +38,8 @@ fn sac_learns_the_drawer_open_reach_module() {
 }
 
 #[test]
-fn sac_learns_the_drawer_open_pull_lever_module() {
-    let s = learn("pull-lever", 8000, 2000);
+fn sac_learns_the_window_open_pull_lever_module() {
+    let s = learn("window-open", "pull-lever", 8000, 2000);
     let evals = &s.phases[0].evals;
     let (first, last) = (&evals[0].1, &evals.last().unwrap().1);
     assert_eq!(evals[0].0, 0);

@@ -20,6 +20,12 @@ def _f(x: float, digits: int = 2) -> str:
     return f"{x:.{digits}f}" if x is not None and math.isfinite(x) else "-"
 
 
+def _mean(values) -> float:
+    """The mean, NaN (printed "-") for no values."""
+    v = [x for x in values if x is not None and math.isfinite(x)]
+    return float(np.mean(v)) if v else math.nan
+
+
 def _steps(values: list[float]) -> str:
     """Mean of the runs that reached a threshold, and how many did."""
     hit = [v for v in values if math.isfinite(v)]
@@ -120,7 +126,7 @@ def task_section(task: str, tm: dict, runs: dict[str, list[Run]]) -> list[str]:
         lines += ["", "Each module's own success on its module env at the end of its phase (the module's actor, "
                   "deterministic; mean over seeds):", "", "| agent | reach | pull-lever |", "|---|---|---|"]
         for agent, ms in sorted(transfer.items()):
-            cells = [_f(np.mean([m["modules"][mod]["success"] for m in ms if mod in m["modules"]]))
+            cells = [_f(_mean([m["modules"][mod]["success"] for m in ms if mod in m["modules"]]))
                      for mod in ("reach", "pull-lever")]
             lines.append(f"| {agent} | {cells[0]} | {cells[1]} |")
     hasac = runs.get("hasac", [])
