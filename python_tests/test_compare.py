@@ -10,11 +10,10 @@ import sys
 
 import numpy as np
 import pytest
-from scipy import stats as sstats
-
 from rapierworld import compare
 from rapierworld.compare import curves, metrics, report, stats
 from rapierworld.compare.schema import CSV_COLUMNS, TASKS
+from scipy import stats as sstats
 
 PNG = b"\x89PNG\r\n\x1a\n"
 MODULE_POLICIES = {"hyper_actor_module", "module_actor_on_task", "module_actor", "hyper_actor_task"}

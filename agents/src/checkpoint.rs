@@ -3,8 +3,10 @@
 //!
 //! Tensors (flat, in dfdx's parameter order): `actor` (f32) always; for kind "sac" also `critic0`,
 //! `critic1`, `target0`, `target1` (f32), `entropy` (f64: log α, Adam m, v, t), the networks' Adam
-//! moments `adam_{actor,critic0,critic1}_{m,v}` (f32) and `adam_steps` (f64). The replay buffer and
-//! the noise stream are not stored (docs/agents.md: what resuming restores).
+//! moments `adam_{actor,critic0,critic1}_{m,v}` (f32) and `adam_steps` (f64); a HASAC hyper-actor's
+//! file (kind "policy") also holds its optimiser, `adam_actor_{m,v}` and `adam_steps` (one count), so
+//! that a resumed run carries the same Adam state into the task stage. The replay buffer and the
+//! noise stream are not stored (docs/agents.md: what resuming restores).
 //! Files are written to a temporary name and renamed, so a crash never leaves a half-written file.
 
 use std::collections::HashMap;
@@ -19,7 +21,7 @@ use crate::agent::{ActorPolicy, Policy};
 use crate::config::SacConfig;
 use crate::error::AgentError;
 use crate::nets::Actor;
-use crate::sac::Sac;
+use crate::sac::{HyperActor, Sac};
 
 pub const FORMAT: &str = "rapierworld-checkpoint/1";
 const META_KEY: &str = "rapierworld";
@@ -208,6 +210,39 @@ pub fn save_actor<const H: usize, const R: usize>(actor: &Actor<H, R>, path: &Pa
     let mut h = header.clone();
     h.kind = "policy".into();
     write(path, &h, vec![("actor", Dtype::F32, f32_bytes(&actor.params))])
+}
+
+/// Saves a hyper-actor: its actor (loadable as a policy like any actor file) and its Adam state.
+pub fn save_hyper<const H: usize, const R: usize>(h: &HyperActor<H, R>, path: &Path, header: &Header) -> Result<(), AgentError> {
+    let mut hd = header.clone();
+    hd.kind = "policy".into();
+    hd.updates = h.updates;
+    write(
+        path,
+        &hd,
+        vec![
+            ("actor", Dtype::F32, f32_bytes(&h.actor.params)),
+            ("adam_actor_m", Dtype::F32, f32_bytes(&h.adam.m)),
+            ("adam_actor_v", Dtype::F32, f32_bytes(&h.adam.v)),
+            ("adam_steps", Dtype::F64, f64_bytes(&[h.adam.t as f64])),
+        ],
+    )
+}
+
+/// Loads a hyper-actor saved by [`save_hyper`] into `h` (same shape): weights, Adam state, updates.
+/// Everything is read and checked first: on an error `h` is left as it was.
+pub fn load_hyper_into<const H: usize, const R: usize>(path: &Path, h: &mut HyperActor<H, R>) -> Result<(), AgentError> {
+    let ck = Loaded::read(path)?;
+    let (mut actor, mut m, mut v) = (h.actor.params.clone(), h.adam.m.clone(), h.adam.v.clone());
+    ck.load_into("actor", &mut actor)?;
+    ck.load_into("adam_actor_m", &mut m)?;
+    ck.load_into("adam_actor_v", &mut v)?;
+    let t = ck.f64s("adam_steps")?;
+    if t.len() != 1 || !(t[0].is_finite() && t[0] >= 0.0) {
+        return Err(AgentError::checkpoint(&ck.path, "tensor 'adam_steps' of a hyper-actor must hold 1 step count"));
+    }
+    (h.actor.params, h.adam.m, h.adam.v, h.adam.t, h.updates) = (actor, m, v, t[0] as u64, ck.header.updates);
+    Ok(())
 }
 
 /// Loads a saved SAC agent's networks, entropy state and counters into `sac` (same shape).

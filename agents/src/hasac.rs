@@ -15,8 +15,15 @@
 //! ```
 //!
 //! Budget: each task gets `steps` env steps; `reach_fraction` and `pull_fraction` of them go to the
-//! modules, the rest to the full task. In metrics.csv `step` counts env steps within the task (modules
-//! included), so HASAC's curve for a task shares the x axis of a SAC run with the same budget.
+//! modules, the rest to the full task (each a multiple of `eval_every`). In metrics.csv `step` counts
+//! env steps within the task (modules included), so HASAC's curve for a task shares the x axis of a
+//! SAC run with the same budget.
+//!
+//! At a phase boundary the new learner keeps what `HasacConfig::transfer` says (no random warm-up,
+//! α and Adam state carried, an optional critic warm-up: `transferred_learner`). Every phase is
+//! evaluated at its start and every `eval_every` steps, every policy that exists at that point
+//! (module actor on its module env and on the task, ρ^{M_i}, ρ^T, task actor; [`curve_policy`] says
+//! which one is the curve). `hyper_actors = false` is the curriculum ablation (no ρ^{M_i}, ρ^T).
 //! Resume works at phase granularity: completed phases are reloaded, the interrupted one restarts.
 
 use std::path::{Path, PathBuf};
@@ -238,7 +245,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
                 let mut a = Sac::<H, R>::new(hc.sac.clone(), Replay::plain(1), phase_seed);
                 checkpoint::load_sac_into(&Loaded::read(&agent_path)?, &mut a)?;
                 if let Some(hm) = hyper_module.as_mut() {
-                    checkpoint::load_actor_into(&hyper_path, &mut hm.actor)?;
+                    checkpoint::load_hyper_into(&hyper_path, hm)?;
                 }
                 a.learner
             } else {
@@ -273,7 +280,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
                 h.run_step = offset + steps;
                 checkpoint::save_sac(&a, &agent_path, &h)?;
                 if let Some(hm) = &hyper_module {
-                    checkpoint::save_actor(&hm.actor, &hyper_path, &cx.header("hyper_actor_module", task, None))?;
+                    checkpoint::save_hyper(hm, &hyper_path, &cx.header("hyper_actor_module", task, None))?;
                 }
                 cx.finish_phase(task, &phase, report)?;
                 a.learner
@@ -294,7 +301,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
         let after_path = hyper_task_path.with_extension(format!("after-{}.safetensors", task.name()));
         if cx.progress.is_done(task, &phase) {
             if let Some(ht) = hyper_task.as_mut() {
-                checkpoint::load_actor_into(&after_path, &mut ht.actor)?;
+                checkpoint::load_hyper_into(&after_path, ht)?;
             }
         } else {
             let phase_seed = seed.wrapping_add(1000 * ti as u64 + 500);
@@ -328,7 +335,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
             checkpoint::save_sac(&a, &task_path, &h)?;
             checkpoint::save_actor(&a.learner.actor, &tdir.join("task_actor.safetensors"), &cx.header("task_actor", task, None))?;
             if let Some(ht) = &hyper_task {
-                checkpoint::save_actor(&ht.actor, &after_path, &cx.header("hyper_actor_task", task, None))?;
+                checkpoint::save_hyper(ht, &after_path, &cx.header("hyper_actor_task", task, None))?;
             }
             // evaluations of this task's outputs
             if let Some(hm) = &hyper_module {

@@ -130,3 +130,40 @@ fn corrupt_and_mismatched_files_give_clear_errors() {
     let msg = err_text(load_sac_into(&Loaded::read(&good).unwrap(), &mut big));
     assert!(msg.contains("network shape mismatch"), "{msg}");
 }
+
+#[test]
+fn hyper_actor_files_keep_the_optimiser_and_load_as_policies() {
+    use rapierworld_agents::checkpoint::{load_hyper_into, save_hyper};
+    use rapierworld_agents::sac::HyperActor;
+    let dir = std::env::temp_dir().join(format!("rw-ck-hyper-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("hyper.safetensors");
+    // a hyper-actor trained alongside a learner, so that its Adam state is not the initial one
+    let mut sac = trained_agent();
+    sac.hyper = Some(HyperActor::from_actor(sac.learner.actor.clone(), 3e-4, 11));
+    let mut rng = Rng::seed_from_u64(2);
+    for _ in 0..20 {
+        let o: Vec<f32> = (0..39).map(|_| rng.next_f64() as f32).collect();
+        let a = sac.explore(&o);
+        sac.observe(&Transition { obs: &o, action: &a, reward: 0.5, next_obs: &o, terminated: false }).unwrap();
+    }
+    let h = sac.hyper.take().unwrap();
+    assert!(h.adam.t == 20 && h.updates == 20);
+    save_hyper(&h, &path, &Header::new("hasac", "hyper_actor_task", &cfg(), "drawer-open", None, 5)).unwrap();
+    let mut back = HyperActor::<64, 1>::from_actor(Sac::<64, 1>::new(cfg(), Replay::plain(1), 9).learner.actor, 3e-4, 11);
+    load_hyper_into(&path, &mut back).unwrap();
+    assert_eq!((back.actor.params.clone(), back.adam.clone(), back.updates), (h.actor.params.clone(), h.adam.clone(), 20));
+    // the same file is a policy like any actor file
+    let (mut p, header) = load_policy(&path, 0).unwrap();
+    assert_eq!(header.role, "hyper_actor_task");
+    assert!(p.act(&[0.1; 39], true).iter().all(|x| x.is_finite()));
+    // an actor-only file is not a hyper-actor file: a clear error, nothing loaded
+    let actor_only = dir.join("actor.safetensors");
+    save_actor(&h.actor, &actor_only, &header).unwrap();
+    let mut other = HyperActor::<64, 1>::from_actor(Sac::<64, 1>::new(cfg(), Replay::plain(1), 9).learner.actor, 3e-4, 11);
+    let before = other.actor.params.clone();
+    let err = load_hyper_into(&actor_only, &mut other).unwrap_err().to_string();
+    assert!(err.contains("adam_actor_m"), "{err}");
+    assert_eq!(other.actor.params, before, "a failed load changed the hyper-actor");
+    let _ = std::fs::remove_dir_all(&dir);
+}

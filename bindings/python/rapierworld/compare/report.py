@@ -95,9 +95,10 @@ def task_section(task: str, tm: dict, runs: dict[str, list[Run]]) -> list[str]:
         v = np.array([m["cumulative"]["average_reward"] for m in ms])
         lines.append(f"| {agent} | {len(v)} | {v.mean():.2f} | {v.std(ddof=0):.2f} | {v.max():.2f} | {v.min():.2f} |")
     lines += ["", "Final success, and steps to 50 % / 90 % success on both axes (mean over the runs that reached it, "
-              "with how many did):", "",
+              "with how many did); wall-clock and env steps/s are per run (a sequence run: all its tasks), "
+              "evaluations included:", "",
               "| agent | final success [95% CI] | IQM [95% CI] | asymptotic return | to 50% (task-local) | "
-              "to 50% (cumulative) | to 90% (task-local) | to 90% (cumulative) | wall-clock s | env steps/s |",
+              "to 50% (cumulative) | to 90% (task-local) | to 90% (cumulative) | run wall-clock s | run env steps/s |",
               "|---|---|---|---|---|---|---|---|---|---|"]
     for agent, ms in sorted(tm.items()):
         s = [m["cumulative"]["final_success"] for m in ms]
@@ -109,7 +110,7 @@ def task_section(task: str, tm: dict, runs: dict[str, list[Run]]) -> list[str]:
             f"{np.mean([m['wall_s'] for m in ms]):.0f} | {np.mean([m['steps_per_s'] for m in ms]):.0f} |")
     transfer = {a: ms for a, ms in tm.items() if ms and "jumpstart_actor" in ms[0]}
     if transfer:
-        lines += ["", f"Transfer against Rust SAC from scratch (Taylor & Stone 2009), on the task-local axis: jumpstart "
+        lines += ["", "Transfer against Rust SAC from scratch (Taylor & Stone 2009), on the task-local axis: jumpstart "
                   "= the transferred policy's first evaluation minus SAC's step-0 mean (ρ^T: trained on the tasks "
                   "before this one, evaluated at this task's start; actor: the actor handed to the task stage, at its "
                   "start); transfer ratio = area under the return curve ÷ SAC's mean area over the same span:", "",
@@ -117,7 +118,8 @@ def task_section(task: str, tm: dict, runs: dict[str, list[Run]]) -> list[str]:
                   "jumpstart actor (return) | transfer ratio [95% CI] |", "|---|---|---|---|---|---|"]
         for agent, ms in sorted(transfer.items()):
             rho = [m["jumpstart_rho_T"] for m in ms if "jumpstart_rho_T" in m]
-            rho_s = stats.estimate([j["success"] for j in rho]).fmt() if rho else "- (first task: ρ^T untrained)"
+            why = "no hyper-actors" if agent == "curriculum" else "first task: ρ^T untrained"
+            rho_s = stats.estimate([j["success"] for j in rho]).fmt() if rho else f"- ({why})"
             rho_r = stats.estimate([j["ret"] for j in rho]).fmt(0) if rho else "-"
             lines.append(f"| {agent} | {rho_s} | {rho_r} | "
                          f"{stats.estimate([m['jumpstart_actor']['success'] for m in ms]).fmt()} | "
@@ -187,7 +189,7 @@ def write(out: pathlib.Path) -> tuple[pathlib.Path, list[pathlib.Path]]:
              "Curves: SAC agents are evaluated as they train; HASAC's curve is ρ^{M_i} on the full task during the "
              "module stages and the task actor during the task stage (the curriculum ablation: the module's actor "
              "on the full task, then the task actor); docs/compare.md.",
-             f"Axes: task-local (earlier tasks and modules count as pretraining) and cumulative (every env step "
+             "Axes: task-local (earlier tasks and modules count as pretraining) and cumulative (every env step "
              "counted, earlier tasks included).", "",
              f"Statistics: n = {', '.join(map(str, n))} seeds per agent and task. Intervals are 95 % percentile bootstrap "
              "intervals over seeds (scipy.stats.bootstrap); IQM is the 25 %-trimmed mean (scipy.stats.trim_mean, "

@@ -13,7 +13,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 import numpy as np
 
 from .curves import is_complete
-from .presets import estimate_hours, hasac_overrides
+from .presets import estimate_hours, hasac_overrides, rate
 from .schema import AGENT_KINDS, SEQUENCE_DIR
 
 
@@ -109,9 +109,12 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print) -> i
     log(f"{cfg['preset']} ({cfg['protocol']} protocol): {len(jobs)} runs ({len(jobs) - len(todo)} already complete), "
         f"{cfg['steps']} env steps per run and task, {jobs_in_parallel} parallel jobs; estimated {hours:.2f} h on "
         "this machine")
-    total_steps = sum(j["steps"] * len(j["tasks"]) for j in todo)
+    def expected_s(j: dict) -> float:  # from the measured rates; runs of different engines differ 8x in speed
+        return j["steps"] * len(j["tasks"]) / rate(AGENT_KINDS[j["agent"]].engine, cfg["sac"])
+
+    remaining = sum(expected_s(j) for j in todo)
     start = time.perf_counter()
-    failed, done_steps = 0, 0
+    failed, done_steps, done_expected = 0, 0, 0.0
     with ProcessPoolExecutor(max_workers=jobs_in_parallel) as pool:
         futures = {pool.submit(one_run, j): j for j in todo}
         for n, fut in enumerate(as_completed(futures), 1):
@@ -123,9 +126,11 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print) -> i
                 failed += 1
                 status = f"FAILED: {e}"
             done_steps += j["steps"] * len(j["tasks"])
+            done_expected += expected_s(j)
+            remaining -= expected_s(j)
             el = time.perf_counter() - start
-            rate = done_steps / el
-            eta = (total_steps - done_steps) / rate if rate else float("nan")
+            # ETA: the expected cost of what is left, scaled by how this study's runs compare with the rates
+            eta = remaining * el / done_expected
             log(f"[{n}/{len(todo)}] {j['task'] or 'sequence'} {j['agent']} seed {j['seed']}: {status} "
-                f"({rate:.0f} env steps/s over all jobs, elapsed {el / 60:.1f} min, ETA {eta / 60:.1f} min)")
+                f"({done_steps / el:.0f} env steps/s over all jobs, elapsed {el / 60:.1f} min, ETA {eta / 60:.1f} min)")
     return failed
