@@ -41,10 +41,10 @@ PRESETS: dict[str, dict] = {
 
 # Training env steps/s of one run with one thread on this project's 2-core machine while another job runs beside it
 # (evaluations included), per engine and network shape (layers, hidden), for the cost estimate printed before a
-# study starts. 2 x 64: measured on 2026-12-14 (the demo preset for sb3 and sac, the HASAC pilot of docs/hasac.md);
+# study starts. 2 x 64: the sequence-quick study of 2026-12-14 (docs/results.md: per-run env steps/s);
 # 2 x 256: the quick study (docs/results.md); 3 x 256: make bench-train's ratios applied to the 2 x 256 rates.
 RATES = {
-    ("sac", 2, 64): 1250.0, ("hasac", 2, 64): 820.0, ("sb3", 2, 64): 156.0,
+    ("sac", 2, 64): 1180.0, ("hasac", 2, 64): 816.0, ("sb3", 2, 64): 160.0,
     ("sac", 2, 256): 179.0, ("hasac", 2, 256): 128.0, ("sb3", 2, 256): 73.0,
     ("sac", 3, 256): 100.0, ("hasac", 3, 256): 70.0, ("sb3", 3, 256): 45.0,
 }

@@ -154,7 +154,7 @@ def rho_t_section(runs: list[Run], tasks: list[str]) -> list[str]:
     for task in tasks:
         vals = [r.outputs[f"hyper_actor_task:{task}"] for r in seq if f"hyper_actor_task:{task}" in r.outputs]
         e = stats.estimate([v["success_rate"] for v in vals])
-        lines.append(f"| {task} | {e.fmt()} | {_f(np.mean([v['mean_return'] for v in vals]), 1)} | {e.n} |")
+        lines.append(f"| {task} | {e.fmt()} | {_f(_mean([v['mean_return'] for v in vals]), 1)} | {e.n} |")
     return lines + [""]
 
 
