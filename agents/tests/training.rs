@@ -30,6 +30,19 @@ fn spec(agent: &str, task: &str, steps: u64, dir: &Path) -> TrainSpec {
     s
 }
 
+/// A one-task HASAC run of 400 steps (modules 100 + 100, task stage 200), evaluated every 100.
+fn hasac_spec(task: &str, dir: &Path, hc: HasacConfig) -> TrainSpec {
+    let mut s = spec("hasac", task, 400, dir);
+    s.eval_every = 100;
+    s.hasac = Some(hc);
+    s
+}
+
+/// The actor tensor of a checkpoint.
+fn actor_of(path: &Path) -> Vec<f32> {
+    Loaded::read(path).unwrap().f32s("actor").unwrap()
+}
+
 #[test]
 fn sac_run_writes_its_outputs_and_resume_continues_the_step_count() {
     let dir = out("resume");
@@ -249,9 +262,7 @@ fn bad_specs_are_refused_with_clear_errors() {
 #[test]
 fn transfer_options_off_restore_random_warmup_and_no_critic_warmup() {
     let dir = out("transfer-off");
-    let mut s = spec("hasac", "window-open", 400, &dir);
-    s.eval_every = 100;
-    s.hasac = Some(HasacConfig { transfer: TransferConfig::none(), ..HasacConfig::default() });
+    let s = hasac_spec("window-open", &dir, HasacConfig { transfer: TransferConfig::none(), ..HasacConfig::default() });
     let summary = train(&s).unwrap();
     for p in &summary.phases {
         assert_eq!(p.random_steps, 50, "{}: every learner warms up with random actions", p.phase);
@@ -259,44 +270,32 @@ fn transfer_options_off_restore_random_warmup_and_no_critic_warmup() {
     }
     // a critic warm-up of 30 steps: counted in the task stage only
     let dir = out("transfer-30");
-    let mut s = spec("hasac", "window-open", 400, &dir);
-    s.eval_every = 100;
     let transfer = TransferConfig { critic_warmup_steps: 30, ..TransferConfig::default() };
-    s.hasac = Some(HasacConfig { transfer, ..HasacConfig::default() });
-    let summary = train(&s).unwrap();
+    let summary = train(&hasac_spec("window-open", &dir, HasacConfig { transfer, ..HasacConfig::default() })).unwrap();
     let counts: Vec<(&str, u64)> = summary.phases.iter().map(|p| (p.phase.as_str(), p.critic_only_updates)).collect();
     assert_eq!(counts, vec![("module:reach", 0), ("module:pull-lever", 0), ("task", 30)]);
     // with a critic warm-up longer than the task stage, its actor never moves: the task actor saved
     // at the end is the hyper-actor-module it started from
     let dir = out("transfer-frozen");
-    let mut s = spec("hasac", "window-open", 400, &dir);
-    s.eval_every = 100;
     let transfer = TransferConfig { critic_warmup_steps: 10_000, ..TransferConfig::default() };
-    s.hasac = Some(HasacConfig { transfer, ..HasacConfig::default() });
-    train(&s).unwrap();
+    train(&hasac_spec("window-open", &dir, HasacConfig { transfer, ..HasacConfig::default() })).unwrap();
     let h = dir.join("hasac").join("window-open");
-    let actor = Loaded::read(&h.join("task_actor.safetensors")).unwrap().f32s("actor").unwrap();
-    let hyper = Loaded::read(&h.join("hyper_actor_module.safetensors")).unwrap().f32s("actor").unwrap();
-    assert_eq!(actor, hyper);
+    assert_eq!(actor_of(&h.join("task_actor.safetensors")), actor_of(&h.join("hyper_actor_module.safetensors")));
 }
 
 #[test]
 fn curriculum_without_hyper_actors_transfers_the_last_module_actor() {
     let dir = out("curriculum");
-    let mut s = spec("hasac", "window-close", 400, &dir);
-    s.eval_every = 100;
     let transfer = TransferConfig { critic_warmup_steps: 10_000, ..TransferConfig::default() };
-    s.hasac = Some(HasacConfig { hyper_actors: false, transfer, ..HasacConfig::default() });
-    let summary = train(&s).unwrap();
+    let hc = HasacConfig { hyper_actors: false, transfer, ..HasacConfig::default() };
+    let summary = train(&hasac_spec("window-close", &dir, hc)).unwrap();
     let rows = read_rows(&dir.join("metrics.csv")).unwrap();
     assert!(rows.iter().all(|r| !r.policy.starts_with("hyper_actor")), "no hyper-actor may be evaluated");
     assert!(summary.outputs.iter().all(|(k, _)| !k.starts_with("hyper_actor")));
     let h = dir.join("hasac").join("window-close");
     assert!(!h.join("hyper_actor_module.safetensors").exists());
     // frozen task actor (warm-up longer than the stage) = the pull-lever module's actor
-    let actor = Loaded::read(&h.join("task_actor.safetensors")).unwrap().f32s("actor").unwrap();
-    let pull = Loaded::read(&h.join("pull-lever.safetensors")).unwrap().f32s("actor").unwrap();
-    assert_eq!(actor, pull);
+    assert_eq!(actor_of(&h.join("task_actor.safetensors")), actor_of(&h.join("pull-lever.safetensors")));
 }
 
 #[test]
@@ -311,7 +310,7 @@ fn sac_with_elite_replay_fills_the_elite_buffer() {
     let elite = train(&s).unwrap();
     // same seed: the same step-0 evaluation; then 25 % elite rows in every batch make the updates part
     assert_eq!(plain.phases[0].evals[0], elite.phases[0].evals[0], "step 0 is before any update");
-    let actor = |d: &Path| Loaded::read(&d.join("policy.safetensors")).unwrap().f32s("actor").unwrap();
+    let actor = |d: &Path| actor_of(&d.join("policy.safetensors"));
     assert_ne!(actor(&plain_dir), actor(&dir), "the elite buffer changed nothing");
     let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
     assert_eq!(config["spec"]["elite"]["fraction"], 0.25);

@@ -56,8 +56,7 @@ def task_metrics(by_agent: dict[str, list[Run]], task: str) -> dict:
                     if rho is not None and r.index(task) > 0:
                         m["jumpstart_rho_T"] = dict(success=rho["success"] - b_success, ret=rho["ret"] - b_ret)
                     # transfer ratio on the task-local axis, over the common span
-                    b_area = np.mean([metrics.area(metrics.until(c, local.x[-1]).x, metrics.until(c, local.x[-1]).ret)
-                                      for c in base_start])
+                    b_area = np.mean([metrics.area(u.x, u.ret) for u in (metrics.until(c, local.x[-1]) for c in base_start)])
                     m["transfer_ratio"] = metrics.transfer_ratio(local, b_area)
             rows.append(m)
         out[agent] = rows

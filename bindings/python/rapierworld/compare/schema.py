@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import math
 import pathlib
+from dataclasses import dataclass
 
 # Evaluation episodes start from seeds EVAL_SEED + k for every agent (the Rust agents' train::EVAL_SEED).
 EVAL_SEED = 1_000_000
@@ -17,14 +18,13 @@ PRIMARY_TASK = "drawer-close"  # the paper's claim is strongest on the last task
 PROTOCOLS = ("single", "sequence")
 
 
+@dataclass(frozen=True)
 class AgentKind:
     """How an agent of the comparison is trained."""
-
-    def __init__(self, name: str, engine: str, sequential: bool, description: str):
-        self.name = name
-        self.engine = engine          # "sb3" (Python), "sac" or "hasac" (Rust, rapierworld.agents.train)
-        self.sequential = sequential  # trains once over the task sequence in the "sequence" protocol
-        self.description = description
+    name: str
+    engine: str        # "sb3" (Python), "sac" or "hasac" (Rust, rapierworld.agents.train)
+    sequential: bool   # trains once over the task sequence in the "sequence" protocol
+    description: str
 
 
 AGENT_KINDS = {a.name: a for a in (
