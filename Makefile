@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 
-.PHONY: help test test-rust test-python python compare compare-sequence compare-quick demo bench bench-anchors bench-python bench-train clean
+.PHONY: help test test-rust test-python python compare compare-sequence compare-quick compare-fidelity demo bench bench-anchors bench-python bench-train clean
 
 help:
 	@echo "make test           the whole test suite (what CI runs): Rust tests, then the Python tests in $(VENV)"
@@ -17,6 +17,8 @@ help:
 	@echo "make compare-sequence  the paper's study at this machine's scale: HASAC over the four-task sequence vs SAC"
 	@echo "                    from scratch, with the ablations (about an hour on 2 cores): results/sequence-quick/"
 	@echo "make compare-quick  the single-task study on drawer-open (about 15 min on 2 cores): results/quick/report.md"
+	@echo "make compare-fidelity  stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World (MT1), drawer-close"
+	@echo "                    and window-open, 3 seeds (about an hour on 2 cores): results/fidelity/, docs/fidelity.md"
 	@echo "make demo           run Meta-World's scripted controllers on the four tasks and print their results"
 	@echo "make bench          criterion benchmarks of step/reset (env crate)"
 	@echo "make bench-anchors  Rust env throughput vs Meta-World (MuJoCo) and envpool, same machine, same run"
@@ -58,6 +60,10 @@ compare-sequence: python
 compare-quick: python
 	$(PY) -m rapierworld.compare run --preset quick --out results/quick --jobs 2
 	$(PY) -m rapierworld.compare report results/quick
+
+compare-fidelity: python
+	$(PY) -m rapierworld.compare run --preset fidelity --out results/fidelity --jobs 2
+	$(PY) -m rapierworld.compare report results/fidelity
 
 demo:
 	$(CARGO) run --release -p rapierworld-env --example scripted -- 20

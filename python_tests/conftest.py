@@ -46,3 +46,17 @@ def task(request) -> str:
 
 def make(task: str, **kwargs) -> gym.Env:
     return gym.make(rapierworld.env_id(task), **kwargs)
+
+
+@pytest.fixture(scope="session")
+def smoke_results(tmp_path_factory):
+    """The comparison's smoke preset run once with the local backend (test_compare.py, and test_ray.py's reference)."""
+    import subprocess
+    import sys
+
+    out = tmp_path_factory.mktemp("smoke")
+    r = subprocess.run([sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--out", str(out),
+                        "--jobs", "2"], capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "10 runs (0 already complete)" in r.stdout and "estimated" in r.stdout and "ETA" in r.stdout
+    return out

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from rapierworld import compare
 from rapierworld.compare import curves, metrics, report, stats
+from rapierworld.compare.presets import PRESETS
 from rapierworld.compare.schema import CSV_COLUMNS, TASKS
 from scipy import stats as sstats
 
@@ -26,14 +27,10 @@ def run_cli(*args, timeout=900):
 
 
 @pytest.fixture(scope="module")
-def results(tmp_path_factory):
-    out = tmp_path_factory.mktemp("smoke")
-    r = run_cli("run", "--preset", "smoke", "--out", str(out), "--jobs", "2")
-    assert r.returncode == 0, r.stdout + r.stderr
-    assert "10 runs (0 already complete)" in r.stdout and "estimated" in r.stdout and "ETA" in r.stdout
-    rep = run_cli("report", str(out), timeout=300)
+def results(smoke_results):
+    rep = run_cli("report", str(smoke_results), timeout=300)
     assert rep.returncode == 0, rep.stdout + rep.stderr
-    return out
+    return smoke_results
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +49,8 @@ def rows(path):
 
 
 def test_every_run_logs_the_common_schema_and_records_its_setup(results):
-    for agent in compare.AGENTS:
+    assert PRESETS["smoke"]["agents"] == [a for a in compare.AGENTS if a != "sb3-mujoco"]  # every RapierWorld agent
+    for agent in PRESETS["smoke"]["agents"]:
         for seed in (0, 1):
             d = results / "drawer-open" / agent / f"seed{seed}"
             with open(d / "metrics.csv", newline="") as f:

@@ -1,5 +1,14 @@
-"""The stable-baselines3 SAC arm: the Rust SAC's hyperparameters, the same env, the same evaluation, the same
-metrics.csv schema (written by a callback)."""
+"""The stable-baselines3 SAC arms: the Rust SAC's hyperparameters, the same evaluation, the same metrics.csv schema
+(written by a callback), on RapierWorld ("sb3") or on MuJoCo Meta-World v3 ("sb3-mujoco", the fidelity arm).
+
+Two entry points (docs/compare.md, "Entry points"):
+
+- ``task``: ``RapierWorld/<task>-v0``, a fresh task vector per episode; evaluation episode k resets an env of the
+  task with seed EVAL_SEED + k.
+- ``mt1``: ``RapierWorld/MT1`` or ``Meta-World/MT1`` with ``seed`` = the run's seed, so both simulators train on the
+  same 50 task vectors, drawn in the same order; evaluation episode k runs task vector k of those 50 (k <
+  eval_episodes <= 50), the same tasks on both simulators.
+"""
 
 from __future__ import annotations
 
@@ -10,14 +19,71 @@ import time
 
 import numpy as np
 
-from .schema import CSV_COLUMNS, EVAL_SEED, fmt
+from .schema import CSV_COLUMNS, EVAL_SEED, MT1_TASKS, fmt
+
+METAWORLD_MISSING = ("the sb3-mujoco agent trains on MuJoCo Meta-World, which is not installed: "
+                     "pip install \"./bindings[fidelity]\" (or pip install metaworld)")
 
 
-def evaluate(model, env, episodes: int) -> tuple[float, float, float]:
-    """Deterministic episodes from the common seeds: (mean return, success rate, mean first-success step)."""
+def require_metaworld():
+    """Imports Meta-World (which registers ``Meta-World/MT1``), or fails saying how to install it."""
+    try:
+        import metaworld
+    except ImportError as e:
+        raise RuntimeError(METAWORLD_MISSING) from e
+    return metaworld
+
+
+def _task_select_wrapper(env):
+    """Meta-World's RandomTaskSelectWrapper inside a ``Meta-World/MT1`` env (it holds the 50 tasks)."""
+    e = env
+    while not hasattr(e, "toggle_sample_tasks_on_reset"):
+        if not hasattr(e, "env"):
+            raise RuntimeError("Meta-World/MT1 has no RandomTaskSelectWrapper: unsupported metaworld version")
+        e = e.env
+    return e
+
+
+def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: int):
+    """(training env, evaluation env, reset_eval(k) -> first observation of evaluation episode k)."""
+    import gymnasium as gym
+
+    import rapierworld
+
+    if entry == "task":
+        if simulator != "rapier":
+            raise ValueError(f"the {simulator} simulator is only available through the mt1 entry point")
+        eval_env = rapierworld.RapierWorldEnv(task)
+        return gym.make(rapierworld.env_id(task)), eval_env, lambda k: eval_env.reset(seed=EVAL_SEED + k)[0]
+    if entry != "mt1":
+        raise ValueError(f"unknown entry point {entry!r}: expected 'task' or 'mt1'")
+    if eval_episodes > MT1_TASKS:
+        raise ValueError(f"the mt1 entry point evaluates on its {MT1_TASKS} task vectors: eval_episodes "
+                         f"{eval_episodes} > {MT1_TASKS}")
+    if simulator == "rapier":
+        make = lambda: gym.make("RapierWorld/MT1", env_name=f"{task}-v3", seed=seed)  # noqa: E731
+        eval_env = make()
+        return make(), eval_env, lambda k: eval_env.reset(options={"task_index": k})[0]
+    if simulator != "mujoco":
+        raise ValueError(f"unknown simulator {simulator!r}: expected 'rapier' or 'mujoco'")
+    require_metaworld()
+    make = lambda: gym.make("Meta-World/MT1", env_name=f"{task}-v3", seed=seed)  # noqa: E731
+    eval_env = make()
+    select = _task_select_wrapper(eval_env)
+    select.toggle_sample_tasks_on_reset(False)
+
+    def reset_eval(k: int):
+        select.unwrapped.set_task(select.tasks[k])
+        return eval_env.reset()[0]
+
+    return make(), eval_env, reset_eval
+
+
+def evaluate(model, env, reset, episodes: int) -> tuple[float, float, float]:
+    """Deterministic episodes ``reset(0..episodes-1)``: (mean return, success rate, mean first-success step)."""
     rets, firsts = [], []
     for k in range(episodes):
-        obs, _ = env.reset(seed=EVAL_SEED + k)
+        obs = reset(k)
         ret, first = 0.0, None
         for t in range(1, 10**6):
             a, _ = model.predict(obs, deterministic=True)
@@ -34,16 +100,12 @@ def evaluate(model, env, episodes: int) -> tuple[float, float, float]:
 
 
 def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval_episodes: int,
-              out: pathlib.Path) -> dict:
+              out: pathlib.Path, *, agent: str = "sb3", simulator: str = "rapier", entry: str = "task") -> dict:
     """Trains stable-baselines3 SAC on ``task`` and writes ``out/metrics.csv`` and ``out/sb3_model.zip``."""
-    import gymnasium as gym
     from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
 
-    import rapierworld
-
-    env = gym.make(rapierworld.env_id(task))
-    eval_env = rapierworld.RapierWorldEnv(task)
+    env, eval_env, reset_eval = make_envs(simulator, entry, task, seed, eval_episodes)
     start = time.perf_counter()
     f = open(out / "metrics.csv", "w", newline="")
     writer = csv.writer(f)
@@ -55,10 +117,10 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
             self.episodes, self.recent, self.ret = 0, [], 0.0
 
         def row(self, step):
-            ret, succ, first = evaluate(self.model, eval_env, eval_episodes)
+            ret, succ, first = evaluate(self.model, eval_env, reset_eval, eval_episodes)
             train = float(np.mean(self.recent)) if self.recent else math.nan
             writer.writerow([step, f"{time.perf_counter() - start:.3f}", self.episodes, fmt(train), fmt(ret),
-                             fmt(succ), fmt(first), "sb3", task, "task", "agent"])
+                             fmt(succ), fmt(first), agent, task, "task", "agent"])
             f.flush()
 
         def _on_training_start(self):

@@ -8,9 +8,9 @@ import pathlib
 import sys
 
 from . import report
-from .presets import PRESETS, preset
+from .presets import PRESETS, preset, validate
 from .runner import run_all
-from .schema import AGENTS, PROTOCOLS, TASKS
+from .schema import AGENTS, ENTRIES, PROTOCOLS
 
 
 def cmd_run(args) -> int:
@@ -18,12 +18,14 @@ def cmd_run(args) -> int:
     for key, value in (("tasks", args.tasks), ("agents", args.agents)):
         if value:
             cfg[key] = value.split(",")
-    for key in ("seeds", "steps", "protocol"):
+    for key in ("seeds", "steps", "protocol", "entry"):
         if getattr(args, key):
             cfg[key] = getattr(args, key)
-    bad = [a for a in cfg["agents"] if a not in AGENTS] + [t for t in cfg["tasks"] if t not in TASKS]
+    if args.steps:
+        cfg.pop("task_steps", None)  # one budget for every task
+    bad = validate(cfg)
     if bad:
-        print(f"error: unknown agent(s)/task(s) {bad}; agents {AGENTS}, tasks {TASKS}", file=sys.stderr)
+        print("error: " + "; ".join(bad), file=sys.stderr)
         return 2
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -61,10 +63,13 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--preset", choices=sorted(PRESETS), default="smoke")
     r.add_argument("--out", required=True)
     r.add_argument("--protocol", choices=PROTOCOLS, help="single or sequence (default: the preset's)")
+    r.add_argument("--entry", choices=ENTRIES, help="how the sb3 arms meet a task: task or mt1 (default: the "
+                   "preset's; docs/compare.md)")
     r.add_argument("--tasks", help="comma-separated tasks, in sequence order (default: the preset's)")
     r.add_argument("--agents", help=f"comma-separated agents among {', '.join(AGENTS)} (default: the preset's)")
     r.add_argument("--seeds", type=int, help="number of seeds (default: the preset's)")
-    r.add_argument("--steps", type=int, help="env-step budget per run and task (default: the preset's)")
+    r.add_argument("--steps", type=int, help="env-step budget per run and task, the same for every task (default: the "
+                   "preset's)")
     r.add_argument("--jobs", type=int, default=2, help="runs in parallel (processes)")
     rep = sub.add_parser("report", help="plots, report.md and report.json from a results directory")
     rep.add_argument("results")

@@ -46,6 +46,32 @@ def learning_curves(runs: list[Run], out: pathlib.Path) -> list[pathlib.Path]:
     return files
 
 
+def fidelity_curves(by_agent: dict[str, list[Run]], task: str, out: pathlib.Path) -> pathlib.Path:
+    """The fidelity arms on one task: success and return curves of stable-baselines3 SAC on RapierWorld and on MuJoCo
+    Meta-World (mean and 95 % bootstrap band over seeds)."""
+    plt = _setup()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+    for ax, (key, label) in zip(axes, (("success", "evaluation success rate"), ("ret", "evaluation return"))):
+        for agent, name in (("sb3", "RapierWorld"), ("sb3-mujoco", "MuJoCo Meta-World")):
+            rs = by_agent[agent]
+            x, ys = stack([curve(r, task, "task-local") for r in rs], f"{task} {agent}", key)
+            m, lo, hi = stats.band(ys)
+            ax.plot(x, m, label=f"{name} ({agent}, n={len(rs)})")
+            ax.fill_between(x, lo, hi, alpha=0.2)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel(f"{label} (mean, 95% bootstrap band)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(-0.02, 1.02)
+    axes[0].set_title(f"{task}: stable-baselines3 SAC, success")
+    axes[1].set_title(f"{task}: stable-baselines3 SAC, return")
+    axes[1].legend(fontsize=8)
+    fig.tight_layout()
+    path = out / f"{task}_fidelity.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def success_bars(runs: list[Run], finals: dict, out: pathlib.Path) -> pathlib.Path:
     """``finals[task][group]`` = list of final success values (one per seed)."""
     plt = _setup()

@@ -10,10 +10,16 @@ from __future__ import annotations
 
 import json
 
-from .schema import AGENT_KINDS, AGENTS, TASKS
+from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS
 
-ALL_AGENTS = list(AGENTS)
+ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier"]
 SMALL = dict(hidden=64, layers=2)
+# The fidelity preset's budgets and learning rate, from its pilot (docs/fidelity.md, "Protocol"; raw data in
+# docs/data/pilot/fidelity-budget). Provisional until that pilot has run (it is running as this is committed).
+FIDELITY_LR = 3e-4
+FIDELITY_STEPS = 60_000
+FIDELITY_TASK_STEPS = {"drawer-close": 30_000, "window-open": 60_000}
+SB3_MUJOCO_RATE = 130.0
 
 PRESETS: dict[str, dict] = {
     # the pipeline end to end in about a minute (tests)
@@ -33,6 +39,15 @@ PRESETS: dict[str, dict] = {
     "sequence-quick": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=3, steps=60_000,
                            eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000),
                            hasac=dict(reach_fraction=0.375, pull_fraction=0.25)),
+    # fidelity (docs/fidelity.md): stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World v3, both through
+    # their MT1 entry points; budgets per task from the pilot of docs/fidelity.md, sized to about an hour with 2 jobs
+    "fidelity": dict(protocol="single", entry="mt1", tasks=["drawer-close", "window-open"], agents=["sb3", "sb3-mujoco"],
+                     seeds=3, steps=FIDELITY_STEPS, task_steps=FIDELITY_TASK_STEPS, eval_every=5000,
+                     eval_episodes=10, sac=dict(SMALL, learning_starts=1000, learning_rate=FIDELITY_LR)),
+    # the fidelity protocol end to end on a tiny budget (tests)
+    "fidelity-smoke": dict(protocol="single", entry="mt1", tasks=["drawer-close"], agents=["sb3", "sb3-mujoco"],
+                           seeds=1, steps=600, eval_every=300, eval_episodes=2,
+                           sac=dict(SMALL, learning_starts=100, batch_size=64)),
     # the paper-scale study: the paper's networks, 5 seeds (docs/distributed.md for a cluster)
     "paper": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=5, steps=500_000,
                   eval_every=10_000, eval_episodes=10, sac=dict(hidden=256, layers=3, learning_starts=10_000),
@@ -43,10 +58,12 @@ PRESETS: dict[str, dict] = {
 # (evaluations included), per engine and network shape (layers, hidden), for the cost estimate printed before a
 # study starts. 2 x 64: the sequence-quick study of 2026-12-14 (docs/results.md: per-run env steps/s);
 # 2 x 256: the quick study (docs/results.md); 3 x 256: make bench-train's ratios applied to the 2 x 256 rates.
+# the sb3 arm on MuJoCo Meta-World (sb3-mujoco): MuJoCo's step is slower than rapier's, the learner the same
 RATES = {
     ("sac", 2, 64): 1180.0, ("hasac", 2, 64): 816.0, ("sb3", 2, 64): 160.0,
     ("sac", 2, 256): 179.0, ("hasac", 2, 256): 128.0, ("sb3", 2, 256): 73.0,
     ("sac", 3, 256): 100.0, ("hasac", 3, 256): 70.0, ("sb3", 3, 256): 45.0,
+    ("sb3-mujoco", 2, 64): SB3_MUJOCO_RATE,
 }
 
 
@@ -56,7 +73,32 @@ def preset(name: str) -> dict:
     cfg = json.loads(json.dumps(PRESETS[name]))
     cfg["preset"] = name
     cfg.setdefault("hasac", {})
+    cfg.setdefault("entry", "task")
     return cfg
+
+
+def task_steps(cfg: dict, task: str | None) -> int:
+    """The env-step budget of a run on ``task`` (a sequence run, task None: per task): the preset's per-task budget
+    where it has one, else its ``steps``."""
+    return (cfg.get("task_steps") or {}).get(task, cfg["steps"])
+
+
+def validate(cfg: dict) -> list[str]:
+    """What is wrong with a study's setup (empty when nothing): unknown names, and agents on an entry point they do
+    not support (the MuJoCo arm needs mt1; the Rust agents train on RapierWorld's task entry)."""
+    bad = [f"unknown agent {a!r} (agents: {', '.join(AGENTS)})" for a in cfg["agents"] if a not in AGENT_KINDS]
+    bad += [f"unknown task {t!r} (tasks: {', '.join(TASKS)})" for t in cfg["tasks"] if t not in TASKS]
+    if cfg["entry"] not in ENTRIES:
+        bad.append(f"unknown entry point {cfg['entry']!r} (entry points: {', '.join(ENTRIES)})")
+    for a in cfg["agents"]:
+        kind = AGENT_KINDS.get(a)
+        if kind and kind.simulator == "mujoco" and cfg["entry"] != "mt1":
+            bad.append(f"agent {a} runs on Meta-World's MT1 only: use entry mt1")
+        if kind and kind.engine != "sb3" and cfg["entry"] != "task":
+            bad.append(f"agent {a} (Rust) trains on RapierWorld's task entry only, not {cfg['entry']}")
+    if cfg["entry"] == "mt1" and cfg["eval_episodes"] > MT1_TASKS:
+        bad.append(f"the mt1 entry evaluates on its {MT1_TASKS} task vectors: eval_episodes must be <= {MT1_TASKS}")
+    return bad
 
 
 def hasac_overrides(agent: str, hasac: dict) -> dict:
@@ -67,11 +109,13 @@ def hasac_overrides(agent: str, hasac: dict) -> dict:
     return out
 
 
-def rate(engine: str, sac: dict) -> float:
-    return RATES.get((engine, sac.get("layers", 2), sac.get("hidden", 256)), 50.0)
+def rate(agent: str, sac: dict) -> float:
+    """Measured env steps/s of one run of ``agent`` (its own entry, else its engine's) with ``sac``'s networks."""
+    shape = (sac.get("layers", 2), sac.get("hidden", 256))
+    return RATES.get((agent, *shape)) or RATES.get((AGENT_KINDS[agent].engine, *shape), 50.0)
 
 
 def estimate_hours(cfg: dict, jobs: int, todo: list[dict]) -> float:
     """Wall-clock hours of the runs ``todo`` with ``jobs`` in parallel, from RATES."""
-    seconds = sum(j["steps"] * len(j["tasks"]) / rate(AGENT_KINDS[j["agent"]].engine, cfg["sac"]) for j in todo)
+    seconds = sum(j["steps"] * len(j["tasks"]) / rate(j["agent"], cfg["sac"]) for j in todo)
     return seconds / max(jobs, 1) / 3600

@@ -14,10 +14,17 @@ from .curves import AXES, Run, by_task_agent, curve, load, module_end, stage_sta
 from .schema import AGENT_KINDS, PRIMARY_TASK
 
 BASELINE = "sac"  # transfer metrics and differences are against Rust SAC trained from scratch
+# The fidelity comparison: the same stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World (docs/fidelity.md)
+FIDELITY_ARMS = ("sb3", "sb3-mujoco")
 
 
 def _f(x: float, digits: int = 2) -> str:
     return f"{x:.{digits}f}" if x is not None and math.isfinite(x) else "-"
+
+
+def _json(x):
+    """report.json: dataclasses (estimates, differences) as dicts, numpy numbers as floats."""
+    return x.__dict__ if hasattr(x, "__dict__") else float(x)
 
 
 def _mean(values) -> float:
@@ -142,6 +149,56 @@ def task_section(task: str, tm: dict, runs: dict[str, list[Run]]) -> list[str]:
     return lines + [""]
 
 
+def _reached(values: list[float]) -> tuple[str, list[float]]:
+    """The runs' steps to a threshold: mean [95% CI] over the runs that reached it, with how many did."""
+    hit = [v for v in values if math.isfinite(v)]
+    return (f"{stats.estimate(hit).fmt(0)} ({len(hit)}/{len(values)})" if hit else f"never (0/{len(values)})"), hit
+
+
+def fidelity_metrics(tm: dict) -> dict:
+    """Per fidelity arm: the per-run numbers the fidelity section compares; and the gaps (RapierWorld − MuJoCo)."""
+    rap, mjc = (tm[a] for a in FIDELITY_ARMS)
+    keys = ("final_success", "final_return", "auc_success", "auc_return", "time_to_50", "time_to_90")
+    arms = {a: {k: [m["task-local"][k] for m in tm[a]] for k in keys} for a in FIDELITY_ARMS}
+    gaps = {}
+    for k in keys:
+        a, b = arms["sb3"][k], arms["sb3-mujoco"][k]
+        # a gap in steps to a threshold is only defined when every run of both arms reached it
+        if k.startswith("time_to") and not all(math.isfinite(v) for v in a + b):
+            gaps[k] = None
+        else:
+            gaps[k] = stats.difference(a, b)
+    return dict(arms=arms, gaps=gaps, n=(len(rap), len(mjc)))
+
+
+def fidelity_section(task: str, tm: dict) -> list[str]:
+    """stable-baselines3 SAC on RapierWorld against the same agent on MuJoCo Meta-World, through both MT1 entries."""
+    if not all(a in tm for a in FIDELITY_ARMS):
+        return []
+    f = fidelity_metrics(tm)
+    arms, gaps = f["arms"], f["gaps"]
+    lines = [f"### Fidelity on {task}: RapierWorld (`sb3`) vs MuJoCo Meta-World (`sb3-mujoco`)", "",
+             "The same stable-baselines3 SAC, hyperparameters and seeds on both simulators, through their MT1 entry "
+             "points (the same 50 task vectors per seed, drawn in the same order; evaluation on the same task "
+             "vectors). Steps to a threshold: mean [95% CI] over the runs that reached it, with how many did. Gap = "
+             "mean(RapierWorld) − mean(MuJoCo), 95 % bootstrap interval and exact permutation p-value "
+             f"(smallest attainable p with {f['n'][0]} vs {f['n'][1]} seeds: "
+             f"{_f(stats.smallest_p(*f['n']))}); a gap in steps needs every run of both arms to reach the threshold.",
+             "", "| | RapierWorld (sb3) | MuJoCo (sb3-mujoco) | gap RapierWorld − MuJoCo |", "|---|---|---|---|"]
+    names = dict(final_success="final success", final_return="final return", auc_success="mean success over the "
+                 "curve (AUC / span)", auc_return="mean return over the curve", time_to_50="env steps to 50 % success",
+                 time_to_90="env steps to 90 % success")
+    for key, name in names.items():
+        digits = 0 if key in ("final_return", "auc_return") or key.startswith("time_to") else 2
+        if key.startswith("time_to"):
+            cells = [_reached(arms[a][key])[0] for a in FIDELITY_ARMS]
+        else:
+            cells = [stats.estimate(arms[a][key]).fmt(digits) for a in FIDELITY_ARMS]
+        gap = gaps[key]
+        lines.append(f"| {name} | {cells[0]} | {cells[1]} | {gap.fmt(digits) if gap else '- (not every run reached it)'} |")
+    return lines + ["", f"![{task} fidelity](plots/{task}_fidelity.png)", ""]
+
+
 def rho_t_section(runs: list[Run], tasks: list[str]) -> list[str]:
     seq = [r for r in runs if r.agent == "hasac" and len(r.tasks) > 1]
     if not seq:
@@ -155,6 +212,13 @@ def rho_t_section(runs: list[Run], tasks: list[str]) -> list[str]:
         e = stats.estimate([v["success_rate"] for v in vals])
         lines.append(f"| {task} | {e.fmt()} | {_f(_mean([v['mean_return'] for v in vals]), 1)} | {e.n} |")
     return lines + [""]
+
+
+def budget(study: dict) -> str:
+    per_task = study.get("task_steps") or {}
+    if per_task:
+        return "env steps per run: " + ", ".join(f"{t} {n}" for t, n in per_task.items())
+    return f"{study.get('steps')} env steps per run and task"
 
 
 def write(out: pathlib.Path) -> tuple[pathlib.Path, list[pathlib.Path]]:
@@ -179,8 +243,8 @@ def write(out: pathlib.Path) -> tuple[pathlib.Path, list[pathlib.Path]]:
     lines = [f"# Comparison report: {out.name}", "",
              "Generated by `python -m rapierworld.compare report` from the runs' metrics.csv and evaluations.json.", "",
              "Setup: " + (f"preset `{study.get('preset')}`, {study.get('protocol', 'single')} protocol, "
-                          f"tasks {', '.join(tasks)}, {study.get('seeds')} seeds, {study.get('steps')} env steps per "
-                          f"run and task, SAC overrides {study.get('sac')}, HASAC overrides {study.get('hasac')}, "
+                          f"tasks {', '.join(tasks)}, {study.get('seeds')} seeds, {budget(study)}, entry point "
+                          f"{study.get('entry', 'task')}, SAC overrides {study.get('sac')}, HASAC overrides {study.get('hasac')}, "
                           f"evaluation every {study.get('eval_every')} env steps with {study.get('eval_episodes')} "
                           "deterministic episodes." if study else "(no study.json)"), "",
              "Agents: " + "; ".join(f"`{a}`: {AGENT_KINDS[a].description}" for a in sorted({r.agent for r in runs})) +
@@ -203,10 +267,19 @@ def write(out: pathlib.Path) -> tuple[pathlib.Path, list[pathlib.Path]]:
     for agent in sorted({a for t in finals.values() for a in t}):
         lines.append(f"| {agent} | " + " | ".join(stats.estimate(finals[t].get(agent, [])).fmt() for t in tasks) + " |")
     lines.append("")
+    fidelity_tasks = [t for t in tasks if all(a in tms[t] for a in FIDELITY_ARMS)]
+    if fidelity_tasks:
+        lines += ["## Fidelity: stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World v3", ""]
+        for task in fidelity_tasks:
+            lines += fidelity_section(task, tms[task])
+            files.append(plots.fidelity_curves(data[task], task, pdir))
     for task in tasks:
         lines += task_section(task, tms[task], data[task])
     lines += rho_t_section(runs, tasks)
     lines += ["## Plots", ""] + [f"![{p.stem}](plots/{p.name})" for p in files] + [""]
     (out / "report.md").write_text("\n".join(lines))
-    (out / "report.json").write_text(json.dumps(tms, indent=1, default=float))
+    summary = dict(tms)
+    if fidelity_tasks:
+        summary["fidelity"] = {t: fidelity_metrics(tms[t]) for t in fidelity_tasks}
+    (out / "report.json").write_text(json.dumps(summary, indent=1, default=_json))
     return out / "report.md", files

@@ -13,7 +13,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 import numpy as np
 
 from .curves import is_complete
-from .presets import estimate_hours, hasac_overrides, rate
+from .presets import estimate_hours, hasac_overrides, rate, task_steps
 from .schema import AGENT_KINDS, SEQUENCE_DIR
 
 
@@ -51,8 +51,9 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
         for seed in range(cfg["seeds"]):
             for task in ([None] if sequence else cfg["tasks"]):
                 d = run_dir(out, agent, seed, task)
-                jobs.append(dict(agent=agent, engine=kind.engine, task=task, tasks=cfg["tasks"] if task is None else
-                                 [task], seed=seed, steps=cfg["steps"], eval_every=cfg["eval_every"],
+                jobs.append(dict(agent=agent, engine=kind.engine, simulator=kind.simulator, entry=cfg["entry"],
+                                 task=task, tasks=cfg["tasks"] if task is None else [task], seed=seed,
+                                 steps=task_steps(cfg, task), eval_every=cfg["eval_every"],
                                  eval_episodes=cfg["eval_episodes"], sac=cfg["sac"], hasac=cfg.get("hasac", {}),
                                  dir=str(d), done=is_complete(d)))
     # longest first, so that the pool is not left waiting for one long sequence run at the end
@@ -70,7 +71,7 @@ def one_run(job: dict) -> dict:
 
     sac = agents.sac_config("sb3", **job["sac"])
     record = dict(agent=job["agent"], task=job["task"] or "all", tasks=job["tasks"], seed=job["seed"],
-                  steps=job["steps"], eval_every=job["eval_every"], eval_episodes=job["eval_episodes"], sac=sac,
+                  simulator=job["simulator"], entry=job["entry"], steps=job["steps"], eval_every=job["eval_every"], eval_episodes=job["eval_episodes"], sac=sac,
                   threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False)
     hasac = None
     if job["engine"] == "hasac":
@@ -87,7 +88,8 @@ def one_run(job: dict) -> dict:
         from .baseline import sb3_train
 
         torch.set_num_threads(threads)
-        sb3_train(job["task"], job["seed"], job["steps"], sac, job["eval_every"], job["eval_episodes"], d)
+        sb3_train(job["task"], job["seed"], job["steps"], sac, job["eval_every"], job["eval_episodes"], d,
+                  agent=job["agent"], simulator=job["simulator"], entry=job["entry"])
     else:
         agents.train(job["engine"], job["task"] or "all", job["steps"], job["seed"], d, sac=sac, hasac=hasac,
                      elite=elite, eval_every=job["eval_every"], eval_episodes=job["eval_episodes"],
@@ -95,6 +97,13 @@ def one_run(job: dict) -> dict:
     record.update(complete=True, wall_s=time.perf_counter() - t)
     (d / "run.json").write_text(json.dumps(record, indent=2))
     return record
+
+
+def budget_text(cfg: dict) -> str:
+    per_task = cfg.get("task_steps") or {}
+    if not per_task:
+        return f"{cfg['steps']} env steps per run and task"
+    return "env steps per run: " + ", ".join(f"{t} {task_steps(cfg, t)}" for t in cfg["tasks"])
 
 
 def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print) -> int:
@@ -107,10 +116,9 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print) -> i
         j["threads"] = threads
     hours = estimate_hours(cfg, jobs_in_parallel, todo)
     log(f"{cfg['preset']} ({cfg['protocol']} protocol): {len(jobs)} runs ({len(jobs) - len(todo)} already complete), "
-        f"{cfg['steps']} env steps per run and task, {jobs_in_parallel} parallel jobs; estimated {hours:.2f} h on "
-        "this machine")
+        f"{budget_text(cfg)}, {jobs_in_parallel} parallel jobs; estimated {hours:.2f} h on this machine")
     def expected_s(j: dict) -> float:  # from the measured rates; runs of different engines differ 8x in speed
-        return j["steps"] * len(j["tasks"]) / rate(AGENT_KINDS[j["agent"]].engine, cfg["sac"])
+        return j["steps"] * len(j["tasks"]) / rate(j["agent"], cfg["sac"])
 
     remaining = sum(expected_s(j) for j in todo)
     start = time.perf_counter()

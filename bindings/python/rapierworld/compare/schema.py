@@ -16,6 +16,10 @@ CSV_COLUMNS = ["step", "wall_s", "episodes", "train_return", "eval_return", "eva
 TASKS = ("window-open", "window-close", "drawer-open", "drawer-close")
 PRIMARY_TASK = "drawer-close"  # the paper's claim is strongest on the last task of the sequence
 PROTOCOLS = ("single", "sequence")
+# How the sb3 arms meet a task (baseline.py): "task" = RapierWorld/<task>-v0; "mt1" = the MT1 entry point of each
+# simulator (RapierWorld/MT1, Meta-World/MT1), whose MT1_TASKS task vectors per seed are the same on both.
+ENTRIES = ("task", "mt1")
+MT1_TASKS = 50
 
 
 @dataclass(frozen=True)
@@ -25,10 +29,13 @@ class AgentKind:
     engine: str        # "sb3" (Python), "sac" or "hasac" (Rust, rapierworld.agents.train)
     sequential: bool   # trains once over the task sequence in the "sequence" protocol
     description: str
+    simulator: str = "rapier"  # "mujoco": MuJoCo Meta-World v3 (the fidelity arm; the mt1 entry point only)
 
 
 AGENT_KINDS = {a.name: a for a in (
     AgentKind("sb3", "sb3", False, "stable-baselines3 SAC, each task from scratch"),
+    AgentKind("sb3-mujoco", "sb3", False, "stable-baselines3 SAC on MuJoCo Meta-World v3 (the fidelity arm), each "
+              "task from scratch", simulator="mujoco"),
     AgentKind("sac", "sac", False, "Rust SAC (stable-baselines3's algorithm), each task from scratch"),
     AgentKind("sac-elite", "sac", False, "ablation: Rust SAC with HASAC's elite replay only, each task from scratch"),
     AgentKind("curriculum", "hasac", True, "ablation: HASAC's module curriculum and transfer, no hyper-actors"),
