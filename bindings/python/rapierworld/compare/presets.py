@@ -14,12 +14,12 @@ from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS
 
 ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier"]
 SMALL = dict(hidden=64, layers=2)
-# The fidelity preset's budgets and learning rate, from its pilot (docs/fidelity.md, "Protocol"; raw data in
-# docs/data/pilot/fidelity-budget). Provisional until that pilot has run (it is running as this is committed).
-FIDELITY_LR = 3e-4
-FIDELITY_STEPS = 60_000
-FIDELITY_TASK_STEPS = {"drawer-close": 30_000, "window-open": 60_000}
-SB3_MUJOCO_RATE = 130.0
+# The fidelity preset's budgets, from its pilot (docs/fidelity.md, "Protocol"; raw data in
+# docs/data/pilot/fidelity-budget, seed 100): stable-baselines3 SAC 2 x 64 on MuJoCo's MT1 first reaches 100 % success
+# on window-open at 95 000 env steps (learning rate 3e-4; 1e-3 is no faster: 90 % at 90 000), and drawer-close at
+# 5 000. Its rate (env steps/s of one run beside another, evaluations included) is the pilot's.
+FIDELITY_TASK_STEPS = {"drawer-close": 20_000, "window-open": 100_000}
+SB3_MUJOCO_RATE = 113.0
 
 PRESETS: dict[str, dict] = {
     # the pipeline end to end in about a minute (tests)
@@ -42,8 +42,8 @@ PRESETS: dict[str, dict] = {
     # fidelity (docs/fidelity.md): stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World v3, both through
     # their MT1 entry points; budgets per task from the pilot of docs/fidelity.md, sized to about an hour with 2 jobs
     "fidelity": dict(protocol="single", entry="mt1", tasks=["drawer-close", "window-open"], agents=["sb3", "sb3-mujoco"],
-                     seeds=3, steps=FIDELITY_STEPS, task_steps=FIDELITY_TASK_STEPS, eval_every=5000,
-                     eval_episodes=10, sac=dict(SMALL, learning_starts=1000, learning_rate=FIDELITY_LR)),
+                     seeds=3, steps=max(FIDELITY_TASK_STEPS.values()), task_steps=FIDELITY_TASK_STEPS,
+                     eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
     # the fidelity protocol end to end on a tiny budget (tests)
     "fidelity-smoke": dict(protocol="single", entry="mt1", tasks=["drawer-close"], agents=["sb3", "sb3-mujoco"],
                            seeds=1, steps=600, eval_every=300, eval_episodes=2,
