@@ -13,7 +13,9 @@ Two entry points (docs/compare.md, "Entry points"):
 from __future__ import annotations
 
 import csv
+import json
 import math
+import os
 import pathlib
 import time
 
@@ -99,34 +101,78 @@ def evaluate(model, env, reset, episodes: int) -> tuple[float, float, float]:
     return float(np.mean(rets)), len(ok) / episodes, float(np.mean(ok)) if ok else math.nan
 
 
+STATE = "sb3_state.json"  # the resume marker: written after the checkpoint it names
+
+
+def _atomic_write(path: pathlib.Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.part")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _metrics_until(path: pathlib.Path, step: int) -> float:
+    """Cuts metrics.csv back to the rows up to ``step`` (a resume); returns the last kept row's wall_s."""
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(f)][1:]
+    keep = [r for r in rows if int(r[0]) <= step]
+    with open(path.with_name(f".{path.name}.part"), "w", newline="") as f:
+        csv.writer(f).writerows([CSV_COLUMNS, *keep])
+    os.replace(path.with_name(f".{path.name}.part"), path)
+    return float(keep[-1][1]) if keep else 0.0
+
+
 def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval_episodes: int,
-              out: pathlib.Path, *, agent: str = "sb3", simulator: str = "rapier", entry: str = "task") -> dict:
-    """Trains stable-baselines3 SAC on ``task`` and writes ``out/metrics.csv`` and ``out/sb3_model.zip``."""
+              out: pathlib.Path, *, agent: str = "sb3", simulator: str = "rapier", entry: str = "task",
+              checkpoint_every: int | None = None, resume: bool = False) -> dict:
+    """Trains stable-baselines3 SAC on ``task`` and writes ``out/metrics.csv`` and ``out/sb3_model.zip``.
+
+    With ``checkpoint_every`` it saves the model (networks, optimisers, entropy coefficient, counters) every that
+    many env steps as ``sb3_checkpoint-<step>.zip``, then ``sb3_state.json`` naming it. ``resume`` continues from the
+    state's checkpoint as the Rust SAC does (docs/agents.md): metrics.csv is cut back to its step, the replay buffer
+    (not stored) refills ``learning_starts`` transitions with the policy acting before updates start again, and the
+    random stream restarts from seed + step."""
     from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
 
     env, eval_env, reset_eval = make_envs(simulator, entry, task, seed, eval_episodes)
     start = time.perf_counter()
-    f = open(out / "metrics.csv", "w", newline="")
+    metrics = out / "metrics.csv"
+    state = json.loads((out / STATE).read_text()) if resume else dict(step=0, episodes=0, recent=[])
+    wall_offset = _metrics_until(metrics, state["step"]) if resume else 0.0
+    f = open(metrics, "a" if resume else "w", newline="")
     writer = csv.writer(f)
-    writer.writerow(CSV_COLUMNS)
+    if not resume:
+        writer.writerow(CSV_COLUMNS)
 
     class Log(BaseCallback):
         def __init__(self):
             super().__init__()
-            self.episodes, self.recent, self.ret = 0, [], 0.0
+            self.episodes, self.recent, self.ret = state["episodes"], list(state["recent"]), 0.0
+            self.refill = resume  # no updates until the new replay buffer holds more than learning_starts
 
         def row(self, step):
             ret, succ, first = evaluate(self.model, eval_env, reset_eval, eval_episodes)
             train = float(np.mean(self.recent)) if self.recent else math.nan
-            writer.writerow([step, f"{time.perf_counter() - start:.3f}", self.episodes, fmt(train), fmt(ret),
-                             fmt(succ), fmt(first), agent, task, "task", "agent"])
+            writer.writerow([step, f"{wall_offset + time.perf_counter() - start:.3f}", self.episodes, fmt(train),
+                             fmt(ret), fmt(succ), fmt(first), agent, task, "task", "agent"])
             f.flush()
 
+        def checkpoint(self, step):
+            name = f"sb3_checkpoint-{step}.zip"
+            self.model.save(out / f".{name}.part.zip")
+            os.replace(out / f".{name}.part.zip", out / name)
+            _atomic_write(out / STATE, json.dumps(dict(step=step, episodes=self.episodes, recent=self.recent,
+                                                       checkpoint=name)))
+
         def _on_training_start(self):
-            self.row(0)
+            if self.refill:
+                self.model.gradient_steps = 0
+            else:
+                self.row(0)
 
         def _on_step(self):
+            if self.refill and self.model.replay_buffer.size() + 1 > sac["learning_starts"]:
+                self.model.gradient_steps, self.refill = sac["gradient_steps"], False
             self.ret += float(self.locals["rewards"][0])
             if self.locals["dones"][0]:
                 self.episodes += 1
@@ -134,16 +180,22 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
                 self.ret = 0.0
             if self.num_timesteps % eval_every == 0 or self.num_timesteps == steps:
                 self.row(self.num_timesteps)
+            if checkpoint_every and (self.num_timesteps % checkpoint_every == 0 or self.num_timesteps == steps):
+                self.checkpoint(self.num_timesteps)
             return True
 
-    model = SAC("MlpPolicy", env, learning_rate=sac["learning_rate"], buffer_size=sac["buffer_size"],
-                learning_starts=sac["learning_starts"], batch_size=sac["batch_size"], tau=sac["tau"],
-                gamma=sac["gamma"], train_freq=sac["train_freq"], gradient_steps=sac["gradient_steps"],
-                ent_coef="auto", target_update_interval=sac["target_update_interval"], target_entropy="auto",
-                policy_kwargs=dict(net_arch=[sac["hidden"]] * sac["layers"]), seed=seed, device="cpu", verbose=0)
+    if resume:
+        model = SAC.load(out / state["checkpoint"], env=env, device="cpu")
+        model.set_random_seed(seed + state["step"])
+    else:
+        model = SAC("MlpPolicy", env, learning_rate=sac["learning_rate"], buffer_size=sac["buffer_size"],
+                    learning_starts=sac["learning_starts"], batch_size=sac["batch_size"], tau=sac["tau"],
+                    gamma=sac["gamma"], train_freq=sac["train_freq"], gradient_steps=sac["gradient_steps"],
+                    ent_coef="auto", target_update_interval=sac["target_update_interval"], target_entropy="auto",
+                    policy_kwargs=dict(net_arch=[sac["hidden"]] * sac["layers"]), seed=seed, device="cpu", verbose=0)
     try:
-        model.learn(total_timesteps=steps, callback=Log())
+        model.learn(total_timesteps=steps - state["step"], callback=Log(), reset_num_timesteps=not resume)
     finally:
         f.close()
     model.save(out / "sb3_model.zip")
-    return dict(wall_s=time.perf_counter() - start)
+    return dict(wall_s=wall_offset + time.perf_counter() - start)

@@ -4,16 +4,31 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import pathlib
 import sys
 
 from . import report
-from .presets import PRESETS, preset, validate
+from .presets import PRESETS, cost_lines, preset, validate
+from .distributed import require_ray
 from .runner import run_all
 from .schema import AGENTS, ENTRIES, PROTOCOLS
 
 
 def cmd_run(args) -> int:
+    if args.backend == "ray":
+        if not args.address:
+            # a local instance: every port on 127.0.0.1 (Ray otherwise swaps in the machine's outward address);
+            # read by Ray when it is imported, so set first (docs/distributed.md, Security)
+            os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
+        try:
+            require_ray()
+        except RuntimeError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+    elif args.address or args.threads:
+        print("error: --address and --threads are options of --backend ray", file=sys.stderr)
+        return 2
     cfg = preset(args.preset)
     for key, value in (("tasks", args.tasks), ("agents", args.agents)):
         if value:
@@ -37,7 +52,12 @@ def cmd_run(args) -> int:
             print(f"error: {out} holds a study with another setup ({study}); use a new --out", file=sys.stderr)
             return 2
     study.write_text(json.dumps(record, indent=2))
-    failed = run_all(cfg, out, args.jobs, log=lambda s: print(s, flush=True))
+    try:
+        failed = run_all(cfg, out, args.jobs, log=lambda s: print(s, flush=True), backend=args.backend,
+                         address=args.address, threads=args.threads)
+    except RuntimeError as e:  # the Ray backend could not start or join its cluster
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     print(f"runs in {out}; report: python -m rapierworld.compare report {out}")
     return 1 if failed else 0
 
@@ -70,8 +90,21 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--seeds", type=int, help="number of seeds (default: the preset's)")
     r.add_argument("--steps", type=int, help="env-step budget per run and task, the same for every task (default: the "
                    "preset's)")
-    r.add_argument("--jobs", type=int, default=2, help="runs in parallel (processes)")
+    r.add_argument("--jobs", type=int, default=2, help="local backend: runs in parallel (processes)")
+    r.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local: a process pool on this machine; ray: one Ray task per run (docs/distributed.md)")
+    r.add_argument("--address", help="ray: join this cluster ('auto' or host:port); default: start a local Ray "
+                   "instance on 127.0.0.1")
+    r.add_argument("--threads", type=int, help="ray: threads (and Ray CPUs) per run (default 1)")
     rep = sub.add_parser("report", help="plots, report.md and report.json from a results directory")
     rep.add_argument("results")
+    c = sub.add_parser("cost", help="a preset's core-hours per agent at this machine's measured rates, and its wall "
+                       "clock on N nodes of C cores (docs/distributed.md)")
+    c.add_argument("--preset", choices=sorted(PRESETS), default="paper")
+    c.add_argument("--nodes", default="1,2,4,8", help="comma-separated node counts")
+    c.add_argument("--cores", type=int, default=16, help="cores per node (one run per core)")
     args = p.parse_args(argv)
+    if args.command == "cost":
+        print("\n".join(cost_lines(args.preset, [int(n) for n in args.nodes.split(",")], args.cores)))
+        return 0
     return cmd_run(args) if args.command == "run" else cmd_report(args)

@@ -119,3 +119,40 @@ def estimate_hours(cfg: dict, jobs: int, todo: list[dict]) -> float:
     """Wall-clock hours of the runs ``todo`` with ``jobs`` in parallel, from RATES."""
     seconds = sum(j["steps"] * len(j["tasks"]) / rate(j["agent"], cfg["sac"]) for j in todo)
     return seconds / max(jobs, 1) / 3600
+
+
+def run_hours(cfg: dict) -> list[tuple[str, float]]:
+    """(agent, core-hours) of every run of a study at this machine's measured rates, one thread per run."""
+    out = []
+    for agent in cfg["agents"]:
+        sequence = cfg["protocol"] == "sequence" and AGENT_KINDS[agent].sequential
+        per_seed = [sum(task_steps(cfg, t) for t in cfg["tasks"])] if sequence else \
+            [task_steps(cfg, t) for t in cfg["tasks"]]
+        out += [(agent, steps / rate(agent, cfg["sac"]) / 3600) for steps in per_seed] * cfg["seeds"]
+    return out
+
+
+def wall_hours(hours: list[float], slots: int) -> float:
+    """Wall-clock hours of runs of these lengths on ``slots`` cores, longest first onto the least loaded core (runs
+    are not split, so the longest run is a floor)."""
+    loads = [0.0] * max(slots, 1)
+    for h in sorted(hours, reverse=True):
+        loads[loads.index(min(loads))] += h
+    return max(loads)
+
+
+def cost_lines(name: str, nodes: list[int], cores: int) -> list[str]:
+    """A markdown table of a preset's cost: runs and core-hours per agent, and the wall clock on N nodes of C cores."""
+    cfg = preset(name)
+    runs = run_hours(cfg)
+    shape = f"{cfg['sac'].get('layers', 2)} x {cfg['sac'].get('hidden', 256)}"
+    lines = [f"{name}: {cfg['protocol']} protocol, {len(cfg['tasks'])} task(s), {cfg['seeds']} seeds, networks {shape}",
+             "", "| agent | runs | env steps/s per run (measured) | core-hours |", "|---|---|---|---|"]
+    for agent in cfg["agents"]:
+        mine = [h for a, h in runs if a == agent]
+        lines.append(f"| {agent} | {len(mine)} | {rate(agent, cfg['sac']):.0f} | {sum(mine):.2f} |")
+    total = sum(h for _, h in runs)
+    lines += [f"| all | {len(runs)} | | {total:.2f} |", "",
+              "| nodes x cores | wall clock (h) |", "|---|---|"]
+    lines += [f"| {n} x {cores} | {wall_hours([h for _, h in runs], n * cores):.2f} |" for n in nodes]
+    return lines

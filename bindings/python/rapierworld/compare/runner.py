@@ -53,6 +53,7 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
                 d = run_dir(out, agent, seed, task)
                 jobs.append(dict(agent=agent, engine=kind.engine, simulator=kind.simulator, entry=cfg["entry"],
                                  task=task, tasks=cfg["tasks"] if task is None else [task], seed=seed,
+                                 backend=cfg.get("backend", "local"),
                                  steps=task_steps(cfg, task), eval_every=cfg["eval_every"],
                                  eval_episodes=cfg["eval_episodes"], sac=cfg["sac"], hasac=cfg.get("hasac", {}),
                                  dir=str(d), done=is_complete(d)))
@@ -61,9 +62,36 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
     return jobs
 
 
+def progress_fraction(job: dict, d: pathlib.Path) -> float:
+    """The fraction of a run's env steps done, from the last row of its metrics.csv in ``d`` (0 when none)."""
+    try:
+        with open(d / "metrics.csv", "rb") as f:
+            f.seek(max(0, f.seek(0, 2) - 4096))
+            last = f.read().decode(errors="replace").strip().splitlines()[-1].split(",")
+        i = job["tasks"].index(last[8]) if last[8] in job["tasks"] else 0
+        return min(1.0, (i * job["steps"] + int(last[0])) / (job["steps"] * len(job["tasks"])))
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
+def checkpoint_every(job: dict) -> int:
+    """Every run checkpoints four times (a resume redoes at most a quarter of a run, or of a HASAC phase)."""
+    return max(job["steps"] // 4, 1)
+
+
+def complete_record(d: pathlib.Path, record: dict) -> None:
+    """Writes the run's run.json with ``complete: true``, atomically: the last file of a run, so that a run is
+    skipped only when everything else of it is on disk."""
+    tmp = d / ".run.json.part"
+    tmp.write_text(json.dumps(dict(record, complete=True), indent=2))
+    os.replace(tmp, d / "run.json")
+
+
 def one_run(job: dict) -> dict:
-    """A single training run (in a worker process)."""
+    """A single training run (in a worker process); with ``job["resume"]`` it continues from the checkpoint in its
+    directory (the Ray backend's retries, docs/distributed.md)."""
     threads = job["threads"]
+    resume = bool(job.get("resume"))
     os.environ["RAYON_NUM_THREADS"] = str(threads)
     d = pathlib.Path(job["dir"])
     d.mkdir(parents=True, exist_ok=True)
@@ -72,7 +100,8 @@ def one_run(job: dict) -> dict:
     sac = agents.sac_config("sb3", **job["sac"])
     record = dict(agent=job["agent"], task=job["task"] or "all", tasks=job["tasks"], seed=job["seed"],
                   simulator=job["simulator"], entry=job["entry"], steps=job["steps"], eval_every=job["eval_every"], eval_episodes=job["eval_episodes"], sac=sac,
-                  threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False)
+                  threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False,
+                  backend=job.get("backend", "local"))
     hasac = None
     if job["engine"] == "hasac":
         hasac = agents.hasac_config(**hasac_overrides(job["agent"], job["hasac"]), tasks=job["tasks"])
@@ -88,15 +117,18 @@ def one_run(job: dict) -> dict:
         from .baseline import sb3_train
 
         torch.set_num_threads(threads)
-        sb3_train(job["task"], job["seed"], job["steps"], sac, job["eval_every"], job["eval_episodes"], d,
-                  agent=job["agent"], simulator=job["simulator"], entry=job["entry"])
+        result = sb3_train(job["task"], job["seed"], job["steps"], sac, job["eval_every"], job["eval_episodes"], d,
+                           agent=job["agent"], simulator=job["simulator"], entry=job["entry"],
+                           checkpoint_every=checkpoint_every(job), resume=resume)
     else:
-        agents.train(job["engine"], job["task"] or "all", job["steps"], job["seed"], d, sac=sac, hasac=hasac,
-                     elite=elite, eval_every=job["eval_every"], eval_episodes=job["eval_episodes"],
-                     checkpoint_every=max(job["steps"] // 4, 1), progress=False)
-    record.update(complete=True, wall_s=time.perf_counter() - t)
-    (d / "run.json").write_text(json.dumps(record, indent=2))
-    return record
+        result = agents.train(job["engine"], job["task"] or "all", job["steps"], job["seed"], d, sac=sac,
+                              hasac=hasac, elite=elite, eval_every=job["eval_every"],
+                              eval_episodes=job["eval_episodes"], checkpoint_every=checkpoint_every(job),
+                              resume=resume, progress=False)
+    # a resumed run's wall clock includes its earlier attempts (as its metrics.csv's wall_s does)
+    record.update(wall_s=result["wall_s"] if resume else time.perf_counter() - t)
+    complete_record(d, record)
+    return dict(record, complete=True)
 
 
 def budget_text(cfg: dict) -> str:
@@ -106,11 +138,19 @@ def budget_text(cfg: dict) -> str:
     return "env steps per run: " + ", ".join(f"{t} {task_steps(cfg, t)}" for t in cfg["tasks"])
 
 
-def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print) -> int:
+def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, backend: str = "local",
+            address: str | None = None, threads: int | None = None) -> int:
     """Runs every incomplete job of the study; prints progress (runs done, env steps/s, ETA). Returns the number of
-    failed runs."""
-    jobs = plan(cfg, out)
+    failed runs. ``backend`` "ray" runs them as Ray tasks (docs/distributed.md); "local" in a process pool."""
+    jobs = plan(dict(cfg, backend=backend), out)
     todo = [j for j in jobs if not j["done"]]
+    if backend == "ray":
+        from .distributed import run_ray
+
+        log(f"{cfg['preset']} ({cfg['protocol']} protocol): {len(jobs)} runs ({len(jobs) - len(todo)} already "
+            f"complete), {budget_text(cfg)}, on Ray ({address or 'a local instance on 127.0.0.1'}), {threads or 1} "
+            f"thread(s) per run; {estimate_hours(cfg, 1, todo):.2f} core-hours at this machine's rates")
+        return run_ray(todo, out, address, threads or 1, log=log)
     threads = max(1, (os.cpu_count() or 2) // jobs_in_parallel)
     for j in todo:
         j["threads"] = threads
@@ -137,8 +177,15 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print) -> i
             done_expected += expected_s(j)
             remaining -= expected_s(j)
             el = time.perf_counter() - start
+            # the runs still training count with the part they have done (their metrics.csv), so that the ETA is
+            # not inflated by the work in flight
+            unfinished = [u for f, u in futures.items() if not f.done()]
+            fractions = [progress_fraction(u, pathlib.Path(u["dir"])) for u in unfinished]
+            flight_steps = sum(u["steps"] * len(u["tasks"]) * x for u, x in zip(unfinished, fractions))
+            flight_expected = sum(expected_s(u) * x for u, x in zip(unfinished, fractions))
             # ETA: the expected cost of what is left, scaled by how this study's runs compare with the rates
-            eta = remaining * el / done_expected
+            eta = (remaining - flight_expected) * el / (done_expected + flight_expected)
             log(f"[{n}/{len(todo)}] {j['task'] or 'sequence'} {j['agent']} seed {j['seed']}: {status} "
-                f"({done_steps / el:.0f} env steps/s over all jobs, elapsed {el / 60:.1f} min, ETA {eta / 60:.1f} min)")
+                f"({(done_steps + flight_steps) / el:.0f} env steps/s over all jobs, elapsed {el / 60:.1f} min, "
+                f"ETA {eta / 60:.1f} min)")
     return failed

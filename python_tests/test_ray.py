@@ -1,0 +1,148 @@
+"""The Ray backend (docs/distributed.md) on a real local Ray cluster bound to 127.0.0.1 (``ray start --head``, 2 CPUs,
+no dashboard): the smoke preset through ``--address`` gives the local backend's metrics.csv numbers for the same seeds;
+a run whose worker is killed while it trains is retried, resumes from its checkpoint (attempts.jsonl and the driver's
+log say so) and ends with every evaluation exactly once. The cluster is stopped at the end, also when a test fails."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import pathlib
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+pytest.importorskip("ray", reason="ray is part of the test requirements")
+
+RAY = pathlib.Path(sys.executable).with_name("ray")
+SMOKE_RUNS = 10  # the smoke preset: 5 agents x 2 seeds on drawer-open
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+ENV: dict[str, str] = {}  # the cluster's environment, for the drivers too (set by the cluster fixture)
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A head node with 2 CPUs and no dashboard, every port on 127.0.0.1, token authentication on (docs/distributed.md,
+    Security); its address."""
+    port = free_port()
+    temp = tmp_path_factory.mktemp("ray")
+    token = temp / "auth_token"
+    token.write_text(secrets.token_hex(32))
+    token.chmod(0o600)
+    ENV.update(os.environ, RAY_USAGE_STATS_ENABLED="0", RAY_AUTH_MODE="token", RAY_AUTH_TOKEN_PATH=str(token),
+               # without it Ray replaces 127.0.0.1 by the machine's outward address and listens on every interface
+               RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER="0")
+    try:
+        start = subprocess.run([str(RAY), "start", "--head", "--num-cpus", "2", "--include-dashboard=false",
+                                "--node-ip-address", "127.0.0.1", "--port", str(port), "--disable-usage-stats",
+                                f"--temp-dir={temp}"], capture_output=True, text=True, env=ENV, timeout=180)
+        assert start.returncode == 0, start.stdout + start.stderr
+        yield f"127.0.0.1:{port}"
+    finally:
+        subprocess.run([str(RAY), "stop", "--force"], capture_output=True, timeout=120, env=ENV)
+
+
+def run_cli(*args, timeout=900):
+    return subprocess.run([sys.executable, "-m", "rapierworld.compare", *args], capture_output=True, text=True,
+                          timeout=timeout, env=ENV or None)
+
+
+def rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def without_wall(rs):
+    return [{k: v for k, v in r.items() if k != "wall_s"} for r in rs]
+
+
+def test_cluster_listens_on_loopback_only(cluster):
+    ss = subprocess.run(["ss", "-ltnp"], capture_output=True, text=True)
+    if ss.returncode != 0:
+        pytest.skip("ss is not available")
+    ours = [line for line in ss.stdout.splitlines() if "ray" in line or "gcs_server" in line]
+    assert any("gcs_server" in line for line in ours) and any("raylet" in line for line in ours), ss.stdout
+    for line in ours:
+        local = line.split()[3]
+        assert local.startswith(("127.0.0.1:", "[::ffff:127.0.0.1]:", "[::1]:")), line
+
+
+def test_smoke_preset_on_ray_gives_the_local_backends_numbers(cluster, smoke_results, tmp_path):
+    out = tmp_path / "ray"
+    r = run_cli("run", "--preset", "smoke", "--out", str(out), "--backend", "ray", "--address", cluster)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert f"{SMOKE_RUNS} runs (0 already complete)" in r.stdout
+    assert f"runs {SMOKE_RUNS}/{SMOKE_RUNS} done, 0 running, 0 failed" in r.stdout + r.stderr
+    runs = sorted(p.parent for p in out.glob("*/*/seed*/run.json"))
+    assert len(runs) == SMOKE_RUNS
+    for d in runs:
+        rel = d.relative_to(out)
+        rec = json.loads((d / "run.json").read_text())
+        assert rec["complete"] and rec["backend"] == "ray" and rec["attempts"] == 1
+        ours, local = rows(d / "metrics.csv"), rows(smoke_results / rel / "metrics.csv")
+        assert list(ours[0]) == list(local[0])
+        assert without_wall(ours) == without_wall(local), rel  # same seeds, same numbers
+        # the outputs came back to the driver: the final checkpoint or model of every engine
+        assert any((d / f).exists() for f in ("policy.safetensors", "sb3_model.zip", "hasac/progress.json")), rel
+    # a second start skips every complete run
+    again = run_cli("run", "--preset", "smoke", "--out", str(out), "--backend", "ray", "--address", cluster)
+    assert again.returncode == 0 and f"{SMOKE_RUNS} already complete" in again.stdout
+
+
+def test_a_killed_worker_is_retried_and_resumes_from_its_checkpoint(cluster, tmp_path):
+    out = tmp_path / "fault"
+    # one Rust SAC run long enough to be killed between its first checkpoint (step 5 000) and its end
+    cmd = [sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--agents", "sac", "--seeds", "1",
+           "--steps", "20000", "--out", str(out), "--backend", "ray", "--address", cluster]
+    driver = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
+    run = out / "drawer-open" / "sac" / "seed0"
+    try:
+        deadline = time.time() + 300
+        while not (run / "checkpoint.safetensors").exists():  # the driver's copy: the checkpoint has arrived
+            assert driver.poll() is None and time.time() < deadline, "the run ended before its first checkpoint"
+            time.sleep(0.2)
+        pid = json.loads((run / "attempts.jsonl").read_text().splitlines()[0])["pid"]
+        os.kill(pid, signal.SIGKILL)
+        log, _ = driver.communicate(timeout=600)
+    finally:
+        if driver.poll() is None:
+            driver.kill()
+    assert driver.returncode == 0, log
+    attempts = [json.loads(line) for line in (run / "attempts.jsonl").read_text().splitlines()]
+    assert len(attempts) == 2 and attempts[0]["resumed_from"] is None and attempts[1]["pid"] != pid
+    resumed = attempts[1]["resumed_from"]
+    assert resumed in (5000, 10000, 15000), attempts  # a checkpoint step: at most checkpoint_every steps redone
+    assert f"resuming from its checkpoint at {resumed} env steps" in log
+    assert "(attempt 2, resumed from" in log
+    steps = [int(r["step"]) for r in rows(run / "metrics.csv")]
+    assert steps == list(range(0, 20001, 500))  # every evaluation exactly once, in order
+    rec = json.loads((run / "run.json").read_text())
+    assert rec["complete"] and rec["attempts"] == 2 and rec["resumed_from"] == resumed
+    assert (run / "policy.safetensors").exists() and (run / "summary.json").exists()
+
+
+def test_missing_ray_is_a_clear_error(tmp_path):
+    # a Python without ray on its path: the package's directory only
+    site = pathlib.Path(__import__("rapierworld").__file__).parent.parent
+    shadow = tmp_path / "site"
+    shadow.mkdir()
+    (shadow / "ray.py").write_text("raise ImportError('ray hidden by the test')\n")
+    env = dict(os.environ, PYTHONPATH=f"{shadow}{os.pathsep}{site}")
+    r = subprocess.run([sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--out",
+                        str(tmp_path / "x"), "--backend", "ray"], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 2 and 'pip install "./bindings[ray]"' in r.stderr and "Traceback" not in r.stderr
+    shutil.rmtree(tmp_path / "x", ignore_errors=True)
