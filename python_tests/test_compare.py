@@ -245,3 +245,16 @@ def test_statistics_come_from_scipy():
     # exact permutation test: the most extreme of C(6, 3) = 20 splits, two-sided
     assert d.p == pytest.approx(0.1) == pytest.approx(stats.smallest_p(3, 3))
     assert compare.area(np.array([0, 10]), np.array([0.0, 1.0])) == 5.0
+
+
+def test_cost_of_a_preset_matches_its_measured_wall_clock():
+    # sequence-quick ran in 60.1 min on this project's 2 cores (docs/results.md); the rates predict it
+    r = run_cli("cost", "--preset", "sequence-quick", "--nodes", "1", "--cores", "2", timeout=60)
+    assert r.returncode == 0, r.stderr
+    line = next(x for x in r.stdout.splitlines() if x.startswith("| 1 x 2 |"))
+    assert abs(float(line.split("|")[2]) - 60.1 / 60) < 0.1, line
+    # the paper preset: 70 runs, the HASAC sequence run is the floor of its wall clock on many cores
+    p = run_cli("cost", "--preset", "paper", "--nodes", "1,8", "--cores", "16", timeout=60).stdout
+    assert "| all | 70 |" in p
+    hasac_run_h = 4 * 500_000 / 70.0 / 3600
+    assert f"| 8 x 16 | {hasac_run_h:.2f} |" in p

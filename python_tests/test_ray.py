@@ -146,3 +146,29 @@ def test_missing_ray_is_a_clear_error(tmp_path):
                         str(tmp_path / "x"), "--backend", "ray"], capture_output=True, text=True, env=env, timeout=120)
     assert r.returncode == 2 and 'pip install "./bindings[ray]"' in r.stderr and "Traceback" not in r.stderr
     shutil.rmtree(tmp_path / "x", ignore_errors=True)
+
+
+def test_sb3_runs_resume_from_their_checkpoint(tmp_path):
+    """What a retried stable-baselines3 run does: back to the checkpoint's step, every evaluation once."""
+    from rapierworld import agents
+    from rapierworld.compare import baseline
+
+    sac = agents.sac_config("sb3", hidden=64, layers=2, learning_starts=100, batch_size=32)
+    baseline.sb3_train("drawer-close", 0, 900, sac, 300, 1, tmp_path, checkpoint_every=300)
+    full = rows(tmp_path / "metrics.csv")
+    assert [r["step"] for r in full] == ["0", "300", "600", "900"]
+    assert sorted(p.name for p in tmp_path.glob("sb3_checkpoint-*.zip")) == [
+        "sb3_checkpoint-300.zip", "sb3_checkpoint-600.zip", "sb3_checkpoint-900.zip"]
+    # as if the worker had died after the checkpoint at 300: the state names it, metrics.csv is ahead of it
+    state = json.loads((tmp_path / "sb3_state.json").read_text())
+    assert state["checkpoint"] == "sb3_checkpoint-900.zip" and state["step"] == 900
+    (tmp_path / "sb3_state.json").write_text(json.dumps(dict(state, step=300, checkpoint="sb3_checkpoint-300.zip")))
+    baseline.sb3_train("drawer-close", 0, 900, sac, 300, 1, tmp_path, checkpoint_every=300, resume=True)
+    resumed = rows(tmp_path / "metrics.csv")
+    assert [r["step"] for r in resumed] == ["0", "300", "600", "900"]  # rows after 300 redone once, none doubled
+    assert resumed[:2] == full[:2]  # up to the checkpoint: the first attempt's rows, untouched
+    walls = [float(r["wall_s"]) for r in resumed]
+    assert walls == sorted(walls)  # the wall clock goes on from the first attempt's
+    from stable_baselines3 import SAC
+
+    assert SAC.load(tmp_path / "sb3_model.zip", device="cpu").num_timesteps == 900

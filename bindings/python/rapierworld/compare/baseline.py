@@ -18,6 +18,7 @@ import math
 import os
 import pathlib
 import time
+import warnings
 
 import numpy as np
 
@@ -69,6 +70,10 @@ def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: i
     if simulator != "mujoco":
         raise ValueError(f"unknown simulator {simulator!r}: expected 'rapier' or 'mujoco'")
     require_metaworld()
+    # Meta-World's observations leave its own declared bounds, and its goal bounds are degenerate (docs/differences.md,
+    # the quirks RapierWorld fixes): Gymnasium's env checker says so once per env; not a fault of the run
+    warnings.filterwarnings("ignore", message=r".*(not within the observation space|maximum and minimum values are "
+                            r"equal)")
     make = lambda: gym.make("Meta-World/MT1", env_name=f"{task}-v3", seed=seed)  # noqa: E731
     eval_env = make()
     select = _task_select_wrapper(eval_env)
