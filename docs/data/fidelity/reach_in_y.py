@@ -1,0 +1,50 @@
+"""How far toward the window the hand gets (docs/fidelity.md, "Tracing the gap"): the hand goes to x = handle x +
+DX at height z, then moves +y at full speed for 60 env steps; the table is the y it ends at, minus the handle's y, on
+RapierWorld/MT1 and Meta-World/MT1 (MuJoCo), task vector 0 of seed 0.
+
+    python docs/data/fidelity/reach_in_y.py [TASK] [GRIPPER]   # GRIPPER -1: fingers open (default), +1: closed
+"""
+
+import sys
+import warnings
+
+import numpy as np
+
+from rapierworld.compare.baseline import make_envs
+
+warnings.filterwarnings("ignore")
+TASK = sys.argv[1] if len(sys.argv) > 1 else "window-open"
+GRIPPER = float(sys.argv[2]) if len(sys.argv) > 2 else -1.0
+Z = (0.10, 0.16, 0.20, 0.25, 0.30, 0.35, 0.40)
+DX = (-0.10, -0.05, 0.0, 0.05)
+
+
+def go(env, obs, target, steps=150, tol=0.004):
+    for _ in range(steps):
+        d = target - obs[:3]
+        if np.linalg.norm(d) < tol:
+            break
+        obs, *_ = env.step(np.append(np.clip(d * 25, -1, 1), GRIPPER).astype(np.float32))
+    return obs
+
+
+def reach(simulator, dx, z):
+    _, env, reset = make_envs(simulator, "mt1", TASK, 0, 1)
+    obs = reset(0)
+    handle = obs[4:7].copy()
+    obs = go(env, obs, np.array([handle[0] + dx, obs[1], z]))
+    for _ in range(60):
+        obs, *_ = env.step(np.array([0, 1, 0, GRIPPER], dtype=np.float32))
+    return obs[1] - handle[1], obs[3]
+
+
+print(f"{TASK}, gripper action {GRIPPER:+.0f}: hand y reached minus handle y (cm), RapierWorld / MuJoCo; handle at z = "
+      f"{make_envs('rapier', 'mt1', TASK, 0, 1)[2](0)[6]:.3f}")
+print("| z \\ x − handle x | " + " | ".join(f"{dx:+.2f}" for dx in DX) + " |")
+print("|---" * (len(DX) + 1) + "|")
+for z in Z:
+    cells = []
+    for dx in DX:
+        (r, gr), (m, gm) = reach("rapier", dx, z), reach("mujoco", dx, z)
+        cells.append(f"{100 * r:.1f} / {100 * m:.1f} (opening {gr:.2f} / {gm:.2f})")
+    print(f"| {z:.2f} | " + " | ".join(cells) + " |", flush=True)
