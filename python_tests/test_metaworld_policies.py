@@ -5,7 +5,6 @@ MuJoCo's (docs/fidelity.md, "Scripted policies")."""
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
