@@ -172,3 +172,32 @@ def test_sb3_runs_resume_from_their_checkpoint(tmp_path):
     from stable_baselines3 import SAC
 
     assert SAC.load(tmp_path / "sb3_model.zip", device="cpu").num_timesteps == 900
+
+
+def test_a_killed_hasac_worker_resumes_at_phase_granularity(cluster, tmp_path):
+    out = tmp_path / "hasac-fault"
+    cmd = [sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--agents", "hasac", "--seeds",
+           "1", "--steps", "8000", "--out", str(out), "--backend", "ray", "--address", cluster]
+    driver = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
+    run = out / "drawer-open" / "hasac" / "seed0"
+    try:
+        deadline = time.time() + 300
+        while not (run / "hasac" / "progress.json").exists():  # the first phase (reach) is done and on the driver
+            assert driver.poll() is None and time.time() < deadline, "the run ended before its first phase"
+            time.sleep(0.1)
+        os.kill(json.loads((run / "attempts.jsonl").read_text().splitlines()[0])["pid"], signal.SIGKILL)
+        log, _ = driver.communicate(timeout=600)
+    finally:
+        if driver.poll() is None:
+            driver.kill()
+    assert driver.returncode == 0, log
+    attempts = [json.loads(line) for line in (run / "attempts.jsonl").read_text().splitlines()]
+    assert len(attempts) == 2 and attempts[1]["resumed_from"] >= 1 and attempts[1]["unit"] == "phases done", attempts
+    rs = rows(run / "metrics.csv")
+    keys = [(r["phase"], r["step"], r["policy"]) for r in rs]
+    assert len(keys) == len(set(keys))  # every evaluation once
+    grid = {ph: sorted({int(r["step"]) for r in rs if r["phase"] == ph}) for ph in dict.fromkeys(r["phase"] for r in rs)}
+    # smoke: 8 000 env steps, eval every 500; modules 2 000 each (a quarter), then the task stage
+    assert grid == {"module:reach": list(range(0, 2001, 500)), "module:pull-lever": list(range(2000, 4001, 500)),
+                    "task": list(range(4000, 8001, 500))}, grid
+    assert json.loads((run / "run.json").read_text())["attempts"] == 2
