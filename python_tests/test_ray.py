@@ -70,6 +70,28 @@ def without_wall(rs):
     return [{k: v for k, v in r.items() if k != "wall_s"} for r in rs]
 
 
+def kill_worker_once(agent: str, steps: int, out: pathlib.Path, cluster: str, marker: str):
+    """Runs one smoke-preset run of ``agent`` on the cluster, SIGKILLs its worker as soon as ``marker`` (a resume
+    file) has reached the driver's copy, and waits for the study to end; returns (run dir, driver log, killed pid)."""
+    cmd = [sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--agents", agent, "--seeds", "1",
+           "--steps", str(steps), "--out", str(out), "--backend", "ray", "--address", cluster]
+    driver = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
+    run = out / "drawer-open" / agent / "seed0"
+    try:
+        deadline = time.time() + 300
+        while not (run / marker).exists():
+            assert driver.poll() is None and time.time() < deadline, f"the run ended before {marker} reached the driver"
+            time.sleep(0.1)
+        pid = json.loads((run / "attempts.jsonl").read_text().splitlines()[0])["pid"]
+        os.kill(pid, signal.SIGKILL)
+        log, _ = driver.communicate(timeout=600)
+    finally:
+        if driver.poll() is None:
+            driver.kill()
+    assert driver.returncode == 0, log
+    return run, log, pid
+
+
 def test_cluster_listens_on_loopback_only(cluster):
     ss = subprocess.run(["ss", "-ltnp"], capture_output=True, text=True)
     if ss.returncode != 0:
@@ -104,24 +126,8 @@ def test_smoke_preset_on_ray_gives_the_local_backends_numbers(cluster, smoke_res
 
 
 def test_a_killed_worker_is_retried_and_resumes_from_its_checkpoint(cluster, tmp_path):
-    out = tmp_path / "fault"
     # one Rust SAC run long enough to be killed between its first checkpoint (step 5 000) and its end
-    cmd = [sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--agents", "sac", "--seeds", "1",
-           "--steps", "20000", "--out", str(out), "--backend", "ray", "--address", cluster]
-    driver = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
-    run = out / "drawer-open" / "sac" / "seed0"
-    try:
-        deadline = time.time() + 300
-        while not (run / "checkpoint.safetensors").exists():  # the driver's copy: the checkpoint has arrived
-            assert driver.poll() is None and time.time() < deadline, "the run ended before its first checkpoint"
-            time.sleep(0.2)
-        pid = json.loads((run / "attempts.jsonl").read_text().splitlines()[0])["pid"]
-        os.kill(pid, signal.SIGKILL)
-        log, _ = driver.communicate(timeout=600)
-    finally:
-        if driver.poll() is None:
-            driver.kill()
-    assert driver.returncode == 0, log
+    run, log, pid = kill_worker_once("sac", 20000, tmp_path / "fault", cluster, "checkpoint.safetensors")
     attempts = [json.loads(line) for line in (run / "attempts.jsonl").read_text().splitlines()]
     assert len(attempts) == 2 and attempts[0]["resumed_from"] is None and attempts[1]["pid"] != pid
     resumed = attempts[1]["resumed_from"]
@@ -175,22 +181,8 @@ def test_sb3_runs_resume_from_their_checkpoint(tmp_path):
 
 
 def test_a_killed_hasac_worker_resumes_at_phase_granularity(cluster, tmp_path):
-    out = tmp_path / "hasac-fault"
-    cmd = [sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--agents", "hasac", "--seeds",
-           "1", "--steps", "8000", "--out", str(out), "--backend", "ray", "--address", cluster]
-    driver = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
-    run = out / "drawer-open" / "hasac" / "seed0"
-    try:
-        deadline = time.time() + 300
-        while not (run / "hasac" / "progress.json").exists():  # the first phase (reach) is done and on the driver
-            assert driver.poll() is None and time.time() < deadline, "the run ended before its first phase"
-            time.sleep(0.1)
-        os.kill(json.loads((run / "attempts.jsonl").read_text().splitlines()[0])["pid"], signal.SIGKILL)
-        log, _ = driver.communicate(timeout=600)
-    finally:
-        if driver.poll() is None:
-            driver.kill()
-    assert driver.returncode == 0, log
+    # killed once its first phase (reach) is done and on the driver
+    run, log, _ = kill_worker_once("hasac", 8000, tmp_path / "hasac-fault", cluster, "hasac/progress.json")
     attempts = [json.loads(line) for line in (run / "attempts.jsonl").read_text().splitlines()]
     assert len(attempts) == 2 and attempts[1]["resumed_from"] >= 1 and attempts[1]["unit"] == "phases done", attempts
     rs = rows(run / "metrics.csv")

@@ -13,6 +13,7 @@ Two entry points (docs/compare.md, "Entry points"):
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -22,7 +23,7 @@ import warnings
 
 import numpy as np
 
-from .schema import CSV_COLUMNS, EVAL_SEED, MT1_TASKS, fmt
+from .schema import CSV_COLUMNS, EVAL_SEED, MT1_TASKS, atomic_write, fmt
 
 METAWORLD_MISSING = ("the sb3-mujoco agent trains on MuJoCo Meta-World, which is not installed: "
                      "pip install \"./bindings[fidelity]\" (or pip install metaworld)")
@@ -109,20 +110,14 @@ def evaluate(model, env, reset, episodes: int) -> tuple[float, float, float]:
 STATE = "sb3_state.json"  # the resume marker: written after the checkpoint it names
 
 
-def _atomic_write(path: pathlib.Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.part")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def _metrics_until(path: pathlib.Path, step: int) -> float:
     """Cuts metrics.csv back to the rows up to ``step`` (a resume); returns the last kept row's wall_s."""
     with open(path, newline="") as f:
         rows = [r for r in csv.reader(f)][1:]
     keep = [r for r in rows if int(r[0]) <= step]
-    with open(path.with_name(f".{path.name}.part"), "w", newline="") as f:
-        csv.writer(f).writerows([CSV_COLUMNS, *keep])
-    os.replace(path.with_name(f".{path.name}.part"), path)
+    text = io.StringIO(newline="")
+    csv.writer(text).writerows([CSV_COLUMNS, *keep])
+    atomic_write(path, text.getvalue())
     return float(keep[-1][1]) if keep else 0.0
 
 
@@ -166,7 +161,7 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
             name = f"sb3_checkpoint-{step}.zip"
             self.model.save(out / f".{name}.part.zip")
             os.replace(out / f".{name}.part.zip", out / name)
-            _atomic_write(out / STATE, json.dumps(dict(step=step, episodes=self.episodes, recent=self.recent,
+            atomic_write(out / STATE, json.dumps(dict(step=step, episodes=self.episodes, recent=self.recent,
                                                        checkpoint=name)))
 
         def _on_training_start(self):

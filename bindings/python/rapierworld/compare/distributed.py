@@ -25,6 +25,8 @@ import tempfile
 import threading
 import time
 
+from .schema import atomic_write
+
 RAY_MISSING = ('the ray backend needs Ray: pip install "./bindings[ray]" (or pip install "ray>=2.9" tqdm) on the '
                "driver and on every node")
 MAX_RETRIES = 3        # Ray retries of a run whose worker died
@@ -47,18 +49,11 @@ def require_ray():
     return ray
 
 
-def _atomic_write(path: pathlib.Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.part")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-
-
 def _files(d: pathlib.Path) -> dict[str, tuple[int, int]]:
-    """Relative path -> (mtime_ns, size) of every file under d (temporary '.part' files left out)."""
+    """Relative path -> (mtime_ns, size) of every file under d (temporary '.<name>.part' files left out)."""
     out = {}
     for p in d.rglob("*"):
-        if p.is_file() and not p.name.endswith(".part"):
+        if p.is_file() and not p.name.startswith("."):  # ".name.part...": a file still being written
             st = p.stat()
             out[p.relative_to(d).as_posix()] = (st.st_mtime_ns, st.st_size)
     return out
@@ -79,7 +74,7 @@ class RunStore:
 
     def put(self, run: str, files: dict[str, bytes], progress: float | None = None) -> None:
         for rel, data in files.items():
-            _atomic_write(self.out / run / rel, data)
+            atomic_write(self.out / run / rel, data)
         if progress is not None:
             self.progress[run] = progress
 
@@ -172,7 +167,7 @@ def run_on_worker(job: dict, store) -> dict:
     local = pathlib.Path(tempfile.mkdtemp(prefix="rapierworld-run-"))
     try:
         for rel, data in ray.get(store.fetch.remote(job["run"])).items():
-            _atomic_write(local / rel, data)
+            atomic_write(local / rel, data)
         step = resume_step(job["engine"], local)
         if step is not None and job["engine"] != "hasac" and step >= job["steps"]:
             step = None  # killed between its last checkpoint and its end: the last phase is rerun from scratch

@@ -149,15 +149,14 @@ def task_section(task: str, tm: dict, runs: dict[str, list[Run]]) -> list[str]:
     return lines + [""]
 
 
-def _reached(values: list[float]) -> tuple[str, list[float]]:
+def _reached(values: list[float]) -> str:
     """The runs' steps to a threshold: mean [95% CI] over the runs that reached it, with how many did."""
     hit = [v for v in values if math.isfinite(v)]
-    return (f"{stats.estimate(hit).fmt(0)} ({len(hit)}/{len(values)})" if hit else f"never (0/{len(values)})"), hit
+    return f"{stats.estimate(hit).fmt(0)} ({len(hit)}/{len(values)})" if hit else f"never (0/{len(values)})"
 
 
 def fidelity_metrics(tm: dict) -> dict:
     """Per fidelity arm: the per-run numbers the fidelity section compares; and the gaps (RapierWorld − MuJoCo)."""
-    rap, mjc = (tm[a] for a in FIDELITY_ARMS)
     keys = ("final_success", "final_return", "auc_success", "auc_return", "time_to_50", "time_to_90")
     arms = {a: {k: [m["task-local"][k] for m in tm[a]] for k in keys} for a in FIDELITY_ARMS}
     gaps = {}
@@ -168,7 +167,7 @@ def fidelity_metrics(tm: dict) -> dict:
             gaps[k] = None
         else:
             gaps[k] = stats.difference(a, b)
-    return dict(arms=arms, gaps=gaps, n=(len(rap), len(mjc)))
+    return dict(arms=arms, gaps=gaps, n=tuple(len(tm[a]) for a in FIDELITY_ARMS))
 
 
 def fidelity_section(task: str, tm: dict) -> list[str]:
@@ -191,7 +190,7 @@ def fidelity_section(task: str, tm: dict) -> list[str]:
     for key, name in names.items():
         digits = 0 if key in ("final_return", "auc_return") or key.startswith("time_to") else 2
         if key.startswith("time_to"):
-            cells = [_reached(arms[a][key])[0] for a in FIDELITY_ARMS]
+            cells = [_reached(arms[a][key]) for a in FIDELITY_ARMS]
         else:
             cells = [stats.estimate(arms[a][key]).fmt(digits) for a in FIDELITY_ARMS]
         gap = gaps[key]

@@ -14,7 +14,7 @@ import numpy as np
 
 from .curves import is_complete
 from .presets import estimate_hours, hasac_overrides, rate, task_steps
-from .schema import AGENT_KINDS, SEQUENCE_DIR
+from .schema import AGENT_KINDS, SEQUENCE_DIR, atomic_write
 
 
 def run_dir(out: pathlib.Path, agent: str, seed: int, task: str | None) -> pathlib.Path:
@@ -82,9 +82,7 @@ def checkpoint_every(job: dict) -> int:
 def complete_record(d: pathlib.Path, record: dict) -> None:
     """Writes the run's run.json with ``complete: true``, atomically: the last file of a run, so that a run is
     skipped only when everything else of it is on disk."""
-    tmp = d / ".run.json.part"
-    tmp.write_text(json.dumps(dict(record, complete=True), indent=2))
-    os.replace(tmp, d / "run.json")
+    atomic_write(d / "run.json", json.dumps(dict(record, complete=True), indent=2))
 
 
 def one_run(job: dict) -> dict:

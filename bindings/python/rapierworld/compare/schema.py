@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import pathlib
 from dataclasses import dataclass
 
@@ -55,6 +56,14 @@ def curve_policy(agent: str, phase: str) -> str:
     if phase == "task":
         return "task_actor"
     return "hyper_actor_module" if agent == "hasac" else "module_actor_on_task"
+
+
+def atomic_write(path: pathlib.Path, data: bytes | str) -> None:
+    """Writes ``path`` through a temporary name and a rename, so that a crash or a reader never sees half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.part")
+    tmp.write_bytes(data.encode() if isinstance(data, str) else data)
+    os.replace(tmp, path)
 
 
 def read_csv(path: pathlib.Path) -> list[dict]:
