@@ -5,10 +5,11 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 
-.PHONY: help test test-rust test-python python compare compare-sequence compare-quick compare-fidelity demo bench bench-anchors bench-python bench-train clean
+.PHONY: help lint test test-rust test-python python compare compare-sequence compare-quick compare-fidelity demo bench bench-anchors bench-python bench-train clean
 
 help:
-	@echo "make test           the whole test suite (what CI runs): Rust tests, then the Python tests in $(VENV)"
+	@echo "make test           the whole test suite (what CI runs): lint, Rust tests, then the Python tests in $(VENV)"
+	@echo "make lint           cargo fmt --check, clippy and rustdoc with warnings as errors, ruff (ruff.toml)"
 	@echo "make test-rust      cargo test --workspace --release"
 	@echo "make test-python    build the rapierworld package into $(VENV) (created if missing) and run python_tests/"
 	@echo "make python         create $(VENV) with the rapierworld package and its test dependencies"
@@ -25,7 +26,21 @@ help:
 	@echo "make bench-python   Gymnasium env / vector env throughput vs Meta-World and envpool, same run"
 	@echo "make bench-train    Rust SAC vs stable-baselines3 SAC training throughput, same run"
 
-test: test-rust test-python
+test: lint test-rust test-python
+
+# The linter, pinned so that a fresh machine checks with the same rules (ruff.toml).
+RUFF_VERSION := 0.17.7
+$(VENV)/.ruff:
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PIP) install -q "ruff==$(RUFF_VERSION)"
+	touch $@
+
+# Formatting, lints (warnings are errors) and docs (broken links are errors) of the Rust crates; ruff over the Python.
+lint: $(VENV)/.ruff
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
+	$(VENV)/bin/ruff check .
 
 test-rust:
 	$(CARGO) test --workspace --release
@@ -65,15 +80,17 @@ compare-fidelity: python
 	$(PY) -m rapierworld.compare run --preset fidelity --out results/fidelity --jobs 2
 	$(PY) -m rapierworld.compare report results/fidelity
 
+# Built like the tests (--workspace, release): after `make test` nothing is compiled again.
 demo:
-	$(CARGO) run --release -p rapierworld-env --example scripted -- 20
+	$(CARGO) build --workspace --release --examples --bins
+	target/release/examples/scripted 20
 
 bench:
 	$(CARGO) bench -p rapierworld-env --bench step
 
 bench-anchors: $(VENV)/.bench
-	$(CARGO) build --release -p rapierworld-env --examples
-	$(PY) benches/env_anchors.py --rust target/release/examples/speed
+	$(CARGO) build --profile dist -p rapierworld-env --examples
+	$(PY) benches/env_anchors.py --rust target/dist/examples/speed
 
 bench-python: $(VENV)/.bench python
 	$(PY) benches/python_anchors.py

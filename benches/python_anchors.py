@@ -19,7 +19,6 @@ import sys
 import time
 
 import numpy as np
-
 from env_anchors import ENVPOOL_IDS, TASKS, metaworld_rate, time_loop  # same protocol, same code
 
 
@@ -46,6 +45,7 @@ def envpool_single(task, actions, runs):
 
 def rapierworld_single(task, actions, runs, unwrapped=False):
     import gymnasium as gym
+
     import rapierworld
 
     env = gym.make(rapierworld.env_id(task))
@@ -71,6 +71,7 @@ def main():
     p.add_argument("--batches", type=int, default=500)
     args = p.parse_args()
     import gymnasium as gym
+
     import rapierworld
 
     all_cores = os.sched_getaffinity(0)
@@ -98,12 +99,12 @@ def main():
     for task in TASKS:
         venv = gym.make_vec(rapierworld.env_id(task), num_envs=args.num_envs, vectorization_mode="vector_entry_point",
                             num_threads=2)
-        rw = median_rate(lambda: vector_rate(venv, batches), args.runs)
+        rw = median_rate(lambda venv=venv: vector_rate(venv, batches), args.runs)
         sync = gym.make_vec(rapierworld.env_id(task), num_envs=args.num_envs, vectorization_mode="sync")
-        rs = median_rate(lambda: vector_rate(sync, batches), args.runs)
+        rs = median_rate(lambda sync=sync: vector_rate(sync, batches), args.runs)
         try:
             pool = envpool_make(task, args.num_envs, 2)
-            ep = median_rate(lambda: vector_rate(pool, batches, seed=None), args.runs)  # seeded at make
+            ep = median_rate(lambda pool=pool: vector_rate(pool, batches, seed=None), args.runs)  # seeded at make
         except Exception as e:
             print(f"envpool {task}: {e}", file=sys.stderr)
             ep = float("nan")

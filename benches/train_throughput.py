@@ -1,9 +1,9 @@
-"""Training throughput, side by side in one run: Rust SAC (fused kernels on dfdx-built networks) against stable-baselines3 SAC (PyTorch) on the same
-RapierWorld task, env steps per second with one gradient step per env step.
+"""Training throughput, side by side in one run: Rust SAC (fused kernels) against stable-baselines3 SAC (PyTorch)
+on the same RapierWorld task, env steps per second with one gradient step per env step.
 
-    make bench-train            # or: python benches/train_throughput.py [--layers 3 --hidden 256 --steps 1500]
+    make bench-train            # or: python benches/train_throughput.py [--net-arch 256,256,256 --steps 1500]
 
-Both: batch 256, networks L x H (default 3 x 256, the paper's), Adam, automatic entropy, RapierWorld drawer-open
+Both: batch 256, networks of --net-arch (default 256,256,256, the paper's), Adam, automatic entropy, RapierWorld drawer-open
 (the same Rust dynamics), 2 threads (torch.set_num_threads(2); Rust: rayon's pool of 2 plus the critic threads).
 The rate is measured after the warm-up: stable-baselines3 between env steps W and W + N with a callback; Rust as
 N / (T(W + N) - T(W)) from two runs with the same seed (the warm-up and the evaluation at step 0 cancel). Median of
@@ -15,7 +15,6 @@ import tempfile
 import time
 
 import gymnasium as gym
-import numpy as np
 import torch
 from stable_baselines3 import SAC
 from stable_baselines3.common.callbacks import BaseCallback
@@ -35,44 +34,44 @@ class Clock(BaseCallback):
         return True
 
 
-def sb3_rate(task, warmup, n, layers, hidden, seed):
+def sb3_rate(task, warmup, n, net_arch, seed):
     env = gym.make(rapierworld.env_id(task))
     model = SAC("MlpPolicy", env, batch_size=256, learning_starts=warmup, seed=seed, device="cpu", verbose=0,
-                policy_kwargs=dict(net_arch=[hidden] * layers))
+                policy_kwargs=dict(net_arch=list(net_arch)))
     clock = Clock(warmup, warmup + n)
     model.learn(total_timesteps=warmup + n, callback=clock)
     return n / (clock.t[warmup + n] - clock.t[warmup])
 
 
-def rust_time(task, steps, warmup, layers, hidden, seed):
+def rust_time(task, steps, warmup, net_arch, seed):
     with tempfile.TemporaryDirectory() as out:
         t = time.perf_counter()
-        agents.train("sac", task, steps, seed, out, sac=dict(layers=layers, hidden=hidden, learning_starts=warmup),
+        agents.train("sac", task, steps, seed, out, sac=dict(net_arch=list(net_arch), learning_starts=warmup),
                      eval_every=10**9, eval_episodes=1, checkpoint_every=10**9, progress=False)
         return time.perf_counter() - t
 
 
-def rust_rate(task, warmup, n, layers, hidden, seed):
-    return n / (rust_time(task, warmup + n, warmup, layers, hidden, seed) - rust_time(task, warmup, warmup, layers, hidden, seed))
+def rust_rate(task, warmup, n, net_arch, seed):
+    return n / (rust_time(task, warmup + n, warmup, net_arch, seed) - rust_time(task, warmup, warmup, net_arch, seed))
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", default="drawer-open")
-    p.add_argument("--layers", type=int, default=3)
-    p.add_argument("--hidden", type=int, default=256)
+    p.add_argument("--net-arch", default="256,256,256", help="hidden-layer widths, e.g. 256,256 or 400,300")
     p.add_argument("--warmup", type=int, default=500)
     p.add_argument("--steps", type=int, default=1500, help="measured env steps (each with one gradient step)")
     p.add_argument("--runs", type=int, default=3)
     p.add_argument("--threads", type=int, default=2)
     args = p.parse_args()
     torch.set_num_threads(args.threads)
+    arch = [int(w) for w in args.net_arch.split(",")]
     rs, sb = [], []
     for r in range(args.runs):
-        rs.append(rust_rate(args.task, args.warmup, args.steps, args.layers, args.hidden, r))
-        sb.append(sb3_rate(args.task, args.warmup, args.steps, args.layers, args.hidden, r))
+        rs.append(rust_rate(args.task, args.warmup, args.steps, arch, r))
+        sb.append(sb3_rate(args.task, args.warmup, args.steps, arch, r))
     rust, sb3 = statistics.median(rs), statistics.median(sb)
-    print(f"task {args.task}, networks {args.layers}x{args.hidden}, batch 256, 1 gradient step per env step, "
+    print(f"task {args.task}, net_arch {arch}, batch 256, 1 gradient step per env step, "
           f"{args.steps} measured steps after {args.warmup} warm-up, torch {torch.__version__} on {args.threads} threads, "
           f"median of {args.runs}\n")
     print("| agent | env steps/s (median) | runs | vs stable-baselines3 |")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ import pytest
 import rapierworld
 from rapierworld import agents
 
-SMALL = dict(hidden=64, layers=2, batch_size=32, learning_starts=100)
+SMALL = dict(net_arch=[64, 64], batch_size=32, learning_starts=100)
 CSV_COLUMNS = ["step", "wall_s", "episodes", "train_return", "eval_return", "eval_success_rate", "eval_first_success",
                "agent", "task", "phase", "policy"]
 
@@ -40,33 +41,65 @@ def test_train_sac_writes_outputs_and_the_policy_acts(tmp_path):
     assert np.array_equal(a, p.act(obs))  # deterministic
     r = p.evaluate(episodes=2)
     assert set(r) >= {"success_rate", "mean_return", "returns"} and len(r["returns"]) == 2
-    assert p.header["algorithm"] == "sac" and p.header["config"]["hidden"] == 64
+    assert p.header["algorithm"] == "sac" and p.header["config"]["net_arch"] == [64, 64]
+
+
+def longest_main_thread_stall(call) -> tuple[float, float]:
+    """Runs ``call`` on a worker thread while this thread spins; returns (the call's duration, the longest
+    stretch in which this thread did not run). A call that holds the GIL stalls this thread for its whole
+    duration; one that releases it leaves only scheduling hiccups."""
+    done = threading.Event()
+    span = {}
+
+    def work():
+        span["t0"] = time.perf_counter()
+        call()
+        span["t1"] = time.perf_counter()
+        done.set()
+
+    last = time.perf_counter()
+    stall = 0.0
+    t = threading.Thread(target=work)
+    t.start()
+    while True:
+        now = time.perf_counter()
+        stall, last = max(stall, now - last), now
+        if done.is_set():
+            break
+    t.join()
+    return span["t1"] - span["t0"], stall
+
+
+# A stall longer than this while a call runs means the call held the GIL (scheduling noise on the 2-core
+# CI machine, with training on both cores, stays below ~50 ms).
+GIL_STALL_S = 0.25
+
+
+def test_the_gil_measurement_fails_on_a_gil_holding_call():
+    # the negative control: a native call that spins 1.5 s without releasing the GIL
+    duration, stall = longest_main_thread_stall(lambda: rapierworld._native._hold_gil_for_test(1.5))
+    assert duration >= 1.5
+    assert stall > 0.9 * duration > GIL_STALL_S, (duration, stall)
 
 
 def test_training_releases_the_gil(tmp_path):
-    done = threading.Event()
     result = {}
 
     def work():
-        result["s"] = agents.train("sac", "window-close", 800, 0, tmp_path, module="reach", sac=SMALL,
-                                   eval_every=800, eval_episodes=1, progress=False)
-        done.set()
+        result["s"] = agents.train("sac", "window-close", 8000, 0, tmp_path, module="reach", sac=SMALL,
+                                   eval_every=8000, eval_episodes=1, progress=False)
 
-    t = threading.Thread(target=work)
-    t.start()
-    ticks = 0
-    while not done.is_set():
-        ticks += 1
-    t.join()
-    assert result["s"]["env_steps"] == 800
-    # with the GIL held for the whole call this loop could not have run meanwhile
-    assert ticks > 10_000, ticks
+    duration, stall = longest_main_thread_stall(work)
+    assert result["s"]["env_steps"] == 8000
+    assert duration > 4 * GIL_STALL_S, f"the call ({duration:.2f} s) is too short to tell"
+    # with the GIL held for the whole call this thread would have stalled for all of it
+    assert stall < GIL_STALL_S, f"the main thread stalled {stall:.3f} s during a {duration:.2f} s training call"
 
 
 def test_presets_and_configs():
-    assert agents.sac_config()["hidden"] == 256 and agents.sac_config()["layers"] == 2
+    assert agents.sac_config()["net_arch"] == [256, 256]
     paper = agents.sac_config("paper")
-    assert (paper["layers"], paper["learning_rate"], paper["gamma"]) == (3, 1e-3, 0.98)
+    assert (paper["net_arch"], paper["learning_rate"], paper["gamma"]) == ([256, 256, 256], 1e-3, 0.98)
     assert agents.hasac_config()["tasks"] == ["window-open", "window-close", "drawer-open", "drawer-close"]
     # transfer options: partial overrides merge into the defaults, unknown ones are refused
     h = agents.hasac_config(transfer=dict(critic_warmup_steps=7))
@@ -85,7 +118,11 @@ def test_bad_arguments_raise_clear_errors(tmp_path):
         agents.train("sac", "drawer-open", 10, 0, tmp_path, sac=dict(hiden=64))
     with pytest.raises(ValueError, match="unknown task"):
         agents.train("sac", "door-open", 10, 0, tmp_path, sac=SMALL)
-    with pytest.raises(ValueError, match="not built in"):
+    with pytest.raises(ValueError, match="net_arch must list"):
+        agents.train("sac", "drawer-open", 10, 0, tmp_path, sac=dict(net_arch=[]))
+    with pytest.raises(ValueError, match="net_arch must be a list"):
+        agents.train("sac", "drawer-open", 10, 0, tmp_path, net_arch="400,300")
+    with pytest.raises(ValueError, match="unknown SAC option"):
         agents.train("sac", "drawer-open", 10, 0, tmp_path, sac=dict(hidden=100))
     with pytest.raises(ValueError, match="unknown preset"):
         agents.train("sac", "drawer-open", 10, 0, tmp_path, preset="huge")
@@ -104,3 +141,16 @@ def test_policy_rejects_bad_observations(tmp_path):
         p.act(np.zeros(10))
     with pytest.raises(ValueError, match="not finite"):
         p.act(np.full(39, np.nan))
+
+
+def test_any_net_arch_trains_and_round_trips(tmp_path):
+    # stable-baselines3's net_arch through Python: a non-square and a three-layer shape
+    for arch in ([400, 300], [256, 256, 256]):
+        out = tmp_path / "-".join(map(str, arch))
+        s = agents.train("sac", "drawer-close", 300, 0, out, net_arch=arch, eval_every=300, eval_episodes=1,
+                         progress=False, sac=dict(batch_size=32, learning_starts=100))
+        assert s["config"]["net_arch"] == arch and s["env_steps"] == 300
+        p = agents.load_policy(out / "policy.safetensors")
+        assert p.header["config"]["net_arch"] == arch
+        obs = np.linspace(-1, 1, 39, dtype=np.float32)
+        assert np.array_equal(p.act(obs), agents.load_policy(out / "checkpoint.safetensors").act(obs))

@@ -10,11 +10,12 @@ import sys
 
 import numpy as np
 import pytest
+from scipy import stats as sstats
+
 from rapierworld import compare
 from rapierworld.compare import curves, metrics, report, stats
 from rapierworld.compare.presets import PRESETS
 from rapierworld.compare.schema import CSV_COLUMNS, TASKS
-from scipy import stats as sstats
 
 PNG = b"\x89PNG\r\n\x1a\n"
 MODULE_POLICIES = {"hyper_actor_module", "module_actor_on_task", "module_actor", "hyper_actor_task"}
@@ -60,7 +61,7 @@ def test_every_run_logs_the_common_schema_and_records_its_setup(results):
             assert all(0 <= float(r["eval_success_rate"]) <= 1 for r in rs)
             run = json.loads((d / "run.json").read_text())
             assert run["complete"] and run["seed"] == seed and run["steps"] == 2000
-            assert run["sac"]["hidden"] == 64 and "rapierworld" in run["machine"]
+            assert run["sac"]["net_arch"] == [64, 64] and "rapierworld" in run["machine"]
     # the same evaluation schedule for SAC and stable-baselines3
     assert [r["step"] for r in rows(results / "drawer-open/sb3/seed0/metrics.csv")] == \
         [r["step"] for r in rows(results / "drawer-open/sac/seed0/metrics.csv")] == ["0", "500", "1000", "1500", "2000"]
@@ -113,7 +114,7 @@ def test_sequence_protocol_trains_hasac_once_over_all_tasks_with_every_policy(se
         for seed in (0, 1):
             d = sequence / "sequence" / agent / f"seed{seed}"
             rs = rows(d / "metrics.csv")
-            assert [t for t in dict.fromkeys(r["task"] for r in rs)] == list(TASKS)
+            assert list(dict.fromkeys(r["task"] for r in rs)) == list(TASKS)
             for task in TASKS:
                 t_rows = [r for r in rs if r["task"] == task]
                 mod = {r["policy"] for r in t_rows if r["phase"].startswith("module:")}
@@ -123,7 +124,7 @@ def test_sequence_protocol_trains_hasac_once_over_all_tasks_with_every_policy(se
                 else:
                     assert mod == {"module_actor_on_task", "module_actor"} and tsk == {"task_actor"}, task
             if agent == "hasac":
-                ev = dict((k, v) for k, v in json.loads((d / "evaluations.json").read_text()))
+                ev = dict(json.loads((d / "evaluations.json").read_text()))
                 assert {f"hyper_actor_task:{t}" for t in TASKS} <= set(ev)
     # the from-scratch agents run each task on its own, with the same per-task budget
     for agent in ("sb3", "sac", "sac-elite"):

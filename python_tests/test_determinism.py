@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import GOLDEN, MODULES, Fnv, golden_action, make, random_actions
 
 import rapierworld
 from rapierworld import _native
-from conftest import GOLDEN, MODULES, Fnv, golden_action, make, random_actions
 
 
 def rollout_python(task, seed, actions, **kwargs):
@@ -54,7 +54,7 @@ def test_python_env_equals_the_rust_rollout(task, module):
 
 def test_python_reproduces_the_rust_crates_golden_trajectories():
     """env/tests/golden.rs checks the same file against the Rust crate compiled on its own."""
-    lines = [l.split() for l in GOLDEN.read_text().splitlines() if not l.startswith("#")]
+    lines = [line.split() for line in GOLDEN.read_text().splitlines() if not line.startswith("#")]
     assert len(lines) == 4
     for task, seed, steps, obs_hash, rew_hash, ret in lines:
         env = make(task)

@@ -5,10 +5,10 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import make, random_actions
 
 import rapierworld
 from rapierworld import _native
-from conftest import make, random_actions
 
 
 def fresh_pair(task="drawer-open"):
@@ -31,7 +31,7 @@ BAD_ACTIONS = [
 ]
 
 
-@pytest.mark.parametrize("action,message", BAD_ACTIONS)
+@pytest.mark.parametrize(("action", "message"), BAD_ACTIONS)
 def test_bad_actions_raise_and_change_nothing(action, message):
     env, ref = fresh_pair()
     with pytest.raises(rapierworld.InvalidAction, match=message) as e:
@@ -88,7 +88,7 @@ def test_step_after_termination_raises():
 
 
 @pytest.mark.parametrize(
-    "kwargs,message",
+    ("kwargs", "message"),
     [
         (dict(task="door-open"), "unknown task"),
         (dict(task="drawer-open", module="grasp"), "unknown module"),

@@ -44,7 +44,7 @@ def test_sb3_mujoco_arm_runs_end_to_end_and_writes_the_common_schema(tmp_path):
         assert all(0.0 <= float(x["eval_success_rate"]) <= 1.0 for x in rows)
         rec = json.loads((d / "run.json").read_text())
         assert rec["complete"] and rec["simulator"] == simulator and rec["entry"] == "mt1"
-        assert rec["sac"]["hidden"] == 64 and rec["sac"]["learning_starts"] == 100  # the same hyperparameters
+        assert rec["sac"]["net_arch"] == [64, 64] and rec["sac"]["learning_starts"] == 100  # the same hyperparameters
     assert grids["sb3"] == grids["sb3-mujoco"] == [0, 300, 600]
     rep = run_cli("report", str(out), timeout=300)
     assert rep.returncode == 0, rep.stdout + rep.stderr

@@ -7,11 +7,11 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import MODULES, TASKS, make, random_actions
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import rapierworld
-from conftest import MODULES, TASKS, make, random_actions
 
 INFO_FLOATS = (
     "success", "near_object", "grasp_success", "grasp_reward", "in_place_reward", "obj_to_target",
@@ -69,7 +69,7 @@ def test_episode_is_truncated_at_500_steps(task):
 def test_terminate_on_success_ends_the_episode_at_the_first_success():
     env = make("drawer-open", terminate_on_success=True)
     obs, _ = env.reset(seed=1)
-    for t in range(500):
+    for t in range(500):  # noqa: B007 (t is read after the loop)
         obs, _, terminated, truncated, info = env.step(rapierworld.scripted_action("drawer-open", obs))
         assert terminated == (info["success"] == 1.0)
         if terminated:
@@ -132,3 +132,4 @@ def test_reward_modes_and_goal_visibility():
     hidden = make("window-open", goal_observable=False)
     obs, _ = hidden.reset(seed=0)
     assert np.all(obs[36:] == 0.0)
+

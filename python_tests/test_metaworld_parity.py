@@ -10,8 +10,6 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import rapierworld
-
 metaworld = pytest.importorskip("metaworld", reason="metaworld is part of the test requirements")
 
 

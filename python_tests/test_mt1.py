@@ -5,16 +5,16 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import DATA
 
 import rapierworld
-from conftest import DATA, TASKS
 
 # spec section 6: the first 20 task indices Meta-World/MT1 draws for seed 0
 MW_FIRST_INDICES_SEED0 = [42, 31, 25, 13, 15, 2, 3, 0, 8, 40, 32, 45, 25, 30, 48, 36, 31, 27, 27, 46]
 
 
 def appendix_a():
-    rows = [l.split() for l in (DATA / "mt1_seed0_appendix_a.txt").read_text().splitlines() if not l.startswith("#")]
+    rows = [line.split() for line in (DATA / "mt1_seed0_appendix_a.txt").read_text().splitlines() if not line.startswith("#")]
     return [np.array([float(x) for x in r]) for r in rows]
 
 

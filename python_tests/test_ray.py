@@ -159,7 +159,7 @@ def test_sb3_runs_resume_from_their_checkpoint(tmp_path):
     from rapierworld import agents
     from rapierworld.compare import baseline
 
-    sac = agents.sac_config("sb3", hidden=64, layers=2, learning_starts=100, batch_size=32)
+    sac = agents.sac_config("sb3", net_arch=[64, 64], learning_starts=100, batch_size=32)
     baseline.sb3_train("drawer-close", 0, 900, sac, 300, 1, tmp_path, checkpoint_every=300)
     full = rows(tmp_path / "metrics.csv")
     assert [r["step"] for r in full] == ["0", "300", "600", "900"]

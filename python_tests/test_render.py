@@ -9,9 +9,9 @@ import warnings
 import imageio.v2 as imageio
 import numpy as np
 import pytest
+from conftest import make
 
 import rapierworld
-from conftest import make
 
 
 def test_render_shape_dtype_and_content(task):

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import torch
+from conftest import make
 from stable_baselines3 import SAC
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
-
-from conftest import make
 
 
 def test_sac_learn_runs_on_rapierworld(tmp_path):

@@ -5,10 +5,10 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import MODULES, random_actions
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import rapierworld
-from conftest import MODULES, random_actions
 
 
 def test_make_vec_returns_the_native_vector_env():
@@ -82,7 +82,7 @@ def test_autoreset_semantics_next_step():
     venv = rapierworld.RapierWorldVectorEnv(num_envs=2, task="drawer-close", max_episode_steps=3)
     venv.reset(seed=0)
     zeros = np.zeros((2, 4), np.float32)
-    for t in range(3):
+    for _t in range(3):
         obs, rew, term, trunc, info = venv.step(zeros)
     assert trunc.all() and not term.any()
     # next step: both sub-envs reset; reward 0, flags false, no info entries, elapsed steps 0
@@ -118,3 +118,12 @@ def test_vector_render_returns_one_image_per_env():
     venv.reset(seed=0)
     frames = venv.render()
     assert len(frames) == 2 and all(f.shape == (30, 40, 3) and f.dtype == np.uint8 for f in frames)
+
+
+def test_vector_spaces_match_the_single_env_for_every_option():
+    # the vector env reads its spaces from its own sub-envs (goal_observable changes the bounds)
+    for kw in (dict(), dict(goal_observable=False), dict(module="reach")):
+        venv = rapierworld.RapierWorldVectorEnv(num_envs=2, task="window-open", **kw)
+        single = rapierworld.RapierWorldEnv("window-open", **kw)
+        assert venv.single_observation_space == single.observation_space, kw
+        assert (venv.task, venv.module) == ("window-open", kw.get("module"))

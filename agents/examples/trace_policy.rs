@@ -1,23 +1,14 @@
 //! Prints where a trained policy's hand goes relative to the object point, for diagnosis.
 //! `cargo run --release -p rapierworld-agents --example trace_policy -- CHECKPOINT [task] [module] [episodes]`
-use rapierworld_agents::checkpoint::load_policy;
+use rapierworld_agents::load_policy;
 use rapierworld_env::{Env, EnvConfig, Module};
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let (mut p, h) = load_policy(std::path::Path::new(&a[1]), 0).unwrap();
     let task = a.get(2).cloned().unwrap_or(h.task.clone());
-    let module = a
-        .get(3)
-        .cloned()
-        .or(h.module.clone())
-        .filter(|m| m != "none")
-        .map(|m| m.parse::<Module>().unwrap());
-    let mut env = EnvConfig::new(&task)
-        .unwrap()
-        .module(module)
-        .build()
-        .unwrap();
+    let module = a.get(3).cloned().or(h.module.clone()).filter(|m| m != "none").map(|m| m.parse::<Module>().unwrap());
+    let mut env = EnvConfig::new(&task).unwrap().module(module).build().unwrap();
     let episodes: u64 = a.get(4).map_or(1, |e| e.parse().unwrap());
     for e in 0..episodes {
         println!("episode {e}");

@@ -1,15 +1,17 @@
-//! Checkpoints: one safetensors file per agent or policy, with a JSON header in the safetensors
-//! metadata (key `rapierworld`): format, kind, algorithm, role, config, task, counters.
+//! Checkpoint files: one safetensors file, its tensors flat, with a JSON [`Header`] in the
+//! safetensors metadata (key `rapierworld`). This module is serialisation only: what an agent
+//! stores, and under which tensor names, is the agent's business (`sac::state`).
 //!
-//! Tensors (flat, in dfdx's parameter order): `actor` (f32) always; for kind "sac" also `critic0`,
-//! `critic1`, `target0`, `target1` (f32), `entropy` (f64: log α, Adam m, v, t), the networks' Adam
-//! moments `adam_{actor,critic0,critic1}_{m,v}` (f32) and `adam_steps` (f64); a HASAC hyper-actor's
-//! file (kind "policy") also holds its optimiser, `adam_actor_{m,v}` and `adam_steps` (one count), so
-//! that a resumed run carries the same Adam state into the task stage. The replay buffer and the
-//! noise stream are not stored (docs/agents.md: what resuming restores).
-//! Files are written to a temporary name and renamed, so a crash never leaves a half-written file.
+//! Files are written to a temporary name, synced and renamed, so a crash never leaves a
+//! half-written file. Reading checks the header, the config and the tensor data before anything
+//! is handed out.
+//!
+//! Format 2 describes the networks by `net_arch` (hidden widths). Format 1 files (written before
+//! `net_arch`, with `hidden` and `layers`) are read as format 2 with `net_arch = [hidden; layers]`:
+//! the parameter order did not change, so they load unchanged.
 
 use std::collections::HashMap;
+use std::fmt;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -17,25 +19,68 @@ use std::path::{Path, PathBuf};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 
-use crate::agent::{ActorPolicy, Policy};
-use crate::config::SacConfig;
+use crate::config::{Algorithm, SacConfig};
 use crate::error::AgentError;
-use crate::nets::Actor;
-use crate::sac::{HyperActor, Sac};
 
-pub const FORMAT: &str = "rapierworld-checkpoint/1";
+pub const FORMAT: &str = "rapierworld-checkpoint/2";
+/// The format before `net_arch`; read and converted.
+const FORMAT_V1: &str = "rapierworld-checkpoint/1";
 const META_KEY: &str = "rapierworld";
+
+/// What a checkpoint holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CheckpointKind {
+    /// A whole SAC learner: networks, targets, optimiser and entropy state (resumable).
+    Sac,
+    /// An actor (for evaluation or to initialise another learner), possibly with its optimiser.
+    Policy,
+}
+
+/// The part a network plays in a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// A SAC run's agent.
+    Agent,
+    /// HASAC: the learner of a module phase.
+    ModuleAgent,
+    /// HASAC: the learner of a task stage.
+    TaskAgent,
+    /// HASAC: the task stage's actor.
+    TaskActor,
+    /// HASAC: ρ^{M_i}, a task's Hyper-Actor-Module.
+    HyperActorModule,
+    /// HASAC: ρ^T, the Hyper-Actor-Task kept across the sequence.
+    HyperActorTask,
+}
+
+impl Role {
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Agent => "agent",
+            Role::ModuleAgent => "module_agent",
+            Role::TaskAgent => "task_agent",
+            Role::TaskActor => "task_actor",
+            Role::HyperActorModule => "hyper_actor_module",
+            Role::HyperActorTask => "hyper_actor_task",
+        }
+    }
+}
+
+impl fmt::Display for Role {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// What a checkpoint says about itself.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Header {
     pub format: String,
-    /// "sac" (a whole agent, resumable) or "policy" (an actor only).
-    pub kind: String,
-    /// "sac" or "hasac".
-    pub algorithm: String,
-    /// "agent", "task_actor", "hyper_actor_module" or "hyper_actor_task".
-    pub role: String,
+    pub kind: CheckpointKind,
+    pub algorithm: Algorithm,
+    pub role: Role,
     pub config: SacConfig,
     pub task: String,
     pub module: Option<String>,
@@ -48,12 +93,13 @@ pub struct Header {
 }
 
 impl Header {
-    pub fn new(algorithm: &str, role: &str, config: &SacConfig, task: &str, module: Option<&str>, seed: u64) -> Self {
+    /// A header for a policy file; savers of other kinds set `kind`.
+    pub fn new(algorithm: Algorithm, role: Role, config: &SacConfig, task: &str, module: Option<&str>, seed: u64) -> Self {
         Self {
             format: FORMAT.into(),
-            kind: String::new(),
-            algorithm: algorithm.into(),
-            role: role.into(),
+            kind: CheckpointKind::Policy,
+            algorithm,
+            role,
             config: config.clone(),
             task: task.into(),
             module: module.map(String::from),
@@ -66,16 +112,19 @@ impl Header {
     }
 }
 
-fn f32_bytes(v: &[f32]) -> Vec<u8> {
+/// One tensor to write: name, dtype, little-endian bytes.
+pub type TensorData<'a> = (&'a str, Dtype, Vec<u8>);
+
+pub fn f32_bytes(v: &[f32]) -> Vec<u8> {
     v.iter().flat_map(|x| x.to_le_bytes()).collect()
 }
 
-fn f64_bytes(v: &[f64]) -> Vec<u8> {
+pub fn f64_bytes(v: &[f64]) -> Vec<u8> {
     v.iter().flat_map(|x| x.to_le_bytes()).collect()
 }
 
 /// Writes `tensors` and `header` to `path` atomically (temporary file, fsync, rename).
-fn write(path: &Path, header: &Header, tensors: Vec<(&str, Dtype, Vec<u8>)>) -> Result<(), AgentError> {
+pub fn write(path: &Path, header: &Header, tensors: Vec<TensorData<'_>>) -> Result<(), AgentError> {
     let meta = serde_json::to_string(header).map_err(|e| AgentError::checkpoint(path, e.to_string()))?;
     let views: Vec<(String, TensorView<'_>)> = tensors
         .iter()
@@ -104,6 +153,18 @@ fn write(path: &Path, header: &Header, tensors: Vec<(&str, Dtype, Vec<u8>)>) -> 
     Ok(())
 }
 
+/// A format-1 header as format 2: `hidden` and `layers` become `net_arch`.
+fn upgrade_v1(mut v: serde_json::Value) -> Result<serde_json::Value, String> {
+    let cfg = v.get_mut("config").and_then(|c| c.as_object_mut()).ok_or("format 1 header without a config")?;
+    let (hidden, layers) = match (cfg.remove("hidden"), cfg.remove("layers")) {
+        (Some(h), Some(l)) => (h.as_u64().ok_or("hidden is not a number")?, l.as_u64().ok_or("layers is not a number")?),
+        _ => return Err("format 1 config without hidden and layers".into()),
+    };
+    cfg.insert("net_arch".into(), serde_json::json!(vec![hidden; layers as usize]));
+    v["format"] = FORMAT.into();
+    Ok(v)
+}
+
 /// A checkpoint read into memory and checked.
 pub struct Loaded {
     pub path: PathBuf,
@@ -115,17 +176,20 @@ impl Loaded {
     pub fn read(path: &Path) -> Result<Self, AgentError> {
         let bytes = fs::read(path).map_err(|e| AgentError::io(path, e))?;
         let bad = |r: String| AgentError::checkpoint(path, r);
-        let (_, meta) = SafeTensors::read_metadata(&bytes)
-            .map_err(|e| bad(format!("not a safetensors file or corrupt ({e:?})")))?;
+        let (_, meta) =
+            SafeTensors::read_metadata(&bytes).map_err(|e| bad(format!("not a safetensors file or corrupt ({e:?})")))?;
         let json = meta
             .metadata()
             .as_ref()
             .and_then(|m| m.get(META_KEY))
             .ok_or_else(|| bad("no RapierWorld header: not a RapierWorld checkpoint".into()))?;
-        let header: Header = serde_json::from_str(json).map_err(|e| bad(format!("unreadable header: {e}")))?;
-        if header.format != FORMAT {
-            return Err(bad(format!("format '{}' is not '{FORMAT}'", header.format)));
+        let mut value: serde_json::Value = serde_json::from_str(json).map_err(|e| bad(format!("unreadable header: {e}")))?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(FORMAT) => {}
+            Some(FORMAT_V1) => value = upgrade_v1(value).map_err(|e| bad(format!("unreadable format 1 header: {e}")))?,
+            other => return Err(bad(format!("format {other:?} is not '{FORMAT}' (or '{FORMAT_V1}')"))),
         }
+        let header: Header = serde_json::from_value(value).map_err(|e| bad(format!("unreadable header: {e}")))?;
         header.config.validate().map_err(|e| bad(format!("header config: {e}")))?;
         SafeTensors::deserialize(&bytes).map_err(|e| bad(format!("corrupt tensor data ({e:?})")))?;
         Ok(Self { path: path.to_path_buf(), header, bytes })
@@ -135,7 +199,10 @@ impl Loaded {
         let st = SafeTensors::deserialize(&self.bytes).map_err(|e| AgentError::checkpoint(&self.path, format!("{e:?}")))?;
         let t = st.tensor(name).map_err(|_| AgentError::checkpoint(&self.path, format!("missing tensor '{name}'")))?;
         if t.dtype() != dtype {
-            return Err(AgentError::checkpoint(&self.path, format!("tensor '{name}' has dtype {:?}, expected {dtype:?}", t.dtype())));
+            return Err(AgentError::checkpoint(
+                &self.path,
+                format!("tensor '{name}' has dtype {:?}, expected {dtype:?}", t.dtype()),
+            ));
         }
         Ok(t.data().to_vec())
     }
@@ -150,151 +217,41 @@ impl Loaded {
         Ok(b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect())
     }
 
-    /// Loads tensor `name` into a flat parameter vector of the same length.
-    pub fn load_into(&self, name: &str, params: &mut Vec<f32>) -> Result<(), AgentError> {
+    /// Tensor `name` as a flat f32 vector of exactly `len` finite values.
+    pub fn f32s_of_len(&self, name: &str, len: usize) -> Result<Vec<f32>, AgentError> {
         let v = self.f32s(name)?;
-        if v.len() != params.len() {
-            let msg = format!("tensor '{name}': expected {} parameters, found {} (network shape mismatch?)", params.len(), v.len());
+        if v.len() != len {
+            let msg = format!("tensor '{name}': expected {len} values, found {} (network shape mismatch?)", v.len());
             return Err(AgentError::checkpoint(&self.path, msg));
         }
         if v.iter().any(|x| !x.is_finite()) {
             return Err(AgentError::checkpoint(&self.path, format!("tensor '{name}' holds non-finite values")));
         }
-        *params = v;
+        Ok(v)
+    }
+
+    /// Loads tensor `name` into a flat vector of the same length.
+    pub fn load_into(&self, name: &str, params: &mut Vec<f32>) -> Result<(), AgentError> {
+        *params = self.f32s_of_len(name, params.len())?;
         Ok(())
     }
 
-    fn require_kind(&self, kind: &str) -> Result<(), AgentError> {
+    /// Step counts stored as f64 (tensor `name`): exactly `n`, finite, non-negative.
+    pub fn counts(&self, name: &str, n: usize) -> Result<Vec<u64>, AgentError> {
+        let t = self.f64s(name)?;
+        if t.len() != n || t.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(AgentError::checkpoint(&self.path, format!("tensor '{name}' must hold {n} step counts")));
+        }
+        Ok(t.into_iter().map(|x| x as u64).collect())
+    }
+
+    pub fn require_kind(&self, kind: CheckpointKind) -> Result<(), AgentError> {
         if self.header.kind != kind {
             return Err(AgentError::checkpoint(
                 &self.path,
-                format!("is a '{}' checkpoint, a '{kind}' checkpoint is needed (only full agents can resume)", self.header.kind),
+                format!("is a {:?} checkpoint, a {kind:?} checkpoint is needed (only full agents can resume)", self.header.kind),
             ));
         }
         Ok(())
     }
-}
-
-/// Saves a whole SAC agent (resumable).
-pub fn save_sac<const H: usize, const R: usize>(sac: &Sac<H, R>, path: &Path, header: &Header) -> Result<(), AgentError> {
-    let l = &sac.learner;
-    let mut h = header.clone();
-    h.kind = "sac".into();
-    h.config = l.cfg.clone();
-    h.num_timesteps = sac.num_timesteps;
-    h.updates = l.updates;
-    let a = &l.alpha_opt;
-    write(
-        path,
-        &h,
-        vec![
-            ("actor", Dtype::F32, f32_bytes(&l.actor.params)),
-            ("critic0", Dtype::F32, f32_bytes(&l.critics[0].params)),
-            ("critic1", Dtype::F32, f32_bytes(&l.critics[1].params)),
-            ("target0", Dtype::F32, f32_bytes(&l.targets[0].params)),
-            ("target1", Dtype::F32, f32_bytes(&l.targets[1].params)),
-            ("entropy", Dtype::F64, f64_bytes(&[l.log_alpha, a.m, a.v, a.t as f64])),
-            ("adam_actor_m", Dtype::F32, f32_bytes(&l.actor_adam.m)),
-            ("adam_actor_v", Dtype::F32, f32_bytes(&l.actor_adam.v)),
-            ("adam_critic0_m", Dtype::F32, f32_bytes(&l.critic_adams[0].m)),
-            ("adam_critic0_v", Dtype::F32, f32_bytes(&l.critic_adams[0].v)),
-            ("adam_critic1_m", Dtype::F32, f32_bytes(&l.critic_adams[1].m)),
-            ("adam_critic1_v", Dtype::F32, f32_bytes(&l.critic_adams[1].v)),
-            ("adam_steps", Dtype::F64, f64_bytes(&[l.actor_adam.t, l.critic_adams[0].t, l.critic_adams[1].t].map(|t| t as f64))),
-        ],
-    )
-}
-
-/// Saves an actor alone (a policy for evaluation or for initialising another learner).
-pub fn save_actor<const H: usize, const R: usize>(actor: &Actor<H, R>, path: &Path, header: &Header) -> Result<(), AgentError> {
-    let mut h = header.clone();
-    h.kind = "policy".into();
-    write(path, &h, vec![("actor", Dtype::F32, f32_bytes(&actor.params))])
-}
-
-/// Saves a hyper-actor: its actor (loadable as a policy like any actor file) and its Adam state.
-pub fn save_hyper<const H: usize, const R: usize>(h: &HyperActor<H, R>, path: &Path, header: &Header) -> Result<(), AgentError> {
-    let mut hd = header.clone();
-    hd.kind = "policy".into();
-    hd.updates = h.updates;
-    write(
-        path,
-        &hd,
-        vec![
-            ("actor", Dtype::F32, f32_bytes(&h.actor.params)),
-            ("adam_actor_m", Dtype::F32, f32_bytes(&h.adam.m)),
-            ("adam_actor_v", Dtype::F32, f32_bytes(&h.adam.v)),
-            ("adam_steps", Dtype::F64, f64_bytes(&[h.adam.t as f64])),
-        ],
-    )
-}
-
-/// Loads a hyper-actor saved by [`save_hyper`] into `h` (same shape): weights, Adam state, updates.
-/// Everything is read and checked first: on an error `h` is left as it was.
-pub fn load_hyper_into<const H: usize, const R: usize>(path: &Path, h: &mut HyperActor<H, R>) -> Result<(), AgentError> {
-    let ck = Loaded::read(path)?;
-    let (mut actor, mut m, mut v) = (h.actor.params.clone(), h.adam.m.clone(), h.adam.v.clone());
-    ck.load_into("actor", &mut actor)?;
-    ck.load_into("adam_actor_m", &mut m)?;
-    ck.load_into("adam_actor_v", &mut v)?;
-    let t = ck.f64s("adam_steps")?;
-    if t.len() != 1 || !(t[0].is_finite() && t[0] >= 0.0) {
-        return Err(AgentError::checkpoint(&ck.path, "tensor 'adam_steps' of a hyper-actor must hold 1 step count"));
-    }
-    (h.actor.params, h.adam.m, h.adam.v, h.adam.t, h.updates) = (actor, m, v, t[0] as u64, ck.header.updates);
-    Ok(())
-}
-
-/// Loads a saved SAC agent's networks, entropy state and counters into `sac` (same shape).
-pub fn load_sac_into<const H: usize, const R: usize>(ck: &Loaded, sac: &mut Sac<H, R>) -> Result<(), AgentError> {
-    ck.require_kind("sac")?;
-    let l = &mut sac.learner;
-    ck.load_into("actor", &mut l.actor.params)?;
-    for i in 0..2 {
-        ck.load_into(&format!("critic{i}"), &mut l.critics[i].params)?;
-        ck.load_into(&format!("target{i}"), &mut l.targets[i].params)?;
-    }
-    let e = ck.f64s("entropy")?;
-    if e.len() != 4 || e.iter().any(|x| !x.is_finite()) {
-        return Err(AgentError::checkpoint(&ck.path, "tensor 'entropy' must hold 4 finite numbers"));
-    }
-    l.log_alpha = e[0];
-    l.alpha_opt.m = e[1];
-    l.alpha_opt.v = e[2];
-    l.alpha_opt.t = e[3] as u64;
-    ck.load_into("adam_actor_m", &mut l.actor_adam.m)?;
-    ck.load_into("adam_actor_v", &mut l.actor_adam.v)?;
-    for i in 0..2 {
-        ck.load_into(&format!("adam_critic{i}_m"), &mut l.critic_adams[i].m)?;
-        ck.load_into(&format!("adam_critic{i}_v"), &mut l.critic_adams[i].v)?;
-    }
-    let t = ck.f64s("adam_steps")?;
-    if t.len() != 3 || t.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
-        return Err(AgentError::checkpoint(&ck.path, "tensor 'adam_steps' must hold 3 step counts"));
-    }
-    l.actor_adam.t = t[0] as u64;
-    l.critic_adams[0].t = t[1] as u64;
-    l.critic_adams[1].t = t[2] as u64;
-    l.updates = ck.header.updates;
-    sac.num_timesteps = ck.header.num_timesteps;
-    Ok(())
-}
-
-/// A policy (the actor of any checkpoint) for evaluation; `seed` seeds its action noise.
-pub fn load_policy(path: &Path, seed: u64) -> Result<(Box<dyn Policy>, Header), AgentError> {
-    let ck = Loaded::read(path)?;
-    let header = ck.header.clone();
-    let policy = crate::with_shape!(&header.config, |H, R| {
-        let mut actor = Actor::<H, R>::from_params(vec![0.0; Actor::<H, R>::layout().len]).expect("layout length");
-        ck.load_into("actor", &mut actor.params)?;
-        Ok(Box::new(ActorPolicy::new(actor, seed)) as Box<dyn Policy>)
-    })?;
-    Ok((policy, header))
-}
-
-/// Loads the actor of a checkpoint into `actor` (same shape).
-pub fn load_actor_into<const H: usize, const R: usize>(path: &Path, actor: &mut Actor<H, R>) -> Result<Header, AgentError> {
-    let ck = Loaded::read(path)?;
-    ck.load_into("actor", &mut actor.params)?;
-    Ok(ck.header)
 }

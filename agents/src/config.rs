@@ -1,19 +1,48 @@
 //! Hyperparameters. [`SacConfig::default`] is stable-baselines3's SAC default (the baseline is
 //! apples to apples); [`SacConfig::paper`] is the HASAC paper's Table 1 where it applies to SAC.
 
+use std::fmt;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::AgentError;
 use crate::replay::EliteThreshold;
 
+/// Which algorithm trains (or wrote a checkpoint).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Algorithm {
+    /// stable-baselines3's SAC.
+    Sac,
+    /// Hyper-Actor SAC: modules, hyper-actors and elite replay (docs/hasac.md).
+    Hasac,
+}
+
+impl Algorithm {
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Sac => "sac",
+            Algorithm::Hasac => "hasac",
+        }
+    }
+}
+
+impl fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Widest hidden layer accepted (a guard against typos such as 25600; PyTorch has no limit).
+pub const MAX_WIDTH: usize = 8192;
+
 /// SAC hyperparameters (names as in stable-baselines3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SacConfig {
-    /// Units per hidden layer (actor and critics).
-    pub hidden: usize,
-    /// Hidden layers (actor and critics). Supported shapes: 2×64, 2×256, 3×256.
-    pub layers: usize,
+    /// Widths of the hidden ReLU layers of actor and critics, as stable-baselines3's `net_arch`
+    /// (e.g. `[256, 256]`, `[400, 300]`).
+    pub net_arch: Vec<usize>,
     /// Adam learning rate of actor, critics and entropy coefficient.
     pub learning_rate: f64,
     pub gamma: f64,
@@ -42,8 +71,7 @@ impl Default for SacConfig {
     /// target_entropy "auto" (−|A|), target_update_interval 1.
     fn default() -> Self {
         Self {
-            hidden: 256,
-            layers: 2,
+            net_arch: vec![256, 256],
             learning_rate: 3e-4,
             gamma: 0.99,
             tau: 0.005,
@@ -69,7 +97,7 @@ impl SacConfig {
     /// random-action probability 0.3, Gaussian noise 0.2, action L2 1.0, observation and normalised
     /// clipping. See docs/agents.md.
     pub fn paper() -> Self {
-        Self { hidden: 256, layers: 3, learning_rate: 1e-3, gamma: 0.98, ..Self::default() }
+        Self { net_arch: vec![256; 3], learning_rate: 1e-3, gamma: 0.98, ..Self::default() }
     }
 
     /// A named preset: "sb3" (the default) or "paper".
@@ -87,10 +115,10 @@ impl SacConfig {
 
     pub fn validate(&self) -> Result<(), AgentError> {
         let err = |m: String| Err(AgentError::Config(m));
-        if !matches!((self.layers, self.hidden), (2, 64) | (2, 256) | (3, 256)) {
+        if self.net_arch.is_empty() || self.net_arch.iter().any(|w| !(1..=MAX_WIDTH).contains(w)) {
             return err(format!(
-                "network shape {}x{} is not built in: use 2x64, 2x256 (stable-baselines3) or 3x256 (paper)",
-                self.layers, self.hidden
+                "net_arch must list one or more hidden-layer widths in 1..={MAX_WIDTH}, got {:?}",
+                self.net_arch
             ));
         }
         if !(self.learning_rate > 0.0 && self.learning_rate.is_finite()) {

@@ -32,32 +32,34 @@ use serde::{Deserialize, Serialize};
 
 use rapierworld_env::{Module, Task};
 
-use crate::agent::{ActorPolicy, Agent, Policy};
-use crate::checkpoint::{self, Header, Loaded};
-use crate::config::HasacConfig;
+use crate::checkpoint::{Header, Loaded, Role};
+use crate::config::{Algorithm, HasacConfig};
 use crate::error::AgentError;
 use crate::metrics::{read_rows, CurveMetrics, MetricsLog};
-use crate::mlp::Adam;
-use crate::nets::{Actor, Critic, Dev};
+use crate::nn::Adam;
+use crate::policy::{load_policy, ActorPolicy, Agent, Policy};
 use crate::replay::Replay;
-use crate::sac::{HyperActor, Learner, Sac};
-use crate::train::{curves, env_config, evaluate, row_eval, run_phase, write_json, EvalResult, PhaseConfig, PhaseReport, Summary, TrainSpec, EVAL_SEED};
+use crate::runner::{
+    curves, env_config, evaluate, row_eval, run_phase, write_json, EvalResult, Phase, PhaseConfig, PhaseReport, EVAL_SEED,
+};
+use crate::sac::{load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, HyperActor, Learner, Sac};
+use crate::spec::{Summary, TrainSpec};
 
 const MODULES: [Module; 2] = [Module::Reach, Module::PullLever];
 
 /// The phases finished so far (progress.json), for resuming.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 struct Progress {
-    /// (task, phase) pairs in the order they finished; phase = "module:reach", "module:pull-lever", "task".
-    done: Vec<(String, String)>,
+    /// (task, phase) pairs in the order they finished.
+    done: Vec<(String, Phase)>,
     wall_s: f64,
     reports: Vec<PhaseReport>,
     outputs: Vec<(String, EvalResult)>,
 }
 
 impl Progress {
-    fn is_done(&self, task: Task, phase: &str) -> bool {
-        self.done.iter().any(|(t, p)| t == task.name() && p == phase)
+    fn is_done(&self, task: Task, phase: Phase) -> bool {
+        self.done.iter().any(|(t, p)| t == task.name() && *p == phase)
     }
 }
 
@@ -79,12 +81,12 @@ impl Ctx<'_> {
         Replay::with_elite(self.hc.sac.buffer_size, e.capacity, e.threshold, e.fraction)
     }
 
-    fn header(&self, role: &str, task: Task, module: Option<Module>) -> Header {
-        Header::new("hasac", role, &self.hc.sac, task.name(), module.map(Module::name), self.spec.seed)
+    fn header(&self, role: Role, task: Task, module: Option<Module>) -> Header {
+        Header::new(Algorithm::Hasac, role, &self.hc.sac, task.name(), module.map(Module::name), self.spec.seed)
     }
 
     /// Every phase evaluates at its start too: the jumpstart of what it was handed.
-    fn phase_config(&self, task: Task, phase: &str, steps: u64, offset: u64, seed: u64) -> PhaseConfig {
+    fn phase_config(&self, task: Task, phase: Phase, steps: u64, offset: u64, seed: u64) -> PhaseConfig {
         PhaseConfig {
             steps,
             step_offset: offset,
@@ -93,19 +95,19 @@ impl Ctx<'_> {
             eval_at_start: true,
             checkpoint_every: self.spec.checkpoint_every,
             checkpoint: None,
-            agent: "hasac".into(),
-            task: task.name().into(),
-            phase: phase.into(),
+            agent: Algorithm::Hasac,
+            task,
+            phase,
             seed,
             progress: self.spec.progress,
             wall_offset: self.progress.wall_s,
         }
     }
 
-    fn finish_phase(&mut self, task: Task, phase: &str, report: PhaseReport) -> Result<(), AgentError> {
+    fn finish_phase(&mut self, task: Task, phase: Phase, report: PhaseReport) -> Result<(), AgentError> {
         self.progress.wall_s += report.wall_s;
         self.progress.reports.push(report);
-        self.progress.done.push((task.name().into(), phase.into()));
+        self.progress.done.push((task.name().into(), phase));
         write_json(&self.dir.join("progress.json"), &self.progress)
     }
 }
@@ -126,7 +128,7 @@ pub fn train_hasac(spec: &TrainSpec) -> Result<Summary, AgentError> {
     hc.validate()?;
     let (reach, pull, _) = split_budget(spec.steps, &hc);
     let e = spec.eval_every;
-    if spec.steps % e != 0 || reach % e != 0 || pull % e != 0 {
+    if !(spec.steps.is_multiple_of(e) && reach.is_multiple_of(e) && pull.is_multiple_of(e)) {
         return Err(AgentError::Config(format!(
             "HASAC's budgets must be multiples of eval_every = {e} so that every run evaluates on one grid: \
              {} steps per task split into reach {reach} and pull-lever {pull} (fractions {} and {})",
@@ -134,7 +136,7 @@ pub fn train_hasac(spec: &TrainSpec) -> Result<Summary, AgentError> {
         )));
     }
     let tasks: Vec<Task> = hc.tasks.iter().map(|t| t.parse()).collect::<Result<_, _>>()?;
-    crate::with_shape!(&hc.sac.clone(), |H, R| train_shaped::<H, R>(spec, &hc, &tasks))
+    train_sequence(spec, &hc, &tasks)
 }
 
 /// Module and task step budgets of one task: (reach, pull-lever, task).
@@ -147,9 +149,9 @@ pub fn split_budget(steps: u64, hc: &HasacConfig) -> (u64, u64, u64) {
 /// The policy whose evaluations are "HASAC's curve" in a phase (docs/compare.md): ρ^{M_i} on the
 /// full task in the module stages (without hyper-actors: the module's actor on the full task), the
 /// task actor in the task stage.
-pub fn curve_policy(phase: &str, hyper_actors: bool) -> &'static str {
+pub fn curve_policy(phase: Phase, hyper_actors: bool) -> &'static str {
     match (phase, hyper_actors) {
-        ("task", _) => "task_actor",
+        (Phase::Task, _) => "task_actor",
         (_, true) => "hyper_actor_module",
         (_, false) => "module_actor_on_task",
     }
@@ -158,20 +160,16 @@ pub fn curve_policy(phase: &str, hyper_actors: bool) -> &'static str {
 /// The learner of a phase that starts from transferred weights (docs/hasac.md, "Transfer at phase
 /// boundaries"): `actor` with `actor_adam` (its optimiser state, where it has one), the critics of
 /// `source` if `keep_critics` else fresh ones, and what `hc.transfer` says to carry from `source`.
-fn transferred_learner<const H: usize, const R: usize>(
+fn transferred_learner(
     hc: &HasacConfig,
     seed: u64,
-    actor: Actor<H, R>,
+    actor: Vec<f32>,
     actor_adam: &Adam,
-    source: &Learner<H, R>,
+    source: &Learner,
     keep_critics: bool,
-) -> Learner<H, R> {
+) -> Learner {
     let t = &hc.transfer;
-    let critics = if keep_critics {
-        source.critics.clone()
-    } else {
-        [Critic::new(&Dev::seed_from_u64(seed ^ 1)), Critic::new(&Dev::seed_from_u64(seed ^ 2))]
-    };
+    let critics = if keep_critics { source.critics.clone() } else { Learner::fresh_critics(&hc.sac, seed) };
     let mut l = Learner::from_parts(seed, hc.sac.clone(), actor, critics);
     if t.carry_entropy {
         l.log_alpha = source.log_alpha;
@@ -193,7 +191,7 @@ fn named(policy: &str, r: EvalResult) -> (String, EvalResult) {
     (policy.to_string(), r)
 }
 
-fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<Summary, AgentError> {
+fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<Summary, AgentError> {
     let out = &spec.out;
     let dir = out.join("hasac");
     std::fs::create_dir_all(&dir).map_err(|e| AgentError::io(&dir, e))?;
@@ -205,7 +203,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
         .map_err(|e| AgentError::checkpoint(dir.join("progress.json"), e.to_string()))?;
         let rows = read_rows(&metrics)?;
         let mut log = MetricsLog::create(&metrics)?;
-        for r in rows.iter().filter(|r| p.done.iter().any(|(t, ph)| *t == r.task && *ph == r.phase)) {
+        for r in rows.iter().filter(|r| p.done.iter().any(|(t, ph)| *t == r.task && ph.to_string() == r.phase)) {
             log.write(r)?;
         }
         (log, p)
@@ -217,35 +215,33 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
     let lr = hc.sac.learning_rate;
     let seed = spec.seed;
     let n = spec.eval_episodes;
-    let dev = Dev::seed_from_u64(seed ^ 0x4A5A_C000);
-    // ρ^T; every hyper-actor has its own noise stream, seeded from the run's seed
-    let mut hyper_task = hc.hyper_actors.then(|| HyperActor::<H, R>::new(&dev, lr, seed ^ 0x5EED_7A5C));
+    let arch = &hc.sac.net_arch;
+    // ρ^T; every hyper-actor has its own weights and noise stream, seeded from the run's seed
+    let mut hyper_task = hc.hyper_actors.then(|| HyperActor::new(arch, lr, seed ^ 0x5EED_7A5C));
     // the last trained learner of each module kind, from earlier tasks
-    let mut last_of_module: [Option<Learner<H, R>>; 2] = [None, None];
+    let mut last_of_module: [Option<Learner>; 2] = [None, None];
     let (reach_steps, pull_steps, task_steps) = split_budget(spec.steps, hc);
 
     for (ti, &task) in tasks.iter().enumerate() {
         let tdir = cx.task_dir(task);
         std::fs::create_dir_all(&tdir).map_err(|e| AgentError::io(&tdir, e))?;
         let mut eval_env = env_config(task, None).build()?;
-        // created whether or not it is used, so that the weight stream does not depend on the options
-        let fresh_module_hyper = HyperActor::<H, R>::new(&dev, lr, seed.wrapping_add(ti as u64) ^ 0x5EED_3000);
-        let mut hyper_module = hc.hyper_actors.then_some(fresh_module_hyper);
-        let mut prev_in_task: Option<Learner<H, R>> = None;
+        let mut hyper_module = hc.hyper_actors.then(|| HyperActor::new(arch, lr, seed.wrapping_add(ti as u64) ^ 0x5EED_3000));
+        let mut prev_in_task: Option<Learner> = None;
         let mut offset = 0u64;
 
         // ---- modules ----
         for (mi, (module, steps)) in MODULES.into_iter().zip([reach_steps, pull_steps]).enumerate() {
-            let phase = format!("module:{}", module.name());
+            let phase = Phase::Module(module);
             let agent_path = tdir.join(format!("{}.safetensors", module.name()));
             let hyper_path = tdir.join(format!("hyper_actor_module.after-{}.safetensors", module.name()));
             let phase_seed = seed.wrapping_add(1000 * ti as u64 + 10 * mi as u64);
-            let learner = if cx.progress.is_done(task, &phase) {
+            let learner = if cx.progress.is_done(task, phase) {
                 // resume: reload what this phase produced
-                let mut a = Sac::<H, R>::new(hc.sac.clone(), Replay::plain(1), phase_seed);
-                checkpoint::load_sac_into(&Loaded::read(&agent_path)?, &mut a)?;
+                let mut a = Sac::new(hc.sac.clone(), Replay::plain(1), phase_seed);
+                load_sac_into(&Loaded::read(&agent_path)?, &mut a)?;
                 if let Some(hm) = hyper_module.as_mut() {
-                    checkpoint::load_hyper_into(&hyper_path, hm)?;
+                    load_hyper_into(&hyper_path, hm)?;
                 }
                 a.learner
             } else {
@@ -259,7 +255,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
                 a.hyper = hyper_module.take();
                 let mut env = env_config(task, Some(module)).build()?;
                 let mut module_eval_env = env_config(task, Some(module)).build()?;
-                let pc = cx.phase_config(task, &phase, steps, offset, phase_seed);
+                let pc = cx.phase_config(task, phase, steps, offset, phase_seed);
                 let ht = &mut hyper_task;
                 let mut eval = |a: &mut dyn Agent| {
                     let mut out = vec![];
@@ -273,16 +269,16 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
                     }
                     Ok(out)
                 };
-                let header = cx.header("module_agent", task, Some(module));
+                let header = cx.header(Role::ModuleAgent, task, Some(module));
                 let report = run_phase(&mut env, &mut a, &pc, &mut cx.log, &header, 0, &mut eval)?;
                 hyper_module = a.hyper.take();
                 let mut h = header.clone();
                 h.run_step = offset + steps;
-                checkpoint::save_sac(&a, &agent_path, &h)?;
+                save_sac(&a, &agent_path, &h)?;
                 if let Some(hm) = &hyper_module {
-                    checkpoint::save_hyper(hm, &hyper_path, &cx.header("hyper_actor_module", task, None))?;
+                    save_hyper(hm, &hyper_path, &cx.header(Role::HyperActorModule, task, None))?;
                 }
-                cx.finish_phase(task, &phase, report)?;
+                cx.finish_phase(task, phase, report)?;
                 a.learner
             };
             last_of_module[mi] = Some(learner.clone());
@@ -291,17 +287,17 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
         }
         if let Some(hm) = &hyper_module {
             let hm_path = tdir.join("hyper_actor_module.safetensors");
-            checkpoint::save_actor(&hm.actor, &hm_path, &cx.header("hyper_actor_module", task, None))?;
+            save_actor(&hm.actor, &hm_path, &cx.header(Role::HyperActorModule, task, None))?;
         }
 
         // ---- the full task: actor from ρ^{M_i} (without hyper-actors: the last module's actor), fresh critics ----
-        let phase = "task".to_string();
+        let phase = Phase::Task;
         let task_path = tdir.join("task_agent.safetensors");
         let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
         let after_path = hyper_task_path.with_extension(format!("after-{}.safetensors", task.name()));
-        if cx.progress.is_done(task, &phase) {
+        if cx.progress.is_done(task, phase) {
             if let Some(ht) = hyper_task.as_mut() {
-                checkpoint::load_hyper_into(&after_path, ht)?;
+                load_hyper_into(&after_path, ht)?;
             }
         } else {
             let phase_seed = seed.wrapping_add(1000 * ti as u64 + 500);
@@ -315,7 +311,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
             a.random_warmup = !hc.transfer.skip_random_warmup;
             a.hyper = hyper_task.take();
             let mut env = env_config(task, None).build()?;
-            let pc = cx.phase_config(task, &phase, task_steps, offset, phase_seed);
+            let pc = cx.phase_config(task, phase, task_steps, offset, phase_seed);
             let hm = &mut hyper_module;
             let mut eval = |a: &mut dyn Agent| {
                 let mut out = vec![named("task_actor", evaluate(&mut eval_env, a, n, EVAL_SEED)?)];
@@ -327,26 +323,26 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
                 }
                 Ok(out)
             };
-            let header = cx.header("task_agent", task, None);
+            let header = cx.header(Role::TaskAgent, task, None);
             let report = run_phase(&mut env, &mut a, &pc, &mut cx.log, &header, 0, &mut eval)?;
             hyper_task = a.hyper.take();
             let mut h = header.clone();
             h.run_step = offset + task_steps;
-            checkpoint::save_sac(&a, &task_path, &h)?;
-            checkpoint::save_actor(&a.learner.actor, &tdir.join("task_actor.safetensors"), &cx.header("task_actor", task, None))?;
+            save_sac(&a, &task_path, &h)?;
+            save_actor(&a.learner.actor, &tdir.join("task_actor.safetensors"), &cx.header(Role::TaskActor, task, None))?;
             if let Some(ht) = &hyper_task {
-                checkpoint::save_hyper(ht, &after_path, &cx.header("hyper_actor_task", task, None))?;
+                save_hyper(ht, &after_path, &cx.header(Role::HyperActorTask, task, None))?;
             }
             // evaluations of this task's outputs
             if let Some(hm) = &hyper_module {
-                let mut pm = ActorPolicy::new(hm.actor.clone(), seed);
+                let mut pm = ActorPolicy::new(arch, hm.actor.clone(), seed)?;
                 let rm = evaluate(&mut eval_env, &mut pm, n, EVAL_SEED)?;
                 cx.progress.outputs.push((format!("hyper_actor_module:{}", task.name()), rm));
             }
-            let mut pt = ActorPolicy::new(a.learner.actor.clone(), seed);
+            let mut pt = ActorPolicy::new(arch, a.learner.actor.clone(), seed)?;
             let rt = evaluate(&mut eval_env, &mut pt, n, EVAL_SEED)?;
             cx.progress.outputs.push((format!("task_actor:{}", task.name()), rt));
-            cx.finish_phase(task, &phase, report)?;
+            cx.finish_phase(task, phase, report)?;
         }
     }
 
@@ -354,8 +350,8 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
     let mut outputs = cx.progress.outputs.clone();
     if let Some(ht) = &hyper_task {
         let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
-        checkpoint::save_actor(&ht.actor, &hyper_task_path, &cx.header("hyper_actor_task", *tasks.last().expect("tasks"), None))?;
-        let mut pt = ActorPolicy::new(ht.actor.clone(), seed);
+        save_actor(&ht.actor, &hyper_task_path, &cx.header(Role::HyperActorTask, *tasks.last().expect("tasks"), None))?;
+        let mut pt = ActorPolicy::new(arch, ht.actor.clone(), seed)?;
         for &task in tasks {
             let mut env = env_config(task, None).build()?;
             outputs.push((format!("hyper_actor_task:{}", task.name()), evaluate(&mut env, &mut pt, n, EVAL_SEED)?));
@@ -368,7 +364,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
     let last = tasks.last().expect("tasks").name();
     let evals: Vec<(u64, EvalResult)> = rows
         .iter()
-        .filter(|r| r.task == last && r.policy == curve_policy(&r.phase, hc.hyper_actors))
+        .filter(|r| r.task == last && r.phase.parse().is_ok_and(|ph| r.policy == curve_policy(ph, hc.hyper_actors)))
         .map(row_eval)
         .collect();
     let (succ, ret) = curves(&evals);
@@ -376,7 +372,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
     let env_steps = spec.steps * tasks.len() as u64;
     let train_s: f64 = reports.iter().map(|r| r.env_steps as f64 / r.train_steps_per_s.max(1e-9)).sum();
     let summary = Summary {
-        agent: "hasac".into(),
+        agent: Algorithm::Hasac,
         task: if tasks.len() == 1 { last.into() } else { "all".into() },
         module: None,
         seed,
@@ -385,11 +381,7 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
         train_steps_per_s: env_steps as f64 / train_s.max(1e-9),
         success: CurveMetrics::of(&succ, spec.success_threshold, None),
         eval_return: CurveMetrics::of(&ret, f64::INFINITY, None),
-        final_eval: outputs
-            .iter()
-            .find(|(k, _)| *k == format!("task_actor:{last}"))
-            .map(|o| o.1.clone())
-            .unwrap_or_default(),
+        final_eval: outputs.iter().find(|(k, _)| *k == format!("task_actor:{last}")).map(|o| o.1.clone()).unwrap_or_default(),
         phases: reports,
         outputs,
         config: serde_json::to_value(hc).map_err(|e| AgentError::Config(e.to_string()))?,
@@ -399,14 +391,15 @@ fn train_shaped<const H: usize, const R: usize>(spec: &TrainSpec, hc: &HasacConf
     Ok(summary)
 }
 
-/// Whether `path` holds a finished HASAC run (summary.json present).
-pub fn is_complete(path: &Path) -> bool {
-    path.join("summary.json").exists()
-}
-
 /// Evaluates a saved policy checkpoint (any role) on a task.
-pub fn evaluate_checkpoint(path: &Path, task: Task, module: Option<Module>, episodes: usize, seed: u64) -> Result<EvalResult, AgentError> {
-    let (mut p, _) = checkpoint::load_policy(path, seed)?;
+pub fn evaluate_checkpoint(
+    path: &Path,
+    task: Task,
+    module: Option<Module>,
+    episodes: usize,
+    seed: u64,
+) -> Result<EvalResult, AgentError> {
+    let (mut p, _) = load_policy(path, seed)?;
     let mut env = env_config(task, module).build()?;
     evaluate(&mut env, p.as_mut() as &mut dyn Policy, episodes, EVAL_SEED)
 }
@@ -417,12 +410,12 @@ mod tests {
     use crate::config::{SacConfig, TransferConfig};
 
     fn hc(transfer: TransferConfig) -> HasacConfig {
-        HasacConfig { sac: SacConfig { hidden: 64, layers: 2, ..SacConfig::default() }, transfer, ..HasacConfig::default() }
+        HasacConfig { sac: SacConfig { net_arch: vec![64, 64], ..SacConfig::default() }, transfer, ..HasacConfig::default() }
     }
 
     /// A source learner whose α and optimiser states differ from a fresh learner's.
-    fn trained_source(cfg: &SacConfig) -> Learner<64, 1> {
-        let mut src = Learner::<64, 1>::new(cfg.clone(), 5);
+    fn trained_source(cfg: &SacConfig) -> Learner {
+        let mut src = Learner::new(cfg.clone(), 5);
         src.log_alpha = -2.5;
         src.alpha_opt.t = 7;
         src.alpha_opt.m = 0.3;
@@ -434,18 +427,19 @@ mod tests {
 
     #[test]
     fn each_transfer_option_carries_what_it_says() {
-        let all = hc(TransferConfig { skip_random_warmup: true, carry_entropy: true, carry_optimiser: true, critic_warmup_steps: 40 });
+        let all =
+            hc(TransferConfig { skip_random_warmup: true, carry_entropy: true, carry_optimiser: true, critic_warmup_steps: 40 });
         let src = trained_source(&all.sac);
         // between modules: actor and critics transferred, with their optimiser states and α
         let l = transferred_learner(&all, 1, src.actor.clone(), &src.actor_adam, &src, true);
         assert_eq!((l.log_alpha, l.alpha_opt), (src.log_alpha, src.alpha_opt));
         assert_eq!(l.actor_adam, src.actor_adam);
         assert_eq!(l.critic_adams, src.critic_adams);
-        assert_eq!(l.critics[0].params, src.critics[0].params);
+        assert_eq!(l.critics[0], src.critics[0]);
         assert_eq!(l.critic_warmup_left, 0, "critics were transferred: no critic warm-up");
         // into the task stage: fresh critics (fresh Adam), the warm-up armed
         let l = transferred_learner(&all, 1, src.actor.clone(), &src.actor_adam, &src, false);
-        assert_ne!(l.critics[0].params, src.critics[0].params);
+        assert_ne!(l.critics[0], src.critics[0]);
         assert_eq!(l.critic_adams[1].t, 0);
         assert_eq!(l.critic_warmup_left, 40);
         assert_eq!(l.log_alpha, -2.5);
@@ -454,16 +448,19 @@ mod tests {
         let l = transferred_learner(&none, 1, src.actor.clone(), &src.actor_adam, &src, true);
         assert_eq!(l.log_alpha, none.sac.ent_coef_init.ln());
         assert_eq!((l.alpha_opt.t, l.actor_adam.t, l.critic_adams[1].t), (0, 0, 0));
-        assert_eq!(l.actor.params, src.actor.params, "the weights are transferred in any case");
+        assert_eq!(l.actor, src.actor, "the weights are transferred in any case");
         let l = transferred_learner(&none, 1, src.actor.clone(), &src.actor_adam, &src, false);
         assert_eq!(l.critic_warmup_left, 0);
     }
 
     #[test]
     fn the_curve_policy_of_each_stage() {
-        assert_eq!(curve_policy("module:reach", true), "hyper_actor_module");
-        assert_eq!(curve_policy("module:pull-lever", false), "module_actor_on_task");
-        assert_eq!(curve_policy("task", true), "task_actor");
-        assert_eq!(curve_policy("task", false), "task_actor");
+        assert_eq!(curve_policy(Phase::Module(Module::Reach), true), "hyper_actor_module");
+        assert_eq!(curve_policy(Phase::Module(Module::PullLever), false), "module_actor_on_task");
+        assert_eq!(curve_policy(Phase::Task, true), "task_actor");
+        assert_eq!(curve_policy(Phase::Task, false), "task_actor");
+        assert_eq!("module:pull-lever".parse::<Phase>().unwrap(), Phase::Module(Module::PullLever));
+        assert_eq!(Phase::Module(Module::Reach).to_string(), "module:reach");
+        assert!("modul:reach".parse::<Phase>().is_err());
     }
 }

@@ -1,24 +1,40 @@
 //! # rapierworld-agents
 //!
-//! SAC (as stable-baselines3 implements it) and HASAC (Hyper-Actor Soft Actor-Critic, the reading in
-//! docs/hasac.md) on the CPU (networks defined and initialised by dfdx, trained by the fused kernels
-//! of [`mlp`]), programming against `rapierworld_env::Env` only; their replay
-//! and elite buffers, a generic training loop with periodic evaluation, safetensors checkpoints,
-//! metrics.csv / summary.json logs with transfer metrics, and the `rapierworld` CLI.
+//! SAC (as stable-baselines3 implements it) and HASAC (Hyper-Actor Soft Actor-Critic, the reading
+//! in docs/hasac.md) on the CPU, programming against `rapierworld_env::Env` only.
+//!
+//! The layers, bottom to top (no module uses one above it; `tests/layers.rs` checks):
+//!
+//! | layer | modules | what |
+//! |---|---|---|
+//! | numerics | `nn` | network layouts and PyTorch's initialisation, fused MLP passes, Adam, the squashed Gaussian |
+//! | data | `config`, `replay`, `metrics`, `checkpoint` | hyperparameters, replay and elite buffers, metrics.csv and curve metrics, checkpoint files (serialisation only) |
+//! | runner | `policy`, `runner`, `spec` | the `Agent`/`Policy` traits, one training phase with evaluation and progress, what a run is asked and reports |
+//! | algorithms | `sac`, `hasac` | SAC's learner, loss passes, state files and run; HASAC's curriculum on top of SAC |
+//! | entry | `train` | `train(spec)`; the `rapierworld` CLI and the Python bindings sit above the crate |
 
-pub mod agent;
-pub mod checkpoint;
-pub mod config;
-pub mod error;
-pub mod hasac;
-pub mod metrics;
-pub mod mlp;
-pub mod nets;
-pub mod replay;
-pub mod sac;
-pub mod train;
+mod checkpoint;
+mod config;
+mod error;
+mod hasac;
+mod metrics;
+mod nn;
+mod policy;
+mod replay;
+mod runner;
+mod sac;
+mod spec;
+mod train;
 
-pub use agent::{Agent, Policy};
-pub use config::{EliteConfig, HasacConfig, SacConfig, TransferConfig};
+pub use checkpoint::{CheckpointKind, Header, Loaded, Role, FORMAT as CHECKPOINT_FORMAT};
+pub use config::{Algorithm, EliteConfig, HasacConfig, SacConfig, TransferConfig, MAX_WIDTH};
 pub use error::AgentError;
-pub use train::{evaluate, train, EvalResult, Summary, TrainSpec};
+pub use hasac::{curve_policy, evaluate_checkpoint, split_budget};
+pub use metrics::{read_rows, CurveMetrics, MetricsLog, Point, Row, CSV_HEADER};
+pub use nn::{Adam, Layout, ScalarAdam};
+pub use policy::{load_policy, ActorPolicy, Agent, Policy, UpdateStats};
+pub use replay::{Batch, EliteThreshold, Replay, ReplayBuffer, Transition};
+pub use runner::{evaluate, on_pool, run_phase, EvalResult, Evaluations, Phase, PhaseConfig, PhaseReport, EVAL_SEED};
+pub use sac::{init_rng, load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, train_sac, HyperActor, Learner, Sac};
+pub use spec::{Summary, TrainSpec};
+pub use train::train;

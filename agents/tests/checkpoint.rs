@@ -2,19 +2,22 @@
 
 use std::path::Path;
 
-use rapierworld_agents::checkpoint::{load_policy, load_sac_into, save_actor, save_sac, Header, Loaded};
-use rapierworld_agents::config::SacConfig;
-use rapierworld_agents::replay::{Replay, Transition};
-use rapierworld_agents::sac::Sac;
-use rapierworld_agents::AgentError;
+use rapierworld_agents::{
+    load_policy, load_sac_into, save_actor, save_sac, AgentError, Algorithm, CheckpointKind, Header, Loaded, Replay, Role, Sac,
+    SacConfig, Transition,
+};
 use rapierworld_env::rng::Rng;
 
 fn cfg() -> SacConfig {
-    SacConfig { hidden: 64, layers: 2, batch_size: 32, learning_starts: 50, ..SacConfig::default() }
+    SacConfig { net_arch: vec![64, 64], batch_size: 32, learning_starts: 50, ..SacConfig::default() }
 }
 
-fn trained_agent() -> Sac<64, 1> {
-    let mut sac = Sac::<64, 1>::new(cfg(), Replay::plain(1000), 5);
+fn trained_agent() -> Sac {
+    trained_agent_of(cfg())
+}
+
+fn trained_agent_of(cfg: SacConfig) -> Sac {
+    let mut sac = Sac::new(cfg, Replay::plain(1000), 5);
     let mut rng = Rng::seed_from_u64(1);
     for _ in 0..120 {
         let o: Vec<f32> = (0..39).map(|_| rng.next_f64() as f32).collect();
@@ -26,7 +29,7 @@ fn trained_agent() -> Sac<64, 1> {
 }
 
 fn header() -> Header {
-    Header::new("sac", "agent", &cfg(), "drawer-open", Some("reach"), 5)
+    Header::new(Algorithm::Sac, Role::Agent, &cfg(), "drawer-open", Some("reach"), 5)
 }
 
 fn probe_obs() -> Vec<Vec<f32>> {
@@ -57,9 +60,9 @@ fn round_trip_gives_the_same_actions_and_counters() {
     let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, vec![std::ffi::OsString::from("agent.safetensors")]);
 
-    let mut fresh = Sac::<64, 1>::new(cfg(), Replay::plain(10), 99);
+    let mut fresh = Sac::new(cfg(), Replay::plain(10), 99);
     let ck = Loaded::read(&path).unwrap();
-    assert_eq!(ck.header.kind, "sac");
+    assert_eq!(ck.header.kind, CheckpointKind::Sac);
     assert_eq!(ck.header.num_timesteps, 120);
     load_sac_into(&ck, &mut fresh).unwrap();
     assert_eq!(fresh.num_timesteps, sac.num_timesteps);
@@ -82,13 +85,13 @@ fn round_trip_gives_the_same_actions_and_counters() {
     let p2 = dir.join("policy.safetensors");
     save_actor(&sac.learner.actor, &p2, &header()).unwrap();
     let (mut policy2, h2) = load_policy(&p2, 0).unwrap();
-    assert_eq!(h2.kind, "policy");
+    assert_eq!(h2.kind, CheckpointKind::Policy);
     for o in probe_obs() {
         assert_eq!(sac.learner.act(&o, true), policy2.act(&o, true));
     }
     // but it cannot resume a whole agent
     let msg = err_text(load_sac_into(&Loaded::read(&p2).unwrap(), &mut fresh));
-    assert!(msg.contains("'policy' checkpoint"), "{msg}");
+    assert!(msg.contains("is a Policy checkpoint"), "{msg}");
 }
 
 fn corrupt(path: &Path) -> String {
@@ -125,22 +128,28 @@ fn corrupt_and_mismatched_files_give_clear_errors() {
     let missing = dir.join("missing.safetensors");
     assert!(corrupt(&missing).contains("missing.safetensors"));
 
-    // a 2x64 agent cannot be loaded into a 2x256 one
-    let mut big = Sac::<256, 1>::new(SacConfig::default(), Replay::plain(10), 0);
+    // a [64, 64] agent cannot be loaded into a [256, 256] one
+    let mut big = Sac::new(SacConfig::default(), Replay::plain(10), 0);
     let msg = err_text(load_sac_into(&Loaded::read(&good).unwrap(), &mut big));
-    assert!(msg.contains("network shape mismatch"), "{msg}");
+    assert!(msg.contains("net_arch [64, 64]") && msg.contains("[256, 256]"), "{msg}");
+    // a header whose net_arch does not fit the tensors: the tensor length check names it
+    let forged = dir.join("forged.safetensors");
+    let mut h = header();
+    h.config.net_arch = vec![64, 32];
+    save_actor(&trained_agent().learner.actor, &forged, &h).unwrap();
+    let msg = err_text(load_policy(&forged, 0));
+    assert!(msg.contains("tensor 'actor'") && msg.contains("network shape mismatch"), "{msg}");
 }
 
 #[test]
 fn hyper_actor_files_keep_the_optimiser_and_load_as_policies() {
-    use rapierworld_agents::checkpoint::{load_hyper_into, save_hyper};
-    use rapierworld_agents::sac::HyperActor;
+    use rapierworld_agents::{load_hyper_into, save_hyper, HyperActor};
     let dir = std::env::temp_dir().join(format!("rw-ck-hyper-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("hyper.safetensors");
     // a hyper-actor trained alongside a learner, so that its Adam state is not the initial one
     let mut sac = trained_agent();
-    sac.hyper = Some(HyperActor::from_actor(sac.learner.actor.clone(), 3e-4, 11));
+    sac.hyper = Some(HyperActor::from_actor(&[64, 64], sac.learner.actor.clone(), 3e-4, 11));
     let mut rng = Rng::seed_from_u64(2);
     for _ in 0..20 {
         let o: Vec<f32> = (0..39).map(|_| rng.next_f64() as f32).collect();
@@ -149,21 +158,75 @@ fn hyper_actor_files_keep_the_optimiser_and_load_as_policies() {
     }
     let h = sac.hyper.take().unwrap();
     assert!(h.adam.t == 20 && h.updates == 20);
-    save_hyper(&h, &path, &Header::new("hasac", "hyper_actor_task", &cfg(), "drawer-open", None, 5)).unwrap();
-    let mut back = HyperActor::<64, 1>::from_actor(Sac::<64, 1>::new(cfg(), Replay::plain(1), 9).learner.actor, 3e-4, 11);
+    save_hyper(&h, &path, &Header::new(Algorithm::Hasac, Role::HyperActorTask, &cfg(), "drawer-open", None, 5)).unwrap();
+    let mut back = HyperActor::from_actor(&[64, 64], Sac::new(cfg(), Replay::plain(1), 9).learner.actor, 3e-4, 11);
     load_hyper_into(&path, &mut back).unwrap();
-    assert_eq!((back.actor.params.clone(), back.adam.clone(), back.updates), (h.actor.params.clone(), h.adam.clone(), 20));
+    assert_eq!((back.actor.clone(), back.adam.clone(), back.updates), (h.actor.clone(), h.adam.clone(), 20));
     // the same file is a policy like any actor file
     let (mut p, header) = load_policy(&path, 0).unwrap();
-    assert_eq!(header.role, "hyper_actor_task");
+    assert_eq!(header.role, Role::HyperActorTask);
     assert!(p.act(&[0.1; 39], true).iter().all(|x| x.is_finite()));
     // an actor-only file is not a hyper-actor file: a clear error, nothing loaded
     let actor_only = dir.join("actor.safetensors");
     save_actor(&h.actor, &actor_only, &header).unwrap();
-    let mut other = HyperActor::<64, 1>::from_actor(Sac::<64, 1>::new(cfg(), Replay::plain(1), 9).learner.actor, 3e-4, 11);
-    let before = other.actor.params.clone();
+    let mut other = HyperActor::from_actor(&[64, 64], Sac::new(cfg(), Replay::plain(1), 9).learner.actor, 3e-4, 11);
+    let before = other.actor.clone();
     let err = load_hyper_into(&actor_only, &mut other).unwrap_err().to_string();
     assert!(err.contains("adam_actor_m"), "{err}");
-    assert_eq!(other.actor.params, before, "a failed load changed the hyper-actor");
+    assert_eq!(other.actor, before, "a failed load changed the hyper-actor");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn any_net_arch_round_trips() {
+    for arch in [vec![400, 300], vec![256, 256, 256]] {
+        let dir = tmp(&format!("arch-{}", arch.len()));
+        let cfg = SacConfig { net_arch: arch.clone(), ..cfg() };
+        let mut sac = trained_agent_of(cfg.clone());
+        let path = dir.join("agent.safetensors");
+        let h = Header::new(Algorithm::Sac, Role::Agent, &cfg, "drawer-open", None, 5);
+        save_sac(&sac, &path, &h).unwrap();
+        let ck = Loaded::read(&path).unwrap();
+        assert_eq!(ck.header.config.net_arch, arch);
+        let mut back = Sac::new(cfg.clone(), Replay::plain(10), 1);
+        load_sac_into(&ck, &mut back).unwrap();
+        assert_eq!(
+            (&back.learner.actor, &back.learner.critics, &back.learner.targets),
+            (&sac.learner.actor, &sac.learner.critics, &sac.learner.targets)
+        );
+        assert_eq!(back.learner.actor_adam, sac.learner.actor_adam);
+        let (mut p, _) = load_policy(&path, 0).unwrap();
+        for o in probe_obs() {
+            assert_eq!(p.act(&o, true), sac.learner.act(&o, true));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn format_1_checkpoints_load_with_their_net_arch() {
+    // A policy file written by the code before net_arch (format 1: "hidden": 64, "layers": 2),
+    // from a SAC drawer-open run. Its deterministic action for this observation, computed by that
+    // code (rapierworld.agents.Policy(...).act), is the golden value.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/v1-policy-2x64.safetensors");
+    let (mut p, h) = load_policy(&path, 0).unwrap();
+    assert_eq!(h.config.net_arch, vec![64, 64]);
+    assert_eq!(h.format, rapierworld_agents::CHECKPOINT_FORMAT);
+    assert_eq!((h.algorithm, h.role, h.kind), (Algorithm::Sac, Role::Agent, CheckpointKind::Policy));
+    let obs: Vec<f32> = (0..39).map(|i| -1.0 + 2.0 * i as f32 / 38.0).collect();
+    let want: [f32; 4] = [-0.006_901_488, 0.121_683_96, -0.077_116_63, -0.125_758_51];
+    let got = p.act(&obs, true);
+    for j in 0..4 {
+        assert!((got[j] - want[j]).abs() < 1e-6, "action {j}: {} vs {}", got[j], want[j]);
+    }
+    // an unknown format is refused by name
+    let dir = tmp("format");
+    let mut bytes = std::fs::read(&path).unwrap();
+    let (old, new) = (b"rapierworld-checkpoint/1", b"rapierworld-checkpoint/9");
+    let at = bytes.windows(old.len()).position(|w| w == old).expect("the format string is in the header");
+    bytes[at..at + new.len()].copy_from_slice(new);
+    let future = dir.join("future.safetensors");
+    std::fs::write(&future, &bytes).unwrap();
+    let msg = err_text(Loaded::read(&future));
+    assert!(msg.contains("rapierworld-checkpoint/9"), "{msg}");
 }

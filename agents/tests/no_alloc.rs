@@ -1,13 +1,16 @@
-//! "No per-step allocation": once warmed up, SAC's gradient steps (and the whole observe → sample →
-//! update cycle) allocate nothing on the heap. Counted with a global allocator wrapper. (gemm's
-//! packing buffers are reused per thread: the vendored gemm-common patch, vendor/README.md.)
+//! The replay path allocates nothing once built: pushes copy into the preallocated rings and batches
+//! are written into a reused `Batch` (replay.rs). Counted with a global allocator wrapper.
+//!
+//! The gradient step itself is not allocation-free: gemm 0.19 allocates its packing buffers on every
+//! call, and no published gemm API takes a caller's buffer. The vendored gemm 0.15 patch that reused
+//! them per thread was dropped after interleaved A/B runs showed it bought nothing measurable
+//! (docs/benchmarks.md, "gemm"); `allocations_per_gradient_step_stay_constant` keeps the count from
+//! growing with the run.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rapierworld_agents::config::SacConfig;
-use rapierworld_agents::replay::{Batch, Replay, Transition};
-use rapierworld_agents::sac::{Learner, Sac};
+use rapierworld_agents::{Batch, EliteThreshold, Learner, Replay, SacConfig, Transition};
 use rapierworld_env::rng::Rng;
 
 struct Counting;
@@ -38,58 +41,51 @@ fn transition(rng: &mut Rng) -> ([f32; 39], [f32; 4], f32, [f32; 39]) {
 }
 
 #[test]
-fn warmed_up_training_allocates_nothing() {
-    // as `train` runs it: on a thread of rayon's pool (joins stay local, nothing goes through the
-    // global injector queue)
-    rapierworld_agents::train::on_pool(check);
+fn replay_push_and_sample_allocate_nothing() {
+    for mut replay in [Replay::plain(500), Replay::with_elite(500, 100, EliteThreshold::Quantile { q: 0.9, window: 200 }, 0.25)] {
+        let mut rng = Rng::seed_from_u64(1);
+        let mut b = Batch::with_capacity(64);
+        // fill past capacity once (the rings wrap) and size the batch
+        for _ in 0..700 {
+            let (o, a, r, o2) = transition(&mut rng);
+            replay.push(&Transition { obs: &o, action: &a, reward: r, next_obs: &o2, terminated: false });
+        }
+        replay.sample(&mut rng, 64, &mut b);
+        let before = ALLOCS.load(Ordering::Relaxed);
+        for _ in 0..300 {
+            let (o, a, r, o2) = transition(&mut rng);
+            replay.push(&Transition { obs: &o, action: &a, reward: r, next_obs: &o2, terminated: r > 0.5 });
+            replay.sample(&mut rng, 64, &mut b);
+        }
+        let n = ALLOCS.load(Ordering::Relaxed) - before;
+        assert_eq!(n, 0, "{n} allocations in 300 pushes and samples");
+    }
 }
 
-fn check() {
-    // the pool's other threads may still be starting (and allocating their own state) when this
-    // runs: wait until each has run something, so that only the training is counted
-    rayon::broadcast(|_| ());
-    // both code paths: two threads and one
-    for parallel in [false, true] {
-        let cfg = SacConfig { hidden: 64, layers: 2, batch_size: 64, learning_starts: 100, parallel_critics: parallel, ..SacConfig::default() };
+#[test]
+fn allocations_per_gradient_step_stay_constant() {
+    rapierworld_agents::on_pool(|| {
+        // the pool's threads may still be starting (and allocating their own state): wait for them
+        rayon::broadcast(|_| ());
+        let cfg = SacConfig { net_arch: vec![64, 64], batch_size: 64, parallel_critics: false, ..SacConfig::default() };
         let mut rng = Rng::seed_from_u64(1);
-
-        // the learner alone
         let mut replay = Replay::plain(1000);
         for _ in 0..300 {
             let (o, a, r, o2) = transition(&mut rng);
             replay.push(&Transition { obs: &o, action: &a, reward: r, next_obs: &o2, terminated: false });
         }
-        let mut learner = Learner::<64, 1>::new(cfg.clone(), 0);
+        let mut learner = Learner::new(cfg, 0);
         let mut b = Batch::with_capacity(64);
-        // warm-up: every thread's GEMM buffers reach their size (which pool thread runs which pass varies)
-        for _ in 0..20 {
+        let mut per_step = vec![];
+        for step in 0..30 {
             replay.sample(&mut rng, 64, &mut b);
+            let before = ALLOCS.load(Ordering::Relaxed);
             learner.gradient_step(&b, None).unwrap();
+            if step >= 5 {
+                per_step.push(ALLOCS.load(Ordering::Relaxed) - before);
+            }
         }
-        let before = ALLOCS.load(Ordering::Relaxed);
-        for _ in 0..20 {
-            replay.sample(&mut rng, 64, &mut b);
-            learner.gradient_step(&b, None).unwrap();
-        }
-        let n = ALLOCS.load(Ordering::Relaxed) - before;
-        assert_eq!(n, 0, "parallel {parallel}: {n} allocations in 20 gradient steps");
-
-        // the agent: explore, observe (replay push, sampling, gradient step)
-        let mut sac = Sac::<64, 1>::new(cfg, Replay::plain(10_000), 3);
-        let step = |sac: &mut Sac<64, 1>, rng: &mut Rng| {
-            let (o, _, r, o2) = transition(rng);
-            let a = sac.explore(&o);
-            sac.observe(&Transition { obs: &o, action: &a, reward: r, next_obs: &o2, terminated: false }).unwrap();
-        };
-        for _ in 0..130 {
-            step(&mut sac, &mut rng);
-        }
-        assert!(sac.learner.updates >= 20);
-        let before = ALLOCS.load(Ordering::Relaxed);
-        for _ in 0..30 {
-            step(&mut sac, &mut rng);
-        }
-        let n = ALLOCS.load(Ordering::Relaxed) - before;
-        assert_eq!(n, 0, "parallel {parallel}: {n} allocations in 30 env steps of training");
-    }
+        // gemm's packing buffers only: the same number every step, no buffer of ours regrowing
+        assert!(per_step.iter().all(|n| *n == per_step[0]), "allocations per gradient step vary: {per_step:?}");
+    });
 }

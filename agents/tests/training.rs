@@ -2,17 +2,14 @@
 
 use std::path::{Path, PathBuf};
 
-use rapierworld_agents::checkpoint::Loaded;
-use rapierworld_agents::config::{HasacConfig, SacConfig, TransferConfig};
-use rapierworld_agents::metrics::{read_rows, MetricsLog, CSV_HEADER};
-use rapierworld_agents::replay::{EliteThreshold, Replay};
-use rapierworld_agents::sac::Sac;
-use rapierworld_agents::train::{evaluate, run_phase, PhaseConfig, EVAL_SEED};
-use rapierworld_agents::{train, Agent, AgentError, TrainSpec};
-use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, Obs, RapierWorldEnv, Step};
+use rapierworld_agents::{
+    evaluate, read_rows, run_phase, train, Agent, AgentError, Algorithm, CheckpointKind, EliteThreshold, HasacConfig, Loaded,
+    MetricsLog, Phase, PhaseConfig, Replay, Role, Sac, SacConfig, TrainSpec, TransferConfig, CSV_HEADER, EVAL_SEED,
+};
+use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, Obs, RapierWorldEnv, Step, Task};
 
 fn small() -> SacConfig {
-    SacConfig { hidden: 64, layers: 2, batch_size: 32, learning_starts: 50, ..SacConfig::default() }
+    SacConfig { net_arch: vec![64, 64], batch_size: 32, learning_starts: 50, ..SacConfig::default() }
 }
 
 fn out(name: &str) -> PathBuf {
@@ -21,7 +18,7 @@ fn out(name: &str) -> PathBuf {
     d
 }
 
-fn spec(agent: &str, task: &str, steps: u64, dir: &Path) -> TrainSpec {
+fn spec(agent: Algorithm, task: &str, steps: u64, dir: &Path) -> TrainSpec {
     let mut s = TrainSpec::new(agent, task, steps, 3, dir);
     s.sac = Some(small());
     s.eval_every = 400;
@@ -32,7 +29,7 @@ fn spec(agent: &str, task: &str, steps: u64, dir: &Path) -> TrainSpec {
 
 /// A one-task HASAC run of 400 steps (modules 100 + 100, task stage 200), evaluated every 100.
 fn hasac_spec(task: &str, dir: &Path, hc: HasacConfig) -> TrainSpec {
-    let mut s = spec("hasac", task, 400, dir);
+    let mut s = spec(Algorithm::Hasac, task, 400, dir);
     s.eval_every = 100;
     s.hasac = Some(hc);
     s
@@ -46,7 +43,7 @@ fn actor_of(path: &Path) -> Vec<f32> {
 #[test]
 fn sac_run_writes_its_outputs_and_resume_continues_the_step_count() {
     let dir = out("resume");
-    let mut s = spec("sac", "window-open", 1200, &dir);
+    let mut s = spec(Algorithm::Sac, "window-open", 1200, &dir);
     s.module = Some("reach".into());
     let first = train(&s).unwrap();
     assert_eq!(first.env_steps, 1200);
@@ -118,9 +115,9 @@ fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
     let ck = dir.join("checkpoint.safetensors");
     let mut env = NanRewardAfter { inner: EnvConfig::new("drawer-close").unwrap().build().unwrap(), steps: 0, after: 350 };
     let mut eval_env = EnvConfig::new("drawer-close").unwrap().build().unwrap();
-    let mut agent = Sac::<64, 1>::new(small(), Replay::plain(10_000), 0);
+    let mut agent = Sac::new(small(), Replay::plain(10_000), 0);
     let mut log = MetricsLog::create(&dir.join("metrics.csv")).unwrap();
-    let header = rapierworld_agents::checkpoint::Header::new("sac", "agent", &small(), "drawer-close", None, 0);
+    let header = rapierworld_agents::Header::new(Algorithm::Sac, Role::Agent, &small(), "drawer-close", None, 0);
     let cfg = PhaseConfig {
         steps: 1000,
         step_offset: 0,
@@ -129,9 +126,9 @@ fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
         eval_at_start: false,
         checkpoint_every: 200,
         checkpoint: Some(ck.clone()),
-        agent: "sac".into(),
-        task: "drawer-close".into(),
-        phase: "task".into(),
+        agent: Algorithm::Sac,
+        task: Task::DrawerClose,
+        phase: Phase::Task,
         seed: 0,
         progress: false,
         wall_offset: 0.0,
@@ -149,14 +146,14 @@ fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
     let kept = Loaded::read(&ck).unwrap();
     assert_eq!(kept.header.run_step, 200);
     // and it is loadable: its actions are finite
-    let (mut p, _) = rapierworld_agents::checkpoint::load_policy(&ck, 0).unwrap();
+    let (mut p, _) = rapierworld_agents::load_policy(&ck, 0).unwrap();
     assert!(p.act(&[0.1; 39], true).iter().all(|x| x.is_finite()));
 }
 
 #[test]
 fn hasac_smoke_run_completes_the_curriculum_and_writes_every_output() {
     let dir = out("hasac");
-    let mut s = spec("hasac", "all", 400, &dir);
+    let mut s = spec(Algorithm::Hasac, "all", 400, &dir);
     s.eval_every = 100;
     let summary = train(&s).unwrap();
     let tasks = ["window-open", "window-close", "drawer-open", "drawer-close"];
@@ -209,7 +206,7 @@ fn hasac_smoke_run_completes_the_curriculum_and_writes_every_output() {
         let first = i == 0;
         assert_eq!(p.random_steps, if first { 50 } else { 0 }, "phase {i} {}: random steps", p.phase);
         let updates = p.env_steps.saturating_sub(50); // learning_starts 50, one update per env step after
-        let critic_only = if p.phase == "task" { updates.min(c.critic_warmup_steps) } else { 0 };
+        let critic_only = if p.phase == Phase::Task { updates.min(c.critic_warmup_steps) } else { 0 };
         assert_eq!(p.critic_only_updates, critic_only, "phase {i} {}", p.phase);
     }
     // outputs: per task ρ^M and task actor, and ρ^T on every task
@@ -219,12 +216,51 @@ fn hasac_smoke_run_completes_the_curriculum_and_writes_every_output() {
             assert!(names.contains(&format!("{role}:{t}").as_str()), "{role}:{t} not evaluated: {names:?}");
         }
     }
-    // the hyper-actors were trained: ρ^T differs from a fresh actor of the same seed
+    // ρ^T is trained in every task stage and kept across the sequence: after each task its file counts
+    // the gradient steps so far (150 per task stage: 200 env steps, updates once the fresh replay holds
+    // more than learning_starts = 50), and its weights move from task to task
     let rt = Loaded::read(&h.join("hyper_actor_task.safetensors")).unwrap();
-    assert_eq!(rt.header.role, "hyper_actor_task");
-    assert_eq!(rt.header.kind, "policy");
+    assert_eq!((rt.header.role, rt.header.kind), (Role::HyperActorTask, CheckpointKind::Policy));
+    let mut previous: Option<Vec<f32>> = None;
+    for (i, t) in tasks.iter().enumerate() {
+        let after = Loaded::read(&h.join(format!("hyper_actor_task.after-{t}.safetensors"))).unwrap();
+        assert_eq!(after.header.updates, 150 * (i as u64 + 1), "ρ^T's gradient steps after {t}");
+        let w = after.f32s("actor").unwrap();
+        if let Some(p) = &previous {
+            assert_ne!(&w, p, "ρ^T did not move during {t}");
+        }
+        previous = Some(w);
+    }
+    assert_eq!(rt.f32s("actor").unwrap(), previous.unwrap(), "the final ρ^T is the one after the last task");
+    // ρ^{M_i} is trained in its task's two modules: 50 gradient steps in each (100 env steps, a
+    // fresh replay per phase, updates once it holds more than 50)
+    for t in tasks {
+        let after = Loaded::read(&h.join(t).join("hyper_actor_module.after-pull-lever.safetensors")).unwrap();
+        assert_eq!(after.header.updates, 100, "ρ^M of {t}");
+    }
 
-    // phase-level resume: forget the last two phases, resume, same final layout and no duplicate rows
+    // phase-level resume: forget the last two phases, resume: the same files and the same
+    // metrics.csv rows (task, phase, step, policy), none twice
+    let files = |d: &Path| {
+        fn walk(d: &Path, base: &Path, out: &mut Vec<String>) {
+            for e in std::fs::read_dir(d).unwrap().flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    walk(&p, base, out);
+                } else {
+                    out.push(p.strip_prefix(base).unwrap().display().to_string());
+                }
+            }
+        }
+        let mut out = vec![];
+        walk(d, d, &mut out);
+        out.sort();
+        out
+    };
+    let layout_before = files(&dir);
+    let keys = |rows: &[rapierworld_agents::Row]| {
+        rows.iter().map(|r| (r.task.clone(), r.phase.clone(), r.step, r.policy.clone())).collect::<Vec<_>>()
+    };
     let progress_path = h.join("progress.json");
     let mut p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&progress_path).unwrap()).unwrap();
     let done = p["done"].as_array_mut().unwrap();
@@ -234,27 +270,34 @@ fn hasac_smoke_run_completes_the_curriculum_and_writes_every_output() {
     s.resume = true;
     train(&s).unwrap();
     let rows2 = read_rows(&dir.join("metrics.csv")).unwrap();
-    assert_eq!(rows2.len(), rows.len());
+    assert_eq!(keys(&rows2), keys(&rows), "the resumed run's metrics rows");
+    assert_eq!(files(&dir), layout_before, "the resumed run's files");
+    let p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&progress_path).unwrap()).unwrap();
+    assert_eq!(p["done"].as_array().unwrap().len(), 12);
 }
 
 #[test]
 fn bad_specs_are_refused_with_clear_errors() {
     let dir = out("bad");
     let e = |s: &TrainSpec| train(s).unwrap_err().to_string();
-    assert!(e(&spec("ppo", "drawer-open", 10, &dir)).contains("unknown agent"));
-    assert!(e(&spec("sac", "all", 10, &dir)).contains("SAC trains one task"));
-    assert!(e(&spec("sac", "door-open", 10, &dir)).contains("unknown task"));
-    let mut s = spec("sac", "drawer-open", 10, &dir);
-    s.sac = Some(SacConfig { hidden: 100, ..small() });
-    assert!(e(&s).contains("not built in"));
-    let mut s = spec("hasac", "drawer-open", 10, &dir);
+    let unknown = serde_json::from_value::<Algorithm>(serde_json::json!("ppo")).unwrap_err().to_string();
+    assert!(unknown.contains("unknown variant `ppo`, expected `sac` or `hasac`"), "{unknown}");
+    assert!(e(&spec(Algorithm::Sac, "all", 10, &dir)).contains("SAC trains one task"));
+    assert!(e(&spec(Algorithm::Sac, "door-open", 10, &dir)).contains("unknown task"));
+    assert!(!dir.exists(), "a failed run left its empty output directory behind");
+    let mut s = spec(Algorithm::Sac, "drawer-open", 10, &dir);
+    s.sac = Some(SacConfig { net_arch: vec![], ..small() });
+    assert!(e(&s).contains("net_arch must list one or more hidden-layer widths"), "{}", e(&s));
+    s.sac = Some(SacConfig { net_arch: vec![64, 0], ..small() });
+    assert!(e(&s).contains("[64, 0]"), "{}", e(&s));
+    let mut s = spec(Algorithm::Hasac, "drawer-open", 10, &dir);
     s.hasac = Some(HasacConfig { reach_fraction: 0.6, pull_fraction: 0.5, ..HasacConfig::default() });
     assert!(e(&s).contains("module fractions"));
-    let mut s = spec("sac", "drawer-open", 100, &dir);
+    let mut s = spec(Algorithm::Sac, "drawer-open", 100, &dir);
     s.resume = true;
     assert!(e(&s).contains("checkpoint.safetensors"));
     // HASAC's module budgets off the evaluation grid
-    let mut s = spec("hasac", "drawer-open", 1000, &dir);
+    let mut s = spec(Algorithm::Hasac, "drawer-open", 1000, &dir);
     s.eval_every = 200; // reach and pull-lever get 250 each
     assert!(e(&s).contains("multiples of eval_every = 200"), "{}", e(&s));
 }
@@ -272,7 +315,8 @@ fn transfer_options_off_restore_random_warmup_and_no_critic_warmup() {
     let dir = out("transfer-30");
     let transfer = TransferConfig { critic_warmup_steps: 30, ..TransferConfig::default() };
     let summary = train(&hasac_spec("window-open", &dir, HasacConfig { transfer, ..HasacConfig::default() })).unwrap();
-    let counts: Vec<(&str, u64)> = summary.phases.iter().map(|p| (p.phase.as_str(), p.critic_only_updates)).collect();
+    let counts: Vec<(String, u64)> = summary.phases.iter().map(|p| (p.phase.to_string(), p.critic_only_updates)).collect();
+    let counts: Vec<(&str, u64)> = counts.iter().map(|(p, c)| (p.as_str(), *c)).collect();
     assert_eq!(counts, vec![("module:reach", 0), ("module:pull-lever", 0), ("task", 30)]);
     // with a critic warm-up longer than the task stage, its actor never moves: the task actor saved
     // at the end is the hyper-actor-module it started from
@@ -302,11 +346,11 @@ fn curriculum_without_hyper_actors_transfers_the_last_module_actor() {
 fn sac_with_elite_replay_fills_the_elite_buffer() {
     use rapierworld_agents::EliteConfig;
     let dir = out("sac-elite");
-    let mut s = spec("sac", "drawer-close", 1200, &dir);
+    let mut s = spec(Algorithm::Sac, "drawer-close", 1200, &dir);
     // every positive reward is elite from the first step (an absolute ζ = 0)
     s.elite = Some(EliteConfig { threshold: EliteThreshold::Absolute(0.0), ..EliteConfig::default() });
     let plain_dir = out("sac-plain");
-    let plain = train(&spec("sac", "drawer-close", 1200, &plain_dir)).unwrap();
+    let plain = train(&spec(Algorithm::Sac, "drawer-close", 1200, &plain_dir)).unwrap();
     let elite = train(&s).unwrap();
     // same seed: the same step-0 evaluation; then 25 % elite rows in every batch make the updates part
     assert_eq!(plain.phases[0].evals[0], elite.phases[0].evals[0], "step 0 is before any update");
@@ -317,7 +361,7 @@ fn sac_with_elite_replay_fills_the_elite_buffer() {
     // with the default quantile ζ nothing is elite before 1000 rewards are seen: at 900 steps the
     // two runs are the same run
     let (d1, d2) = (out("sac-900-plain"), out("sac-900-elite"));
-    let mut s1 = spec("sac", "drawer-close", 900, &d1);
+    let mut s1 = spec(Algorithm::Sac, "drawer-close", 900, &d1);
     s1.eval_every = 300;
     let mut s2 = s1.clone();
     s2.out = d2.clone();

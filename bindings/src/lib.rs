@@ -4,7 +4,7 @@
 //! around batched work). The dynamics, rewards, task vectors and scripted controllers are the
 //! `rapierworld-env` crate's; the Gymnasium classes are in `python/rapierworld/`.
 //!
-//! Every entry point runs inside [`guarded`], so a Rust panic (a bug) surfaces as the package's
+//! Every entry point runs inside `guarded`, so a Rust panic (a bug) surfaces as the package's
 //! `InternalError` (a `RuntimeError`), never as pyo3's `PanicException`.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -19,45 +19,20 @@ use pyo3::{intern, IntoPyObjectExt};
 use rapierworld_env::error::panic_to_error;
 use rapierworld_env::mt1::mt1_task_vectors;
 use rapierworld_env::{
-    scripted_policy, Env as _, EnvConfig, EnvError, Module, RapierWorldEnv, RewardMode, StepInfo, Task, VecEnv,
-    ACT_DIM, OBS_DIM,
+    scripted_policy, Env as _, EnvConfig, EnvError, Module, RapierWorldEnv, RewardMode, StepInfo, Task, VecEnv, ACT_DIM, OBS_DIM,
 };
 
 // ---------------------------------------------------------------------------------------------
 // Errors
 
-/// The exception classes of `rapierworld.errors`, registered by the package at import time so
-/// that they can subclass Gymnasium's error types. Without registration the builtins are used.
-struct ErrorTypes {
-    invalid_action: Py<PyType>,
-    invalid_argument: Py<PyType>,
-    reset_needed: Py<PyType>,
-    episode_over: Py<PyType>,
-    physics_diverged: Py<PyType>,
-    internal: Py<PyType>,
-}
-
-static ERROR_TYPES: PyOnceLock<ErrorTypes> = PyOnceLock::new();
-
-#[pyfunction]
-fn _register_errors(py: Python<'_>, types: &Bound<'_, PyDict>) -> PyResult<()> {
-    let get = |name: &str| -> PyResult<Py<PyType>> {
-        let item = types
-            .get_item(name)?
-            .ok_or_else(|| PyValueError::new_err(format!("missing error type '{name}'")))?;
-        Ok(item.cast_into::<PyType>()?.unbind())
-    };
-    let t = ErrorTypes {
-        invalid_action: get("invalid_action")?,
-        invalid_argument: get("invalid_argument")?,
-        reset_needed: get("reset_needed")?,
-        episode_over: get("episode_over")?,
-        physics_diverged: get("physics_diverged")?,
-        internal: get("internal")?,
-    };
-    let _ = ERROR_TYPES.set(py, t);
-    Ok(())
-}
+// The exception classes are `rapierworld.errors`'s (they subclass Gymnasium's error types and the
+// fitting builtin, which a class made in Rust cannot): pyo3 imports them by name on first use.
+pyo3::import_exception!(rapierworld.errors, InvalidAction);
+pyo3::import_exception!(rapierworld.errors, InvalidArgument);
+pyo3::import_exception!(rapierworld.errors, ResetNeeded);
+pyo3::import_exception!(rapierworld.errors, EpisodeOver);
+pyo3::import_exception!(rapierworld.errors, PhysicsDiverged);
+pyo3::import_exception!(rapierworld.errors, InternalError);
 
 enum Kind {
     InvalidAction,
@@ -69,23 +44,14 @@ enum Kind {
 }
 
 fn raise(kind: Kind, msg: String) -> PyErr {
-    Python::attach(|py| match ERROR_TYPES.get(py) {
-        Some(t) => {
-            let ty = match kind {
-                Kind::InvalidAction => &t.invalid_action,
-                Kind::InvalidArgument => &t.invalid_argument,
-                Kind::ResetNeeded => &t.reset_needed,
-                Kind::EpisodeOver => &t.episode_over,
-                Kind::PhysicsDiverged => &t.physics_diverged,
-                Kind::Internal => &t.internal,
-            };
-            PyErr::from_type(ty.bind(py).clone(), msg)
-        }
-        None => match kind {
-            Kind::InvalidAction | Kind::InvalidArgument => PyValueError::new_err(msg),
-            _ => PyRuntimeError::new_err(msg),
-        },
-    })
+    match kind {
+        Kind::InvalidAction => InvalidAction::new_err(msg),
+        Kind::InvalidArgument => InvalidArgument::new_err(msg),
+        Kind::ResetNeeded => ResetNeeded::new_err(msg),
+        Kind::EpisodeOver => EpisodeOver::new_err(msg),
+        Kind::PhysicsDiverged => PhysicsDiverged::new_err(msg),
+        Kind::Internal => InternalError::new_err(msg),
+    }
 }
 
 fn env_err(e: EnvError) -> PyErr {
@@ -118,6 +84,19 @@ fn _panic_for_test() -> PyResult<()> {
     guarded(|| panic!("deliberate panic from _panic_for_test"))
 }
 
+/// Spins for `seconds` while holding the GIL: the negative control of the tests that check that
+/// long calls release it (their measurement must fail on this call).
+#[pyfunction]
+fn _hold_gil_for_test(seconds: f64) -> PyResult<()> {
+    guarded(|| {
+        let t = std::time::Instant::now();
+        while t.elapsed().as_secs_f64() < seconds {
+            std::hint::spin_loop();
+        }
+        Ok(())
+    })
+}
+
 // ---------------------------------------------------------------------------------------------
 // Conversions
 
@@ -130,9 +109,8 @@ fn read_f32(obj: &Bound<'_, PyAny>, shape: &[usize], what: &str, out: &mut Vec<f
     let array: PyReadonlyArrayDyn<'_, f32> = match obj.extract::<PyReadonlyArrayDyn<'_, f32>>() {
         Ok(a) => a,
         Err(_) => {
-            let asarray = ASARRAY.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
-                Ok(py.import("numpy")?.getattr("asarray")?.unbind())
-            })?;
+            let asarray = ASARRAY
+                .get_or_try_init(py, || -> PyResult<Py<PyAny>> { Ok(py.import("numpy")?.getattr("asarray")?.unbind()) })?;
             let converted = asarray
                 .bind(py)
                 .call((obj, intern!(py, "float32")), None)
@@ -141,10 +119,7 @@ fn read_f32(obj: &Bound<'_, PyAny>, shape: &[usize], what: &str, out: &mut Vec<f
         }
     };
     if array.shape() != shape {
-        return Err(raise(
-            Kind::InvalidAction,
-            format!("{what} must have shape {shape:?}, got shape {:?}", array.shape()),
-        ));
+        return Err(raise(Kind::InvalidAction, format!("{what} must have shape {shape:?}, got shape {:?}", array.shape())));
     }
     out.clear();
     match array.as_slice() {
@@ -206,11 +181,11 @@ fn info_fields<'py>(py: Python<'py>, i: &StepInfo) -> [(&'py Bound<'py, pyo3::ty
 
 fn image<'py>(py: Python<'py>, img: rapierworld_env::Image) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
     let (h, w) = (img.height, img.width);
-    Ok(PyArray1::from_vec(py, img.rgb).reshape(vec![h, w, 3])?)
+    PyArray1::from_vec(py, img.rgb).reshape(vec![h, w, 3])
 }
 
 fn f32_rows<'py>(py: Python<'py>, data: &[f32], cols: usize) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
-    Ok(PyArray1::from_slice(py, data).reshape(vec![data.len() / cols, cols])?)
+    PyArray1::from_slice(py, data).reshape(vec![data.len() / cols, cols])
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -311,6 +286,11 @@ impl PyEnv {
         self.env.target()
     }
 
+    /// Sets the episode length (env steps before truncation), for the episodes that follow.
+    fn set_horizon(&mut self, horizon: u32) -> PyResult<()> {
+        guarded(|| self.env.set_horizon(horizon).map_err(env_err))
+    }
+
     /// Env steps taken in the current episode.
     #[getter]
     fn elapsed_steps(&self) -> u32 {
@@ -341,6 +321,7 @@ impl PyEnv {
 #[pyclass(module = "rapierworld._native", name = "VecEnv")]
 struct PyVecEnv {
     venv: VecEnv,
+    config: EnvConfig,
     actions: Vec<f32>,
 }
 
@@ -361,9 +342,28 @@ impl PyVecEnv {
     ) -> PyResult<Self> {
         guarded(|| {
             let config = make_config(task, module, reward_mode, terminate_on_success, horizon, goal_observable)?;
-            let venv = VecEnv::new(config, num_envs, num_threads).map_err(env_err)?;
-            Ok(Self { venv, actions: Vec::with_capacity(num_envs * ACT_DIM) })
+            let venv = VecEnv::new(config.clone(), num_envs, num_threads).map_err(env_err)?;
+            Ok(Self { venv, config, actions: Vec::with_capacity(num_envs * ACT_DIM) })
         })
+    }
+
+    /// (low, high) of one sub-env's observation space, float32 arrays of length 39 (from sub-env 0:
+    /// every sub-env has the same configuration).
+    fn observation_bounds<'py>(&mut self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+        guarded(|| {
+            let s = self.venv.with_env(0, |e| e.observation_space().clone()).map_err(env_err)?;
+            Ok((PyArray1::from_slice(py, &s.low), PyArray1::from_slice(py, &s.high)))
+        })
+    }
+
+    #[getter]
+    fn task(&self) -> &'static str {
+        self.config.task.name()
+    }
+
+    #[getter]
+    fn module(&self) -> Option<&'static str> {
+        self.config.module.map(Module::name)
     }
 
     #[getter]
@@ -438,7 +438,13 @@ impl PyVecEnv {
     }
 
     /// Renders sub-env `index` (height × width × 3, uint8).
-    fn render<'py>(&mut self, py: Python<'py>, index: usize, width: usize, height: usize) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
+    fn render<'py>(
+        &mut self,
+        py: Python<'py>,
+        index: usize,
+        width: usize,
+        height: usize,
+    ) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
         guarded(|| {
             let venv = &mut self.venv;
             let img = py
@@ -476,7 +482,7 @@ impl PyVecEnv {
 fn mt1_task_vectors_for<'py>(py: Python<'py>, task: &str, seed: u32) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     guarded(|| {
         let v: Vec<f64> = mt1_task_vectors(parse::<Task>(task)?, seed).into_iter().flatten().collect();
-        Ok(PyArray1::from_vec(py, v).reshape(vec![50, 3])?)
+        PyArray1::from_vec(py, v).reshape(vec![50, 3])
     })
 }
 
@@ -513,12 +519,7 @@ fn rollout<'py>(
     module: Option<&str>,
     reward_mode: &str,
     horizon: u32,
-) -> PyResult<(
-    Bound<'py, PyArrayDyn<f32>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<bool>>,
-)> {
+) -> PyResult<(Bound<'py, PyArrayDyn<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>)> {
     guarded(|| {
         let shape = actions.shape().to_vec();
         if shape.len() != 2 || shape[1] != ACT_DIM {
@@ -526,26 +527,12 @@ fn rollout<'py>(
         }
         let acts: Vec<f32> = actions.as_array().iter().copied().collect();
         let mut env = make_config(task, module, reward_mode, false, horizon, true)?.build().map_err(env_err)?;
-        let run = py.detach(|| -> Result<_, EnvError> {
-            let t = acts.len() / ACT_DIM;
-            let mut obs = Vec::with_capacity((t + 1) * OBS_DIM);
-            let (mut rew, mut term, mut trunc) = (Vec::with_capacity(t), Vec::with_capacity(t), Vec::with_capacity(t));
-            obs.extend_from_slice(&env.reset(Some(seed))?);
-            for a in acts.chunks_exact(ACT_DIM) {
-                let s = env.step(a)?;
-                obs.extend_from_slice(&s.obs);
-                rew.push(s.reward);
-                term.push(s.terminated);
-                trunc.push(s.truncated);
-            }
-            Ok((obs, rew, term, trunc))
-        });
-        let (obs, rew, term, trunc) = run.map_err(env_err)?;
+        let r = py.detach(|| rapierworld_env::rollout(&mut env, seed, &acts)).map_err(env_err)?;
         Ok((
-            f32_rows(py, &obs, OBS_DIM)?,
-            PyArray1::from_vec(py, rew),
-            PyArray1::from_vec(py, term),
-            PyArray1::from_vec(py, trunc),
+            f32_rows(py, &r.obs, OBS_DIM)?,
+            PyArray1::from_vec(py, r.rewards),
+            PyArray1::from_vec(py, r.terminated),
+            PyArray1::from_vec(py, r.truncated),
         ))
     })
 }
@@ -608,7 +595,7 @@ impl PyPolicy {
     #[pyo3(signature = (path, seed=0))]
     fn new(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
         guarded(|| {
-            let (policy, header) = rapierworld_agents::checkpoint::load_policy(&path, seed).map_err(agent_err)?;
+            let (policy, header) = rapierworld_agents::load_policy(&path, seed).map_err(agent_err)?;
             let header = serde_json::to_string(&header).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
             Ok(Self { policy: std::sync::Mutex::new(policy), header, obs: Vec::with_capacity(OBS_DIM) })
         })
@@ -642,7 +629,7 @@ impl PyPolicy {
             let r = py
                 .detach(|| {
                     let mut p = policy.lock().unwrap_or_else(|e| e.into_inner());
-                    rapierworld_agents::evaluate(&mut env, p.as_mut(), episodes, rapierworld_agents::train::EVAL_SEED)
+                    rapierworld_agents::evaluate(&mut env, p.as_mut(), episodes, rapierworld_agents::EVAL_SEED)
                 })
                 .map_err(agent_err)?;
             serde_json::to_string(&r).map_err(|e| PyRuntimeError::new_err(e.to_string()))
@@ -655,16 +642,17 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("OBS_DIM", OBS_DIM)?;
     m.add("ACT_DIM", ACT_DIM)?;
-    m.add("TASKS", ["drawer-open", "drawer-close", "window-open", "window-close"])?;
-    m.add("MODULES", ["reach", "pull-lever"])?;
-    m.add("REWARD_MODES", ["metaworld", "modular"])?;
+    // the names come from the Rust enums: one source of truth
+    m.add("TASKS", Task::ALL.map(Task::name))?;
+    m.add("MODULES", Module::ALL.map(Module::name))?;
+    m.add("REWARD_MODES", RewardMode::ALL.map(RewardMode::name))?;
     m.add_class::<PyEnv>()?;
     m.add_class::<PyVecEnv>()?;
     m.add_function(wrap_pyfunction!(mt1_task_vectors_for, m)?)?;
     m.add_function(wrap_pyfunction!(scripted_action, m)?)?;
     m.add_function(wrap_pyfunction!(rollout, m)?)?;
-    m.add_function(wrap_pyfunction!(_register_errors, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
+    m.add_function(wrap_pyfunction!(_hold_gil_for_test, m)?)?;
     m.add_class::<PyPolicy>()?;
     m.add_function(wrap_pyfunction!(sac_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(hasac_config_json, m)?)?;

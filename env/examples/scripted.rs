@@ -21,7 +21,9 @@ fn main() {
                     first = Some(t);
                 }
                 let q = env.slide().unwrap();
-                if q.abs() > extreme.abs() { extreme = q; }
+                if q.abs() > extreme.abs() {
+                    extreme = q;
+                }
                 if t == 500 && s.info.success > 0.0 {
                     final_ok += 1;
                 }
@@ -37,8 +39,16 @@ fn main() {
         let f: Vec<f64> = firsts.iter().map(|&x| x as f64).collect();
         println!(
             "{:<13} {:>3}/{:<3}  {:>6.1} ({}-{})                 {:>8.1}     {:>3}/{:<3}            {:+.4}",
-            task.name(), ok, episodes, mean(&f), firsts.iter().min().unwrap_or(&0), firsts.iter().max().unwrap_or(&0),
-            mean(&returns), final_ok, episodes, extreme
+            task.name(),
+            ok,
+            episodes,
+            mean(&f),
+            firsts.iter().min().unwrap_or(&0),
+            firsts.iter().max().unwrap_or(&0),
+            mean(&returns),
+            final_ok,
+            episodes,
+            extreme
         );
     }
 }

@@ -19,7 +19,15 @@ fn main() {
             let m = sc.mocap;
             println!(
                 "{t:4}  {:+.4} {:+.4} {:+.4}   {:+.4} {:+.4} {:+.4}   {:+.4}  {:6.3}  {}",
-                h[0], h[1], h[2], m[0] - h[0], m[1] - h[1], m[2] - h[2], env.slide().unwrap(), s.reward, s.info.success
+                h[0],
+                h[1],
+                h[2],
+                m[0] - h[0],
+                m[1] - h[1],
+                m[2] - h[2],
+                env.slide().unwrap(),
+                s.reward,
+                s.info.success
             );
         }
     }

@@ -10,13 +10,17 @@ fn main() {
     let actions: Vec<f32> = (0..n * 4 * 500).map(|_| (rng.next_f64() * 2.0 - 1.0) as f32).collect();
     let cfg = EnvConfig::for_task(Task::DrawerOpen);
     let mut singles: Vec<_> = (0..n).map(|_| cfg.clone().build().unwrap()).collect();
-    for (i, e) in singles.iter_mut().enumerate() { e.reset(Some(i as u64)).unwrap(); }
+    for (i, e) in singles.iter_mut().enumerate() {
+        e.reset(Some(i as u64)).unwrap();
+    }
     let t0 = Instant::now();
     for t in 0..iters {
         let k = (t % 500) * n * 4;
         for (i, e) in singles.iter_mut().enumerate() {
             let s = e.step(&actions[k + i * 4..k + i * 4 + 4]).unwrap();
-            if s.truncated { e.reset(None).unwrap(); }
+            if s.truncated {
+                e.reset(None).unwrap();
+            }
         }
     }
     let seq = (n * iters) as f64 / t0.elapsed().as_secs_f64();

@@ -111,6 +111,8 @@ pub enum RewardMode {
 }
 
 impl RewardMode {
+    pub const ALL: [RewardMode; 2] = [RewardMode::MetaWorld, RewardMode::Modular];
+
     /// `"metaworld"` or `"modular"`.
     pub fn name(self) -> &'static str {
         match self {
@@ -217,7 +219,8 @@ impl EnvConfig {
         }
         if self.module.is_some() && self.reward_mode == RewardMode::Modular {
             return Err(EnvError::InvalidConfig(
-                "reward_mode 'modular' applies to full-task environments; a module environment always returns its module reward".into(),
+                "reward_mode 'modular' applies to full-task environments; a module environment always returns its module reward"
+                    .into(),
             ));
         }
         if !(1..=64).contains(&self.physics.substeps) {

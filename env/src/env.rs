@@ -76,6 +76,16 @@ impl RapierWorldEnv {
         &self.config
     }
 
+    /// Sets the episode length (env steps before truncation). It applies from the next step on, so
+    /// set it between episodes. Gymnasium's `max_episode_steps` reaches the Rust env through this.
+    pub fn set_horizon(&mut self, horizon: u32) -> Result<(), EnvError> {
+        if horizon == 0 {
+            return Err(EnvError::InvalidConfig("horizon must be at least 1 env step".into()));
+        }
+        self.config.horizon = horizon;
+        Ok(())
+    }
+
     /// Fixes the task vector (drawer position P or window position W) used by the following resets,
     /// as Meta-World's `set_task` does; `None` goes back to sampling it at every reset.
     pub fn set_task_vector(&mut self, v: Option<[f64; 3]>) -> Result<(), EnvError> {
@@ -186,16 +196,8 @@ impl Env for RapierWorldEnv {
         let module_constants = ModuleConstants::new(task, nominal_hand, obj0);
         let frame = frame_of(task, &scene, v);
         let obs = obs::assemble(&frame, &frame, self.goal(target));
-        self.episode = Some(Episode {
-            scene,
-            task_vector: v,
-            target,
-            reward_constants,
-            module_constants,
-            steps: 0,
-            over: None,
-            frame,
-        });
+        self.episode =
+            Some(Episode { scene, task_vector: v, target, reward_constants, module_constants, steps: 0, over: None, frame });
         Ok(obs)
     }
 

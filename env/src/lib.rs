@@ -30,6 +30,7 @@ pub mod obs;
 pub mod render;
 pub mod reward;
 pub mod rng;
+pub mod rollout;
 pub mod scene;
 pub mod scripted;
 pub mod task;
@@ -39,6 +40,7 @@ pub use api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM, OBS_DIM};
 pub use config::{EnvConfig, Module, PhysicsConfig, RewardMode, Task};
 pub use env::RapierWorldEnv;
 pub use error::EnvError;
+pub use rollout::{rollout, Rollout};
 pub use scripted::{scripted_action, scripted_policy, scripted_reach_action};
 pub use vec_env::{VecEnv, VecStep};
 

@@ -139,7 +139,7 @@ fn drawer_close(k: &RewardConstants, x: &RewardInput) -> MetaWorldReward {
     let t0 = dist(k.obj_init_pos, k.init_tcp);
     let reach_radius = 0.005;
     let reach = tolerance(t, 0.0, reach_radius, (t0 - reach_radius).abs(), Sigmoid::Gaussian);
-    let effort = x.grip_action.max(0.0).min(1.0);
+    let effort = x.grip_action.clamp(0.0, 1.0); // np.clip(action[-1], 0, 1); actions are finite here
     let r_reach = hamacher_product(reach, effort);
     let success = d <= target_radius + 0.015;
     let reward = if success { 10.0 } else { 10.0 * hamacher_product(r_reach, r_place) };

@@ -205,20 +205,20 @@ impl Scene {
     /// Builds the scene with the hand at rest at `hand` (m), its mocap target `HAND_SAG` above it,
     /// the fingers in state `fingers`, and the articulation's slide at `q0`.
     pub fn new(articulation: Articulation, q0: f64, hand: [f64; 3], fingers: Fingers, substeps: usize) -> Self {
-        let mut params = IntegrationParameters::default();
-        params.dt = ENV_DT as Real;
-        params.num_solver_iterations = substeps;
-        params.length_unit = 0.1;
-        params.contact_softness = SpringCoefficients::new(CONTACT_SOFTNESS.0 as Real, CONTACT_SOFTNESS.1 as Real);
-        params.static_contact_softness =
-            SpringCoefficients::new(2.0 * CONTACT_SOFTNESS.0 as Real, CONTACT_SOFTNESS.1 as Real);
+        let params = IntegrationParameters {
+            dt: ENV_DT as Real,
+            num_solver_iterations: substeps,
+            length_unit: 0.1,
+            contact_softness: SpringCoefficients::new(CONTACT_SOFTNESS.0 as Real, CONTACT_SOFTNESS.1 as Real),
+            static_contact_softness: SpringCoefficients::new(2.0 * CONTACT_SOFTNESS.0 as Real, CONTACT_SOFTNESS.1 as Real),
+            ..IntegrationParameters::default()
+        };
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         let mut joints = ImpulseJointSet::new();
 
         let static_groups = InteractionGroups::new(GROUP_STATIC, GROUP_GRIPPER, InteractionTestMode::And);
-        let gripper_groups =
-            InteractionGroups::new(GROUP_GRIPPER, GROUP_STATIC | GROUP_OBJECT, InteractionTestMode::And);
+        let gripper_groups = InteractionGroups::new(GROUP_GRIPPER, GROUP_STATIC | GROUP_OBJECT, InteractionTestMode::And);
         let object_groups = InteractionGroups::new(GROUP_OBJECT, GROUP_GRIPPER, InteractionTestMode::And);
         let static_mat = |b: ColliderBuilder| {
             b.collision_groups(static_groups).friction(1.0).friction_combine_rule(CoefficientCombineRule::Max)
@@ -348,17 +348,10 @@ impl Scene {
                 .can_sleep(false),
         );
         let gripper = |b: ColliderBuilder, friction: Real| {
-            b.density(0.0)
-                .collision_groups(gripper_groups)
-                .friction(friction)
-                .friction_combine_rule(CoefficientCombineRule::Max)
+            b.density(0.0).collision_groups(gripper_groups).friction(friction).friction_combine_rule(CoefficientCombineRule::Max)
         };
         // Gripper base: box fit of the "eGripperBase" hull.
-        colliders.insert_with_parent(
-            gripper(cuboid([-0.003, 0.0, 0.066], [0.027, 0.052, 0.027]), 1.0),
-            hand_body,
-            &mut bodies,
-        );
+        colliders.insert_with_parent(gripper(cuboid([-0.003, 0.0, 0.066], [0.027, 0.052, 0.027]), 1.0), hand_body, &mut bodies);
         let mut finger_colliders = [ColliderHandle::invalid(); 2];
         for (i, handle) in finger_colliders.iter_mut().enumerate() {
             let b = ColliderBuilder::cuboid(0.015, 0.0045, 0.045).position(finger_pose(i, fingers.q[i]));
@@ -369,12 +362,8 @@ impl Scene {
         let mocap = [hand[0], hand[1], hand[2] + HAND_SAG];
         let mut coupling = GenericJointBuilder::new(JointAxesMask::empty());
         for (i, ax) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ].into_iter().enumerate() {
-            coupling = coupling.motor_model(ax, MotorModel::ForceBased).motor_position(
-                ax,
-                mocap[i] as Real,
-                k as Real,
-                c as Real,
-            );
+            coupling =
+                coupling.motor_model(ax, MotorModel::ForceBased).motor_position(ax, mocap[i] as Real, k as Real, c as Real);
         }
         let coupling = joints.insert(ground, hand_body, coupling.build(), true);
 
@@ -422,7 +411,13 @@ impl Scene {
         let [lo, hi] = self.articulation.range();
         let axis = self.articulation.joint_axis();
         if let Some(j) = self.joints.get_mut(self.object_joint, true) {
-            let end = if q < lo { Some(lo) } else if q > hi { Some(hi) } else { None };
+            let end = if q < lo {
+                Some(lo)
+            } else if q > hi {
+                Some(hi)
+            } else {
+                None
+            };
             match end {
                 Some(end) => {
                     let (k, c) = self.articulation.limit_spring();

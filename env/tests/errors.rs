@@ -4,6 +4,9 @@ mod common;
 use common::*;
 use rapierworld_env::{Env, EnvConfig, EnvError, Task, VecEnv};
 
+/// Whether an error is the one expected.
+type ErrorCheck = fn(&EnvError) -> bool;
+
 #[test]
 fn bad_actions_are_rejected_without_changing_state() {
     for task in TASKS {
@@ -14,7 +17,7 @@ fn bad_actions_are_rejected_without_changing_state() {
         let good = [0.3f32, -0.2, 0.5, 1.0];
         e.step(&good).unwrap();
         reference.step(&good).unwrap();
-        let bad: Vec<(Vec<f32>, fn(&EnvError) -> bool)> = vec![
+        let bad: Vec<(Vec<f32>, ErrorCheck)> = vec![
             (vec![0.0; 3], |e| matches!(e, EnvError::ActionLength { expected: 4, got: 3 })),
             (vec![0.0; 5], |e| matches!(e, EnvError::ActionLength { expected: 4, got: 5 })),
             (vec![], |e| matches!(e, EnvError::ActionLength { got: 0, .. })),

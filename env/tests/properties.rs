@@ -81,10 +81,30 @@ fn stale_observation_quirk_is_fixed() {
 fn reset_observation_layout_matches_metaworld() {
     // Spec Appendix A, MT1 seed 0 task 42 reset observations (hand within 5 mm: see docs/differences.md).
     let cases = [
-        (rapierworld_env::Task::DrawerOpen, [-0.083316, 0.9, 0.0], [1.0, -0.083316, 0.73, 0.09, 1.0, 0.0, 0.0, 0.0], [-0.083316, 0.54, 0.09]),
-        (rapierworld_env::Task::DrawerClose, [-0.083316, 0.9, 0.0], [1.0, -0.083316, 0.58, 0.14, 0.0, 0.0, 0.0, 0.0], [-0.083316, 0.74, 0.09]),
-        (rapierworld_env::Task::WindowOpen, [-0.083316, 0.810438, 0.16], [1.0, -0.123316, 0.715438, 0.16, 0.0, 0.0, 0.0, 0.0], [0.116684, 0.810438, 0.16]),
-        (rapierworld_env::Task::WindowClose, [0.0, 0.832829, 0.2], [1.0, 0.21, 0.737829, 0.2, 0.0, 0.0, 0.0, 0.0], [0.0, 0.832829, 0.2]),
+        (
+            rapierworld_env::Task::DrawerOpen,
+            [-0.083316, 0.9, 0.0],
+            [1.0, -0.083316, 0.73, 0.09, 1.0, 0.0, 0.0, 0.0],
+            [-0.083316, 0.54, 0.09],
+        ),
+        (
+            rapierworld_env::Task::DrawerClose,
+            [-0.083316, 0.9, 0.0],
+            [1.0, -0.083316, 0.58, 0.14, 0.0, 0.0, 0.0, 0.0],
+            [-0.083316, 0.74, 0.09],
+        ),
+        (
+            rapierworld_env::Task::WindowOpen,
+            [-0.083316, 0.810438, 0.16],
+            [1.0, -0.123316, 0.715438, 0.16, 0.0, 0.0, 0.0, 0.0],
+            [0.116684, 0.810438, 0.16],
+        ),
+        (
+            rapierworld_env::Task::WindowClose,
+            [0.0, 0.832829, 0.2],
+            [1.0, 0.21, 0.737829, 0.2, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.832829, 0.2],
+        ),
     ];
     for (task, v, obs3to10, goal) in cases {
         let mut e = env(task, None);

@@ -162,6 +162,7 @@ fn drawer_close_reward_is_zero_without_grip_effort() {
         obj_init_pos: [0.0, 0.58, 0.14],
         handle_init: [0.0, 0.58, 0.14],
     };
-    let x = RewardInput { hand: [0.0, 0.5, 0.2], grip_obs: 1.0, obj: [0.0, 0.6, 0.14], tcp: [0.0, 0.5, 0.155], grip_action: -0.5 };
+    let x =
+        RewardInput { hand: [0.0, 0.5, 0.2], grip_obs: 1.0, obj: [0.0, 0.6, 0.14], tcp: [0.0, 0.5, 0.155], grip_action: -0.5 };
     assert_eq!(metaworld_reward(Task::DrawerClose, &k, &x).reward, 0.0);
 }

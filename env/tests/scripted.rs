@@ -35,10 +35,8 @@ fn scripted_returns_are_close_to_metaworld() {
     let reference = [4035.43, 4247.12, 1967.37, 3603.79];
     for (task, mw) in TASKS.into_iter().zip(reference) {
         let mut env = env(task, None);
-        let mean: f64 = (0..10)
-            .map(|seed| scripted_episode(&mut env, seed).iter().map(|s| s.reward).sum::<f64>())
-            .sum::<f64>()
-            / 10.0;
+        let mean: f64 =
+            (0..10).map(|seed| scripted_episode(&mut env, seed).iter().map(|s| s.reward).sum::<f64>()).sum::<f64>() / 10.0;
         assert!((mean - mw).abs() / mw < 0.2, "{task}: mean return {mean}, Meta-World {mw}");
     }
 }

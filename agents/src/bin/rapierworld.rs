@@ -3,15 +3,38 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::builder::PossibleValuesParser;
 use clap::{Parser, Subcommand};
 
-use rapierworld_agents::checkpoint::load_policy;
-use rapierworld_agents::train::{evaluate, TrainSpec, EVAL_SEED};
-use rapierworld_agents::{AgentError, SacConfig};
+use rapierworld_agents::{
+    evaluate, load_policy, AgentError, Algorithm, EliteConfig, HasacConfig, SacConfig, TrainSpec, EVAL_SEED,
+};
 use rapierworld_env::{Env, EnvConfig, Module, Task};
 
+/// The task names (`Task::ALL`), and "all" for HASAC's sequence.
+fn task_names(with_all: bool) -> PossibleValuesParser {
+    let mut names: Vec<&'static str> = Task::ALL.iter().map(|t| t.name()).collect();
+    if with_all {
+        names.push("all");
+    }
+    PossibleValuesParser::new(names)
+}
+
+/// The module names (`Module::ALL`), and "none" (the whole task) where a checkpoint's module can be overridden.
+fn module_names(with_none: bool) -> PossibleValuesParser {
+    let mut names: Vec<&'static str> = Module::ALL.iter().map(|m| m.name()).collect();
+    if with_none {
+        names.push("none");
+    }
+    PossibleValuesParser::new(names)
+}
+
 #[derive(Parser)]
-#[command(name = "rapierworld", version, about = "Train and evaluate SAC / HASAC agents on RapierWorld's Meta-World tasks (Rust, rapier physics)")]
+#[command(
+    name = "rapierworld",
+    version,
+    about = "Train and evaluate SAC / HASAC agents on RapierWorld's Meta-World tasks (Rust, rapier physics)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -27,15 +50,15 @@ enum Command {
 
 #[derive(Parser)]
 struct TrainArgs {
-    /// "sac" (stable-baselines3's SAC) or "hasac" (modules, hyper-actors and elite replay; docs/hasac.md).
-    #[arg(long)]
-    agent: String,
-    /// drawer-open, drawer-close, window-open or window-close; for hasac also "all" (the paper's sequence
-    /// window-open, window-close, drawer-open, drawer-close, with transfer between tasks).
-    #[arg(long)]
+    /// The algorithm.
+    #[arg(long, value_enum)]
+    agent: Algorithm,
+    /// The task; for hasac also "all" (the paper's sequence window-open, window-close, drawer-open,
+    /// drawer-close, with transfer between tasks).
+    #[arg(long, value_parser = task_names(true))]
     task: String,
-    /// SAC only: train one module ("reach" or "pull-lever") as its own environment.
-    #[arg(long)]
+    /// SAC only: train one module as its own environment.
+    #[arg(long, value_parser = module_names(false))]
     module: Option<String>,
     /// Env-step budget (for hasac per task, module steps included).
     #[arg(long)]
@@ -62,12 +85,9 @@ struct TrainArgs {
     /// Env steps between checkpoints.
     #[arg(long, default_value_t = 10_000)]
     checkpoint_every: u64,
-    /// Override: units per hidden layer (64 or 256).
-    #[arg(long)]
-    hidden: Option<usize>,
-    /// Override: hidden layers (2 or 3; 3 only with 256 units).
-    #[arg(long)]
-    layers: Option<usize>,
+    /// Override: hidden-layer widths of actor and critics, as stable-baselines3's net_arch (e.g. 400,300).
+    #[arg(long, value_delimiter = ',', num_args = 1..)]
+    net_arch: Option<Vec<usize>>,
     /// Override: env steps of random actions before learning.
     #[arg(long)]
     learning_starts: Option<u64>,
@@ -101,10 +121,10 @@ struct EvalArgs {
     #[arg(long, default_value_t = 10)]
     episodes: usize,
     /// Task to evaluate on (default: the checkpoint's task).
-    #[arg(long)]
+    #[arg(long, value_parser = task_names(false))]
     task: Option<String>,
     /// Module to evaluate on (default: the checkpoint's module; "none" for the whole task).
-    #[arg(long)]
+    #[arg(long, value_parser = module_names(true))]
     module: Option<String>,
     /// Write a GIF of the first episode.
     #[arg(long)]
@@ -115,7 +135,7 @@ struct EvalArgs {
 }
 
 fn train(a: TrainArgs) -> Result<(), AgentError> {
-    let mut spec = TrainSpec::new(&a.agent, &a.task, a.steps, a.seed, &a.out);
+    let mut spec = TrainSpec::new(a.agent, &a.task, a.steps, a.seed, &a.out);
     spec.module = a.module;
     spec.preset = a.preset;
     spec.resume = a.resume;
@@ -125,11 +145,8 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     spec.progress = !a.quiet;
     spec.success_threshold = a.success_threshold;
     let mut cfg: SacConfig = spec.sac_config()?;
-    if let Some(h) = a.hidden {
-        cfg.hidden = h;
-    }
-    if let Some(l) = a.layers {
-        cfg.layers = l;
+    if let Some(arch) = a.net_arch {
+        cfg.net_arch = arch;
     }
     if let Some(l) = a.learning_starts {
         cfg.learning_starts = l;
@@ -142,12 +159,12 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     }
     spec.sac = Some(cfg);
     if a.elite {
-        spec.elite = Some(rapierworld_agents::EliteConfig::default());
+        spec.elite = Some(EliteConfig::default());
     }
     if let Some(path) = &a.hasac_config {
         let text = std::fs::read_to_string(path).map_err(|e| AgentError::io(path, e))?;
-        let hc: rapierworld_agents::HasacConfig =
-            serde_json::from_str(&text).map_err(|e| AgentError::Config(format!("{}: not a HASAC config: {e}", path.display())))?;
+        let hc: HasacConfig = serde_json::from_str(&text)
+            .map_err(|e| AgentError::Config(format!("{}: not a HASAC config: {e}", path.display())))?;
         spec.hasac = Some(hc);
     }
     let s = rapierworld_agents::train(&spec)?;
@@ -201,22 +218,32 @@ fn eval(a: EvalArgs) -> Result<(), AgentError> {
                 break;
             }
         }
-        write_gif(&path, n, &frames).map_err(|e| AgentError::io(&path, e))?;
-        println!("wrote {} ({} frames)", path.display(), frames.len());
+        let rendered = frames.len();
+        let written = write_gif(&path, n, &frames).map_err(|e| AgentError::io(&path, e))?;
+        println!(
+            "wrote {} ({written} frames: {rendered} rendered, one every 2nd env step; runs of identical frames are one longer frame)",
+            path.display()
+        );
     }
     Ok(())
 }
 
-fn write_gif(path: &std::path::Path, n: usize, frames: &[rapierworld_env::Image]) -> std::io::Result<()> {
+/// Writes the frames as an endless GIF in real time (3/100 s per rendered frame, every 2nd env
+/// step) and returns how many frames the file holds: a run of identical frames (the hand at rest
+/// after success) is written once with the run's whole duration, as GIF readers would merge them
+/// anyway.
+fn write_gif(path: &std::path::Path, n: usize, frames: &[rapierworld_env::Image]) -> std::io::Result<usize> {
     let file = std::fs::File::create(path)?;
     let mut enc = gif::Encoder::new(file, n as u16, n as u16, &[]).map_err(std::io::Error::other)?;
     enc.set_repeat(gif::Repeat::Infinite).map_err(std::io::Error::other)?;
-    for f in frames {
-        let mut frame = gif::Frame::from_rgb_speed(n as u16, n as u16, &f.rgb, 10);
-        frame.delay = 3; // 1/100 s units: ~40 frames/s, real time at every 2nd env step
+    let mut written = 0;
+    for run in frames.chunk_by(|a, b| a.rgb == b.rgb) {
+        let mut frame = gif::Frame::from_rgb_speed(n as u16, n as u16, &run[0].rgb, 10);
+        frame.delay = (3 * run.len()).min(u16::MAX as usize) as u16; // 1/100 s units
         enc.write_frame(&frame).map_err(std::io::Error::other)?;
+        written += 1;
     }
-    Ok(())
+    Ok(written)
 }
 
 fn main() -> ExitCode {

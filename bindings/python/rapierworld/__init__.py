@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import gymnasium
 
-from . import _native, agents
-from .envs import RapierWorldEnv, RapierWorldMT1Env
+from . import _native, agents  # noqa: F401  (rapierworld.agents is part of the package's face)
+from .envs import MAX_EPISODE_STEPS, RapierWorldEnv, RapierWorldMT1Env
 from .errors import (
     EpisodeOver,
     InternalError,
@@ -31,7 +31,6 @@ __version__ = _native.__version__
 TASKS: tuple[str, ...] = tuple(_native.TASKS)
 MODULES: tuple[str, ...] = tuple(_native.MODULES)
 REWARD_MODES: tuple[str, ...] = tuple(_native.REWARD_MODES)
-MAX_EPISODE_STEPS = 500
 
 
 def env_id(task: str) -> str:

@@ -28,7 +28,8 @@ AGENTS = ("sac", "hasac")
 
 def sac_config(preset: str = "sb3", **overrides: Any) -> dict:
     """SAC hyperparameters of a preset ("sb3": stable-baselines3's defaults; "paper": HASAC Table 1),
-    with overrides (e.g. ``hidden=64``). Unknown keys raise InvalidArgument."""
+    with overrides (e.g. ``net_arch=[400, 300]``: the hidden-layer widths of actor and critics, as
+    stable-baselines3's ``net_arch``). Unknown keys raise InvalidArgument."""
     cfg = json.loads(_native.sac_config_json(preset))
     unknown = sorted(set(overrides) - set(cfg))
     if unknown:
@@ -59,13 +60,14 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           preset: str | None = None, sac: dict | None = None, hasac: dict | None = None, elite: dict | None = None,
           eval_every: int = 5000,
           eval_episodes: int = 10, checkpoint_every: int = 10_000, resume: bool = False, progress: bool = True,
-          success_threshold: float = 0.9) -> dict:
+          success_threshold: float = 0.9, net_arch: list[int] | None = None) -> dict:
     """Trains a Rust agent and returns its summary (summary.json) as a dict.
 
     ``agent``: "sac" or "hasac". ``task``: a task name (HASAC also "all": the paper's task sequence).
     ``steps``: env-step budget (HASAC: per task, module steps included). ``sac``: a full or partial SAC
     config dict (see :func:`sac_config`); ``preset`` picks its base. ``hasac``: curriculum overrides (see
     :func:`hasac_config`). ``elite``: SAC only, replay with HASAC's elite buffer (``hasac_config()["elite"]``).
+    ``net_arch``: hidden-layer widths of actor and critics (e.g. ``[400, 300]``), shorthand for ``sac["net_arch"]``.
     """
     if agent not in AGENTS:
         raise InvalidArgument(f"unknown agent {agent!r}: expected one of {AGENTS}")
@@ -74,6 +76,10 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
         if not isinstance(v, (int, np.integer)) or v < (0 if name == "seed" else 1):
             raise InvalidArgument(f"{name} must be a {'non-negative' if name == 'seed' else 'positive'} integer, got {v!r}")
     sac_cfg = sac_config(preset or "sb3", **(sac or {}))
+    if net_arch is not None:
+        if isinstance(net_arch, (str, bytes)) or not all(isinstance(w, (int, np.integer)) for w in net_arch):
+            raise InvalidArgument(f"net_arch must be a list of layer widths such as [400, 300], got {net_arch!r}")
+        sac_cfg["net_arch"] = [int(w) for w in net_arch]
     hasac_cfg = None
     if hasac is not None or agent == "hasac":
         hasac_cfg = hasac_config(**(hasac or {}))
@@ -104,7 +110,7 @@ class Policy:
 
     def __repr__(self) -> str:
         h = self.header
-        return f"Policy({h['algorithm']} {h['role']} {h['task']}, {h['config']['layers']}x{h['config']['hidden']})"
+        return f"Policy({h['algorithm']} {h['role']} {h['task']}, net_arch {h['config']['net_arch']})"
 
 
 def load_policy(path: str | os.PathLike, seed: int = 0) -> Policy:

@@ -17,6 +17,8 @@ from .errors import InvalidArgument
 RENDER_FPS = 80
 #: Meta-World's default render size.
 DEFAULT_RENDER_SIZE = 480
+#: Meta-World's episode length (``max_path_length``), the default of ``max_episode_steps``.
+MAX_EPISODE_STEPS = 500
 
 
 def _check_render(render_mode: str | None, width: int, height: int) -> None:
@@ -39,24 +41,80 @@ def _check_options(options: dict[str, Any] | None, allowed: tuple[str, ...] = ()
 
 
 class RapierWorldEnv(gym.Env):
-    """One Meta-World v3 task (or one of its modules) simulated by rapier in Rust.
+    """One Meta-World v3 task (or one of its HASAC modules) simulated by rapier in Rust.
 
-    Args:
-        task: "drawer-open", "drawer-close", "window-open" or "window-close" (a "-v3" suffix is accepted).
-        module: None for the whole task, or "reach" / "pull-lever" for one HASAC module.
-        reward_mode: "metaworld" (Meta-World v3's reward; for a module, the module's reward) or
-            "modular" (the staged reach-then-pull reward of the whole task; see docs/rewards.md).
-        terminate_on_success: end the episode (terminated=True) at the first success.
-        render_mode: None or "rgb_array".
-        horizon: env steps after which the Rust env truncates (Meta-World: 500). ``gymnasium.make``
-            adds its own TimeLimit of ``max_episode_steps`` (500); set both to change the length.
-        width, height: render size in pixels.
-        goal_observable: put the goal in obs[36:39] (Meta-World's MT1 does); False gives zeros.
+    ## Description
 
-    Observations are float32 arrays of 39 numbers (Meta-World's layout, spec 2.1); actions are
-    4 floats in [-1, 1] (Δx, Δy, Δz, gripper effort), clipped; NaN/inf or a wrong shape raise
-    ``InvalidAction``. ``info`` holds Meta-World's fields and the module fields as Python floats,
-    plus ``active_module``.
+    A Sawyer gripper above a table moves a drawer (``drawer-open``, ``drawer-close``) or a sliding window
+    (``window-open``, ``window-close``), as Meta-World v3's tasks of the same names: the same observation layout,
+    reward formulas and success tests, on rapier physics (docs/physics.md, docs/differences.md). A module
+    (``module="reach"`` or ``"pull-lever"``) is one stage of the task as its own environment with its own start,
+    reward and success test (docs/rewards.md).
+
+    ## Action Space
+
+    ``Box(-1, 1, (4,), float32)``; values outside [-1, 1] are clipped, NaN/inf or a wrong shape raise ``InvalidAction``.
+
+    | index | action | unit |
+    |---|---|---|
+    | 0, 1, 2 | hand displacement target Δx, Δy, Δz | 1/100 m per env step at ±1 (the mocap moves 1 cm) |
+    | 3 | gripper effort: +1 closes, -1 opens | torque command, unitless |
+
+    ## Observation Space
+
+    ``Box(low, high, (39,), float32)``; the declared bounds contain every observation.
+
+    | index | observation | unit |
+    |---|---|---|
+    | 0, 1, 2 | hand (tool centre point) position x, y, z | m |
+    | 3 | gripper opening, 0 closed to 1 open | unitless |
+    | 4, 5, 6 | object point: the drawer handle or the window handle | m |
+    | 7, 8, 9, 10 | object orientation quaternion (w, x, y, z) | unitless |
+    | 11-17 | zeros (Meta-World's second-object slot) | - |
+    | 18-35 | indices 0-17 of the previous step | as above |
+    | 36, 37, 38 | goal position (zeros with ``goal_observable=False``) | m |
+
+    ## Rewards
+
+    ``reward_mode="metaworld"``: Meta-World v3's reward of the task, in [0, 10] (drawer-open 5 (R_cage + R_open);
+    drawer-close 10 at success else 10·H(R_reach, R_place); the windows 10·H(R_reach, R_place), H the Hamacher
+    product); for a module, the module's dense reward (reach: [0, 2]). ``"modular"``: the staged reach-then-pull
+    reward of the whole task, in [0, 10]. Every formula is in docs/rewards.md.
+
+    ## Starting State
+
+    ``reset(seed=S)`` draws the task vector (the drawer or window position) uniformly from Meta-World's box for the
+    task with the env's own generator, seeded by S, and places the hand at Meta-World's ``hand_init_pos``; a module
+    starts where the previous stage ends. ``set_task_vector`` fixes the vector for the following resets.
+
+    ## Episode End
+
+    Truncation after ``max_episode_steps`` and ``horizon`` env steps (both 500, Meta-World's ``max_path_length``);
+    with ``terminate_on_success`` the episode terminates at the first success. ``info["success"]`` is Meta-World's
+    success test (1.0 or 0.0).
+
+    ## Arguments
+
+    ``gymnasium.make("RapierWorld/<task>-v0", **kwargs)``:
+
+    | argument | default | meaning |
+    |---|---|---|
+    | ``module`` | None | None for the whole task, ``"reach"`` or ``"pull-lever"`` |
+    | ``reward_mode`` | ``"metaworld"`` | ``"metaworld"`` or ``"modular"`` (above) |
+    | ``terminate_on_success`` | False | terminate at the first success |
+    | ``render_mode`` | None | None or ``"rgb_array"`` |
+    | ``width``, ``height`` | 480 | render size in pixels |
+    | ``goal_observable`` | True | put the goal in obs[36:39] (Meta-World's MT1 does) |
+    | ``max_episode_steps`` | 500 | Gymnasium's TimeLimit: truncation after this many env steps |
+    | ``horizon`` | 500 | the Rust env's episode length (a step past it raises ``EpisodeOver``) |
+
+    To change the episode length under ``gymnasium.make`` pass both ``max_episode_steps`` and ``horizon``:
+    ``gymnasium.make`` does not hand ``max_episode_steps`` to the environment. The vector entry point does, and
+    there ``max_episode_steps`` is the one setting.
+
+    ## Version History
+
+    * v0: the four Meta-World v3 tasks and their reach and pull-lever modules on rapier.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS}
@@ -68,7 +126,7 @@ class RapierWorldEnv(gym.Env):
         reward_mode: str = "metaworld",
         terminate_on_success: bool = False,
         render_mode: str | None = None,
-        horizon: int = 500,
+        horizon: int = MAX_EPISODE_STEPS,
         width: int = DEFAULT_RENDER_SIZE,
         height: int = DEFAULT_RENDER_SIZE,
         goal_observable: bool = True,
@@ -113,7 +171,7 @@ class RapierWorldEnv(gym.Env):
     # Read-only views of the Rust state, for analysis and tests.
     @property
     def task_vector(self) -> tuple[float, float, float] | None:
-        """The current episode's task vector (object position etc.; spec section 3)."""
+        """The current episode's task vector (the drawer or window position)."""
         v = self._env.task_vector
         return None if v is None else tuple(v)
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import gymnasium.error
 
-from . import _native
+# The Rust core raises these classes by name (pyo3::import_exception! in bindings/src/lib.rs).
 
 
 class RapierWorldError(gymnasium.error.Error):
@@ -57,25 +57,3 @@ class PhysicsDiverged(RapierWorldError, RuntimeError):
 
 class InternalError(RapierWorldError, RuntimeError):
     """A bug in the Rust core (a caught panic)."""
-
-
-_native._register_errors(
-    {
-        "invalid_action": InvalidAction,
-        "invalid_argument": InvalidArgument,
-        "reset_needed": ResetNeeded,
-        "episode_over": EpisodeOver,
-        "physics_diverged": PhysicsDiverged,
-        "internal": InternalError,
-    }
-)
-
-__all__ = [
-    "RapierWorldError",
-    "InvalidAction",
-    "InvalidArgument",
-    "ResetNeeded",
-    "EpisodeOver",
-    "PhysicsDiverged",
-    "InternalError",
-]

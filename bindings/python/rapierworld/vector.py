@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
@@ -64,13 +65,12 @@ class RapierWorldVectorEnv(VectorEnv):
             bool(goal_observable),
             0 if num_threads is None else int(num_threads),
         )
-        probe = _native.Env(str(task), None if module is None else str(module), str(reward_mode))
-        self.task = probe.task
-        self.module = probe.module
+        self.task = self._venv.task
+        self.module = self._venv.module
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.width, self.height = int(width), int(height)
-        low, high = probe.observation_bounds()
+        low, high = self._venv.observation_bounds()
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)

@@ -23,7 +23,7 @@ import warnings
 
 import numpy as np
 
-from .schema import CSV_COLUMNS, EVAL_SEED, MT1_TASKS, atomic_write, fmt
+from .schema import CSV_COLUMNS, EVAL_SEED, MT1_TASKS, atomic_write, fmt, net_arch
 
 METAWORLD_MISSING = ("the sb3-mujoco agent trains on MuJoCo Meta-World, which is not installed: "
                      "pip install \"./bindings[fidelity]\" (or pip install metaworld)")
@@ -113,7 +113,7 @@ STATE = "sb3_state.json"  # the resume marker: written after the checkpoint it n
 def _metrics_until(path: pathlib.Path, step: int) -> float:
     """Cuts metrics.csv back to the rows up to ``step`` (a resume); returns the last kept row's wall_s."""
     with open(path, newline="") as f:
-        rows = [r for r in csv.reader(f)][1:]
+        rows = list(csv.reader(f))[1:]
     keep = [r for r in rows if int(r[0]) <= step]
     text = io.StringIO(newline="")
     csv.writer(text).writerows([CSV_COLUMNS, *keep])
@@ -192,7 +192,7 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
                     learning_starts=sac["learning_starts"], batch_size=sac["batch_size"], tau=sac["tau"],
                     gamma=sac["gamma"], train_freq=sac["train_freq"], gradient_steps=sac["gradient_steps"],
                     ent_coef="auto", target_update_interval=sac["target_update_interval"], target_entropy="auto",
-                    policy_kwargs=dict(net_arch=[sac["hidden"]] * sac["layers"]), seed=seed, device="cpu", verbose=0)
+                    policy_kwargs=dict(net_arch=list(net_arch(sac))), seed=seed, device="cpu", verbose=0)
     try:
         model.learn(total_timesteps=steps - state["step"], callback=Log(), reset_num_timesteps=not resume)
     finally:

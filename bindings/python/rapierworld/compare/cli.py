@@ -9,8 +9,8 @@ import pathlib
 import sys
 
 from . import report
-from .presets import PRESETS, cost_lines, preset, validate
 from .distributed import require_ray
+from .presets import PRESETS, cost_lines, preset, validate
 from .runner import run_all
 from .schema import AGENTS, ENTRIES, PROTOCOLS
 

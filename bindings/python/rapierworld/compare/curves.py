@@ -78,7 +78,7 @@ def load(out: pathlib.Path) -> list[Run]:
         tasks = rec["tasks"] if d.parent.parent.name == SEQUENCE_DIR else [d.parent.parent.name]
         outputs = {}
         if (d / "evaluations.json").exists():
-            outputs = {k: v for k, v in json.loads((d / "evaluations.json").read_text())}
+            outputs = dict(json.loads((d / "evaluations.json").read_text()))
         runs.append(Run(agent=d.parent.name, seed=int(d.name[4:]), tasks=tasks, steps=int(rec["steps"]), rows=rows,
                         wall_s=float(rec.get("wall_s") or num(rows[-1]["wall_s"])), dir=d, outputs=outputs))
     return runs

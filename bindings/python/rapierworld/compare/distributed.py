@@ -246,8 +246,9 @@ class _Progress:
 def run_ray(todo: list[dict], out: pathlib.Path, address: str | None, threads: int, log=print) -> int:
     """Runs ``todo`` (runner.plan's jobs) as Ray tasks; returns the number of failed runs."""
     ray = require_ray()
-    import rapierworld
     from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+    import rapierworld
 
     from .runner import complete_record
 

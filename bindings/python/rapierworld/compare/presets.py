@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import json
 
-from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS
+from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS, net_arch, shape_label
 
 ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier"]
-SMALL = dict(hidden=64, layers=2)
+SMALL = dict(net_arch=[64, 64])
 # The fidelity preset's budgets, from its pilot (docs/fidelity.md, "Protocol"; raw data in
 # docs/data/pilot/fidelity-budget, seed 100): stable-baselines3 SAC 2 x 64 on MuJoCo's MT1 first reaches 100 % success
 # on window-open at 95 000 env steps (learning rate 3e-4; 1e-3 is no faster: 90 % at 90 000), and drawer-close at
@@ -33,7 +33,7 @@ PRESETS: dict[str, dict] = {
                  eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
     # the single-task study of docs/results.md (drawer-open, stable-baselines3's networks)
     "quick": dict(protocol="single", tasks=["drawer-open"], agents=["sb3", "sac", "hasac"], seeds=3, steps=20_000,
-                  eval_every=2500, eval_episodes=10, sac=dict(hidden=256, layers=2, learning_starts=1000)),
+                  eval_every=2500, eval_episodes=10, sac=dict(net_arch=[256, 256], learning_starts=1000)),
     # the paper's protocol at a budget this machine runs in about 75 minutes with 2 jobs (docs/results.md); module
     # fractions from the pilot of docs/hasac.md: reach is the slowest module, so it gets the most
     "sequence-quick": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=3, steps=60_000,
@@ -50,20 +50,20 @@ PRESETS: dict[str, dict] = {
                            sac=dict(SMALL, learning_starts=100, batch_size=64)),
     # the paper-scale study: the paper's networks, 5 seeds (docs/distributed.md for a cluster)
     "paper": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=5, steps=500_000,
-                  eval_every=10_000, eval_episodes=10, sac=dict(hidden=256, layers=3, learning_starts=10_000),
+                  eval_every=10_000, eval_episodes=10, sac=dict(net_arch=[256, 256, 256], learning_starts=10_000),
                   hasac=dict(reach_fraction=0.2, pull_fraction=0.2)),
 }
 
 # Training env steps/s of one run with one thread on this project's 2-core machine while another job runs beside it
-# (evaluations included), per engine and network shape (layers, hidden), for the cost estimate printed before a
+# (evaluations included), per engine and network shape (net_arch), for the cost estimate printed before a
 # study starts. 2 x 64: the sequence-quick study of 2026-12-14 (docs/results.md: per-run env steps/s);
 # 2 x 256: the quick study (docs/results.md); 3 x 256: make bench-train's ratios applied to the 2 x 256 rates.
 # the sb3 arm on MuJoCo Meta-World (sb3-mujoco): MuJoCo's step is slower than rapier's, the learner the same
 RATES = {
-    ("sac", 2, 64): 1180.0, ("hasac", 2, 64): 816.0, ("sb3", 2, 64): 160.0,
-    ("sac", 2, 256): 179.0, ("hasac", 2, 256): 128.0, ("sb3", 2, 256): 73.0,
-    ("sac", 3, 256): 100.0, ("hasac", 3, 256): 70.0, ("sb3", 3, 256): 45.0,
-    ("sb3-mujoco", 2, 64): SB3_MUJOCO_RATE,
+    ("sac", (64, 64)): 1180.0, ("hasac", (64, 64)): 816.0, ("sb3", (64, 64)): 160.0,
+    ("sac", (256, 256)): 179.0, ("hasac", (256, 256)): 128.0, ("sb3", (256, 256)): 73.0,
+    ("sac", (256, 256, 256)): 100.0, ("hasac", (256, 256, 256)): 70.0, ("sb3", (256, 256, 256)): 45.0,
+    ("sb3-mujoco", (64, 64)): SB3_MUJOCO_RATE,
 }
 
 
@@ -111,8 +111,8 @@ def hasac_overrides(agent: str, hasac: dict) -> dict:
 
 def rate(agent: str, sac: dict) -> float:
     """Measured env steps/s of one run of ``agent`` (its own entry, else its engine's) with ``sac``'s networks."""
-    shape = (sac.get("layers", 2), sac.get("hidden", 256))
-    return RATES.get((agent, *shape)) or RATES.get((AGENT_KINDS[agent].engine, *shape), 50.0)
+    shape = net_arch(sac)
+    return RATES.get((agent, shape)) or RATES.get((AGENT_KINDS[agent].engine, shape), 50.0)
 
 
 def estimate_hours(cfg: dict, jobs: int, todo: list[dict]) -> float:
@@ -145,7 +145,7 @@ def cost_lines(name: str, nodes: list[int], cores: int) -> list[str]:
     """A markdown table of a preset's cost: runs and core-hours per agent, and the wall clock on N nodes of C cores."""
     cfg = preset(name)
     runs = run_hours(cfg)
-    shape = f"{cfg['sac'].get('layers', 2)} x {cfg['sac'].get('hidden', 256)}"
+    shape = shape_label(cfg["sac"])
     lines = [f"{name}: {cfg['protocol']} protocol, {len(cfg['tasks'])} task(s), {cfg['seeds']} seeds, networks {shape}",
              "", "| agent | runs | env steps/s per run (measured) | core-hours |", "|---|---|---|---|"]
     for agent in cfg["agents"]:

@@ -97,7 +97,8 @@ def one_run(job: dict) -> dict:
 
     sac = agents.sac_config("sb3", **job["sac"])
     record = dict(agent=job["agent"], task=job["task"] or "all", tasks=job["tasks"], seed=job["seed"],
-                  simulator=job["simulator"], entry=job["entry"], steps=job["steps"], eval_every=job["eval_every"], eval_episodes=job["eval_episodes"], sac=sac,
+                  simulator=job["simulator"], entry=job["entry"], steps=job["steps"], eval_every=job["eval_every"],
+                  eval_episodes=job["eval_episodes"], sac=sac,
                   threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False,
                   backend=job.get("backend", "local"))
     hasac = None

@@ -81,3 +81,21 @@ def num(s: str) -> float:
 def fmt(x: float | None) -> str:
     """A CSV number: empty for missing or non-finite values."""
     return "" if x is None or (isinstance(x, float) and not math.isfinite(x)) else repr(float(x))
+
+
+def net_arch(sac: dict) -> tuple[int, ...]:
+    """The hidden-layer widths of a SAC config: its ``net_arch``, or ``[hidden] * layers`` in results written
+    before net_arch existed (so that every committed study still reports); stable-baselines3's [256, 256] if
+    neither is given."""
+    if "net_arch" in sac:
+        return tuple(int(w) for w in sac["net_arch"])
+    if "hidden" in sac or "layers" in sac:
+        return (int(sac.get("hidden", 256)),) * int(sac.get("layers", 2))
+    return (256, 256)
+
+
+def shape_label(sac: dict) -> str:
+    """A SAC config's networks for tables: "2 x 64", "400-300"."""
+    arch = net_arch(sac)
+    return f"{len(arch)} x {arch[0]}" if len(set(arch)) == 1 else "-".join(map(str, arch))
+

@@ -1,0 +1,127 @@
+//! Where every parameter of an MLP lives in its flat parameter vector, and how it is initialised.
+//!
+//! One [`Layout`] is the single definition of a network: the passes ([`super::mlp`]) read weights
+//! through it, checkpoints store the flat vector in its order, and [`Layout::init`] draws the
+//! initial values. Order: for every dense layer the weight `[out, in]` row-major, then the bias;
+//! trunk layers first, then the heads (the order of PyTorch's `state_dict` for the same modules, and
+//! of dfdx's visiting order, so checkpoints written before the runtime layout load unchanged).
+
+use rapierworld_env::rng::Rng;
+use rapierworld_env::{ACT_DIM, OBS_DIM};
+
+/// Input width of the critic: action and observation concatenated, (a, s).
+pub const CRITIC_IN: usize = OBS_DIM + ACT_DIM;
+
+/// Where one dense layer lives in a flat parameter vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dense {
+    /// Offset of the weight `[out, in]`, row-major.
+    pub w: usize,
+    /// Offset of the bias `[out]`.
+    pub b: usize,
+    pub inp: usize,
+    pub out: usize,
+}
+
+/// An MLP: ReLU trunk layers of the widths of `net_arch`, then linear heads that all read the last
+/// trunk layer.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Layout {
+    pub input: usize,
+    pub trunk: Vec<Dense>,
+    pub heads: Vec<Dense>,
+    /// Number of parameters.
+    pub len: usize,
+}
+
+impl Layout {
+    /// `input` columns, ReLU layers of `widths` (at least one), then one linear head per entry of `heads`.
+    pub fn new(input: usize, widths: &[usize], heads: &[usize]) -> Self {
+        assert!(!widths.is_empty(), "an MLP needs a hidden layer");
+        let mut off = 0;
+        let mut dense = |inp: usize, out: usize| {
+            let d = Dense { w: off, b: off + inp * out, inp, out };
+            off += inp * out + out;
+            d
+        };
+        let mut inp = input;
+        let trunk = widths
+            .iter()
+            .map(|&w| {
+                let d = dense(inp, w);
+                inp = w;
+                d
+            })
+            .collect();
+        let heads = heads.iter().map(|&o| dense(inp, o)).collect();
+        Self { input, trunk, heads, len: off }
+    }
+
+    /// The actor: observation in, heads μ and log σ (each `ACT_DIM` wide).
+    pub fn actor(net_arch: &[usize]) -> Self {
+        Self::new(OBS_DIM, net_arch, &[ACT_DIM, ACT_DIM])
+    }
+
+    /// The critic: (a, s) in, one value out.
+    pub fn critic(net_arch: &[usize]) -> Self {
+        Self::new(CRITIC_IN, net_arch, &[1])
+    }
+
+    /// Width of the last trunk layer (what the heads read).
+    pub fn last_width(&self) -> usize {
+        self.trunk.last().map_or(self.input, |d| d.out)
+    }
+
+    /// The widest trunk layer (the size of the backward pass's scratch rows).
+    pub fn max_width(&self) -> usize {
+        self.trunk.iter().map(|d| d.out).max().unwrap_or(0)
+    }
+
+    /// Fresh parameters as PyTorch's `nn.Linear` initialises them: weights and biases of a layer with
+    /// `fan_in` inputs uniform in [−1/√fan_in, 1/√fan_in] (`kaiming_uniform_(a=√5)` for the weight).
+    /// Drawn from `rng` in layout order, so a network's initial values depend on its own stream only.
+    pub fn init(&self, rng: &mut Rng) -> Vec<f32> {
+        let mut p = vec![0.0f32; self.len];
+        for d in self.trunk.iter().chain(&self.heads) {
+            let bound = 1.0 / (d.inp as f64).sqrt();
+            for v in &mut p[d.w..d.b + d.out] {
+                *v = (bound * (2.0 * rng.next_f64() - 1.0)) as f32;
+            }
+        }
+        p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offsets_are_contiguous_for_any_widths() {
+        let l = Layout::actor(&[400, 300]);
+        assert_eq!(l.trunk[0], Dense { w: 0, b: 39 * 400, inp: 39, out: 400 });
+        assert_eq!(l.trunk[1], Dense { w: 39 * 400 + 400, b: 39 * 400 + 400 + 400 * 300, inp: 400, out: 300 });
+        assert_eq!(l.heads[0].inp, 300);
+        assert_eq!(l.len, 39 * 400 + 400 + 400 * 300 + 300 + 2 * (300 * 4 + 4));
+        assert_eq!(l.heads[1].b + 4, l.len);
+        assert_eq!((l.last_width(), l.max_width()), (300, 400));
+        let c = Layout::critic(&[256, 256, 256]);
+        assert_eq!(c.len, 43 * 256 + 256 + 2 * (256 * 256 + 256) + 256 + 1);
+    }
+
+    #[test]
+    fn init_is_pytorch_uniform_per_layer_and_seeded() {
+        let l = Layout::critic(&[64, 16]);
+        let p = l.init(&mut Rng::seed_from_u64(7));
+        assert_eq!(p, l.init(&mut Rng::seed_from_u64(7)), "same stream, same weights");
+        assert_ne!(p, l.init(&mut Rng::seed_from_u64(8)));
+        for d in l.trunk.iter().chain(&l.heads) {
+            let bound = 1.0 / (d.inp as f32).sqrt();
+            let layer = &p[d.w..d.b + d.out];
+            assert!(layer.iter().all(|v| v.abs() <= bound), "inside ±1/√fan_in");
+            // a uniform sample spans its interval: the largest |value| of 64+ draws is near the bound
+            let widest = layer.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+            assert!(widest > 0.8 * bound, "layer of fan_in {}: widest {widest} vs bound {bound}", d.inp);
+        }
+    }
+}

@@ -1,0 +1,16 @@
+//! The numerical layer under the agents: network layouts and their initialisation, the fused MLP
+//! passes, Adam, and the squashed Gaussian. Nothing here knows about SAC.
+
+mod adam;
+mod gaussian;
+mod kernels;
+mod layout;
+mod mlp;
+
+pub use adam::{Adam, ScalarAdam};
+pub use gaussian::{act, fill_normal, squash, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS};
+pub use kernels::{add_assign, pair, polyak};
+#[cfg(test)]
+pub use layout::Dense;
+pub use layout::Layout;
+pub use mlp::{backward, forward, Acts, Scratch};

@@ -1,0 +1,92 @@
+//! The `Agent` and `Policy` traits the runner programs against, and a trained actor as a policy.
+
+use std::path::Path;
+
+use rapierworld_env::rng::Rng;
+use rapierworld_env::ACT_DIM;
+
+use crate::checkpoint::{Header, Loaded};
+use crate::error::AgentError;
+use crate::nn::{self, Acts, Layout};
+use crate::replay::Transition;
+
+/// Anything that maps observations to actions.
+pub trait Policy: Send {
+    /// An action for `obs`: the mean action if `deterministic`, a sample otherwise.
+    fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM];
+}
+
+/// What one gradient step measured.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct UpdateStats {
+    pub critic_loss: f64,
+    pub actor_loss: f64,
+    pub ent_coef: f64,
+    pub hyper_loss: Option<f64>,
+}
+
+/// A learning agent: acts, observes transitions, updates itself, saves checkpoints.
+pub trait Agent: Policy {
+    /// The action to explore with (random during warm-up, a policy sample afterwards).
+    fn explore(&mut self, obs: &[f32]) -> [f32; ACT_DIM];
+    /// Stores a transition; runs the gradient steps that are due. `Err` names a non-finite quantity.
+    fn observe(&mut self, t: &Transition<'_>) -> Result<Option<UpdateStats>, String>;
+    /// Env steps observed so far.
+    fn num_timesteps(&self) -> u64;
+    /// Gradient steps taken so far.
+    fn updates(&self) -> u64;
+    /// Writes a checkpoint (atomically) with `header`'s bookkeeping.
+    fn save(&self, path: &Path, header: &Header) -> Result<(), AgentError>;
+    /// The agent's current entropy coefficient α.
+    fn ent_coef(&self) -> f64;
+    /// HASAC: the hyper-actor attached to this agent, as a policy.
+    fn hyper_policy(&mut self) -> Option<&mut dyn Policy> {
+        None
+    }
+    /// Env steps taken with uniform random actions so far.
+    fn random_steps(&self) -> u64 {
+        0
+    }
+    /// Gradient steps that updated the critics alone so far (critic warm-up).
+    fn critic_only_updates(&self) -> u64 {
+        0
+    }
+}
+
+/// A trained actor used for evaluation, with its own noise stream.
+pub struct ActorPolicy {
+    layout: Layout,
+    params: Vec<f32>,
+    rng: Rng,
+    acts: Acts,
+}
+
+impl ActorPolicy {
+    /// The policy of the actor `params` of `net_arch`; `seed` seeds its action noise.
+    pub fn new(net_arch: &[usize], params: Vec<f32>, seed: u64) -> Result<Self, AgentError> {
+        let layout = Layout::actor(net_arch);
+        if params.len() != layout.len {
+            return Err(AgentError::Config(format!(
+                "an actor of net_arch {net_arch:?} has {} parameters, got {}",
+                layout.len,
+                params.len()
+            )));
+        }
+        Ok(Self { layout, params, rng: Rng::seed_from_u64(seed), acts: Acts::default() })
+    }
+}
+
+impl Policy for ActorPolicy {
+    fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
+        nn::act(&self.layout, &self.params, obs, deterministic, &mut self.rng, &mut self.acts)
+    }
+}
+
+/// The actor of any checkpoint as a policy for evaluation; `seed` seeds its action noise.
+pub fn load_policy(path: &Path, seed: u64) -> Result<(Box<dyn Policy>, Header), AgentError> {
+    let ck = Loaded::read(path)?;
+    let arch = &ck.header.config.net_arch;
+    let params = ck.f32s_of_len("actor", Layout::actor(arch).len)?;
+    let policy = ActorPolicy::new(arch, params, seed)?;
+    Ok((Box::new(policy), ck.header))
+}

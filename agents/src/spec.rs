@@ -1,0 +1,98 @@
+//! What a training run is asked to do ([`TrainSpec`]) and what it reports ([`Summary`]).
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{Algorithm, EliteConfig, HasacConfig, SacConfig};
+use crate::error::AgentError;
+use crate::metrics::CurveMetrics;
+use crate::runner::{EvalResult, PhaseReport};
+
+/// What `train` is asked to do.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TrainSpec {
+    pub agent: Algorithm,
+    /// A task name, or for HASAC "all" (its task sequence).
+    pub task: String,
+    pub module: Option<String>,
+    /// Env-step budget (HASAC: per task, modules included).
+    pub steps: u64,
+    pub seed: u64,
+    pub out: PathBuf,
+    pub preset: Option<String>,
+    pub eval_every: u64,
+    pub eval_episodes: usize,
+    pub checkpoint_every: u64,
+    pub resume: bool,
+    pub progress: bool,
+    /// Overrides of the SAC config (e.g. smaller networks for tests).
+    pub sac: Option<SacConfig>,
+    /// HASAC's curriculum overrides.
+    pub hasac: Option<HasacConfig>,
+    /// SAC only: replay with HASAC's elite buffer D_e (the "SAC + elite replay" ablation).
+    #[serde(default)]
+    pub elite: Option<EliteConfig>,
+    /// Success rate at which `time_to_threshold` is measured.
+    pub success_threshold: f64,
+}
+
+impl TrainSpec {
+    pub fn new(agent: Algorithm, task: &str, steps: u64, seed: u64, out: impl Into<PathBuf>) -> Self {
+        Self {
+            agent,
+            task: task.into(),
+            module: None,
+            steps,
+            seed,
+            out: out.into(),
+            preset: None,
+            eval_every: 5000,
+            eval_episodes: 10,
+            checkpoint_every: 10_000,
+            resume: false,
+            progress: false,
+            sac: None,
+            hasac: None,
+            elite: None,
+            success_threshold: 0.9,
+        }
+    }
+
+    pub fn sac_config(&self) -> Result<SacConfig, AgentError> {
+        let cfg = match (&self.sac, &self.preset) {
+            (Some(c), _) => c.clone(),
+            (None, Some(p)) => SacConfig::preset(p)?,
+            (None, None) => SacConfig::default(),
+        };
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    pub fn validate(&self) -> Result<(), AgentError> {
+        if self.steps == 0 || self.eval_every == 0 || self.eval_episodes == 0 || self.checkpoint_every == 0 {
+            return Err(AgentError::Config("steps, eval_every, eval_episodes and checkpoint_every must be positive".into()));
+        }
+        Ok(())
+    }
+}
+
+/// Result of a whole run, written to summary.json.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Summary {
+    pub agent: Algorithm,
+    pub task: String,
+    pub module: Option<String>,
+    pub seed: u64,
+    pub env_steps: u64,
+    pub wall_s: f64,
+    pub train_steps_per_s: f64,
+    pub success: CurveMetrics,
+    pub eval_return: CurveMetrics,
+    pub final_eval: EvalResult,
+    pub phases: Vec<PhaseReport>,
+    /// HASAC: evaluations of every output policy (name → result).
+    pub outputs: Vec<(String, EvalResult)>,
+    pub config: serde_json::Value,
+    pub version: String,
+}
