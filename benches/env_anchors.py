@@ -2,10 +2,10 @@
 MetaWorld v3, in one run on this machine. Prints a table of medians and ratios (markdown, for docs/benchmarks.md).
 
     make bench-anchors          # or:
-    python benches/env_anchors.py --rust target/release/examples/speed
+    python benches/env_anchors.py --rust target/dist/examples/speed
 
-Protocol (spec section 7.2): process pinned to one core, 2000 steps of pre-sampled uniform random actions after an
-untimed first reset, automatic resets every 500 steps inside the timed loop, median of 5 runs.
+Protocol (docs/metaworld.md, Speed protocol): process pinned to one core, 2000 steps of pre-sampled uniform random
+actions after an untimed first reset, automatic resets every 500 steps inside the timed loop, median of 5 runs.
 """
 import argparse
 import json

@@ -5,9 +5,9 @@ ratios (for docs/benchmarks.md).
     make bench-python           # or, in a venv with rapierworld, metaworld and envpool installed:
     python benches/python_anchors.py
 
-Single envs (spec 7.2 protocol): the process pinned to one core, 2000 steps of pre-sampled uniform random actions after
-an untimed first reset, a reset every 500 steps inside the timed loop, median of 5 runs. Meta-World and RapierWorld
-both go through `gymnasium.make` (so through the same Gymnasium wrappers: TimeLimit, OrderEnforcing,
+Single envs (docs/metaworld.md, Speed protocol): the process pinned to one core, 2000 steps of pre-sampled uniform
+random actions after an untimed first reset, a reset every 500 steps inside the timed loop, median of 5 runs.
+Meta-World and RapierWorld both go through `gymnasium.make` (so through the same Gymnasium wrappers: TimeLimit, OrderEnforcing,
 PassiveEnvChecker). Vector envs: both cores, 16 envs, 500 batches of random actions with autoreset, median of 5 runs;
 envpool with num_threads=2 is the anchor there.
 """

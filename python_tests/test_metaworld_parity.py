@@ -15,7 +15,7 @@ metaworld = pytest.importorskip("metaworld", reason="metaworld is part of the te
 
 def metaworld_mt1(task: str, seed: int):
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # Meta-World's own out-of-bounds observation warnings (spec 9.1)
+        warnings.simplefilter("ignore")  # Meta-World's own out-of-bounds observation warnings (docs/metaworld.md, Observation)
         env = gym.make("Meta-World/MT1", env_name=f"{task}-v3", seed=seed, disable_env_checker=True)
     w = env
     while not hasattr(w, "tasks"):

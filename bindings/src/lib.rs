@@ -10,10 +10,10 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyType};
+use pyo3::types::PyDict;
 use pyo3::{intern, IntoPyObjectExt};
 
 use rapierworld_env::error::panic_to_error;
@@ -188,6 +188,9 @@ fn f32_rows<'py>(py: Python<'py>, data: &[f32], cols: usize) -> PyResult<Bound<'
     PyArray1::from_slice(py, data).reshape(vec![data.len() / cols, cols])
 }
 
+/// (low, high) of an observation space.
+type Bounds<'py> = (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>);
+
 // ---------------------------------------------------------------------------------------------
 // Single environment
 
@@ -252,7 +255,7 @@ impl PyEnv {
     }
 
     /// (low, high) of the observation space, float32 arrays of length 39.
-    fn observation_bounds<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>) {
+    fn observation_bounds<'py>(&self, py: Python<'py>) -> Bounds<'py> {
         let s = self.env.observation_space();
         (PyArray1::from_slice(py, &s.low), PyArray1::from_slice(py, &s.high))
     }
@@ -349,7 +352,7 @@ impl PyVecEnv {
 
     /// (low, high) of one sub-env's observation space, float32 arrays of length 39 (from sub-env 0:
     /// every sub-env has the same configuration).
-    fn observation_bounds<'py>(&mut self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+    fn observation_bounds<'py>(&mut self, py: Python<'py>) -> PyResult<Bounds<'py>> {
         guarded(|| {
             let s = self.venv.with_env(0, |e| e.observation_space().clone()).map_err(env_err)?;
             Ok((PyArray1::from_slice(py, &s.low), PyArray1::from_slice(py, &s.high)))

@@ -3,7 +3,7 @@
 use crate::config::Module;
 use crate::error::EnvError;
 
-/// Observation length (Meta-World layout, spec 2.1).
+/// Observation length (Meta-World layout, docs/metaworld.md, Observation).
 pub const OBS_DIM: usize = 39;
 /// Action length: (Δx, Δy, Δz, gripper effort).
 pub const ACT_DIM: usize = 4;

@@ -1,4 +1,4 @@
-//! Meta-World MT1 task vectors (spec section 6, Appendix A): the 50 task vectors that
+//! Meta-World MT1 task vectors (docs/metaworld.md, MT1): the 50 task vectors that
 //! `gymnasium.make("Meta-World/MT1", env_name=..., seed=S)` builds, reproduced bit for bit.
 //!
 //! Meta-World reseeds NumPy's legacy global generator (MT19937, `init_genrand(S)`), performs 50
@@ -93,7 +93,7 @@ mod tests {
     }
 
     #[test]
-    fn task_vectors_match_appendix_a() {
+    fn task_vectors_match_metaworlds_seed_0() {
         let d = mt1_task_vectors(Task::DrawerOpen, 0);
         let expect = [0.008977, -0.023312, -0.082574, 0.059832];
         for (i, e) in expect.iter().enumerate() {

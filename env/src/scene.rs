@@ -1,16 +1,16 @@
 //! The rapier world of one episode: table, gripper on a compliant mocap coupling, and the drawer or
-//! window with its sliding part. All Meta-World numbers come from the spec
+//! window with its sliding part. All Meta-World numbers come from docs/metaworld.md
 //! (`shared/reference/metaworld-v3-four-tasks.md`, sections 1.2, 1.3, 5.1, 5.4); docs/physics.md
 //! explains the model and every deviation from MuJoCo.
 
 use rapier3d::prelude::*;
 
-/// Physics timestep of one env step (spec 1.1: 5 × 0.0025 s).
+/// Physics timestep of one env step (docs/metaworld.md, Simulation: 5 × 0.0025 s).
 pub const ENV_DT: f64 = 0.0125;
 
 /// Hand coupling: natural frequency ω (rad/s) of the hand following its mocap target. Chosen so that
 /// the hand lags 3.1 cm at full speed (measured, example `coupling`; MuJoCo: 3.2-4.1 cm) and hangs 4.5 mm below the target at rest
-/// (MuJoCo: 4-5 mm); spec 1.4.
+/// (MuJoCo: 4-5 mm); docs/metaworld.md, Action.
 pub const HAND_OMEGA: f64 = 46.7;
 /// Hand coupling damping ratio ζ (MuJoCo fits: 0.75-1.2).
 pub const HAND_ZETA: f64 = 1.0;
@@ -23,9 +23,9 @@ pub const HAND_DAMPING: f64 = 2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS;
 /// Static sag of the hand below its target under gravity, g / ω² (m).
 pub const HAND_SAG: f64 = 9.81 / (HAND_OMEGA * HAND_OMEGA);
 
-/// Finger slide ranges (spec 1.3): right [0, 0.04], left [-0.03, 0]; + closes the right finger.
+/// Finger slide ranges (docs/metaworld.md, Robot): right [0, 0.04], left [-0.03, 0]; + closes the right finger.
 pub const FINGER_RANGE: [[f64; 2]; 2] = [[0.0, 0.04], [-0.03, 0.0]];
-/// Effective finger inertia: armature 100 + claw 0.0162 kg (spec 1.3).
+/// Effective finger inertia: armature 100 + claw 0.0162 kg (docs/metaworld.md, Robot).
 const FINGER_MASS: f64 = 100.0162;
 /// Finger joint damping, N·s/m.
 const FINGER_DAMPING: f64 = 1000.0;
@@ -39,13 +39,13 @@ const FINGER_LIMIT_C: f64 = 27_600.0;
 /// Finger integration substeps per env step (implicit Euler, 2.5 ms each like MuJoCo's timestep).
 const FINGER_SUBSTEPS: usize = 5;
 
-/// Drawer slide range (spec 5.1) and window slide range (spec 5.4).
+/// Drawer slide range (docs/metaworld.md, Tasks) and window slide range (docs/metaworld.md, Tasks).
 pub const DRAWER_RANGE: [f64; 2] = [-0.16, 0.0];
 pub const WINDOW_RANGE: [f64; 2] = [0.0, 0.2];
 /// Compliant slide limits: beyond its range the slide is pushed back by a spring-damper
 /// (N/m, N·s/m), like MuJoCo's soft limits. MuJoCo's drawer limit lets the scripted drawer-open pull
 /// reach q_d = -0.2026 (≈ 800 N over 4.3 cm); drawer-open success needs q_d ≤ -0.16, i.e. the drawer
-/// at or past its limit (spec 9, item 6). The window is stopped by contacts 1 mm past its limits in
+/// at or past its limit (docs/metaworld.md, Quirks kept or not). The window is stopped by contacts 1 mm past its limits in
 /// MuJoCo (measured 0.2035 / -0.0037), hence a stiffer spring.
 pub const DRAWER_LIMIT_SPRING: (f64, f64) = (30_000.0, 200.0);
 pub const WINDOW_LIMIT_SPRING: (f64, f64) = (300_000.0, 600.0);
@@ -224,7 +224,7 @@ impl Scene {
             b.collision_groups(static_groups).friction(1.0).friction_combine_rule(CoefficientCombineRule::Max)
         };
 
-        // Table top and retaining walls (spec 1.2).
+        // Table top and retaining walls (docs/metaworld.md, Scene).
         let ground = bodies.insert(RigidBodyBuilder::fixed());
         for (c, h) in [
             ([0.0, 0.6, -0.46], [0.7, 0.4, 0.46]),
@@ -239,7 +239,7 @@ impl Scene {
         // Articulated object: static part on the ground body, moving part on its own body.
         let (origin, moving): ([f64; 3], Vec<ColliderBuilder>) = match articulation {
             Articulation::Drawer { p } => {
-                // Spec 5.1: static case (relative to P).
+                // docs/metaworld.md, Tasks: static case (relative to P).
                 for (c, h) in [
                     ([-0.11, 0.0, 0.084], [0.008, 0.1, 0.084]),
                     ([0.11, 0.0, 0.084], [0.008, 0.1, 0.084]),
@@ -267,7 +267,7 @@ impl Scene {
                 (p, parts)
             }
             Articulation::Window { w } => {
-                // Spec 5.4: frame and fixed pane (relative to W).
+                // docs/metaworld.md, Tasks: frame and fixed pane (relative to W).
                 for (c, h) in [
                     ([-0.216, 0.0, 0.0], [0.015, 0.03, 0.181]),
                     ([0.216, 0.0, 0.0], [0.015, 0.03, 0.181]),
@@ -305,9 +305,9 @@ impl Scene {
         };
         let axis = articulation.slide_axis();
         let (mass, damping) = match articulation {
-            // Drawer: 0.38 kg + 0.001 armature, joint damping 2 N·s/m (spec 5.1).
+            // Drawer: 0.38 kg + 0.001 armature, joint damping 2 N·s/m (docs/metaworld.md, Tasks).
             Articulation::Drawer { .. } => (0.381, 2.0),
-            // Window pane: 0.6378 kg + 0.001 armature, damping 2 (spec 5.4).
+            // Window pane: 0.6378 kg + 0.001 armature, damping 2 (docs/metaworld.md, Tasks).
             Articulation::Window { .. } => (0.6388, 2.0),
         };
         let mut start = origin;
@@ -339,7 +339,7 @@ impl Scene {
             .build();
         let object_joint = joints.insert(ground, object, limit, true);
 
-        // Gripper: one dynamic hand body carrying the base and the two fingers (spec 1.3).
+        // Gripper: one dynamic hand body carrying the base and the two fingers (docs/metaworld.md, Robot).
         let hand_body = bodies.insert(
             RigidBodyBuilder::dynamic()
                 .translation(v3(hand))
@@ -527,7 +527,7 @@ mod tests {
 
     #[test]
     fn fingers_match_mujoco_timing() {
-        // Spec 1.3 table: from open, a4 = +1: q_r ≈ 0.0042 after 4 steps, ≈ 0.0147 after 8, settles ≈ 0.0402.
+        // docs/metaworld.md, Robot table: from open, a4 = +1: q_r ≈ 0.0042 after 4 steps, ≈ 0.0147 after 8, settles ≈ 0.0402.
         let mut f = Fingers::open();
         let mut q = vec![];
         for _ in 0..40 {

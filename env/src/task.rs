@@ -1,17 +1,17 @@
 //! Per-task facts: reset sampling box, initial joint state, target, the observed object point and
-//! the success test (spec section 5). Every Meta-World number of a task lives here.
+//! the success test (docs/metaworld.md, Tasks). Every Meta-World number of a task lives here.
 
 use crate::config::Task;
 use crate::scene::Articulation;
 
-/// Mocap box = hand box of all four tasks (spec 1.4).
+/// Mocap box = hand box of all four tasks (docs/metaworld.md, Action).
 pub const MOCAP_LOW: [f64; 3] = [-0.5, 0.40, 0.05];
 pub const MOCAP_HIGH: [f64; 3] = [0.5, 1.0, 0.5];
-/// Hand translation per unit action per env step, m (spec 1.1).
+/// Hand translation per unit action per env step, m (docs/metaworld.md, Simulation).
 pub const ACTION_SCALE: f64 = 0.01;
 
 impl Task {
-    /// `hand_init_pos` (spec 5.0).
+    /// `hand_init_pos` (docs/metaworld.md, Tasks).
     pub fn hand_init(self) -> [f64; 3] {
         if self.is_drawer() {
             [0.0, 0.6, 0.2]
@@ -20,7 +20,7 @@ impl Task {
         }
     }
 
-    /// The random reset box (`obj_low`, `obj_high`) of the task vector (spec 5.0).
+    /// The random reset box (`obj_low`, `obj_high`) of the task vector (docs/metaworld.md, Tasks).
     pub fn task_vector_box(self) -> ([f64; 3], [f64; 3]) {
         match self {
             Task::DrawerOpen | Task::DrawerClose => ([-0.1, 0.9, 0.0], [0.1, 0.9, 0.0]),
@@ -38,7 +38,7 @@ impl Task {
         }
     }
 
-    /// Slide position at reset: q_d = 0 / −0.15, q_w = 0 / 0.2 (spec 5.0).
+    /// Slide position at reset: q_d = 0 / −0.15, q_w = 0 / 0.2 (docs/metaworld.md, Tasks).
     pub fn initial_slide(self) -> f64 {
         match self {
             Task::DrawerOpen | Task::WindowOpen => 0.0,
@@ -47,7 +47,7 @@ impl Task {
         }
     }
 
-    /// The goal G for task vector v (spec 5.0).
+    /// The goal G for task vector v (docs/metaworld.md, Tasks).
     pub fn target(self, v: [f64; 3]) -> [f64; 3] {
         match self {
             Task::DrawerOpen => [v[0], v[1] - 0.36, v[2] + 0.09],
@@ -57,7 +57,7 @@ impl Task {
         }
     }
 
-    /// The observed object point (obs 4-6) for task vector v and slide position q (spec 5.0).
+    /// The observed object point (obs 4-6) for task vector v and slide position q (docs/metaworld.md, Tasks).
     pub fn object_point(self, v: [f64; 3], q: f64) -> [f64; 3] {
         match self {
             Task::DrawerOpen => [v[0], v[1] - 0.17 + q, v[2] + 0.09],
@@ -68,7 +68,7 @@ impl Task {
     }
 
     /// The object quaternion slot (obs 7-10): drawer-open reports the drawer's (1, 0, 0, 0), the
-    /// others (0, 0, 0, 0) (spec 2.1, kept for layout compatibility).
+    /// others (0, 0, 0, 0) (docs/metaworld.md, Observation, kept for layout compatibility).
     pub fn object_quat(self) -> [f64; 4] {
         if self == Task::DrawerOpen {
             [1.0, 0.0, 0.0, 0.0]
@@ -91,7 +91,7 @@ impl Task {
         self.object_point(v, self.initial_slide())
     }
 
-    /// Interval of slide positions in which the task counts as solved (spec 5.0, "success in joint
+    /// Interval of slide positions in which the task counts as solved (docs/metaworld.md, Tasks, "success in joint
     /// terms"), with infinite ends where the test is one-sided.
     pub fn success_interval(self) -> [f64; 2] {
         match self {
@@ -113,7 +113,7 @@ impl Task {
     }
 
     /// Where the hand body must be relative to the object point to work the handle: the pose the
-    /// Meta-World scripted controller reaches before it starts to pull/push (spec 7.1).
+    /// Meta-World scripted controller reaches before it starts to pull/push (docs/metaworld.md, Scripted policies).
     pub fn handle_pose_offset(self) -> [f64; 3] {
         match self {
             Task::DrawerOpen => [0.0, 0.0, -0.02],
@@ -143,8 +143,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn derived_points_match_spec_appendix_a() {
-        // Task 42 of MT1 seed 0 (spec Appendix A, sample reset observations).
+    fn derived_points_match_metaworlds_reset_observations() {
+        // Task 42 of MT1 seed 0 (reset observations read from Meta-World; docs/metaworld.md, Tasks).
         let px = -0.083316;
         let v = [px, 0.9, 0.0];
         let o = Task::DrawerOpen.object_point(v, 0.0);

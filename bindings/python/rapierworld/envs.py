@@ -193,7 +193,7 @@ class RapierWorldMT1Env(RapierWorldEnv):
     """Drop-in for ``gymnasium.make("Meta-World/MT1", env_name=..., seed=S)``.
 
     At construction it builds the same 50 task vectors as Meta-World for the same ``seed``
-    (MT19937, spec section 6; bit-identical). Each ``reset`` draws one task uniformly with
+    (MT19937, docs/metaworld.md, MT1; bit-identical). Each ``reset`` draws one task uniformly with
     replacement from ``np_random`` (PCG64 seeded with ``seed``), as Meta-World's
     RandomTaskSelectWrapper does, so ``seed=0`` gives Meta-World's task sequence 42, 31, 25, ...
     Unlike Meta-World, ``reset(seed=X)`` is honoured: it reseeds the task choice with X.
