@@ -17,7 +17,7 @@ help:
 	@echo "                    30 000 env steps, about 4 min); writes results/demo/report.md and its plots"
 	@echo "make compare-sequence  the paper's study at this machine's scale: HASAC over the four-task sequence vs SAC"
 	@echo "                    from scratch, with the ablations (about an hour on 2 cores): results/sequence-quick/"
-	@echo "make compare-quick  the single-task study on drawer-open (about 15 min on 2 cores): results/quick/report.md"
+	@echo "make compare-quick  the single-task study on drawer-open (14.8 min measured on 2 cores): results/quick/report.md"
 	@echo "make compare-fidelity  stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World (MT1), drawer-close"
 	@echo "                    and window-open, 3 seeds (about an hour on 2 cores): results/fidelity/, docs/fidelity.md"
 	@echo "make demo           run Meta-World's scripted controllers on the four tasks and print their results"

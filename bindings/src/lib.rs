@@ -199,8 +199,6 @@ type Bounds<'py> = (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>);
 struct PyEnv {
     env: RapierWorldEnv,
     action: Vec<f32>,
-    /// Set after an internal error: the episode state is not trusted until the next reset.
-    poisoned: bool,
 }
 
 #[pymethods]
@@ -217,7 +215,7 @@ impl PyEnv {
     ) -> PyResult<Self> {
         guarded(|| {
             let config = make_config(task, module, reward_mode, terminate_on_success, horizon, goal_observable)?;
-            Ok(Self { env: config.build().map_err(env_err)?, action: Vec::with_capacity(ACT_DIM), poisoned: false })
+            Ok(Self { env: config.build().map_err(env_err)?, action: Vec::with_capacity(ACT_DIM) })
         })
     }
 
@@ -226,7 +224,6 @@ impl PyEnv {
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray1<f32>>> {
         guarded(|| {
             let obs = self.env.reset(seed).map_err(env_err)?;
-            self.poisoned = false;
             Ok(PyArray1::from_slice(py, &obs))
         })
     }
@@ -240,16 +237,8 @@ impl PyEnv {
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
         guarded(|| {
             read_f32(action, &[ACT_DIM], "action", &mut self.action)?;
-            if self.poisoned {
-                return Err(raise(Kind::ResetNeeded, "the last step failed with an internal error; call reset()".into()));
-            }
-            let step = match catch_unwind(AssertUnwindSafe(|| self.env.step(&self.action))) {
-                Ok(r) => r.map_err(env_err)?,
-                Err(payload) => {
-                    self.poisoned = true;
-                    return Err(env_err(panic_to_error(payload)));
-                }
-            };
+            // the env crate catches a panic and ends the episode (its state is not trusted)
+            let step = self.env.step_guarded(&self.action).map_err(env_err)?;
             Ok((PyArray1::from_slice(py, &step.obs), step.reward, step.terminated, step.truncated, info_dict(py, &step.info)?))
         })
     }

@@ -76,6 +76,21 @@ impl RapierWorldEnv {
         &self.config
     }
 
+    /// [`Env::step`] with a panic (a bug in this crate) turned into `EnvError::Internal`. The episode
+    /// it happened in is over: its state is not trusted, so every later step says so until `reset`.
+    /// The Python bindings step through this, so no panic crosses into Python.
+    pub fn step_guarded(&mut self, action: &[f32]) -> Result<Step, EnvError> {
+        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.step(action))) {
+            Ok(result) => result,
+            Err(payload) => {
+                if let Some(ep) = self.episode.as_mut() {
+                    ep.over = Some("the last step failed with an internal error; call reset()");
+                }
+                Err(crate::error::panic_to_error(payload))
+            }
+        }
+    }
+
     /// Sets the episode length (env steps before truncation). It applies from the next step on, so
     /// set it between episodes. Gymnasium's `max_episode_steps` reaches the Rust env through this.
     pub fn set_horizon(&mut self, horizon: u32) -> Result<(), EnvError> {

@@ -192,13 +192,33 @@ class RapierWorldEnv(gym.Env):
 class RapierWorldMT1Env(RapierWorldEnv):
     """Drop-in for ``gymnasium.make("Meta-World/MT1", env_name=..., seed=S)``.
 
-    At construction it builds the same 50 task vectors as Meta-World for the same ``seed``
-    (MT19937, docs/metaworld.md, MT1; bit-identical). Each ``reset`` draws one task uniformly with
-    replacement from ``np_random`` (PCG64 seeded with ``seed``), as Meta-World's
-    RandomTaskSelectWrapper does, so ``seed=0`` gives Meta-World's task sequence 42, 31, 25, ...
-    Unlike Meta-World, ``reset(seed=X)`` is honoured: it reseeds the task choice with X.
-    ``reset(options={"task_index": k})`` loads task k instead of drawing one.
-    With ``seed=None`` both the task vectors and the choice are nondeterministic, as in Meta-World.
+    ## Description
+
+    One task of Meta-World's MT1 benchmark: the task of ``env_name`` with 50 fixed task vectors, one of which each
+    reset loads. Action space, observation space (goal observable), rewards and episode end are
+    :class:`RapierWorldEnv`'s.
+
+    ## Starting State
+
+    At construction the env builds the same 50 task vectors as Meta-World for the same ``seed`` (MT19937,
+    docs/metaworld.md, MT1; bit-identical). Each ``reset`` draws one task uniformly with replacement from
+    ``np_random`` (PCG64 seeded with ``seed``), as Meta-World's RandomTaskSelectWrapper does, so ``seed=0`` gives
+    Meta-World's task sequence 42, 31, 25, ... Unlike Meta-World, ``reset(seed=X)`` is honoured: it reseeds the task
+    choice with X. ``reset(options={"task_index": k})`` loads task k instead of drawing one; ``info["task_index"]``
+    says which task the episode runs. With ``seed=None`` both the task vectors and the choice are nondeterministic,
+    as in Meta-World.
+
+    ## Arguments
+
+    | argument | default | meaning |
+    |---|---|---|
+    | ``env_name`` | ``"drawer-open-v3"`` | the task, Meta-World's name (the ``-v3`` suffix is optional) |
+    | ``seed`` | None | the task vectors' and the task choice's seed, an integer in [0, 2³²) |
+    | others | | :class:`RapierWorldEnv`'s (``module``, ``reward_mode``, ``render_mode``, ...) |
+
+    ## Version History
+
+    * v0 (``RapierWorld/MT1``): Meta-World v3's MT1 for the four tasks.
     """
 
     NUM_TASKS = 50

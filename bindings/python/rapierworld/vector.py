@@ -17,19 +17,34 @@ from .errors import InvalidArgument
 
 
 class RapierWorldVectorEnv(VectorEnv):
-    """``num_envs`` copies of one RapierWorld env configuration, stepped in Rust.
+    """``num_envs`` copies of one RapierWorld env configuration, stepped in Rust with the GIL released.
 
-    Built by ``gymnasium.make_vec("RapierWorld/<task>-v0", num_envs=N,
-    vectorization_mode="vector_entry_point")``. Semantics are Gymnasium 1.x's with
-    ``AutoresetMode.NEXT_STEP``: the step after a sub-env terminates or truncates resets it (its
-    action is ignored) and returns its reset observation with reward 0 and both flags False. Results
-    are bit-identical to ``SyncVectorEnv`` over N ``RapierWorldEnv`` with the same seeds
-    (``reset(seed=s)`` seeds sub-env i with s + i), infos included: each info key maps to an array
-    with a boolean ``_key`` mask, and sub-envs being reset have no entries.
+    ## Description
 
-    Extra args (beside RapierWorldEnv's): ``max_episode_steps`` (the horizon, filled in by
-    ``make_vec`` from the registration: 500) and ``num_threads`` (None: one per available core,
-    never more than ``num_envs``).
+    Built by ``gymnasium.make_vec("RapierWorld/<task>-v0", num_envs=N, vectorization_mode="vector_entry_point")``.
+    Each sub-env is a :class:`rapierworld.RapierWorldEnv` (its action and observation tables, rewards and starting
+    state); the spaces are batched: actions ``(N, 4)``, observations ``(N, 39)``.
+
+    ## Episode End
+
+    Gymnasium 1.x's ``AutoresetMode.NEXT_STEP``: the step after a sub-env terminates or truncates resets it (its
+    action is ignored) and returns its reset observation with reward 0 and both flags False. Results are
+    bit-identical to ``SyncVectorEnv`` over N ``RapierWorldEnv`` with the same seeds (``reset(seed=s)`` seeds sub-env
+    i with s + i), infos included: each info key maps to an array with a boolean ``_key`` mask, and sub-envs being
+    reset have no entries.
+
+    ## Arguments
+
+    | argument | default | meaning |
+    |---|---|---|
+    | ``num_envs`` | | number of sub-envs |
+    | ``max_episode_steps`` | 500 | the episode length of every sub-env (``make_vec`` fills it in from the registration) |
+    | ``num_threads`` | None | Rust worker threads: one per available core, never more than ``num_envs`` |
+    | others | | :class:`RapierWorldEnv`'s (``task``, ``module``, ``reward_mode``, ``render_mode``, ...) |
+
+    ## Version History
+
+    * v0: the native vector env of the four tasks and their modules.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS, "autoreset_mode": AutoresetMode.NEXT_STEP}
