@@ -259,3 +259,18 @@ def test_cost_of_a_preset_matches_its_measured_wall_clock():
     assert "| all | 70 |" in p
     hasac_run_h = 4 * 500_000 / 70.0 / 3600
     assert f"| 8 x 16 | {hasac_run_h:.2f} |" in p
+
+
+def test_the_local_backend_prints_progress_while_runs_are_in_flight(tmp_path, monkeypatch):
+    # a line per finished run, and between them a line at a steady interval (30 s; 0.2 s here)
+    from rapierworld.compare import presets, runner
+
+    cfg = presets.preset("smoke")
+    cfg.update(agents=["sac"], seeds=2)
+    monkeypatch.setattr(runner, "PROGRESS_EVERY_S", 0.2)
+    lines = []
+    assert runner.run_all(cfg, tmp_path, 2, log=lines.append) == 0
+    finished = [line for line in lines if line.startswith(("[1/", "[2/")) and "done (" in line]
+    between = [line for line in lines if "running]" in line]
+    assert len(finished) == 2, lines
+    assert between and all("env steps/s" in line and "ETA" in line for line in between), lines

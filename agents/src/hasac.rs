@@ -40,7 +40,8 @@ use crate::nn::Adam;
 use crate::policy::{load_policy, ActorPolicy, Agent, Policy};
 use crate::replay::Replay;
 use crate::runner::{
-    curves, env_config, evaluate, row_eval, run_phase, write_json, EvalResult, Phase, PhaseConfig, PhaseReport, EVAL_SEED,
+    curves, env_config, evaluate, row_eval, run_phase, write_json, EvalPolicy, EvalResult, Phase, PhaseConfig, PhaseReport,
+    EVAL_SEED,
 };
 use crate::sac::{load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, HyperActor, Learner, Sac};
 use crate::spec::{Summary, TrainSpec};
@@ -149,11 +150,11 @@ pub fn split_budget(steps: u64, hc: &HasacConfig) -> (u64, u64, u64) {
 /// The policy whose evaluations are "HASAC's curve" in a phase (docs/compare.md): ρ^{M_i} on the
 /// full task in the module stages (without hyper-actors: the module's actor on the full task), the
 /// task actor in the task stage.
-pub fn curve_policy(phase: Phase, hyper_actors: bool) -> &'static str {
+pub fn curve_policy(phase: Phase, hyper_actors: bool) -> EvalPolicy {
     match (phase, hyper_actors) {
-        (Phase::Task, _) => "task_actor",
-        (_, true) => "hyper_actor_module",
-        (_, false) => "module_actor_on_task",
+        (Phase::Task, _) => EvalPolicy::TaskActor,
+        (_, true) => EvalPolicy::HyperActorModule,
+        (_, false) => EvalPolicy::ModuleActorOnTask,
     }
 }
 
@@ -187,8 +188,9 @@ fn transferred_learner(
     l
 }
 
-fn named(policy: &str, r: EvalResult) -> (String, EvalResult) {
-    (policy.to_string(), r)
+/// The name of one of HASAC's output policies on a task in evaluations.json (e.g. `task_actor:drawer-open`).
+fn output_key(role: Role, task: Task) -> String {
+    format!("{}:{}", role.name(), task.name())
 }
 
 fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<Summary, AgentError> {
@@ -260,12 +262,12 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
                 let mut eval = |a: &mut dyn Agent| {
                     let mut out = vec![];
                     if let Some(h) = a.hyper_policy() {
-                        out.push(named("hyper_actor_module", evaluate(&mut eval_env, h, n, EVAL_SEED)?));
+                        out.push((EvalPolicy::HyperActorModule, evaluate(&mut eval_env, h, n, EVAL_SEED)?));
                     }
-                    out.push(named("module_actor_on_task", evaluate(&mut eval_env, a, n, EVAL_SEED)?));
-                    out.push(named("module_actor", evaluate(&mut module_eval_env, a, n, EVAL_SEED)?));
+                    out.push((EvalPolicy::ModuleActorOnTask, evaluate(&mut eval_env, a, n, EVAL_SEED)?));
+                    out.push((EvalPolicy::ModuleActor, evaluate(&mut module_eval_env, a, n, EVAL_SEED)?));
                     if let Some(h) = ht.as_mut() {
-                        out.push(named("hyper_actor_task", evaluate(&mut eval_env, h, n, EVAL_SEED)?));
+                        out.push((EvalPolicy::HyperActorTask, evaluate(&mut eval_env, h, n, EVAL_SEED)?));
                     }
                     Ok(out)
                 };
@@ -314,12 +316,12 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
             let pc = cx.phase_config(task, phase, task_steps, offset, phase_seed);
             let hm = &mut hyper_module;
             let mut eval = |a: &mut dyn Agent| {
-                let mut out = vec![named("task_actor", evaluate(&mut eval_env, a, n, EVAL_SEED)?)];
+                let mut out = vec![(EvalPolicy::TaskActor, evaluate(&mut eval_env, a, n, EVAL_SEED)?)];
                 if let Some(h) = a.hyper_policy() {
-                    out.push(named("hyper_actor_task", evaluate(&mut eval_env, h, n, EVAL_SEED)?));
+                    out.push((EvalPolicy::HyperActorTask, evaluate(&mut eval_env, h, n, EVAL_SEED)?));
                 }
                 if let Some(h) = hm.as_mut() {
-                    out.push(named("hyper_actor_module", evaluate(&mut eval_env, h, n, EVAL_SEED)?));
+                    out.push((EvalPolicy::HyperActorModule, evaluate(&mut eval_env, h, n, EVAL_SEED)?));
                 }
                 Ok(out)
             };
@@ -337,11 +339,11 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
             if let Some(hm) = &hyper_module {
                 let mut pm = ActorPolicy::new(arch, hm.actor.clone(), seed)?;
                 let rm = evaluate(&mut eval_env, &mut pm, n, EVAL_SEED)?;
-                cx.progress.outputs.push((format!("hyper_actor_module:{}", task.name()), rm));
+                cx.progress.outputs.push((output_key(Role::HyperActorModule, task), rm));
             }
             let mut pt = ActorPolicy::new(arch, a.learner.actor.clone(), seed)?;
             let rt = evaluate(&mut eval_env, &mut pt, n, EVAL_SEED)?;
-            cx.progress.outputs.push((format!("task_actor:{}", task.name()), rt));
+            cx.progress.outputs.push((output_key(Role::TaskActor, task), rt));
             cx.finish_phase(task, phase, report)?;
         }
     }
@@ -354,7 +356,7 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
         let mut pt = ActorPolicy::new(arch, ht.actor.clone(), seed)?;
         for &task in tasks {
             let mut env = env_config(task, None).build()?;
-            outputs.push((format!("hyper_actor_task:{}", task.name()), evaluate(&mut env, &mut pt, n, EVAL_SEED)?));
+            outputs.push((output_key(Role::HyperActorTask, task), evaluate(&mut env, &mut pt, n, EVAL_SEED)?));
         }
     }
     write_json(&out.join("evaluations.json"), &outputs)?;
@@ -364,7 +366,7 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
     let last = tasks.last().expect("tasks").name();
     let evals: Vec<(u64, EvalResult)> = rows
         .iter()
-        .filter(|r| r.task == last && r.phase.parse().is_ok_and(|ph| r.policy == curve_policy(ph, hc.hyper_actors)))
+        .filter(|r| r.task == last && r.phase.parse().is_ok_and(|ph| r.policy == curve_policy(ph, hc.hyper_actors).name()))
         .map(row_eval)
         .collect();
     let (succ, ret) = curves(&evals);
@@ -381,7 +383,11 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
         train_steps_per_s: env_steps as f64 / train_s.max(1e-9),
         success: CurveMetrics::of(&succ, spec.success_threshold, None),
         eval_return: CurveMetrics::of(&ret, f64::INFINITY, None),
-        final_eval: outputs.iter().find(|(k, _)| *k == format!("task_actor:{last}")).map(|o| o.1.clone()).unwrap_or_default(),
+        final_eval: outputs
+            .iter()
+            .find(|(k, _)| *k == output_key(Role::TaskActor, *tasks.last().expect("tasks")))
+            .map(|o| o.1.clone())
+            .unwrap_or_default(),
         phases: reports,
         outputs,
         config: serde_json::to_value(hc).map_err(|e| AgentError::Config(e.to_string()))?,
@@ -455,10 +461,10 @@ mod tests {
 
     #[test]
     fn the_curve_policy_of_each_stage() {
-        assert_eq!(curve_policy(Phase::Module(Module::Reach), true), "hyper_actor_module");
-        assert_eq!(curve_policy(Phase::Module(Module::PullLever), false), "module_actor_on_task");
-        assert_eq!(curve_policy(Phase::Task, true), "task_actor");
-        assert_eq!(curve_policy(Phase::Task, false), "task_actor");
+        assert_eq!(curve_policy(Phase::Module(Module::Reach), true), EvalPolicy::HyperActorModule);
+        assert_eq!(curve_policy(Phase::Module(Module::PullLever), false).name(), "module_actor_on_task");
+        assert_eq!(curve_policy(Phase::Task, true), EvalPolicy::TaskActor);
+        assert_eq!(curve_policy(Phase::Task, false), EvalPolicy::TaskActor);
         assert_eq!("module:pull-lever".parse::<Phase>().unwrap(), Phase::Module(Module::PullLever));
         assert_eq!(Phase::Module(Module::Reach).to_string(), "module:reach");
         assert!("modul:reach".parse::<Phase>().is_err());

@@ -34,7 +34,7 @@ pub use metrics::{read_rows, CurveMetrics, MetricsLog, Point, Row, CSV_HEADER};
 pub use nn::{Adam, Layout, ScalarAdam};
 pub use policy::{load_policy, ActorPolicy, Agent, Policy, UpdateStats};
 pub use replay::{Batch, EliteThreshold, Replay, ReplayBuffer, Transition};
-pub use runner::{evaluate, on_pool, run_phase, EvalResult, Evaluations, Phase, PhaseConfig, PhaseReport, EVAL_SEED};
+pub use runner::{evaluate, on_pool, run_phase, EvalPolicy, EvalResult, Evaluations, Phase, PhaseConfig, PhaseReport, EVAL_SEED};
 pub use sac::{init_rng, load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, train_sac, HyperActor, Learner, Sac};
 pub use spec::{Summary, TrainSpec};
 pub use train::train;

@@ -152,8 +152,38 @@ pub struct PhaseReport {
     pub critic_only_updates: u64,
 }
 
-/// The evaluations taken at one evaluation point: (policy name, result), the primary policy first.
-pub type Evaluations = Vec<(String, EvalResult)>;
+/// A policy evaluated at an evaluation point; its name is metrics.csv's `policy` column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EvalPolicy {
+    /// A SAC run's agent.
+    Agent,
+    /// HASAC: a module phase's actor on its own module environment.
+    ModuleActor,
+    /// HASAC: a module phase's actor on the full task.
+    ModuleActorOnTask,
+    /// HASAC: ρ^{M_i} on the full task.
+    HyperActorModule,
+    /// HASAC: ρ^T on the full task.
+    HyperActorTask,
+    /// HASAC: the task stage's actor.
+    TaskActor,
+}
+
+impl EvalPolicy {
+    pub fn name(self) -> &'static str {
+        match self {
+            EvalPolicy::Agent => "agent",
+            EvalPolicy::ModuleActor => "module_actor",
+            EvalPolicy::ModuleActorOnTask => "module_actor_on_task",
+            EvalPolicy::HyperActorModule => "hyper_actor_module",
+            EvalPolicy::HyperActorTask => "hyper_actor_task",
+            EvalPolicy::TaskActor => "task_actor",
+        }
+    }
+}
+
+/// The evaluations taken at one evaluation point: (policy, result), the primary policy first.
+pub type Evaluations = Vec<(EvalPolicy, EvalResult)>;
 
 /// Seconds between progress lines when stderr is not a terminal (a log file, a pipe, CI).
 const PROGRESS_LINE_S: f64 = 10.0;
@@ -267,7 +297,7 @@ pub fn run_phase(
                     agent: cfg.agent.name().into(),
                     task: cfg.task.name().into(),
                     phase: cfg.phase.to_string(),
-                    policy: policy.clone(),
+                    policy: policy.name().into(),
                 })?;
             }
             let primary =

@@ -3,8 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use rapierworld_agents::{
-    evaluate, read_rows, run_phase, train, Agent, AgentError, Algorithm, CheckpointKind, EliteThreshold, HasacConfig, Loaded,
-    MetricsLog, Phase, PhaseConfig, Replay, Role, Sac, SacConfig, TrainSpec, TransferConfig, CSV_HEADER, EVAL_SEED,
+    evaluate, read_rows, run_phase, train, Agent, AgentError, Algorithm, CheckpointKind, EliteThreshold, EvalPolicy, HasacConfig,
+    Loaded, MetricsLog, Phase, PhaseConfig, Replay, Role, Sac, SacConfig, TrainSpec, TransferConfig, CSV_HEADER, EVAL_SEED,
 };
 use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, Obs, RapierWorldEnv, Step, Task};
 
@@ -133,7 +133,7 @@ fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
         progress: false,
         wall_offset: 0.0,
     };
-    let mut eval = |a: &mut dyn Agent| Ok(vec![("agent".to_string(), evaluate(&mut eval_env, a, 1, EVAL_SEED)?)]);
+    let mut eval = |a: &mut dyn Agent| Ok(vec![(EvalPolicy::Agent, evaluate(&mut eval_env, a, 1, EVAL_SEED)?)]);
     let err = run_phase(&mut env, &mut agent, &cfg, &mut log, &header, 0, &mut eval).unwrap_err();
     match &err {
         AgentError::NonFinite { step, what } => {

@@ -9,7 +9,9 @@ use crate::error::AgentError;
 use crate::metrics::{CurveMetrics, MetricsLog};
 use crate::policy::Agent;
 use crate::replay::Replay;
-use crate::runner::{curves, env_config, evaluate, row_eval, run_phase, write_json, EvalResult, Phase, PhaseConfig, EVAL_SEED};
+use crate::runner::{
+    curves, env_config, evaluate, row_eval, run_phase, write_json, EvalPolicy, EvalResult, Phase, PhaseConfig, EVAL_SEED,
+};
 use crate::spec::{Summary, TrainSpec};
 
 /// Trains SAC as `spec` says (`spec.agent` is SAC's).
@@ -89,7 +91,7 @@ fn run(spec: &TrainSpec, cfg: SacConfig, task: Task, module: Option<Module>) -> 
         wall_offset,
     };
     let n_eval = spec.eval_episodes;
-    let mut eval = |a: &mut dyn Agent| Ok(vec![("agent".to_string(), evaluate(&mut eval_env, a, n_eval, EVAL_SEED)?)]);
+    let mut eval = |a: &mut dyn Agent| Ok(vec![(EvalPolicy::Agent, evaluate(&mut eval_env, a, n_eval, EVAL_SEED)?)]);
     let report = run_phase(&mut env, &mut agent, &phase, &mut log, &header, episodes, &mut eval)?;
     save_actor(&agent.learner.actor, &out.join("policy.safetensors"), &{
         let mut h = header.clone();

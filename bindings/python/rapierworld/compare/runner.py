@@ -8,7 +8,7 @@ import os
 import pathlib
 import platform
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 import numpy as np
 
@@ -137,6 +137,10 @@ def budget_text(cfg: dict) -> str:
     return "env steps per run: " + ", ".join(f"{t} {task_steps(cfg, t)}" for t in cfg["tasks"])
 
 
+# Seconds between the progress lines printed while runs are in flight.
+PROGRESS_EVERY_S = 30.0
+
+
 def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, backend: str = "local",
             address: str | None = None, threads: int | None = None) -> int:
     """Runs every incomplete job of the study; prints progress (runs done, env steps/s, ETA). Returns the number of
@@ -162,29 +166,45 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
     remaining = sum(expected_s(j) for j in todo)
     start = time.perf_counter()
     failed, done_steps, done_expected = 0, 0, 0.0
+
+    def rate_and_eta(futures: dict) -> tuple[float, float, float]:
+        """(env steps/s over all jobs, elapsed s, ETA s). The runs still training count with the part they have
+        done (their metrics.csv), so that the ETA is not inflated by the work in flight; the ETA is the expected
+        cost of what is left, scaled by how this study's runs compare with the measured rates."""
+        el = time.perf_counter() - start
+        unfinished = [u for f, u in futures.items() if not f.done()]
+        fractions = [progress_fraction(u, pathlib.Path(u["dir"])) for u in unfinished]
+        flight_steps = sum(u["steps"] * len(u["tasks"]) * x for u, x in zip(unfinished, fractions))
+        flight_expected = sum(expected_s(u) * x for u, x in zip(unfinished, fractions))
+        done_so_far = done_expected + flight_expected
+        eta = max(0.0, (remaining - flight_expected) * el / done_so_far) if done_so_far > 0 else float("nan")
+        return (done_steps + flight_steps) / max(el, 1e-9), el, eta
+
     with ProcessPoolExecutor(max_workers=jobs_in_parallel) as pool:
         futures = {pool.submit(one_run, j): j for j in todo}
-        for n, fut in enumerate(as_completed(futures), 1):
-            j = futures[fut]
-            try:
-                fut.result()
-                status = "done"
-            except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
-                failed += 1
-                status = f"FAILED: {e}"
-            done_steps += j["steps"] * len(j["tasks"])
-            done_expected += expected_s(j)
-            remaining -= expected_s(j)
-            el = time.perf_counter() - start
-            # the runs still training count with the part they have done (their metrics.csv), so that the ETA is
-            # not inflated by the work in flight
-            unfinished = [u for f, u in futures.items() if not f.done()]
-            fractions = [progress_fraction(u, pathlib.Path(u["dir"])) for u in unfinished]
-            flight_steps = sum(u["steps"] * len(u["tasks"]) * x for u, x in zip(unfinished, fractions))
-            flight_expected = sum(expected_s(u) * x for u, x in zip(unfinished, fractions))
-            # ETA: the expected cost of what is left, scaled by how this study's runs compare with the rates
-            eta = (remaining - flight_expected) * el / (done_expected + flight_expected)
-            log(f"[{n}/{len(todo)}] {j['task'] or 'sequence'} {j['agent']} seed {j['seed']}: {status} "
-                f"({(done_steps + flight_steps) / el:.0f} env steps/s over all jobs, elapsed {el / 60:.1f} min, "
-                f"ETA {eta / 60:.1f} min)")
+        pending, n, last_line = set(futures), 0, time.perf_counter()
+        while pending:
+            finished, pending = wait(pending, timeout=PROGRESS_EVERY_S, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                n += 1
+                j = futures[fut]
+                try:
+                    fut.result()
+                    status = "done"
+                except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
+                    failed += 1
+                    status = f"FAILED: {e}"
+                done_steps += j["steps"] * len(j["tasks"])
+                done_expected += expected_s(j)
+                remaining -= expected_s(j)
+                speed, el, eta = rate_and_eta(futures)
+                log(f"[{n}/{len(todo)}] {j['task'] or 'sequence'} {j['agent']} seed {j['seed']}: {status} "
+                    f"({speed:.0f} env steps/s over all jobs, elapsed {el / 60:.1f} min, ETA {eta / 60:.1f} min)")
+                last_line = time.perf_counter()
+            if pending and time.perf_counter() - last_line >= PROGRESS_EVERY_S:
+                # long runs finish rarely: a line at a steady interval in between
+                speed, el, eta = rate_and_eta(futures)
+                log(f"[{n}/{len(todo)} done, {len(pending)} running] {speed:.0f} env steps/s over all jobs, "
+                    f"elapsed {el / 60:.1f} min, ETA {eta / 60:.1f} min")
+                last_line = time.perf_counter()
     return failed
