@@ -94,10 +94,6 @@ impl ReplayBuffer {
         self.len == 0
     }
 
-    pub fn capacity(&self) -> usize {
-        self.capacity
-    }
-
     /// Stores `t`, overwriting the oldest transition once full.
     pub fn push(&mut self, t: &Transition<'_>) {
         let i = self.next;
@@ -110,8 +106,9 @@ impl ReplayBuffer {
         self.len = (self.len + 1).min(self.capacity);
     }
 
-    /// The reward stored at ring slot `i` (for tests and diagnostics).
-    pub fn reward_at(&self, i: usize) -> f32 {
+    /// The reward stored at ring slot `i` (for the tests).
+    #[cfg(test)]
+    fn reward_at(&self, i: usize) -> f32 {
         self.reward[i]
     }
 
@@ -210,7 +207,9 @@ impl Replay {
         self.len() == 0
     }
 
-    pub fn main(&self) -> &ReplayBuffer {
+    /// The plain buffer D (for the tests).
+    #[cfg(test)]
+    fn main(&self) -> &ReplayBuffer {
         &self.main
     }
 

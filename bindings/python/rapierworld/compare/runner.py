@@ -4,6 +4,7 @@ process pool, each in its own directory with run.json; complete runs are skipped
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import pathlib
 import platform
@@ -180,7 +181,10 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
         eta = max(0.0, (remaining - flight_expected) * el / done_so_far) if done_so_far > 0 else float("nan")
         return (done_steps + flight_steps) / max(el, 1e-9), el, eta
 
-    with ProcessPoolExecutor(max_workers=jobs_in_parallel) as pool:
+    # spawned, not forked, workers: a forked child inherits the parent's Rust thread pools without their threads
+    # (rayon's global pool exists once per process) and would block on its first join when the caller has trained
+    # in-process before (python_tests do)
+    with ProcessPoolExecutor(max_workers=jobs_in_parallel, mp_context=multiprocessing.get_context("spawn")) as pool:
         futures = {pool.submit(one_run, j): j for j in todo}
         pending, n, last_line = set(futures), 0, time.perf_counter()
         while pending:
