@@ -40,7 +40,14 @@ fn transition(rng: &mut Rng) -> ([f32; 39], [f32; 4], f32, [f32; 39]) {
     (o, a, rng.next_f64() as f32, o2)
 }
 
+/// One test function: the allocation counter is global, so two tests running on parallel test
+/// threads would count each other's allocations.
 #[test]
+fn allocation_counts() {
+    replay_push_and_sample_allocate_nothing();
+    allocations_per_gradient_step_stay_constant();
+}
+
 fn replay_push_and_sample_allocate_nothing() {
     for mut replay in [Replay::plain(500), Replay::with_elite(500, 100, EliteThreshold::Quantile { q: 0.9, window: 200 }, 0.25)] {
         let mut rng = Rng::seed_from_u64(1);
@@ -62,7 +69,6 @@ fn replay_push_and_sample_allocate_nothing() {
     }
 }
 
-#[test]
 fn allocations_per_gradient_step_stay_constant() {
     rapierworld_agents::on_pool(|| {
         // the pool's threads may still be starting (and allocating their own state): wait for them
