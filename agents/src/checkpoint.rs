@@ -230,12 +230,6 @@ impl Loaded {
         Ok(v)
     }
 
-    /// Loads tensor `name` into a flat vector of the same length.
-    pub fn load_into(&self, name: &str, params: &mut Vec<f32>) -> Result<(), AgentError> {
-        *params = self.f32s_of_len(name, params.len())?;
-        Ok(())
-    }
-
     /// Step counts stored as f64 (tensor `name`): exactly `n`, finite, non-negative.
     pub fn counts(&self, name: &str, n: usize) -> Result<Vec<u64>, AgentError> {
         let t = self.f64s(name)?;

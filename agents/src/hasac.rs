@@ -337,11 +337,11 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
             }
             // evaluations of this task's outputs
             if let Some(hm) = &hyper_module {
-                let mut pm = ActorPolicy::new(arch, hm.actor.clone(), seed)?;
+                let mut pm = ActorPolicy::new(arch, hm.actor.clone(), seed);
                 let rm = evaluate(&mut eval_env, &mut pm, n, EVAL_SEED)?;
                 cx.progress.outputs.push((output_key(Role::HyperActorModule, task), rm));
             }
-            let mut pt = ActorPolicy::new(arch, a.learner.actor.clone(), seed)?;
+            let mut pt = ActorPolicy::new(arch, a.learner.actor.clone(), seed);
             let rt = evaluate(&mut eval_env, &mut pt, n, EVAL_SEED)?;
             cx.progress.outputs.push((output_key(Role::TaskActor, task), rt));
             cx.finish_phase(task, phase, report)?;
@@ -353,7 +353,7 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
     if let Some(ht) = &hyper_task {
         let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
         save_actor(&ht.actor, &hyper_task_path, &cx.header(Role::HyperActorTask, *tasks.last().expect("tasks"), None))?;
-        let mut pt = ActorPolicy::new(arch, ht.actor.clone(), seed)?;
+        let mut pt = ActorPolicy::new(arch, ht.actor.clone(), seed);
         for &task in tasks {
             let mut env = env_config(task, None).build()?;
             outputs.push((output_key(Role::HyperActorTask, task), evaluate(&mut env, &mut pt, n, EVAL_SEED)?));

@@ -62,17 +62,12 @@ pub struct ActorPolicy {
 }
 
 impl ActorPolicy {
-    /// The policy of the actor `params` of `net_arch`; `seed` seeds its action noise.
-    pub fn new(net_arch: &[usize], params: Vec<f32>, seed: u64) -> Result<Self, AgentError> {
+    /// The policy of the actor `params` of `net_arch`; `seed` seeds its action noise. `params` must
+    /// have the layout's length (checkpoints are checked when read, learners hold their own layout).
+    pub fn new(net_arch: &[usize], params: Vec<f32>, seed: u64) -> Self {
         let layout = Layout::actor(net_arch);
-        if params.len() != layout.len {
-            return Err(AgentError::Config(format!(
-                "an actor of net_arch {net_arch:?} has {} parameters, got {}",
-                layout.len,
-                params.len()
-            )));
-        }
-        Ok(Self { layout, params, rng: Rng::seed_from_u64(seed), acts: Acts::default() })
+        assert_eq!(params.len(), layout.len, "actor parameters do not match net_arch {net_arch:?}");
+        Self { layout, params, rng: Rng::seed_from_u64(seed), acts: Acts::default() }
     }
 }
 
@@ -87,6 +82,6 @@ pub fn load_policy(path: &Path, seed: u64) -> Result<(Box<dyn Policy>, Header), 
     let ck = Loaded::read(path)?;
     let arch = &ck.header.config.net_arch;
     let params = ck.f32s_of_len("actor", Layout::actor(arch).len)?;
-    let policy = ActorPolicy::new(arch, params, seed)?;
+    let policy = ActorPolicy::new(arch, params, seed);
     Ok((Box::new(policy), ck.header))
 }

@@ -93,5 +93,6 @@ fn allocations_per_gradient_step_stay_constant() {
         }
         // gemm's packing buffers only: the same number every step, no buffer of ours regrowing
         assert!(per_step.iter().all(|n| *n == per_step[0]), "allocations per gradient step vary: {per_step:?}");
+        eprintln!("{} allocations per [64, 64] gradient step (batch 64, one thread)", per_step[0]);
     });
 }

@@ -34,40 +34,20 @@ pyo3::import_exception!(rapierworld.errors, EpisodeOver);
 pyo3::import_exception!(rapierworld.errors, PhysicsDiverged);
 pyo3::import_exception!(rapierworld.errors, InternalError);
 
-enum Kind {
-    InvalidAction,
-    InvalidArgument,
-    ResetNeeded,
-    EpisodeOver,
-    PhysicsDiverged,
-    Internal,
-}
-
-fn raise(kind: Kind, msg: String) -> PyErr {
-    match kind {
-        Kind::InvalidAction => InvalidAction::new_err(msg),
-        Kind::InvalidArgument => InvalidArgument::new_err(msg),
-        Kind::ResetNeeded => ResetNeeded::new_err(msg),
-        Kind::EpisodeOver => EpisodeOver::new_err(msg),
-        Kind::PhysicsDiverged => PhysicsDiverged::new_err(msg),
-        Kind::Internal => InternalError::new_err(msg),
-    }
-}
-
 fn env_err(e: EnvError) -> PyErr {
-    let kind = match &e {
-        EnvError::ActionLength { .. } | EnvError::NonFiniteAction { .. } => Kind::InvalidAction,
-        EnvError::NotReset => Kind::ResetNeeded,
-        EnvError::EpisodeOver { .. } => Kind::EpisodeOver,
-        EnvError::PhysicsDiverged { .. } => Kind::PhysicsDiverged,
-        EnvError::Internal(_) => Kind::Internal,
+    let msg = e.to_string();
+    match e {
+        EnvError::ActionLength { .. } | EnvError::NonFiniteAction { .. } => InvalidAction::new_err(msg),
+        EnvError::NotReset => ResetNeeded::new_err(msg),
+        EnvError::EpisodeOver { .. } => EpisodeOver::new_err(msg),
+        EnvError::PhysicsDiverged { .. } => PhysicsDiverged::new_err(msg),
+        EnvError::Internal(_) => InternalError::new_err(msg),
         EnvError::UnknownTask(_)
         | EnvError::UnknownModule(_)
         | EnvError::UnknownRewardMode(_)
         | EnvError::InvalidConfig(_)
-        | EnvError::InvalidTaskVector { .. } => Kind::InvalidArgument,
-    };
-    raise(kind, e.to_string())
+        | EnvError::InvalidTaskVector { .. } => InvalidArgument::new_err(msg),
+    }
 }
 
 /// Runs `f`, turning a panic into `InternalError` (the default hook still prints it to stderr).
@@ -114,12 +94,12 @@ fn read_f32(obj: &Bound<'_, PyAny>, shape: &[usize], what: &str, out: &mut Vec<f
             let converted = asarray
                 .bind(py)
                 .call((obj, intern!(py, "float32")), None)
-                .map_err(|e| raise(Kind::InvalidAction, format!("{what} must be an array of numbers: {e}")))?;
+                .map_err(|e| InvalidAction::new_err(format!("{what} must be an array of numbers: {e}")))?;
             converted.cast_into::<PyArrayDyn<f32>>()?.readonly()
         }
     };
     if array.shape() != shape {
-        return Err(raise(Kind::InvalidAction, format!("{what} must have shape {shape:?}, got shape {:?}", array.shape())));
+        return Err(InvalidAction::new_err(format!("{what} must have shape {shape:?}, got shape {:?}", array.shape())));
     }
     out.clear();
     match array.as_slice() {
@@ -253,7 +233,7 @@ impl PyEnv {
     fn render<'py>(&self, py: Python<'py>, width: usize, height: usize) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
         guarded(|| {
             if self.env.scene().is_none() {
-                return Err(raise(Kind::ResetNeeded, "render() called before reset(): nothing to draw yet".into()));
+                return Err(ResetNeeded::new_err("render() called before reset(): nothing to draw yet"));
             }
             let img = py.detach(|| self.env.render(width, height)).map_err(env_err)?;
             image(py, img)
@@ -515,7 +495,7 @@ fn rollout<'py>(
     guarded(|| {
         let shape = actions.shape().to_vec();
         if shape.len() != 2 || shape[1] != ACT_DIM {
-            return Err(raise(Kind::InvalidAction, format!("actions must have shape (T, 4), got {shape:?}")));
+            return Err(InvalidAction::new_err(format!("actions must have shape (T, 4), got {shape:?}")));
         }
         let acts: Vec<f32> = actions.as_array().iter().copied().collect();
         let mut env = make_config(task, module, reward_mode, false, horizon, true)?.build().map_err(env_err)?;
@@ -536,10 +516,10 @@ fn agent_err(e: rapierworld_agents::AgentError) -> PyErr {
     use rapierworld_agents::AgentError as A;
     match e {
         A::Env(e) => env_err(e),
-        A::Config(m) => raise(Kind::InvalidArgument, format!("invalid agent configuration: {m}")),
-        A::Checkpoint { .. } => raise(Kind::InvalidArgument, e.to_string()),
+        A::Config(m) => InvalidArgument::new_err(format!("invalid agent configuration: {m}")),
+        A::Checkpoint { .. } => InvalidArgument::new_err(e.to_string()),
         A::Io { .. } => pyo3::exceptions::PyOSError::new_err(e.to_string()),
-        A::NonFinite { .. } => raise(Kind::PhysicsDiverged, e.to_string()),
+        A::NonFinite { .. } => PhysicsDiverged::new_err(e.to_string()),
     }
 }
 
@@ -564,7 +544,7 @@ fn hasac_config_json() -> PyResult<String> {
 fn train_json(py: Python<'_>, spec: &str) -> PyResult<String> {
     guarded(|| {
         let spec: rapierworld_agents::TrainSpec =
-            serde_json::from_str(spec).map_err(|e| raise(Kind::InvalidArgument, format!("invalid training spec: {e}")))?;
+            serde_json::from_str(spec).map_err(|e| InvalidArgument::new_err(format!("invalid training spec: {e}")))?;
         let summary = py
             .detach(|| catch_unwind(AssertUnwindSafe(|| rapierworld_agents::train(&spec))))
             .map_err(|p| env_err(panic_to_error(p)))?
@@ -605,7 +585,7 @@ impl PyPolicy {
         guarded(|| {
             read_f32(obs, &[OBS_DIM], "obs", &mut self.obs)?;
             if let Some(i) = self.obs.iter().position(|x| !x.is_finite()) {
-                return Err(raise(Kind::InvalidArgument, format!("obs component {i} is not finite")));
+                return Err(InvalidArgument::new_err(format!("obs component {i} is not finite")));
             }
             let mut p = self.policy.lock().unwrap_or_else(|e| e.into_inner());
             Ok(PyArray1::from_slice(py, &p.act(&self.obs, deterministic)))

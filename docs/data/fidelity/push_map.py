@@ -9,6 +9,7 @@ import sys
 import warnings
 
 import numpy as np
+from hand import go  # this folder: the scripts run as python docs/data/fidelity/<script>.py
 
 from rapierworld.compare.baseline import make_envs
 
@@ -18,14 +19,6 @@ SIGN = float(sys.argv[2]) if len(sys.argv) > 2 else 1.0
 DY = (-0.06, -0.03, 0.0, 0.03, 0.06)
 DZ = (-0.12, -0.08, -0.04, 0.0, 0.04)
 
-
-def go(env, obs, target, steps=150, tol=0.004):
-    for _ in range(steps):
-        d = target - obs[:3]
-        if np.linalg.norm(d) < tol:
-            break
-        obs, *_ = env.step(np.append(np.clip(d * 25, -1, 1), -1.0).astype(np.float32))
-    return obs
 
 
 def push(simulator, dy, dz):

@@ -9,6 +9,7 @@ import sys
 import warnings
 
 import numpy as np
+from hand import go  # this folder: the scripts run as python docs/data/fidelity/<script>.py
 
 from rapierworld.compare.baseline import make_envs
 
@@ -19,20 +20,12 @@ Z = (0.10, 0.16, 0.20, 0.25, 0.30, 0.35, 0.40)
 DX = (-0.10, -0.05, 0.0, 0.05)
 
 
-def go(env, obs, target, steps=150, tol=0.004):
-    for _ in range(steps):
-        d = target - obs[:3]
-        if np.linalg.norm(d) < tol:
-            break
-        obs, *_ = env.step(np.append(np.clip(d * 25, -1, 1), GRIPPER).astype(np.float32))
-    return obs
-
 
 def reach(simulator, dx, z):
     _, env, reset = make_envs(simulator, "mt1", TASK, 0, 1)
     obs = reset(0)
     handle = obs[4:7].copy()
-    obs = go(env, obs, np.array([handle[0] + dx, obs[1], z]))
+    obs = go(env, obs, np.array([handle[0] + dx, obs[1], z]), GRIPPER)
     for _ in range(60):
         obs, *_ = env.step(np.array([0, 1, 0, GRIPPER], dtype=np.float32))
     return obs[1] - handle[1], obs[3]

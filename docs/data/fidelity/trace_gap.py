@@ -10,6 +10,7 @@ import warnings
 
 import mujoco
 import numpy as np
+from hand import go  # this folder: the scripts run as python docs/data/fidelity/<script>.py
 from metaworld import policies
 
 from rapierworld.compare.baseline import make_envs
@@ -18,14 +19,6 @@ warnings.filterwarnings("ignore")
 np.set_printoptions(precision=3, suppress=True, linewidth=160)
 TASK = "window-open"
 
-
-def go(env, obs, target, grip=-1.0, steps=150, tol=0.004):
-    for _ in range(steps):
-        d = target - obs[:3]
-        if np.linalg.norm(d) < tol:
-            break
-        obs, *_ = env.step(np.append(np.clip(d * 25, -1, 1), grip).astype(np.float32))
-    return obs
 
 
 def same_actions():
