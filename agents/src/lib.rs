@@ -3,12 +3,12 @@
 //! SAC (as stable-baselines3 implements it) and HASAC (Hyper-Actor Soft Actor-Critic, the reading
 //! in docs/hasac.md) on the CPU, programming against `rapierworld_env::Env` only.
 //!
-//! The layers, bottom to top (no module uses one above it; `tests/layers.rs` checks):
+//! The layers, bottom to top (no module uses one above it; `tests/layers.rs` reads this table and checks):
 //!
 //! | layer | modules | what |
 //! |---|---|---|
 //! | numerics | `nn` | network layouts and PyTorch's initialisation, fused MLP passes, Adam, the squashed Gaussian |
-//! | data | `config`, `replay`, `metrics`, `checkpoint` | hyperparameters, replay and elite buffers, metrics.csv and curve metrics, checkpoint files (serialisation only) |
+//! | data | `error`, `config`, `replay`, `metrics`, `checkpoint` | errors, hyperparameters, replay and elite buffers, metrics.csv and curve metrics, checkpoint files (serialisation only) |
 //! | runner | `policy`, `runner`, `spec` | the `Agent`/`Policy` traits, one training phase with evaluation and progress, what a run is asked and reports |
 //! | algorithms | `sac`, `hasac` | SAC's learner, loss passes, state files and run; HASAC's curriculum on top of SAC |
 //! | entry | `train` | `train(spec)`; the `rapierworld` CLI and the Python bindings sit above the crate |

@@ -1,26 +1,24 @@
-//! The module layers of the agents crate (lib.rs's table): no import cycle between modules, and no
-//! module uses one in a layer above it. A module is a file or folder under `src/` (`sac/loss.rs`
+//! The module layers of the agents crate, as lib.rs's table lists them: no import cycle between
+//! modules, and no module uses one in a layer above it. A module is a file or folder under `src/` (`sac/loss.rs`
 //! belongs to `sac`); a use is any `crate::<module>` path in code (comments are skipped).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// lib.rs's layers, bottom (0) to top. A new module must be placed here.
-const LAYERS: [(&str, usize); 13] = [
-    ("nn", 0),
-    ("error", 1),
-    ("config", 1),
-    ("replay", 1),
-    ("metrics", 1),
-    ("checkpoint", 1),
-    ("policy", 2),
-    ("runner", 2),
-    ("spec", 2),
-    ("sac", 3),
-    ("hasac", 3),
-    ("train", 4),
-    ("lib", 5),
-];
+/// The layers of lib.rs's table, bottom (0) to top: module → layer. The table is the one place that
+/// says which module sits where; `lib` itself is above every layer.
+fn layers(lib_rs: &str) -> BTreeMap<String, usize> {
+    let rows = lib_rs.lines().filter_map(|l| l.strip_prefix("//! |")).skip(2); // the header and its rule
+    let mut out = BTreeMap::new();
+    for (layer, row) in rows.enumerate() {
+        let modules = row.split('|').nth(1).expect("a module column");
+        for m in modules.split(',') {
+            out.insert(m.trim().trim_matches('`').to_string(), layer);
+        }
+    }
+    out.insert("lib".to_string(), usize::MAX);
+    out
+}
 
 type Graph = BTreeMap<String, Vec<String>>;
 
@@ -136,14 +134,17 @@ fn the_detector_finds_cycles_and_ignores_comments() {
 
 #[test]
 fn agents_modules_have_no_import_cycle_and_respect_the_layers() {
-    let g = graph(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"));
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let g = graph(&src);
     assert!(g.len() >= 10, "found only {:?}", g.keys());
+    let table = layers(&std::fs::read_to_string(src.join("lib.rs")).expect("lib.rs"));
+    assert!(table.len() >= 13 && table["nn"] == 0 && table["train"] == 4, "lib.rs's layer table: {table:?}");
     if let Some(cycle) = find_cycle(&g) {
         panic!("import cycle between agents modules: {}", cycle.join(" -> "));
     }
-    let layer = |m: &str| LAYERS.iter().find(|(n, _)| *n == m).map(|(_, l)| *l);
+    let layer = |m: &str| table.get(m).copied();
     for (m, deps) in &g {
-        let lm = layer(m).unwrap_or_else(|| panic!("module '{m}' is in no layer: add it to LAYERS and lib.rs's table"));
+        let lm = layer(m).unwrap_or_else(|| panic!("module '{m}' is in no layer: add it to lib.rs's table"));
         for d in deps {
             let ld = layer(d).unwrap_or_else(|| panic!("'{m}' uses '{d}', which is in no layer"));
             assert!(ld <= lm, "'{m}' (layer {lm}) uses '{d}' (layer {ld}), a layer above it");
