@@ -500,17 +500,61 @@ impl Scene {
         self.articulation
     }
 
+    /// What the gripper (base or fingers) is in contact with after the last step, by kind: the
+    /// static geometry (table, walls, drawer case, window frame) and the moving object. For
+    /// diagnosis: where a learned policy's hand gets stopped.
+    pub fn gripper_contacts(&self) -> GripperContacts {
+        let mut out = GripperContacts::default();
+        for pair in self.narrow_phase.contact_pairs().filter(|p| p.has_any_active_contact()) {
+            let kinds = [pair.collider1, pair.collider2].map(|h| self.collider_kind(h));
+            if kinds.contains(&ColliderKind::Gripper) {
+                out.static_geometry |= kinds.contains(&ColliderKind::Static);
+                out.object |= kinds.contains(&ColliderKind::Object);
+            }
+        }
+        out
+    }
+
+    /// The smallest distance (m) between the gripper (base and fingers) and any other collider:
+    /// 0 where they touch or overlap. Where the pull-lever module may start (its reset draws hand
+    /// positions until the gripper is clear).
+    pub fn gripper_clearance(&self) -> f64 {
+        let mut clearance = f64::INFINITY;
+        let (gripper, others): (Vec<_>, Vec<_>) =
+            self.colliders.iter().partition(|(h, _)| self.collider_kind(*h) == ColliderKind::Gripper);
+        for (_, g) in &gripper {
+            for (_, o) in &others {
+                // Every shape pair here (cuboid, capsule, cylinder) is supported by parry's
+                // dispatcher; an unsupported one would count as touching.
+                let d = rapier3d::parry::query::distance(g.position(), g.shape(), o.position(), o.shape())
+                    .map_or(0.0, |d| d.distance as f64);
+                clearance = clearance.min(d);
+            }
+        }
+        clearance
+    }
+
+    fn collider_kind(&self, handle: ColliderHandle) -> ColliderKind {
+        match self.colliders.get(handle).and_then(|c| c.parent()) {
+            Some(p) if p == self.hand => ColliderKind::Gripper,
+            Some(p) if p == self.object => ColliderKind::Object,
+            _ => ColliderKind::Static,
+        }
+    }
+
     /// Iterates over every collider shape with its world pose (for rendering).
     pub fn colliders(&self) -> impl Iterator<Item = (&Collider, ColliderKind)> + '_ {
-        self.colliders.iter().map(move |(_, c)| {
-            let kind = match c.parent() {
-                Some(p) if p == self.hand => ColliderKind::Gripper,
-                Some(p) if p == self.object => ColliderKind::Object,
-                _ => ColliderKind::Static,
-            };
-            (c, kind)
-        })
+        self.colliders.iter().map(move |(h, c)| (c, self.collider_kind(h)))
     }
+}
+
+/// The gripper's contacts after a step ([`Scene::gripper_contacts`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct GripperContacts {
+    /// Touches the table, a wall, the drawer case or the window frame.
+    pub static_geometry: bool,
+    /// Touches the drawer or the window pane.
+    pub object: bool,
 }
 
 /// What a collider belongs to.
