@@ -5,12 +5,13 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 
-.PHONY: help lint test test-rust test-python python compare compare-sequence compare-quick compare-fidelity demo bench bench-anchors bench-python bench-train clean
+.PHONY: help lint test test-rust test-learning test-python python compare compare-sequence compare-quick compare-fidelity demo bench bench-anchors bench-python bench-train clean
 
 help:
 	@echo "make test           the whole test suite (what CI runs): lint, Rust tests, then the Python tests in $(VENV)"
 	@echo "make lint           cargo fmt --check, clippy and rustdoc with warnings as errors, ruff (ruff.toml)"
 	@echo "make test-rust      cargo test --workspace --release"
+	@echo "make test-learning  the long learning tests: SAC learns reach on every task over 5 seeds (about 17 min)"
 	@echo "make test-python    build the rapierworld package into $(VENV) (created if missing) and run python_tests/"
 	@echo "make python         create $(VENV) with the rapierworld package and its test dependencies"
 	@echo "make compare        main job: stable-baselines3 SAC and Rust SAC learn drawer-close side by side (2 seeds,"
@@ -44,6 +45,10 @@ lint: $(VENV)/.ruff
 
 test-rust:
 	$(CARGO) test --workspace --release
+
+# Not in `make test`: learning over several seeds at the pilot's budgets (agents/tests/learning.rs).
+test-learning:
+	$(CARGO) test --release -p rapierworld-agents --test learning -- --ignored --nocapture
 
 # The virtual environment: the package's dependencies and the test extras (torch comes with
 # stable-baselines3: a few minutes and ~6 GB the first time). Rebuilt when pyproject.toml changes.

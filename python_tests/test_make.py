@@ -50,8 +50,8 @@ def test_make_every_task_and_module(task, module):
         assert info["active_module"] in ("reach", "pull-lever")
         if module is not None:
             assert info["active_module"] == module
-            # reach: shaping in [0, 1] plus the success bonus; pull-lever: [0, 1]
-            assert 0.0 <= reward <= (2.0 if module == "reach" else 1.0)
+            # both module rewards live in [0, 1]
+            assert 0.0 <= reward <= 1.0
         else:
             assert 0.0 <= reward <= 10.0 and reward == info["unscaled_reward"]
 

@@ -53,7 +53,9 @@ fn main() {
     let mut env = EnvConfig::new(&header.task).unwrap().module(Some(Module::Reach)).build().unwrap();
     let horizon = env.horizon();
     println!("checkpoint {} (task {}, module reach), {episodes} episodes per start set", path.display(), header.task);
-    println!("starts  seed     success first  min_cm  final_cm  final hand-r (cm)        speed_cm/s  static  object  first_contact");
+    println!(
+        "starts  seed     success first  min_cm  final_cm  final hand-r (cm)        speed_cm/s  static  object  first_contact"
+    );
     for (label, base) in [("eval", 1_000_000u64), ("fresh", 2_000_000)] {
         let (mut successes, mut finals, mut mins, mut statics) = (0, vec![], vec![], 0u64);
         for e in 0..episodes {

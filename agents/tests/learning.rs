@@ -1,61 +1,75 @@
-//! SAC learns: seeded runs on a module of each kind within CI-sized budgets (docs/agents.md,
-//! "Learning", has the measurements these assertions are drawn from).
+//! SAC learns: seeded runs on modules within CI-sized budgets (docs/rewards.md, "Why this reach", and
+//! docs/agents.md, "Learning", have the measurements these assertions are drawn from).
 //!
-//! * drawer-open "reach" (from the task's start to the pre-grasp pose above the handle): SAC 2×64,
-//!   lr 1e-3, 40 000 env steps. One seed would not say much: at this budget the outcome depends on
-//!   the seed (measured final success for seeds 0–5: 0.8, 1.0, 0.4, 0.0, 1.0, 0.5). The test runs
-//!   seeds 0–3 and asserts what those measured with margin: every run starts at ≤ 0.2, the mean final
-//!   success is ≥ 0.4 (measured 0.55) and at least one seed reaches ≥ 0.9 (seed 1: 1.0).
-//! * window-open "pull-lever" (the hand starts at the handle; push the window open): 10/10 from
-//!   4 000 env steps for seeds 0 and 1. (Drawer-open's pull-lever now starts at the pre-grasp pose
-//!   and includes the descent onto the handle; SAC does not learn it within 20 000 steps, so it is
-//!   no CI-sized test: docs/agents.md.)
+//! Every run here uses the studies' settings: SAC 2×64, stable-baselines3's defaults (lr 3e-4),
+//! `learning_starts` 1 000, and the reach pilot's evaluation (every 5 000 env steps, 20 deterministic
+//! episodes), so each run repeats one run of the committed pilot (`docs/data/pilot/reach/peak`, seeds
+//! 100-104) bit for bit on the machine that measured it.
+//!
+//! * `make test`: the reach module of every task, one pilot seed each, trained until the step at which
+//!   that seed first reached ≥ 0.9 in the pilot. Seeds differ a lot at this budget (the pilot table),
+//!   so one seed per task shows that the module is learnable and that nothing in the agent or the env
+//!   broke it; the 5-seed picture is the `#[ignore]`d test below.
+//! * `make test-learning`: the reach module of every task on the 5 pilot seeds for 50 000 env steps,
+//!   asserting the pilot's counts with a margin of one seed.
+//! * drawer-close "pull-lever" (from anywhere clear in the reach success ball in front of the handle;
+//!   push the drawer shut): the pilot's seed 101 solved it (1.0) at 6 000 steps
+//!   (`docs/data/pilot/pull-lever/peak/`; the windows' pull-lever, now started over the 5 cm ball, takes
+//!   longer and is reported in docs/rewards.md).
 
 use rapierworld_agents::{train, Algorithm, SacConfig, TrainSpec};
 
-fn learn(task: &str, module: &str, steps: u64, eval_every: u64, seed: u64) -> rapierworld_agents::Summary {
+const EVAL_EVERY: u64 = 5000;
+
+/// Success rate at each evaluation (step, rate) of a SAC run on a module, the studies' settings.
+fn learn(task: &str, module: &str, steps: u64, eval_every: u64, seed: u64) -> Vec<(u64, f64)> {
     let out = std::env::temp_dir().join(format!("rw-learning-{task}-{module}-{seed}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let mut spec = TrainSpec::new(Algorithm::Sac, task, steps, seed, &out);
     spec.module = Some(module.into());
-    spec.sac = Some(SacConfig { net_arch: vec![64, 64], learning_rate: 1e-3, ..SacConfig::default() });
+    spec.sac = Some(SacConfig { net_arch: vec![64, 64], learning_starts: 1000, ..SacConfig::default() });
     spec.eval_every = eval_every;
-    spec.eval_episodes = 10;
+    spec.eval_episodes = 20;
+    spec.checkpoint_every = steps;
+    spec.progress = false;
     let s = train(&spec).unwrap();
     let _ = std::fs::remove_dir_all(&out);
-    s
+    s.phases[0].evals.iter().map(|(step, e)| (*step, e.success_rate)).collect()
 }
 
+/// The first evaluation step with success ≥ 0.9.
+fn first_solved(curve: &[(u64, f64)]) -> Option<u64> {
+    curve.iter().find(|(_, s)| *s >= 0.9).map(|(step, _)| *step)
+}
+
+/// (task, pilot seed, step at which that seed first reached ≥ 0.9 in the pilot).
+const SHORT_RUNS: [(&str, u64, u64); 4] =
+    [("window-open", 103, 25_000), ("window-close", 101, 35_000), ("drawer-open", 100, 15_000), ("drawer-close", 102, 25_000)];
+
 #[test]
-fn sac_learns_the_drawer_open_reach_module_over_seeds() {
-    let mut finals = vec![];
-    for seed in 0..4 {
-        let s = learn("drawer-open", "reach", 40_000, 10_000, seed);
-        let evals = &s.phases[0].evals;
-        assert_eq!((evals[0].0, evals.last().unwrap().0), (0, 40_000));
-        assert!(
-            evals[0].1.success_rate <= 0.2,
-            "seed {seed}: the untrained policy already succeeds: {}",
-            evals[0].1.success_rate
-        );
-        finals.push(evals.last().unwrap().1.success_rate);
+fn sac_learns_the_reach_module_of_every_task() {
+    for (task, seed, solved_at) in SHORT_RUNS {
+        let curve = learn(task, "reach", solved_at, EVAL_EVERY, seed);
+        assert!(curve[0].1 <= 0.2, "{task} seed {seed}: the untrained policy already succeeds: {curve:?}");
+        assert!(first_solved(&curve).is_some(), "{task} seed {seed}: not at 0.9 within {solved_at} steps: {curve:?}");
     }
-    let mean = finals.iter().sum::<f64>() / finals.len() as f64;
-    assert!(mean >= 0.4, "mean final success over seeds 0-3 is {mean} (measured 0.55): {finals:?}");
-    assert!(finals.iter().any(|f| *f >= 0.9), "no seed reached 90 % within 40 000 steps: {finals:?}");
+}
+
+/// Seeds (of 100-104) whose reach success first reached ≥ 0.9 within 50 000 steps in the pilot.
+const PILOT_SOLVED: [(&str, usize); 4] = [("window-open", 5), ("window-close", 3), ("drawer-open", 4), ("drawer-close", 5)];
+
+#[test]
+#[ignore = "about 17 min on one core: make test-learning"]
+fn sac_learns_the_reach_module_over_the_pilot_seeds() {
+    for (task, measured) in PILOT_SOLVED {
+        let solved = (100..105).filter(|&seed| first_solved(&learn(task, "reach", 50_000, EVAL_EVERY, seed)).is_some()).count();
+        assert!(solved + 1 >= measured, "{task}: {solved} of 5 seeds reached 0.9 within 50 000 steps (pilot: {measured})");
+    }
 }
 
 #[test]
-fn sac_learns_the_window_open_pull_lever_module() {
-    let s = learn("window-open", "pull-lever", 8000, 2000, 0);
-    let evals = &s.phases[0].evals;
-    let (first, last) = (&evals[0].1, &evals.last().unwrap().1);
-    assert_eq!(evals[0].0, 0);
-    assert!(first.success_rate <= 0.2, "the untrained policy already succeeds: {}", first.success_rate);
-    assert!(
-        last.success_rate >= 0.9,
-        "SAC did not learn pull-lever in 8000 steps: {:?}",
-        evals.iter().map(|e| (e.0, e.1.success_rate)).collect::<Vec<_>>()
-    );
-    assert!(last.mean_return > 4.0 * first.mean_return);
+fn sac_learns_the_drawer_close_pull_lever_module() {
+    let curve = learn("drawer-close", "pull-lever", 6000, 2000, 101);
+    assert!(curve[0].1 <= 0.2, "the untrained policy already succeeds: {curve:?}");
+    assert!(curve.last().unwrap().1 >= 0.9, "SAC did not learn pull-lever in 6000 steps: {curve:?}");
 }

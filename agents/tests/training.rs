@@ -194,9 +194,9 @@ fn hasac_smoke_run_completes_the_curriculum_and_writes_every_output() {
         }
         assert_eq!(got, want, "{t}");
     }
-    // the module actor is evaluated on its module env: the reach reward is at most 2 a step
+    // the module actor is evaluated on its module env: the reach reward is at most 1 a step
     for r in rows.iter().filter(|r| r.policy == "module_actor" && r.phase == "module:reach") {
-        assert!(r.eval_return <= 2.0 * 500.0 + 1e-9, "{r:?}");
+        assert!(r.eval_return <= 500.0 + 1e-9, "{r:?}");
     }
     // transfer (defaults): no random warm-up for transferred learners (all but the first reach),
     // and critic-only gradient steps at the start of the task stages if configured

@@ -48,12 +48,13 @@ pub struct StepInfo {
     pub unscaled_reward: f64,
     /// Meta-World task success, whatever the environment's module.
     pub task_success: f64,
-    /// Dense "reach" module reward, in [0, 2] (shaping term plus the success bonus; docs/rewards.md).
+    /// Dense "reach" module reward, in [0, 1]: 1 inside the 5 cm success ball, a long tail outside
+    /// (Meta-World's reach-v3 reward; docs/rewards.md).
     pub reach_reward: f64,
     /// The "pull-lever" module reward R_pull, in [0, 1] (the joint term; for drawer-open staged: the
     /// descent onto the handle, then ½ + ½ joint term; docs/rewards.md).
     pub pull_reward: f64,
-    /// "reach" module success (hand within 2 cm of the reach point), 0.0 or 1.0.
+    /// "reach" module success (hand within 5 cm of the reach point), 0.0 or 1.0.
     pub reach_success: f64,
     /// The module the agent is in now: the env's module, or for a full task the current stage.
     pub active_module: Module,

@@ -3,7 +3,7 @@
 use crate::api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM};
 use crate::config::{EnvConfig, Module, RewardMode, Task};
 use crate::error::EnvError;
-use crate::modules::{reach_point, ModuleConstants, ModuleRewards};
+use crate::modules::{reach_point, ModuleConstants, ModuleRewards, REACH_SUCCESS_RADIUS};
 use crate::obs::{self, Frame};
 use crate::reward::{metaworld_reward, RewardConstants, RewardInput};
 use crate::rng::Rng;
@@ -55,6 +55,34 @@ fn frame_of(task: Task, scene: &Scene, v: [f64; 3]) -> Frame {
 
 fn tcp_of(hand: [f64; 3], fingers: &Fingers) -> [f64; 3] {
     [hand[0], hand[1] + 0.5 * (fingers.q[0] + fingers.q[1]), hand[2] - 0.045]
+}
+
+/// Gap (m) the gripper must keep from every other collider where a pull-lever episode starts.
+const START_CLEARANCE: f64 = 0.003;
+/// Draws before a pull-lever start falls back to the reach point itself (always clear; tested).
+const START_DRAWS: usize = 64;
+
+/// The scene a pull-lever episode starts in: the hand at rest where a successful reach can end,
+/// anywhere in the reach success ball around r with the gripper clear of everything (uniform in
+/// the ball, rejection-sampled with the env's generator, so the start is fixed by the seed), fingers
+/// in the task's gripper state.
+fn pull_lever_start(task: Task, v: [f64; 3], rng: &mut Rng, substeps: usize) -> Scene {
+    let q0 = task.initial_slide();
+    let r = reach_point(task, task.object_point(v, q0));
+    let fingers = if task.gripper_effort() > 0.0 { Fingers::closed() } else { Fingers::open() };
+    let build = |hand: [f64; 3]| Scene::new(task.articulation(v), q0, hand, fingers, substeps);
+    for _ in 0..START_DRAWS {
+        let u = [0; 3].map(|_| 2.0 * rng.next_f64() - 1.0);
+        if u.iter().map(|x| x * x).sum::<f64>() > 1.0 {
+            continue;
+        }
+        let hand = [0, 1, 2].map(|i| r[i] + REACH_SUCCESS_RADIUS * u[i]);
+        let scene = build(hand);
+        if scene.gripper_clearance() >= START_CLEARANCE {
+            return scene;
+        }
+    }
+    build(r)
 }
 
 impl RapierWorldEnv {
@@ -193,14 +221,11 @@ impl Env for RapierWorldEnv {
         let q0 = task.initial_slide();
         let obj0 = task.object_point(v, q0);
         let nominal_hand = nominal_start_hand(task);
-        let (hand, fingers) = match self.config.module {
-            Some(Module::PullLever) => {
-                let f = if task.gripper_effort() > 0.0 { Fingers::closed() } else { Fingers::open() };
-                (reach_point(task, obj0), f)
-            }
-            _ => (nominal_hand, Fingers::open()),
+        let substeps = self.config.physics.substeps;
+        let scene = match self.config.module {
+            Some(Module::PullLever) => pull_lever_start(task, v, rng, substeps),
+            _ => Scene::new(task.articulation(v), q0, nominal_hand, Fingers::open(), substeps),
         };
-        let scene = Scene::new(task.articulation(v), q0, hand, fingers, self.config.physics.substeps);
         let target = task.target(v);
         let reward_constants = RewardConstants {
             target,

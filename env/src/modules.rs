@@ -4,13 +4,15 @@
 //! * reach point r = o + Δ_task, where o is the object point (obs 4-6) and Δ_task the hand pose the
 //!   Meta-World scripted controller takes before it pulls or pushes ([`Task::handle_pose_offset`]),
 //!   except drawer-open: the pre-grasp pose 20 cm above it ([`Task::reach_pose_offset`]).
-//! * R_reach = T(‖hand − r‖; [0, 0], m_reach, long-tail) + 1[‖hand − r‖ ≤ 0.02] (in [0, 2]),
-//!   m_reach = ‖hand₀ − r₀‖ measured from the task's nominal start (so the shaping term is 0.1
-//!   there). The shaping term peaks at r itself, so it still rises inside the 2 cm success ball; the
-//!   success bonus makes the ball worth entering (a long-tail term flat over [0, 0.02] left SAC
-//!   hovering just outside it, at 0.98).
-//! * the pull-lever module starts where reach ends, at the reach point r, with the fingers as the
-//!   task's scripted policy holds them. Its job is to take the hand from r to the handle pose
+//! * R_reach = T(‖hand − r‖; [0, 0], m_reach, long-tail) (in [0, 1]), success ‖hand − r‖ ≤ 0.05,
+//!   Meta-World reach-v3's radius. m_reach = max(‖hand₀ − r₀‖, 0.05) measured from the task's nominal
+//!   start (so the term is 0.1 there). The term peaks at r itself, so it still pulls the hand
+//!   toward r inside the success ball: a term flat over the ball (Meta-World's) left SAC hovering
+//!   at its edge, a 2 cm ball with a +1 bonus (the previous definition) was rarely entered
+//!   (docs/rewards.md, "Why this reach").
+//! * the pull-lever module starts where reach ends: anywhere in the reach success ball around r
+//!   where the gripper touches nothing (drawn at reset), with the fingers as the task's scripted
+//!   policy holds them. Its job is to take the hand from r to the handle pose
 //!   h = o + [`Task::handle_pose_offset`] and work the joint. For every task but drawer-open r = h;
 //!   drawer-open's r is 20 cm above h, so the descent onto the handle belongs to pull-lever.
 //! * R_joint = T(q; I_success, m_pull, long-tail): q is the slide joint, I_success the task's success
@@ -29,14 +31,19 @@
 use crate::config::{Module, Task};
 use crate::reward::{dist, tolerance, Sigmoid};
 
-/// Distance (m) within which the hand counts as at the handle pose.
-pub const REACH_TOLERANCE: f64 = 0.02;
+/// Radius (m) of the reach module's success ball around the reach point: Meta-World reach-v3's
+/// `_TARGET_RADIUS` (docs/metaworld.md, Rewards).
+pub const REACH_SUCCESS_RADIUS: f64 = 0.05;
+/// Distance (m) within which the hand counts as at the handle pose (the full task's and drawer-open
+/// pull-lever's stage switch: the fingers must be around the handle to work it).
+pub const HANDLE_TOLERANCE: f64 = 0.02;
 /// Joint progress (m) toward the success interval that switches the full task to the pull-lever stage.
 pub const ENGAGE_PROGRESS: f64 = 0.01;
 
 /// Per-episode constants of the module rewards.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModuleConstants {
+    /// Margin of the reach reward, ‖hand₀ − r₀‖ (at least the success radius): 0.1 at the start.
     pub reach_margin: f64,
     /// Margin of the modular mode's approach term (distance from the nominal start to the handle pose).
     pub handle_margin: f64,
@@ -63,7 +70,7 @@ impl ModuleConstants {
     pub fn new(task: Task, nominal_hand0: [f64; 3], obj0: [f64; 3]) -> Self {
         let r0 = reach_point(task, obj0);
         Self {
-            reach_margin: dist(nominal_hand0, r0).max(0.05),
+            reach_margin: dist(nominal_hand0, r0).max(REACH_SUCCESS_RADIUS),
             handle_margin: dist(nominal_hand0, handle_pose(task, obj0)).max(0.05),
             pull_margin: interval_distance(task.initial_slide(), task.success_interval()),
             descent_margin: dist(r0, handle_pose(task, obj0)),
@@ -106,16 +113,15 @@ impl ModuleRewards {
     /// Computes the module rewards from the hand position, object point and slide position.
     pub fn compute(task: Task, k: &ModuleConstants, hand: [f64; 3], obj: [f64; 3], q: f64) -> Self {
         let d_reach = dist(hand, reach_point(task, obj));
-        let reach_success = d_reach <= REACH_TOLERANCE;
-        let bonus = if reach_success { 1.0 } else { 0.0 };
-        let reach_reward = tolerance(d_reach, 0.0, 0.0, k.reach_margin, Sigmoid::LongTail) + bonus;
+        let reach_success = d_reach <= REACH_SUCCESS_RADIUS;
+        let reach_reward = tolerance(d_reach, 0.0, 0.0, k.reach_margin, Sigmoid::LongTail);
         let interval = task.success_interval();
         let [lo, hi] = interval;
         let joint_reward = tolerance(q, lo, hi, k.pull_margin, Sigmoid::LongTail);
         let progress = k.pull_margin - interval_distance(q, interval);
         let d_handle = dist(hand, handle_pose(task, obj));
         let approach_reward = tolerance(d_handle, 0.0, 0.0, k.handle_margin, Sigmoid::LongTail);
-        let engaged = d_handle <= REACH_TOLERANCE || progress >= ENGAGE_PROGRESS;
+        let engaged = d_handle <= HANDLE_TOLERANCE || progress >= ENGAGE_PROGRESS;
         let stage = if engaged { Module::PullLever } else { Module::Reach };
         let pull_reward = if k.descent_margin == 0.0 {
             joint_reward
@@ -151,7 +157,8 @@ mod tests {
             let k = ModuleConstants::new(task, hand0, obj0);
             // At the nominal start: reach reward 0.1 (one margin away), pull reward 0.1.
             let m = ModuleRewards::compute(task, &k, hand0, obj0, task.initial_slide());
-            assert!((m.reach_reward - 0.1).abs() < 1e-9 || k.reach_margin == 0.05, "{task}: {m:?}");
+            assert!((m.reach_reward - 0.1).abs() < 1e-9, "{task}: {m:?}");
+            assert!(!m.reach_success, "{task}: {m:?}");
             assert!((m.joint_reward - 0.1).abs() < 1e-9, "{task}: {m:?}");
             assert_eq!(m.stage, Module::Reach);
             // At the reach point: reach success; at the handle pose (the same point except in
@@ -163,12 +170,13 @@ mod tests {
             assert_eq!(m2.stage == Module::PullLever, task != Task::DrawerOpen, "{task}");
             let mh = ModuleRewards::compute(task, &k, h, obj0, task.initial_slide());
             assert!(mh.stage == Module::PullLever && mh.modular_reward() > 5.0 && m.modular_reward() < 5.0);
-            assert_eq!(m2.reach_reward, 2.0, "{task}: shaping 1 at r, plus the success bonus");
-            // The shaping term rises inside the success ball, and the bonus is a step at its edge.
+            assert_eq!(m2.reach_reward, 1.0, "{task}");
+            // Rising toward r inside the 5 cm success ball too, continuous at its edge (no bonus).
             let at = |dz: f64| ModuleRewards::compute(task, &k, [r[0], r[1], r[2] + dz], obj0, task.initial_slide());
-            assert!(at(0.01).reach_reward < 2.0 && at(0.01).reach_reward > at(0.019).reach_reward);
-            assert!(at(0.0199).reach_reward - at(0.0201).reach_reward > 0.99);
-            assert!(!at(0.0201).reach_success);
+            assert!(at(0.01).reach_reward > at(0.03).reach_reward && at(0.03).reach_reward > at(0.0499).reach_reward);
+            assert!(at(0.0499).reach_success && !at(0.0501).reach_success);
+            assert!((at(0.0499).reach_reward - at(0.0501).reach_reward).abs() < 1e-3);
+            assert!(at(0.06).reach_reward > at(0.08).reach_reward);
             // Inside the success interval: pull reward 1 and modular reward 10.
             let [lo, hi] = task.success_interval();
             let q = if lo.is_finite() { lo } else { hi };

@@ -44,8 +44,7 @@ proptest! {
             prop_assert!(env.observation_space().contains(&s.obs), "obs outside the space: {:?}", s.obs);
             prop_assert!(s.reward.is_finite());
             let max_reward = match module {
-                Some(Module::Reach) => 2.0,
-                Some(Module::PullLever) => 1.0,
+                Some(Module::Reach) | Some(Module::PullLever) => 1.0,
                 None => 10.0,
             };
             prop_assert!((0.0..=max_reward).contains(&s.reward), "reward {}", s.reward);
@@ -58,9 +57,7 @@ proptest! {
             for x in [s.info.pull_reward, s.info.grasp_reward, s.info.in_place_reward] {
                 prop_assert!((0.0..=1.0).contains(&x));
             }
-            // shaping in [0, 1] plus the success bonus
-            let bonus = s.info.reach_success;
-            prop_assert!((bonus..=1.0 + bonus).contains(&s.info.reach_reward), "{:?}", s.info);
+            prop_assert!((0.0..=1.0).contains(&s.info.reach_reward), "{:?}", s.info);
         }
     }
 }

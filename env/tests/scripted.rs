@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use rapierworld_env::modules::{handle_pose, reach_point};
+use rapierworld_env::modules::{handle_pose, reach_point, REACH_SUCCESS_RADIUS};
 use rapierworld_env::{Env, Module, Task};
 
 #[test]
@@ -49,17 +49,16 @@ fn module_environments_are_solvable() {
             let mut solved = 0;
             for seed in 0..20 {
                 let steps = scripted_episode(&mut env, seed);
-                // reach: shaping in [0, 1] plus the success bonus 1; pull-lever: [0, 1]
-                let top = if module == Module::Reach { 2.0 } else { 1.0 };
                 for s in &steps {
-                    assert!((0.0..=top).contains(&s.reward), "{task}/{module}: reward {}", s.reward);
+                    assert!((0.0..=1.0).contains(&s.reward), "{task}/{module}: reward {}", s.reward);
                     assert_eq!(s.info.active_module, module);
                 }
                 if steps.iter().any(|s| s.info.success > 0.0) {
                     solved += 1;
                     let last = steps.iter().find(|s| s.info.success > 0.0).unwrap();
                     if module == Module::Reach {
-                        assert!(last.reward > 1.8, "{task}/{module}: reward at success {}", last.reward);
+                        // the peaked term 5 cm from r (the success radius) is above 0.3 for every margin here
+                        assert!(last.reward > 0.3 && last.reward < 1.0, "{task}/{module}: reward at success {}", last.reward);
                     } else {
                         assert_eq!(last.reward, 1.0, "{task}/{module}: reward at success");
                     }
@@ -70,6 +69,10 @@ fn module_environments_are_solvable() {
     }
 }
 
+fn dist_between(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+}
+
 #[test]
 fn pull_lever_starts_where_reach_ends_and_reach_starts_at_task_start() {
     for task in TASKS {
@@ -77,22 +80,37 @@ fn pull_lever_starts_where_reach_ends_and_reach_starts_at_task_start() {
         let mut full = env(task, None);
         assert_eq!(reach.reset(Some(3)).unwrap(), full.reset(Some(3)).unwrap());
         let mut pull = env(task, Some(Module::PullLever));
-        let obs = pull.reset(Some(3)).unwrap();
-        // One zero-gripper-change step: the hand is at the reach point, where the reach module
-        // succeeds (for every task but drawer-open the handle pose; drawer-open's is the pre-grasp
-        // pose 20 cm above it, so pull-lever starts with the descent).
-        let s = pull.step(&[0.0, 0.0, 0.0, task.gripper_effort() as f32]).unwrap();
-        let f = |o: &[f32]| [o[0], o[1], o[2]].map(f64::from);
-        let obj = [s.obs[4], s.obs[5], s.obs[6]].map(f64::from);
-        let dist = |p: [f64; 3]| f(&s.obs).iter().zip(p).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
-        let (r, h) = (reach_point(task, obj), handle_pose(task, obj));
-        assert!(dist(r) < 0.01, "{task}: {} from the reach point, {:?}", dist(r), &obs[..7]);
-        assert!(s.info.reach_success > 0.0, "{task}: {:?}", s.info);
-        if task == Task::DrawerOpen {
-            assert!((dist(h) - 0.2).abs() < 0.01, "{task}: {} from the handle pose", dist(h));
-            assert!((s.info.pull_reward - 0.05).abs() < 0.01, "{task}: descent term, {:?}", s.info);
-        } else {
-            assert!((s.info.pull_reward - 0.1).abs() < 0.02, "{task}: {:?}", s.info);
+        let mut offsets = vec![];
+        for seed in 0..20 {
+            pull.reset(Some(seed)).unwrap();
+            // The gripper starts clear of every collider, anywhere in the reach success ball.
+            let clearance = pull.scene().unwrap().gripper_clearance();
+            assert!(clearance >= 0.003, "{task} seed {seed}: clearance {clearance}");
+            // One zero-gripper-change step: the hand is where a successful reach can end (around
+            // the handle pose for drawer-close; drawer-open's and the windows' reach points are
+            // above it, in free space, so their pull-lever starts with the descent).
+            let s = pull.step(&[0.0, 0.0, 0.0, task.gripper_effort() as f32]).unwrap();
+            let hand = [s.obs[0], s.obs[1], s.obs[2]].map(f64::from);
+            let obj = [s.obs[4], s.obs[5], s.obs[6]].map(f64::from);
+            let dist = |p: [f64; 3]| hand.iter().zip(p).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+            let (r, h) = (reach_point(task, obj), handle_pose(task, obj));
+            assert!(dist(r) <= REACH_SUCCESS_RADIUS, "{task}: {} from the reach point", dist(r));
+            assert!(s.info.reach_success > 0.0, "{task}: {:?}", s.info);
+            offsets.push([0, 1, 2].map(|i| hand[i] - r[i]));
+            let descent = dist_between(task.reach_pose_offset(), task.handle_pose_offset());
+            if descent > 0.0 {
+                // ½ T(‖g − h‖; [0, 0], descent, LT) with ‖g − h‖ within the ball's radius of the descent
+                assert!((dist(h) - descent).abs() <= REACH_SUCCESS_RADIUS + 0.005, "{task}: {} from the handle pose", dist(h));
+                assert!(s.info.pull_reward > 0.02 && s.info.pull_reward < 0.11, "{task}: descent term, {:?}", s.info);
+            } else {
+                assert!((s.info.pull_reward - 0.1).abs() < 0.02, "{task}: {:?}", s.info);
+            }
+        }
+        // Spread over the ball, not one point: both signs on every axis (toward the handle bar the
+        // clearance leaves about 1 cm in window-close), starts cm apart.
+        for i in 0..3 {
+            let (lo, hi) = offsets.iter().fold((f64::MAX, f64::MIN), |(lo, hi), o| (lo.min(o[i]), hi.max(o[i])));
+            assert!(lo < -0.005 && hi > 0.005 && hi - lo > 0.03, "{task}: axis {i} offsets in [{lo}, {hi}]");
         }
     }
 }
@@ -109,8 +127,8 @@ fn modular_reward_is_staged_and_reaches_ten() {
             match s.info.active_module {
                 Module::Reach => {
                     assert!(s.reward < 5.0);
-                    // the reach module's shaping term, where its target is the handle pose
-                    if task != Task::DrawerOpen {
+                    // the reach module's reward, where its target is the handle pose (drawer-close)
+                    if task == Task::DrawerClose {
                         assert!((s.reward - 5.0 * s.info.reach_reward).abs() < 1e-12);
                     }
                 }

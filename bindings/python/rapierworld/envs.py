@@ -78,7 +78,7 @@ class RapierWorldEnv(gym.Env):
 
     ``reward_mode="metaworld"``: Meta-World v3's reward of the task, in [0, 10] (drawer-open 5 (R_cage + R_open);
     drawer-close 10 at success else 10·H(R_reach, R_place); the windows 10·H(R_reach, R_place), H the Hamacher
-    product); for a module, the module's dense reward (reach: [0, 2]). ``"modular"``: the staged reach-then-pull
+    product); for a module, the module's dense reward (both in [0, 1]). ``"modular"``: the staged reach-then-pull
     reward of the whole task, in [0, 10]. Every formula is in docs/rewards.md.
 
     ## Starting State
@@ -115,6 +115,8 @@ class RapierWorldEnv(gym.Env):
     ## Version History
 
     * v0: the four Meta-World v3 tasks and their reach and pull-lever modules on rapier.
+      Since 2026-12-15 (issue 23) the reach module is Meta-World's reach within a 5 cm ball (before: 2 cm,
+      reward in [0, 2]) and pull-lever starts anywhere clear in that ball; the whole tasks are unchanged.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS}

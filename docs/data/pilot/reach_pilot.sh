@@ -28,7 +28,7 @@ one() { # task seed
   rm -rf "$dir.tmp"
   RAYON_NUM_THREADS=1 "$B" train --agent sac --task "$1" --module "$MODULE" --steps "$STEPS" --seed "$2" \
     --out "$dir.tmp" --net-arch 64,64 --learning-starts 1000 --eval-every "$EVAL_EVERY" --eval-episodes 20 \
-    --checkpoint-every "$STEPS" --quiet
+    --checkpoint-every "$STEPS" --quiet || { echo "$(date +%T) FAILED $1 seed $2 (left in $dir.tmp)"; return 1; }
   rm -f "$dir.tmp"/*.safetensors
   mv "$dir.tmp" "$dir"
   echo "$(date +%T) done $1 seed $2"
