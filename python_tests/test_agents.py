@@ -134,6 +134,19 @@ def test_bad_arguments_raise_clear_errors(tmp_path):
         agents.load_policy(tmp_path / "missing.safetensors")
 
 
+def test_a_repeated_train_is_refused_unless_overwrite(tmp_path):
+    args = ("sac", "drawer-open", 300, 0, tmp_path)
+    kw = dict(sac=SMALL, eval_every=150, eval_episodes=1, progress=False)
+    agents.train(*args, **kw)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file()}
+    with pytest.raises(ValueError, match="already holds a run.*resume=True.*overwrite=True.*nothing was changed"):
+        agents.train("sac", "drawer-open", 150, 0, tmp_path, **kw)
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file()} == before
+    s = agents.train("sac", "drawer-open", 150, 0, tmp_path, overwrite=True, **kw)
+    assert s["env_steps"] == 150
+    assert (tmp_path / "metrics.csv").read_text().count("\n") == 3  # header, step 0, step 150
+
+
 def test_policy_rejects_bad_observations(tmp_path):
     agents.train("sac", "drawer-open", 150, 0, tmp_path, sac=SMALL, eval_every=150, eval_episodes=1, progress=False)
     p = agents.load_policy(tmp_path / "policy.safetensors")

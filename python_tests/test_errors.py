@@ -115,8 +115,9 @@ def test_unknown_ids_and_kwargs_through_gymnasium():
 
 def test_bad_reset_arguments():
     env = make("window-close").unwrapped
-    with pytest.raises(gym.error.Error):
-        env.reset(seed=-1)
+    for bad in (-1, 2**64, 1.5, "3"):
+        with pytest.raises(rapierworld.InvalidArgument, match="reset seed must be None or an integer"):
+            env.reset(seed=bad)
     with pytest.raises(ValueError, match="unknown reset option"):
         env.reset(options={"task_index": 3})
     with pytest.raises(ValueError):

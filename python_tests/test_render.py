@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import warnings
@@ -66,6 +67,23 @@ def test_video_command_writes_a_gif(tmp_path):
     frames = imageio.mimread(out)
     assert len(frames) == 21 and frames[0].shape[:2] == (48, 48)
     assert not np.array_equal(frames[0], frames[-1])
+    assert "21 frames rendered" in r.stdout and "no success in 40 steps" in r.stdout, r.stdout
     bad = subprocess.run([sys.executable, "-m", "rapierworld.video", "--task", "door-open", "--out", str(out)],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "unknown task" in bad.stderr
+    png = subprocess.run([sys.executable, "-m", "rapierworld.video", "--out", str(tmp_path / "b.png")],
+                         capture_output=True, text=True, timeout=60)
+    assert png.returncode == 2 and "must end in .gif or .mp4" in png.stderr and not (tmp_path / "b.png").exists()
+
+
+def test_video_command_counts_the_frames_the_gif_holds(tmp_path):
+    # the whole scripted episode (the default 500 steps): the hand rests after success, and a GIF stores a run of
+    # identical frames as one; the printed count is what the file holds
+    out = tmp_path / "whole.gif"
+    r = subprocess.run([sys.executable, "-m", "rapierworld.video", "--task", "drawer-close", "--size", "32",
+                        "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    rendered = int(re.search(r"(\d+) frames rendered", r.stdout).group(1))
+    written = re.search(r"(\d+) in the file", r.stdout)
+    assert rendered == 251 and "first success at step" in r.stdout, r.stdout
+    assert len(imageio.mimread(out)) == (int(written.group(1)) if written else rendered), r.stdout

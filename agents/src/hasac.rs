@@ -129,15 +129,47 @@ pub fn train_hasac(spec: &TrainSpec) -> Result<Summary, AgentError> {
     hc.validate()?;
     let (reach, pull, _) = split_budget(spec.steps, &hc);
     let e = spec.eval_every;
-    if !(spec.steps.is_multiple_of(e) && reach.is_multiple_of(e) && pull.is_multiple_of(e)) {
+    if !on_eval_grid(spec.steps, e, &hc) {
+        let show = |b: Option<u64>| b.map_or("none".to_string(), |b| b.to_string());
+        let g = gcd(gcd(spec.steps, reach), pull);
         return Err(AgentError::Config(format!(
             "HASAC's budgets must be multiples of eval_every = {e} so that every run evaluates on one grid: \
-             {} steps per task split into reach {reach} and pull-lever {pull} (fractions {} and {})",
-            spec.steps, hc.reach_fraction, hc.pull_fraction
+             {} steps per task split into reach {reach} and pull-lever {pull} (fractions {} and {}). Nearest valid \
+             --steps with --eval-every {e}: {} below, {} above; or keep --steps {} with --eval-every {g} \
+             (Python: eval_every={g}), the largest that divides {}, {reach} and {pull}",
+            spec.steps,
+            hc.reach_fraction,
+            hc.pull_fraction,
+            show(nearest_valid_budget(spec.steps, e, &hc, false)),
+            show(nearest_valid_budget(spec.steps, e, &hc, true)),
+            spec.steps,
+            spec.steps,
         )));
     }
     let tasks: Vec<Task> = hc.tasks.iter().map(|t| t.parse()).collect::<Result<_, _>>()?;
     train_sequence(spec, &hc, &tasks)
+}
+
+/// Whether a per-task budget of `steps` puts the task and both module stages on the evaluation grid.
+fn on_eval_grid(steps: u64, eval_every: u64, hc: &HasacConfig) -> bool {
+    let (reach, pull, _) = split_budget(steps, hc);
+    steps.is_multiple_of(eval_every) && reach.is_multiple_of(eval_every) && pull.is_multiple_of(eval_every)
+}
+
+/// The nearest per-task budget on the evaluation grid below (or above) `steps`, searched over the
+/// multiples of `eval_every` within a factor of 100 of it.
+fn nearest_valid_budget(steps: u64, eval_every: u64, hc: &HasacConfig, above: bool) -> Option<u64> {
+    let k = steps / eval_every;
+    let candidates: Box<dyn Iterator<Item = u64>> = if above { Box::new(k + 1..=(k + 1) * 100) } else { Box::new((1..=k).rev()) };
+    candidates.map(|m| m * eval_every).filter(|&b| b != steps).find(|&b| on_eval_grid(b, eval_every, hc))
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
 }
 
 /// Module and task step budgets of one task: (reach, pull-lever, task).

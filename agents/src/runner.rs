@@ -85,6 +85,10 @@ pub struct EvalResult {
 
 /// Runs `episodes` deterministic episodes of `policy` on `env` from seeds `seed + k`.
 pub fn evaluate(env: &mut dyn Env, policy: &mut dyn Policy, episodes: usize, seed: u64) -> Result<EvalResult, AgentError> {
+    if episodes == 0 {
+        // A success rate "over 0 episodes" would read as a measured 0.
+        return Err(AgentError::Config("an evaluation needs at least 1 episode (got 0)".into()));
+    }
     let mut r = EvalResult { episodes, ..Default::default() };
     for k in 0..episodes {
         let mut obs = env.reset(Some(seed + k as u64))?;

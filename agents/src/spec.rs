@@ -24,7 +24,13 @@ pub struct TrainSpec {
     pub eval_every: u64,
     pub eval_episodes: usize,
     pub checkpoint_every: u64,
+    /// Continue the run in `out` from its checkpoint.
     pub resume: bool,
+    /// Replace the run `out` holds (its files are deleted first). Without it, or `resume`, `train`
+    /// refuses an `out` that holds a run, so a repeated command loses nothing. Not written to
+    /// config.json: it says what to do with the directory, not what the run is.
+    #[serde(default, skip_serializing)]
+    pub overwrite: bool,
     pub progress: bool,
     /// Overrides of the SAC config (e.g. smaller networks for tests).
     pub sac: Option<SacConfig>,
@@ -51,6 +57,7 @@ impl TrainSpec {
             eval_episodes: 10,
             checkpoint_every: 10_000,
             resume: false,
+            overwrite: false,
             progress: false,
             sac: None,
             hasac: None,

@@ -11,6 +11,21 @@ use crate::spec::{Summary, TrainSpec};
 /// checkpoints into `spec.out`. Returns the summary.
 pub fn train(spec: &TrainSpec) -> Result<Summary, AgentError> {
     spec.validate()?;
+    let held = run_files(&spec.out);
+    if !held.is_empty() && !spec.resume {
+        if !spec.overwrite {
+            return Err(AgentError::Config(format!(
+                "{} already holds a run ({}): pass --resume (Python: resume=True) to continue it, or --overwrite \
+                 (overwrite=True) to replace it; nothing was changed",
+                spec.out.display(),
+                held.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy()).collect::<Vec<_>>().join(", ")
+            )));
+        }
+        for path in &held {
+            let removed = if path.is_dir() { std::fs::remove_dir_all(path) } else { std::fs::remove_file(path) };
+            removed.map_err(|e| AgentError::io(path, e))?;
+        }
+    }
     let created = !spec.out.exists();
     std::fs::create_dir_all(&spec.out).map_err(|e| AgentError::io(&spec.out, e))?;
     // The run executes on a thread of rayon's pool, so the learner's two-thread splits are local
@@ -24,6 +39,16 @@ pub fn train(spec: &TrainSpec) -> Result<Summary, AgentError> {
         remove_if_empty(&spec.out);
     }
     result
+}
+
+/// What a run writes at the top of its output directory (SAC and HASAC): where any of these is, a
+/// run is. Other files are not the run's and are never touched.
+const RUN_FILES: [&str; 7] =
+    ["metrics.csv", "config.json", "summary.json", "checkpoint.safetensors", "policy.safetensors", "evaluations.json", "hasac"];
+
+/// The run files present in `dir`.
+fn run_files(dir: &Path) -> Vec<std::path::PathBuf> {
+    RUN_FILES.iter().map(|f| dir.join(f)).filter(|p| p.exists()).collect()
 }
 
 /// A failed run leaves no empty output directory behind when it created it: a tree of empty

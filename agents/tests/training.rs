@@ -40,6 +40,50 @@ fn actor_of(path: &Path) -> Vec<f32> {
     Loaded::read(path).unwrap().f32s("actor").unwrap()
 }
 
+/// Every file below `dir` with its bytes.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().is_file())
+        .map(|e| (e.path(), std::fs::read(e.path()).unwrap()))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn a_repeated_train_is_refused_unless_overwrite_and_loses_nothing() {
+    let dir = out("repeat");
+    let mut s = spec(Algorithm::Sac, "drawer-open", 800, &dir);
+    train(&s).unwrap();
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let before = snapshot(&dir);
+    // The same command with another budget: refused, naming both ways on, every byte kept.
+    s.steps = 400;
+    let err = train(&s).unwrap_err().to_string();
+    assert!(err.contains("already holds a run") && err.contains("--resume") && err.contains("--overwrite"), "{err}");
+    assert!(err.contains("metrics.csv") && err.contains("nothing was changed"), "{err}");
+    assert_eq!(snapshot(&dir), before);
+    // HASAC into a SAC run's directory: refused too.
+    let h = hasac_spec("drawer-open", &dir, HasacConfig::default());
+    assert!(train(&h).unwrap_err().to_string().contains("already holds a run"));
+    assert_eq!(snapshot(&dir), before);
+    // --overwrite replaces the run (a 400-step run's rows only) and keeps files that are not the run's.
+    s.overwrite = true;
+    let replaced = train(&s).unwrap();
+    assert_eq!(replaced.env_steps, 400);
+    let steps: Vec<u64> = read_rows(&dir.join("metrics.csv")).unwrap().iter().map(|r| r.step).collect();
+    assert_eq!(steps, vec![0, 400]);
+    assert_eq!(std::fs::read_to_string(dir.join("notes.txt")).unwrap(), "mine");
+    // An empty or missing directory needs neither flag.
+    let fresh = out("repeat-fresh");
+    std::fs::create_dir_all(&fresh).unwrap();
+    train(&spec(Algorithm::Sac, "drawer-open", 400, &fresh)).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&fresh);
+}
+
 #[test]
 fn sac_run_writes_its_outputs_and_resume_continues_the_step_count() {
     let dir = out("resume");
@@ -300,6 +344,10 @@ fn bad_specs_are_refused_with_clear_errors() {
     let mut s = spec(Algorithm::Hasac, "drawer-open", 1000, &dir);
     s.eval_every = 200; // reach and pull-lever get 250 each
     assert!(e(&s).contains("multiples of eval_every = 200"), "{}", e(&s));
+    // the error names the fix: the nearest budgets on the grid (multiples of 800 with fractions
+    // 0.25 and 0.25) and the largest eval_every that fits this budget
+    assert!(e(&s).contains("--eval-every 200: 800 below, 1600 above"), "{}", e(&s));
+    assert!(e(&s).contains("--eval-every 250 (Python: eval_every=250)"), "{}", e(&s));
 }
 
 #[test]

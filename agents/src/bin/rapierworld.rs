@@ -11,13 +11,19 @@ use rapierworld_agents::{
 };
 use rapierworld_env::{Env, EnvConfig, Module, Task};
 
-/// The task names (`Task::ALL`), and "all" for HASAC's sequence.
-fn task_names(with_all: bool) -> PossibleValuesParser {
-    let mut names: Vec<&'static str> = Task::ALL.iter().map(|t| t.name()).collect();
-    if with_all {
-        names.push("all");
+/// A task name as `Task` parses it (RapierWorld's "drawer-open" or Meta-World's "drawer-open-v3"), stored
+/// as RapierWorld's name.
+fn parse_task(s: &str) -> Result<String, String> {
+    s.parse::<Task>().map(|t| t.name().to_string()).map_err(|e| e.to_string())
+}
+
+/// A task name, or "all" (HASAC's sequence).
+fn parse_task_or_all(s: &str) -> Result<String, String> {
+    if s == "all" {
+        Ok(s.to_string())
+    } else {
+        parse_task(s)
     }
-    PossibleValuesParser::new(names)
 }
 
 /// The module names (`Module::ALL`), and "none" (the whole task) where a checkpoint's module can be overridden.
@@ -53,9 +59,10 @@ struct TrainArgs {
     /// The algorithm.
     #[arg(long, value_enum)]
     agent: Algorithm,
-    /// The task; for hasac also "all" (the paper's sequence window-open, window-close, drawer-open,
-    /// drawer-close, with transfer between tasks).
-    #[arg(long, value_parser = task_names(true))]
+    /// The task: drawer-open, drawer-close, window-open or window-close (Meta-World's "-v3" names too); for
+    /// hasac also "all" (the paper's sequence window-open, window-close, drawer-open, drawer-close, with transfer
+    /// between tasks).
+    #[arg(long, value_parser = parse_task_or_all)]
     task: String,
     /// SAC only: train one module as its own environment.
     #[arg(long, value_parser = module_names(false))]
@@ -74,8 +81,12 @@ struct TrainArgs {
     preset: Option<String>,
     /// Continue the run in --out from its last checkpoint (SAC: the step count and networks; HASAC: from
     /// the last finished phase).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "overwrite")]
     resume: bool,
+    /// Replace the run --out holds (its run files are deleted first). Without this or --resume, an --out that
+    /// holds a run is refused and nothing is changed.
+    #[arg(long)]
+    overwrite: bool,
     /// Env steps between evaluations.
     #[arg(long, default_value_t = 5000)]
     eval_every: u64,
@@ -120,8 +131,8 @@ struct EvalArgs {
     /// Episodes (deterministic actions, start seeds 1000000 + k as in training evaluations).
     #[arg(long, default_value_t = 10)]
     episodes: usize,
-    /// Task to evaluate on (default: the checkpoint's task).
-    #[arg(long, value_parser = task_names(false))]
+    /// Task to evaluate on (default: the checkpoint's task; Meta-World's "-v3" names too).
+    #[arg(long, value_parser = parse_task)]
     task: Option<String>,
     /// Module to evaluate on (default: the checkpoint's module; "none" for the whole task).
     #[arg(long, value_parser = module_names(true))]
@@ -139,6 +150,7 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     spec.module = a.module;
     spec.preset = a.preset;
     spec.resume = a.resume;
+    spec.overwrite = a.overwrite;
     spec.eval_every = a.eval_every;
     spec.eval_episodes = a.eval_episodes;
     spec.checkpoint_every = a.checkpoint_every;

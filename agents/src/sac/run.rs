@@ -47,12 +47,11 @@ fn run(spec: &TrainSpec, cfg: SacConfig, task: Task, module: Option<Module>) -> 
             return Err(AgentError::checkpoint(
                 &ck_path,
                 format!(
-                    "was written by a {} run on {} {:?}; this run is sac on {} {:?}",
+                    "was written by a {} run on {}; this run is sac on {} (resume the same task and module, \
+                     or start afresh with --overwrite)",
                     ck.header.algorithm,
-                    ck.header.task,
-                    ck.header.module,
-                    task.name(),
-                    module.map(Module::name)
+                    on_what(&ck.header.task, ck.header.module.as_deref()),
+                    on_what(task.name(), module.map(Module::name))
                 ),
             ));
         }
@@ -120,4 +119,12 @@ fn run(spec: &TrainSpec, cfg: SacConfig, task: Task, module: Option<Module>) -> 
     };
     write_json(&out.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+/// "drawer-open" or "drawer-open, module reach": what a run trains, in an error message.
+fn on_what(task: &str, module: Option<&str>) -> String {
+    match module {
+        Some(m) => format!("{task}, module {m}"),
+        None => task.to_string(),
+    }
 }

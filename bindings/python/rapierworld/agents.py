@@ -59,8 +59,8 @@ def hasac_config(**overrides: Any) -> dict:
 def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, *, module: str | None = None,
           preset: str | None = None, sac: dict | None = None, hasac: dict | None = None, elite: dict | None = None,
           eval_every: int = 5000,
-          eval_episodes: int = 10, checkpoint_every: int = 10_000, resume: bool = False, progress: bool = True,
-          success_threshold: float = 0.9, net_arch: list[int] | None = None) -> dict:
+          eval_episodes: int = 10, checkpoint_every: int = 10_000, resume: bool = False, overwrite: bool = False,
+          progress: bool = True, success_threshold: float = 0.9, net_arch: list[int] | None = None) -> dict:
     """Trains a Rust agent and returns its summary (summary.json) as a dict.
 
     ``agent``: "sac" or "hasac". ``task``: a task name (HASAC also "all": the paper's task sequence).
@@ -68,6 +68,8 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     config dict (see :func:`sac_config`); ``preset`` picks its base. ``hasac``: curriculum overrides (see
     :func:`hasac_config`). ``elite``: SAC only, replay with HASAC's elite buffer (``hasac_config()["elite"]``).
     ``net_arch``: hidden-layer widths of actor and critics (e.g. ``[400, 300]``), shorthand for ``sac["net_arch"]``.
+    ``out`` that already holds a run is refused (``InvalidArgument``, nothing changed) unless ``resume`` continues it
+    or ``overwrite`` replaces it.
     """
     if agent not in AGENTS:
         raise InvalidArgument(f"unknown agent {agent!r}: expected one of {AGENTS}")
@@ -87,7 +89,8 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     spec = {
         "agent": agent, "task": task, "module": module, "steps": int(steps), "seed": int(seed),
         "out": os.fspath(out), "preset": preset, "eval_every": int(eval_every), "eval_episodes": int(eval_episodes),
-        "checkpoint_every": int(checkpoint_every), "resume": bool(resume), "progress": bool(progress),
+        "checkpoint_every": int(checkpoint_every), "resume": bool(resume), "overwrite": bool(overwrite),
+        "progress": bool(progress),
         "sac": sac_cfg, "hasac": hasac_cfg, "elite": elite, "success_threshold": float(success_threshold),
     }
     return json.loads(_native.train_json(json.dumps(spec)))

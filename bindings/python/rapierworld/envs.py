@@ -21,6 +21,13 @@ DEFAULT_RENDER_SIZE = 480
 MAX_EPISODE_STEPS = 500
 
 
+def _check_seed(seed: Any) -> None:
+    """A reset seed is None or an integer in [0, 2**64) (the Rust generator's seed)."""
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))
+                             or not 0 <= int(seed) < 2**64):
+        raise InvalidArgument(f"reset seed must be None or an integer in [0, 2**64), got {seed!r}")
+
+
 def _check_render(render_mode: str | None, width: int, height: int) -> None:
     if render_mode not in (None, "rgb_array"):
         raise InvalidArgument(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -157,6 +164,7 @@ class RapierWorldEnv(gym.Env):
         """Starts an episode. ``seed`` fixes the task vector sampled for it (and reseeds
         ``np_random``); without it the env's generator continues."""
         _check_options(options)
+        _check_seed(seed)
         super().reset(seed=seed)
         return self._env.reset(seed), {}
 
@@ -242,6 +250,7 @@ class RapierWorldMT1Env(RapierWorldEnv):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         options = _check_options(options, allowed=("task_index",))
+        _check_seed(seed)
         gym.Env.reset(self, seed=seed)
         if "task_index" in options:
             k = options["task_index"]

@@ -121,10 +121,11 @@ def one_run(job: dict) -> dict:
                            agent=job["agent"], simulator=job["simulator"], entry=job["entry"],
                            checkpoint_every=checkpoint_every(job), resume=resume)
     else:
+        # the study owns its run directories: a run that is not resumed starts again from scratch (overwrite)
         result = agents.train(job["engine"], job["task"] or "all", job["steps"], job["seed"], d, sac=sac,
                               hasac=hasac, elite=elite, eval_every=job["eval_every"],
                               eval_episodes=job["eval_episodes"], checkpoint_every=checkpoint_every(job),
-                              resume=resume, progress=False)
+                              resume=resume, overwrite=not resume, progress=False)
     # a resumed run's wall clock includes its earlier attempts (as its metrics.csv's wall_s does)
     record.update(wall_s=result["wall_s"] if resume else time.perf_counter() - t)
     complete_record(d, record)

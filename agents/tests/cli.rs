@@ -1,0 +1,71 @@
+//! The `rapierworld` command as a user meets it: names Meta-World's task names accept, repeated commands
+//! that lose nothing, and errors that name the fix.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn rapierworld(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rapierworld")).args(args).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn out(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rw-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// A 200-step SAC run with tiny networks into `dir` (plus `extra` arguments).
+fn train(task: &str, dir: &Path, extra: &[&str]) -> Output {
+    let d = dir.to_str().unwrap();
+    let mut args = vec!["train", "--agent", "sac", "--task", task, "--steps", "200", "--out", d, "--eval-every", "200"];
+    args.extend(["--eval-episodes", "1", "--net-arch", "16,16", "--learning-starts", "100", "--quiet"]);
+    args.extend(extra);
+    rapierworld(&args)
+}
+
+#[test]
+fn metaworld_task_names_are_accepted_and_a_repeated_train_loses_nothing() {
+    let dir = out("repeat");
+    let first = train("drawer-open-v3", &dir, &[]);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert!(summary.contains("\"task\": \"drawer-open\""), "{summary}");
+    let metrics = std::fs::read(dir.join("metrics.csv")).unwrap();
+    let again = train("drawer-open", &dir, &["--seed", "7"]);
+    assert_eq!(again.status.code(), Some(2));
+    let e = stderr(&again);
+    assert!(e.contains("already holds a run") && e.contains("--resume") && e.contains("--overwrite"), "{e}");
+    assert_eq!(std::fs::read(dir.join("metrics.csv")).unwrap(), metrics, "the first run's metrics changed");
+    let replaced = train("drawer-open", &dir, &["--overwrite"]);
+    assert!(replaced.status.success(), "{}", stderr(&replaced));
+    // --resume and --overwrite together make no sense
+    let both = train("drawer-open", &dir, &["--overwrite", "--resume"]);
+    assert!(!both.status.success() && stderr(&both).contains("cannot be used with"), "{}", stderr(&both));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_eval_and_budget_arguments_name_the_fix() {
+    let dir = out("eval");
+    assert!(train("drawer-close", &dir, &[]).status.success());
+    let policy = dir.join("policy.safetensors");
+    let zero = rapierworld(&["eval", "--checkpoint", policy.to_str().unwrap(), "--episodes", "0"]);
+    assert_eq!(zero.status.code(), Some(2));
+    assert!(stderr(&zero).contains("at least 1 episode"), "{}", stderr(&zero));
+    let ok = rapierworld(&["eval", "--checkpoint", policy.to_str().unwrap(), "--episodes", "1", "--task", "window-open-v3"]);
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    // HASAC's default 5 000-step evaluation grid does not fit 2 000 steps per task: the error says
+    // which budgets and which --eval-every would
+    let h = out("hasac");
+    let o = rapierworld(&["train", "--agent", "hasac", "--task", "drawer-open", "--steps", "2000", "--out", h.to_str().unwrap()]);
+    let e = stderr(&o);
+    assert!(e.contains("--eval-every 5000: none below, 20000 above") && e.contains("--eval-every 500"), "{e}");
+    assert!(!h.exists(), "a refused run leaves no directory behind");
+    let unknown = rapierworld(&["train", "--agent", "sac", "--task", "door-open", "--steps", "10", "--out", "x"]);
+    assert!(stderr(&unknown).contains("expected one of drawer-open"), "{}", stderr(&unknown));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,35 @@
+#!/bin/bash
+# Budget pilot (issue 18): Rust SAC from scratch on each whole task (random task vector per reset), the studies'
+# settings (stable-baselines3's defaults, learning_starts 1000) with NET (64,64), STEPS (500 000) env steps, pilot
+# seeds 200-201 (no study uses them), evaluation every 20 000 steps with 50 deterministic episodes (more than the
+# studies' 10: the oscillation question needs the resolution). Runs that finished are skipped; an interrupted run
+# starts again from scratch (a resumed run would lose its replay buffer, another experiment).
+# Usage: [NET=256,256] [SEEDS=...] [TASKS=...] docs/data/pilot/sac_budget_pilot.sh [BINARY]
+# Raw metrics land in docs/data/pilot/sac-budget/NETxNET/TASK-sSEED/ (metrics.csv, summary.json, config.json).
+set -euo pipefail
+cd "$(dirname "$0")/../../.."   # the repository root
+B=${1:-target/release/rapierworld}
+NET=${NET:-64,64}
+STEPS=${STEPS:-500000}
+OUT=docs/data/pilot/sac-budget/${NET//,/x}
+JOBS=${JOBS:-1}
+SEEDS=${SEEDS:-200 201}
+TASKS=${TASKS:-window-close window-open drawer-close drawer-open}
+jobs_list() {
+  for seed in $SEEDS; do
+    for task in $TASKS; do echo "$task $seed"; done
+  done
+}
+one() { # task seed
+  local dir=$OUT/$1-s$2
+  [ -f "$dir/summary.json" ] && return 0
+  rm -rf "$dir.tmp"
+  RAYON_NUM_THREADS=1 "$B" train --agent sac --task "$1" --steps "$STEPS" --seed "$2" --out "$dir.tmp" \
+    --net-arch "$NET" --learning-starts 1000 --eval-every 20000 --eval-episodes 50 --checkpoint-every "$STEPS" \
+    --quiet || { echo "$(date +%T) FAILED $1 seed $2 (left in $dir.tmp)"; return 1; }
+  rm -f "$dir.tmp"/*.safetensors
+  mv "$dir.tmp" "$dir"
+  echo "$(date +%T) done $1 seed $2"
+}
+export -f one; export OUT B NET STEPS
+jobs_list | xargs -P "$JOBS" -L 1 bash -c 'one $0 $1'
