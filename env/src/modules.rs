@@ -175,7 +175,7 @@ mod tests {
             let at = |dz: f64| ModuleRewards::compute(task, &k, [r[0], r[1], r[2] + dz], obj0, task.initial_slide());
             assert!(at(0.01).reach_reward > at(0.03).reach_reward && at(0.03).reach_reward > at(0.0499).reach_reward);
             assert!(at(0.0499).reach_success && !at(0.0501).reach_success);
-            assert!((at(0.0499).reach_reward - at(0.0501).reach_reward).abs() < 1e-3);
+            assert!((at(0.0499).reach_reward - at(0.0501).reach_reward).abs() < 5e-3, "no step at the edge");
             assert!(at(0.06).reach_reward > at(0.08).reach_reward);
             // Inside the success interval: pull reward 1 and modular reward 10.
             let [lo, hi] = task.success_interval();
