@@ -133,3 +133,25 @@ def test_reward_modes_and_goal_visibility():
     obs, _ = hidden.reset(seed=0)
     assert np.all(obs[36:] == 0.0)
 
+
+def test_max_episode_steps_is_the_one_episode_length():
+    # the same setting lengthens and shortens episodes of the single and the vector env alike
+    env_id = rapierworld.env_id("drawer-close")
+    for n in (600, 100):
+        env = gym.make(env_id, max_episode_steps=n)
+        env.reset(seed=0)
+        for t in range(1, n + 1):
+            *_, terminated, truncated, _ = env.step(np.zeros(4, np.float32))
+            assert not terminated and truncated == (t == n), (n, t)
+        venv = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=n)
+        venv.reset(seed=0)
+        for t in range(1, n + 1):
+            *_, truncated, _ = venv.step(np.zeros((2, 4), np.float32))
+            assert list(truncated) == [t == n] * 2, (n, t)
+    # horizon is direct construction's argument: under make and make_vec the error names the setting to use
+    with pytest.raises(rapierworld.InvalidArgument, match="pass max_episode_steps=600, not horizon=600"):
+        gym.make(env_id, horizon=600).reset(seed=0)
+    with pytest.raises(rapierworld.InvalidArgument, match="pass max_episode_steps=600, not horizon=600"):
+        gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point", horizon=600)
+    assert rapierworld.RapierWorldEnv("drawer-close", horizon=600).reset(seed=0)[0].shape == (39,)
+

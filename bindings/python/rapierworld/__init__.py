@@ -56,13 +56,15 @@ def _register() -> None:
                 entry_point="rapierworld.envs:RapierWorldEnv",
                 vector_entry_point="rapierworld.vector:RapierWorldVectorEnv",
                 max_episode_steps=MAX_EPISODE_STEPS,
-                kwargs={"task": task},
+                # the episode length is max_episode_steps alone (envs.py, "Arguments")
+                kwargs={"task": task, "horizon": None},
             )
     if "RapierWorld/MT1" not in gymnasium.registry:
         gymnasium.register(
             id="RapierWorld/MT1",
             entry_point="rapierworld.envs:RapierWorldMT1Env",
             max_episode_steps=MAX_EPISODE_STEPS,
+            kwargs={"horizon": None},
         )
 
 

@@ -17,6 +17,9 @@ from .errors import InvalidArgument
 RENDER_FPS = 80
 #: Meta-World's default render size.
 DEFAULT_RENDER_SIZE = 480
+#: The Rust env's horizon when it keeps no limit of its own (``horizon=None``): the largest u32.
+UNBOUNDED = 2**32 - 1
+
 #: Meta-World's episode length (``max_path_length``), the default of ``max_episode_steps``.
 MAX_EPISODE_STEPS = 500
 
@@ -96,8 +99,8 @@ class RapierWorldEnv(gym.Env):
 
     ## Episode End
 
-    Truncation after ``max_episode_steps`` and ``horizon`` env steps (both 500, Meta-World's ``max_path_length``);
-    with ``terminate_on_success`` the episode terminates at the first success. ``info["success"]`` is Meta-World's
+    Truncation after ``max_episode_steps`` env steps (500, Meta-World's ``max_path_length``); with
+    ``terminate_on_success`` the episode terminates at the first success. ``info["success"]`` is Meta-World's
     success test (1.0 or 0.0).
 
     ## Arguments
@@ -112,12 +115,12 @@ class RapierWorldEnv(gym.Env):
     | ``render_mode`` | None | None or ``"rgb_array"`` |
     | ``width``, ``height`` | 480 | render size in pixels |
     | ``goal_observable`` | True | put the goal in obs[36:39] (Meta-World's MT1 does) |
-    | ``max_episode_steps`` | 500 | Gymnasium's TimeLimit: truncation after this many env steps |
-    | ``horizon`` | 500 | the Rust env's episode length (a step past it raises ``EpisodeOver``) |
+    | ``max_episode_steps`` | 500 | the episode length: truncation after this many env steps |
 
-    To change the episode length under ``gymnasium.make`` pass both ``max_episode_steps`` and ``horizon``:
-    ``gymnasium.make`` does not hand ``max_episode_steps`` to the environment. The vector entry point does, and
-    there ``max_episode_steps`` is the one setting.
+    ``max_episode_steps`` is the one setting of the episode length, for ``gymnasium.make`` (Gymnasium's TimeLimit
+    truncates; the Rust env keeps no limit of its own) and ``gymnasium.make_vec`` (the Rust sub-envs truncate)
+    alike. ``horizon`` belongs to direct construction, ``RapierWorldEnv(horizon=N)`` (default 500; a step past it
+    raises ``EpisodeOver``); under ``gymnasium.make`` it is refused at ``reset()`` with ``InvalidArgument``.
 
     ## Version History
 
@@ -135,20 +138,23 @@ class RapierWorldEnv(gym.Env):
         reward_mode: str = "metaworld",
         terminate_on_success: bool = False,
         render_mode: str | None = None,
-        horizon: int = MAX_EPISODE_STEPS,
+        horizon: int | None = MAX_EPISODE_STEPS,
         width: int = DEFAULT_RENDER_SIZE,
         height: int = DEFAULT_RENDER_SIZE,
         goal_observable: bool = True,
     ) -> None:
         _check_render(render_mode, width, height)
-        if not isinstance(horizon, (int, np.integer)) or horizon < 1:
-            raise InvalidArgument(f"horizon must be a positive integer, got {horizon!r}")
+        if horizon is not None and (not isinstance(horizon, (int, np.integer)) or not 1 <= horizon < UNBOUNDED):
+            raise InvalidArgument(f"horizon must be a positive integer (or None), got {horizon!r}")
+        # the registered ids pass horizon=None: under gymnasium.make the episode length is max_episode_steps alone
+        # (Gymnasium's TimeLimit truncates), the Rust env keeps no limit of its own
+        self._horizon_kwarg = horizon
         self._env = _native.Env(
             str(task),
             None if module is None else str(module),
             str(reward_mode),
             bool(terminate_on_success),
-            int(horizon),
+            UNBOUNDED if horizon is None else int(horizon),
             bool(goal_observable),
         )
         self.task = self._env.task
@@ -165,8 +171,17 @@ class RapierWorldEnv(gym.Env):
         ``np_random``); without it the env's generator continues."""
         _check_options(options)
         _check_seed(seed)
+        self._check_horizon_under_make()
         super().reset(seed=seed)
         return self._env.reset(seed), {}
+
+    def _check_horizon_under_make(self) -> None:
+        """``gymnasium.make`` sets ``spec`` (after construction, hence here): there a ``horizon`` of the caller's
+        would disagree with Gymnasium's TimeLimit, which alone sets the episode length."""
+        if self.spec is not None and self._horizon_kwarg is not None:
+            raise InvalidArgument(
+                f"under gymnasium.make the episode length is max_episode_steps (Gymnasium's TimeLimit): pass "
+                f"max_episode_steps={self._horizon_kwarg}, not horizon={self._horizon_kwarg}")
 
     def step(self, action):
         return self._env.step(action)
@@ -251,6 +266,7 @@ class RapierWorldMT1Env(RapierWorldEnv):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         options = _check_options(options, allowed=("task_index",))
         _check_seed(seed)
+        self._check_horizon_under_make()
         gym.Env.reset(self, seed=seed)
         if "task_index" in options:
             k = options["task_index"]

@@ -62,8 +62,13 @@ class RapierWorldVectorEnv(VectorEnv):
         width: int = DEFAULT_RENDER_SIZE,
         height: int = DEFAULT_RENDER_SIZE,
         goal_observable: bool = True,
+        horizon: int | None = None,
     ) -> None:
         _check_render(render_mode, width, height)
+        if horizon is not None:
+            # gymnasium.make_vec hands the registered kwargs (horizon=None) and the caller's to this constructor
+            raise InvalidArgument(f"the episode length is max_episode_steps: pass max_episode_steps={horizon!r}, "
+                                  f"not horizon={horizon!r}")
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise InvalidArgument(f"num_envs must be a positive integer, got {num_envs!r}")
         if not isinstance(max_episode_steps, (int, np.integer)) or max_episode_steps < 1:
