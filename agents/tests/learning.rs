@@ -59,7 +59,7 @@ fn sac_learns_the_reach_module_of_every_task() {
 const PILOT_SOLVED: [(&str, usize); 4] = [("window-open", 5), ("window-close", 3), ("drawer-open", 4), ("drawer-close", 5)];
 
 #[test]
-#[ignore = "about 17 min on one core: make test-learning"]
+#[ignore = "26 min measured on this machine: make test-learning"]
 fn sac_learns_the_reach_module_over_the_pilot_seeds() {
     for (task, measured) in PILOT_SOLVED {
         let solved = (100..105).filter(|&seed| first_solved(&learn(task, "reach", 50_000, EVAL_EVERY, seed)).is_some()).count();
