@@ -160,8 +160,12 @@ fn on_eval_grid(steps: u64, eval_every: u64, hc: &HasacConfig) -> bool {
 /// multiples of `eval_every` within a factor of 100 of it.
 fn nearest_valid_budget(steps: u64, eval_every: u64, hc: &HasacConfig, above: bool) -> Option<u64> {
     let k = steps / eval_every;
-    let candidates: Box<dyn Iterator<Item = u64>> = if above { Box::new(k + 1..=(k + 1) * 100) } else { Box::new((1..=k).rev()) };
-    candidates.map(|m| m * eval_every).filter(|&b| b != steps).find(|&b| on_eval_grid(b, eval_every, hc))
+    let valid = |m: u64| Some(m * eval_every).filter(|&b| b != steps && on_eval_grid(b, eval_every, hc));
+    if above {
+        (k + 1..=(k + 1) * 100).find_map(valid)
+    } else {
+        (1..=k).rev().find_map(valid)
+    }
 }
 
 fn gcd(a: u64, b: u64) -> u64 {

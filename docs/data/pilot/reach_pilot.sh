@@ -17,21 +17,11 @@ OUT=docs/data/pilot/$MODULE/$LABEL
 JOBS=${JOBS:-2}
 SEEDS=${SEEDS:-100 101 102 103 104}
 TASKS=${TASKS:-window-open window-close drawer-open drawer-close}
-jobs_list() {
-  for seed in $SEEDS; do
-    for task in $TASKS; do echo "$task $seed"; done
-  done
-}
-one() { # task seed
-  local dir=$OUT/$1-s$2
-  [ -f "$dir/summary.json" ] && return 0
-  rm -rf "$dir.tmp"
+train_one() { # task seed dir
   RAYON_NUM_THREADS=1 "$B" train --agent sac --task "$1" --module "$MODULE" --steps "$STEPS" --seed "$2" \
-    --out "$dir.tmp" --net-arch 64,64 --learning-starts 1000 --eval-every "$EVAL_EVERY" --eval-episodes 20 \
-    --checkpoint-every "$STEPS" --quiet || { echo "$(date +%T) FAILED $1 seed $2 (left in $dir.tmp)"; return 1; }
-  rm -f "$dir.tmp"/*.safetensors
-  mv "$dir.tmp" "$dir"
-  echo "$(date +%T) done $1 seed $2"
+    --out "$3" --net-arch 64,64 --learning-starts 1000 --eval-every "$EVAL_EVERY" --eval-episodes 20 \
+    --checkpoint-every "$STEPS" --quiet
 }
-export -f one; export OUT B MODULE STEPS EVAL_EVERY
-jobs_list | xargs -P "$JOBS" -L 1 bash -c 'one $0 $1'
+export B MODULE STEPS EVAL_EVERY
+source docs/data/pilot/pilot_jobs.sh
+run_jobs

@@ -15,21 +15,11 @@ OUT=docs/data/pilot/sac-budget/${NET//,/x}
 JOBS=${JOBS:-1}
 SEEDS=${SEEDS:-200 201}
 TASKS=${TASKS:-window-close window-open drawer-close drawer-open}
-jobs_list() {
-  for seed in $SEEDS; do
-    for task in $TASKS; do echo "$task $seed"; done
-  done
-}
-one() { # task seed
-  local dir=$OUT/$1-s$2
-  [ -f "$dir/summary.json" ] && return 0
-  rm -rf "$dir.tmp"
-  RAYON_NUM_THREADS=1 "$B" train --agent sac --task "$1" --steps "$STEPS" --seed "$2" --out "$dir.tmp" \
+train_one() { # task seed dir
+  RAYON_NUM_THREADS=1 "$B" train --agent sac --task "$1" --steps "$STEPS" --seed "$2" --out "$3" \
     --net-arch "$NET" --learning-starts 1000 --eval-every 20000 --eval-episodes 50 --checkpoint-every "$STEPS" \
-    --quiet || { echo "$(date +%T) FAILED $1 seed $2 (left in $dir.tmp)"; return 1; }
-  rm -f "$dir.tmp"/*.safetensors
-  mv "$dir.tmp" "$dir"
-  echo "$(date +%T) done $1 seed $2"
+    --quiet
 }
-export -f one; export OUT B NET STEPS
-jobs_list | xargs -P "$JOBS" -L 1 bash -c 'one $0 $1'
+export B NET STEPS
+source docs/data/pilot/pilot_jobs.sh
+run_jobs
