@@ -7,6 +7,7 @@ import subprocess
 import sys
 import warnings
 
+import gymnasium as gym
 import imageio.v2 as imageio
 import numpy as np
 import pytest
@@ -57,6 +58,27 @@ def test_render_errors():
         rapierworld.RapierWorldEnv("drawer-open", render_mode="human")
     with pytest.raises(ValueError):
         rapierworld.RapierWorldEnv("drawer-open", render_mode="rgb_array", width=0)
+
+
+@pytest.mark.parametrize(("env_id", "kwargs"), [("RapierWorld/window-close-v0", {}),
+                                                 ("RapierWorld/MT1", {"env_name": "window-close-v3", "seed": 1})])
+def test_make_refuses_human_rendering_at_construction(env_id, kwargs):
+    # Gymnasium would otherwise swap in its HumanRendering wrapper, which fails only at reset() without pygame
+    with pytest.raises(rapierworld.InvalidArgument, match="'human' is not supported.*'rgb_array'.*HumanRendering"):
+        gym.make(env_id, render_mode="human", **kwargs)
+    with pytest.raises(rapierworld.InvalidArgument, match="render_mode must be None or 'rgb_array'"):
+        gym.make_vec("RapierWorld/window-close-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                     render_mode="human")
+
+
+def test_make_collects_frames_with_rgb_array_list():
+    env = gym.make("RapierWorld/drawer-close-v0", render_mode="rgb_array_list", width=24, height=16)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(env.action_space.sample())
+    frames = env.render()
+    assert len(frames) == 4 and all(f.shape == (16, 24, 3) for f in frames)  # the reset's frame and 3 steps'
+    assert env.render() == []  # RenderCollection hands each frame out once
 
 
 def test_video_command_writes_a_gif(tmp_path):

@@ -53,7 +53,7 @@ def _register() -> None:
         if env_id(task) not in gymnasium.registry:
             gymnasium.register(
                 id=env_id(task),
-                entry_point="rapierworld.envs:RapierWorldEnv",
+                entry_point="rapierworld.envs:task_env_from_make",
                 vector_entry_point="rapierworld.vector:RapierWorldVectorEnv",
                 max_episode_steps=MAX_EPISODE_STEPS,
                 # the episode length is max_episode_steps alone (envs.py, "Arguments")
@@ -62,7 +62,7 @@ def _register() -> None:
     if "RapierWorld/MT1" not in gymnasium.registry:
         gymnasium.register(
             id="RapierWorld/MT1",
-            entry_point="rapierworld.envs:RapierWorldMT1Env",
+            entry_point="rapierworld.envs:mt1_env_from_make",
             max_episode_steps=MAX_EPISODE_STEPS,
             kwargs={"horizon": None},
         )

@@ -50,6 +50,34 @@ def _check_options(options: dict[str, Any] | None, allowed: tuple[str, ...] = ()
     return options
 
 
+def _built_by_make(cls: type[gym.Env], kwargs: dict[str, Any]) -> gym.Env:
+    """What ``gymnasium.make`` builds. The registered entry points are the functions below, not the classes, so that
+    make passes ``render_mode`` through unchanged: given a class whose ``metadata`` lacks "human", make would swap
+    ``render_mode="human"`` for "rgb_array" and add its HumanRendering wrapper, which fails only at the first
+    ``reset()`` where pygame or a display is missing. Here "human" is refused at construction, and
+    "rgb_array_list" gets Gymnasium's RenderCollection, as make gives it for a class entry point."""
+    render_mode = kwargs.get("render_mode")
+    if render_mode == "human":
+        raise InvalidArgument(
+            "render_mode='human' is not supported (RapierWorld renders off-screen); supported: None, 'rgb_array', "
+            "'rgb_array_list'. To watch an episode, write a video (python -m rapierworld.video) or wrap an "
+            "rgb_array env: gymnasium.wrappers.HumanRendering(gymnasium.make(env_id, render_mode='rgb_array')), "
+            "which needs pygame and a display")
+    if render_mode == "rgb_array_list":
+        return gym.wrappers.RenderCollection(cls(**{**kwargs, "render_mode": "rgb_array"}))
+    return cls(**kwargs)
+
+
+def task_env_from_make(**kwargs: Any) -> gym.Env:
+    """The entry point of ``RapierWorld/<task>-v0``: :class:`RapierWorldEnv` (see :func:`_built_by_make`)."""
+    return _built_by_make(RapierWorldEnv, kwargs)
+
+
+def mt1_env_from_make(**kwargs: Any) -> gym.Env:
+    """The entry point of ``RapierWorld/MT1``: :class:`RapierWorldMT1Env` (see :func:`_built_by_make`)."""
+    return _built_by_make(RapierWorldMT1Env, kwargs)
+
+
 class RapierWorldEnv(gym.Env):
     """One Meta-World v3 task (or one of its HASAC modules) simulated by rapier in Rust.
 
