@@ -85,9 +85,12 @@ pub struct Header {
     pub task: String,
     pub module: Option<String>,
     pub seed: u64,
-    /// Env steps of the run when written (HASAC: of the whole curriculum).
+    /// Env steps of the run when written: metrics.csv's `step` (HASAC: within the task, its
+    /// modules included).
     pub run_step: u64,
+    /// Env steps the network's learner observed (0 for a hyper-actor, which acts in no env).
     pub num_timesteps: u64,
+    /// Gradient steps the network took.
     pub updates: u64,
     pub episodes: u64,
 }
@@ -109,6 +112,13 @@ impl Header {
             updates: 0,
             episodes: 0,
         }
+    }
+
+    /// This header stamped with when it was written and what the network did: every file a run
+    /// writes says it (a saver of a whole agent or hyper-actor overwrites the counts with its own).
+    pub fn at(mut self, run_step: u64, num_timesteps: u64, updates: u64) -> Self {
+        (self.run_step, self.num_timesteps, self.updates) = (run_step, num_timesteps, updates);
+        self
     }
 }
 

@@ -314,7 +314,7 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
                 h.run_step = offset + steps;
                 save_sac(&a, &agent_path, &h)?;
                 if let Some(hm) = &hyper_module {
-                    save_hyper(hm, &hyper_path, &cx.header(Role::HyperActorModule, task, None))?;
+                    save_hyper(hm, &hyper_path, &cx.header(Role::HyperActorModule, task, None).at(offset + steps, 0, 0))?;
                 }
                 cx.finish_phase(task, phase, report)?;
                 a.learner
@@ -325,7 +325,7 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
         }
         if let Some(hm) = &hyper_module {
             let hm_path = tdir.join("hyper_actor_module.safetensors");
-            save_actor(&hm.actor, &hm_path, &cx.header(Role::HyperActorModule, task, None))?;
+            save_actor(&hm.actor, &hm_path, &cx.header(Role::HyperActorModule, task, None).at(offset, 0, hm.updates))?;
         }
 
         // ---- the full task: actor from ρ^{M_i} (without hyper-actors: the last module's actor), fresh critics ----
@@ -367,9 +367,11 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
             let mut h = header.clone();
             h.run_step = offset + task_steps;
             save_sac(&a, &task_path, &h)?;
-            save_actor(&a.learner.actor, &tdir.join("task_actor.safetensors"), &cx.header(Role::TaskActor, task, None))?;
+            let stamp = (offset + task_steps, a.num_timesteps, a.learner.updates);
+            let actor_header = cx.header(Role::TaskActor, task, None).at(stamp.0, stamp.1, stamp.2);
+            save_actor(&a.learner.actor, &tdir.join("task_actor.safetensors"), &actor_header)?;
             if let Some(ht) = &hyper_task {
-                save_hyper(ht, &after_path, &cx.header(Role::HyperActorTask, task, None))?;
+                save_hyper(ht, &after_path, &cx.header(Role::HyperActorTask, task, None).at(offset + task_steps, 0, 0))?;
             }
             // evaluations of this task's outputs
             if let Some(hm) = &hyper_module {
@@ -388,7 +390,8 @@ fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<
     let mut outputs = cx.progress.outputs.clone();
     if let Some(ht) = &hyper_task {
         let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
-        save_actor(&ht.actor, &hyper_task_path, &cx.header(Role::HyperActorTask, *tasks.last().expect("tasks"), None))?;
+        let header = cx.header(Role::HyperActorTask, *tasks.last().expect("tasks"), None).at(spec.steps, 0, ht.updates);
+        save_actor(&ht.actor, &hyper_task_path, &header)?;
         let mut pt = ActorPolicy::new(arch, ht.actor.clone(), seed);
         for &task in tasks {
             let mut env = env_config(task, None).build()?;

@@ -26,7 +26,7 @@ fn out(name: &str) -> PathBuf {
 }
 
 fn small() -> SacConfig {
-    SacConfig { net_arch: vec![64, 64], batch_size: 32, learning_starts: 50, ..SacConfig::default() }
+    SacConfig { net_arch: vec![64, 64], batch_size: 16, learning_starts: 20, ..SacConfig::default() }
 }
 
 fn spec(agent: Algorithm, task: &str, steps: u64, dir: &Path) -> TrainSpec {
@@ -153,7 +153,8 @@ fn a_sac_run_with_elite_replay_writes_the_golden_files() {
 
 #[test]
 fn a_hasac_sequence_run_writes_the_golden_files() {
-    // the four tasks, 200 env steps each (reach 50, pull-lever 50, task 100), evaluated every 50
+    // the four tasks, 200 env steps each (reach 50, pull-lever 50, task 100), evaluated every 50; every
+    // phase takes gradient steps (its fresh replay holds more than learning_starts = 20)
     let dir = out("hasac");
     let mut s = spec(Algorithm::Hasac, "all", 200, &dir);
     s.eval_every = 50;

@@ -92,13 +92,8 @@ fn run(spec: &TrainSpec, cfg: SacConfig, task: Task, module: Option<Module>) -> 
     let n_eval = spec.eval_episodes;
     let mut eval = |a: &mut dyn Agent| Ok(vec![(EvalPolicy::Agent, evaluate(&mut eval_env, a, n_eval, EVAL_SEED)?)]);
     let report = run_phase(&mut env, &mut agent, &phase, &mut log, &header, episodes, &mut eval)?;
-    save_actor(&agent.learner.actor, &out.join("policy.safetensors"), &{
-        let mut h = header.clone();
-        h.run_step = spec.steps;
-        h.num_timesteps = agent.num_timesteps;
-        h.updates = agent.learner.updates;
-        h
-    })?;
+    let policy_header = header.clone().at(spec.steps, agent.num_timesteps, agent.learner.updates);
+    save_actor(&agent.learner.actor, &out.join("policy.safetensors"), &policy_header)?;
     evals.extend(report.evals.iter().cloned());
     let (succ, ret) = curves(&evals);
     let summary = Summary {
