@@ -24,97 +24,154 @@
 //! evaluated at its start and every `eval_every` steps, every policy that exists at that point
 //! (module actor on its module env and on the task, ρ^{M_i}, ρ^T, task actor; [`curve_policy`] says
 //! which one is the curve). `hyper_actors = false` is the curriculum ablation (no ρ^{M_i}, ρ^T).
-//! Resume works at phase granularity: completed phases are reloaded, the interrupted one restarts.
-
-use std::path::{Path, PathBuf};
-
-use serde::{Deserialize, Serialize};
+//! [`curriculum`] writes this down as the run's list of phases (`crate::run`); resume works at phase
+//! granularity: completed phases are reloaded, the interrupted one restarts.
 
 use rapierworld_env::{Module, Task};
 
-use crate::checkpoint::{Header, Loaded, Role};
+use crate::checkpoint::Role;
 use crate::config::{Algorithm, HasacConfig};
 use crate::error::AgentError;
-use crate::metrics::{read_rows, CurveMetrics, MetricsLog};
-use crate::nn::Adam;
-use crate::policy::{load_policy, ActorPolicy, Agent, Policy};
-use crate::replay::Replay;
-use crate::runner::{
-    curves, env_config, evaluate, row_eval, run_phase, write_json, EvalPolicy, EvalResult, Phase, PhaseConfig, PhaseReport,
-    EVAL_SEED,
+use crate::phase::{EvalPolicy, Phase};
+use crate::run::{
+    ActorFrom, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval, PhasePlan, RunPlan, Save, Seeds, Subject,
 };
-use crate::sac::{load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, HyperActor, Learner, Sac};
-use crate::spec::{Summary, TrainSpec};
+use crate::spec::TrainSpec;
 
 const MODULES: [Module; 2] = [Module::Reach, Module::PullLever];
 
-/// The phases finished so far (progress.json), for resuming.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-struct Progress {
-    /// (task, phase) pairs in the order they finished.
-    done: Vec<(String, Phase)>,
-    wall_s: f64,
-    reports: Vec<PhaseReport>,
-    outputs: Vec<(String, EvalResult)>,
-}
+/// HASAC's run (one task, or `task = "all"` for the configured sequence) as its list of phases: for
+/// each task its two module phases, then its task stage, as the pseudocode above.
+pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
+    let hc = checked_config(spec)?;
+    let tasks: Vec<Task> = hc.tasks.iter().map(|t| t.parse()).collect::<Result<_, _>>()?;
+    let last = *tasks.last().expect("validated: at least one task");
+    let (seeds, dir, hyper) = (Seeds::of(spec.seed), spec.out.join("hasac"), hc.hyper_actors);
+    let (reach_steps, pull_steps, task_steps) = split_budget(spec.steps, &hc);
+    let on = |policy, of, on| PhaseEval { policy, of, on };
+    let rho_t = HyperId::Task;
+    let mut hypers = if hyper { vec![(rho_t, seeds.hyper_task())] } else { vec![] };
+    let mut phases: Vec<PhasePlan> = vec![];
+    // the phase that last trained each module kind, on an earlier task
+    let mut last_of_module: [Option<usize>; 2] = [None, None];
 
-impl Progress {
-    fn is_done(&self, task: Task, phase: Phase) -> bool {
-        self.done.iter().any(|(t, p)| t == task.name() && *p == phase)
-    }
-}
-
-struct Ctx<'a> {
-    spec: &'a TrainSpec,
-    hc: &'a HasacConfig,
-    dir: PathBuf,
-    log: MetricsLog,
-    progress: Progress,
-}
-
-impl Ctx<'_> {
-    fn task_dir(&self, task: Task) -> PathBuf {
-        self.dir.join(task.name())
-    }
-
-    fn replay(&self) -> Replay {
-        let e = &self.hc.elite;
-        Replay::with_elite(self.hc.sac.buffer_size, e.capacity, e.threshold, e.fraction)
-    }
-
-    fn header(&self, role: Role, task: Task, module: Option<Module>) -> Header {
-        Header::new(Algorithm::Hasac, role, &self.hc.sac, task.name(), module.map(Module::name), self.spec.seed)
-    }
-
-    /// Every phase evaluates at its start too: the jumpstart of what it was handed.
-    fn phase_config(&self, task: Task, phase: Phase, steps: u64, offset: u64, seed: u64) -> PhaseConfig {
-        PhaseConfig {
-            steps,
-            step_offset: offset,
-            eval_every: self.spec.eval_every,
-            eval_episodes: self.spec.eval_episodes,
-            eval_at_start: true,
-            checkpoint_every: self.spec.checkpoint_every,
-            checkpoint: None,
-            agent: Algorithm::Hasac,
-            task,
-            phase,
-            seed,
-            progress: self.spec.progress,
-            wall_offset: self.progress.wall_s,
+    for (ti, &task) in tasks.iter().enumerate() {
+        let tdir = dir.join(task.name());
+        let rho_m = HyperId::Module(ti);
+        if hyper {
+            hypers.push((rho_m, seeds.hyper_module(ti)));
         }
+        let (mut offset, mut prev_in_task) = (0, None);
+
+        // ---- the modules: each starts from the most related earlier module, ρ^{M_i} trains alongside ----
+        for (mi, (module, steps)) in MODULES.into_iter().zip([reach_steps, pull_steps]).enumerate() {
+            let source = last_of_module[mi].or(prev_in_task);
+            let mut saves = vec![Save::Agent(tdir.join(format!("{}.safetensors", module.name())))];
+            let mut evals = vec![
+                on(EvalPolicy::ModuleActorOnTask, Subject::Learner, EvalEnv::Task),
+                on(EvalPolicy::ModuleActor, Subject::Learner, EvalEnv::Phase),
+            ];
+            if hyper {
+                let after = format!("hyper_actor_module.after-{}.safetensors", module.name());
+                saves.push(Save::Hyper { id: rho_m, role: Role::HyperActorModule, path: tdir.join(after), actor_only: false });
+                if mi + 1 == MODULES.len() {
+                    // "the final action design for task i"
+                    let path = tdir.join("hyper_actor_module.safetensors");
+                    saves.push(Save::Hyper { id: rho_m, role: Role::HyperActorModule, path, actor_only: true });
+                }
+                evals.insert(0, on(EvalPolicy::HyperActorModule, Subject::Hyper(rho_m), EvalEnv::Task));
+                evals.push(on(EvalPolicy::HyperActorTask, Subject::Hyper(rho_t), EvalEnv::Task));
+            }
+            let phase = Phase::Module(module);
+            phases.push(PhasePlan {
+                task,
+                phase,
+                steps,
+                step_offset: offset,
+                seed: seeds.module_phase(ti, mi),
+                learner: source.map_or(LearnerFrom::Fresh, |from| LearnerFrom::Transfer {
+                    from,
+                    actor: ActorFrom::Source,
+                    keep_critics: true,
+                }),
+                hyper: hyper.then_some(rho_m),
+                role: Role::ModuleAgent,
+                evals,
+                curve: curve_policy(phase, hyper),
+                checkpoint: None,
+                saves,
+                outputs: vec![],
+            });
+            (last_of_module[mi], prev_in_task) = (Some(phases.len() - 1), Some(phases.len() - 1));
+            offset += steps;
+        }
+
+        // ---- the full task: actor from ρ^{M_i} (without hyper-actors: the last module's actor), fresh
+        // critics, ρ^T trains alongside ----
+        let last_module = prev_in_task.expect("two module phases");
+        let mut saves = vec![
+            Save::Agent(tdir.join("task_agent.safetensors")),
+            Save::Actor { role: Role::TaskActor, path: tdir.join("task_actor.safetensors") },
+        ];
+        let mut evals = vec![on(EvalPolicy::TaskActor, Subject::Learner, EvalEnv::Task)];
+        let mut outputs = vec![];
+        if hyper {
+            let path = dir.join(format!("hyper_actor_task.after-{}.safetensors", task.name()));
+            saves.push(Save::Hyper { id: rho_t, role: Role::HyperActorTask, path, actor_only: false });
+            evals.push(on(EvalPolicy::HyperActorTask, Subject::Hyper(rho_t), EvalEnv::Task));
+            evals.push(on(EvalPolicy::HyperActorModule, Subject::Hyper(rho_m), EvalEnv::Task));
+            outputs.push(Output { name: output_key(Role::HyperActorModule, task), of: Subject::Hyper(rho_m) });
+        }
+        outputs.push(Output { name: output_key(Role::TaskActor, task), of: Subject::Learner });
+        phases.push(PhasePlan {
+            task,
+            phase: Phase::Task,
+            steps: task_steps,
+            step_offset: offset,
+            seed: seeds.task_phase(ti),
+            learner: LearnerFrom::Transfer {
+                from: last_module,
+                actor: if hyper { ActorFrom::Hyper(rho_m) } else { ActorFrom::Source },
+                keep_critics: false,
+            },
+            hyper: hyper.then_some(rho_t),
+            role: Role::TaskAgent,
+            evals,
+            curve: curve_policy(Phase::Task, hyper),
+            checkpoint: None,
+            saves,
+            outputs,
+        });
     }
 
-    fn finish_phase(&mut self, task: Task, phase: Phase, report: PhaseReport) -> Result<(), AgentError> {
-        self.progress.wall_s += report.wall_s;
-        self.progress.reports.push(report);
-        self.progress.done.push((task.name().into(), phase));
-        write_json(&self.dir.join("progress.json"), &self.progress)
-    }
+    // ---- the multi-task policy ρ^T, evaluated on every task of the sequence ----
+    let finals = if hyper {
+        let path = dir.join("hyper_actor_task.safetensors");
+        vec![FinalOutput { id: rho_t, role: Role::HyperActorTask, path, task: last, on: tasks.clone() }]
+    } else {
+        vec![]
+    };
+    Ok(RunPlan {
+        agent: Algorithm::Hasac,
+        sac: hc.sac.clone(),
+        transfer: hc.transfer.clone(),
+        elite: Some(hc.elite.clone()),
+        hypers,
+        phases,
+        progress_file: Some(dir.join("progress.json")),
+        finals,
+        // HASAC's final evaluation: the last task's task actor
+        final_eval: FinalEval::Output(output_key(Role::TaskActor, last)),
+        task: if tasks.len() == 1 { last.name().into() } else { "all".into() },
+        module: None,
+        config_key: "hasac",
+        config: serde_json::to_value(&hc).map_err(|e| AgentError::Config(e.to_string()))?,
+    })
 }
 
-/// Trains HASAC as `spec` says (one task, or `task = "all"` for the configured sequence).
-pub fn train_hasac(spec: &TrainSpec) -> Result<Summary, AgentError> {
+/// HASAC's config for `spec`, checked: the spec's SAC config, its task (or the sequence for "all"),
+/// and budgets on the evaluation grid.
+fn checked_config(spec: &TrainSpec) -> Result<HasacConfig, AgentError> {
     let mut hc = spec.hasac.clone().unwrap_or_default();
     hc.sac = spec.sac_config()?;
     if spec.task != "all" {
@@ -146,8 +203,7 @@ pub fn train_hasac(spec: &TrainSpec) -> Result<Summary, AgentError> {
             spec.steps,
         )));
     }
-    let tasks: Vec<Task> = hc.tasks.iter().map(|t| t.parse()).collect::<Result<_, _>>()?;
-    train_sequence(spec, &hc, &tasks)
+    Ok(hc)
 }
 
 /// Whether a per-task budget of `steps` puts the task and both module stages on the evaluation grid.
@@ -194,265 +250,17 @@ pub fn curve_policy(phase: Phase, hyper_actors: bool) -> EvalPolicy {
     }
 }
 
-/// The learner of a phase that starts from transferred weights (docs/hasac.md, "Transfer at phase
-/// boundaries"): `actor` with `actor_adam` (its optimiser state, where it has one), the critics of
-/// `source` if `keep_critics` else fresh ones, and what `hc.transfer` says to carry from `source`.
-fn transferred_learner(
-    hc: &HasacConfig,
-    seed: u64,
-    actor: Vec<f32>,
-    actor_adam: &Adam,
-    source: &Learner,
-    keep_critics: bool,
-) -> Learner {
-    let t = &hc.transfer;
-    let critics = if keep_critics { source.critics.clone() } else { Learner::fresh_critics(&hc.sac, seed) };
-    let mut l = Learner::from_parts(seed, hc.sac.clone(), actor, critics);
-    if t.carry_entropy {
-        l.log_alpha = source.log_alpha;
-        l.alpha_opt = source.alpha_opt;
-    }
-    if t.carry_optimiser {
-        l.actor_adam = actor_adam.clone();
-        if keep_critics {
-            l.critic_adams = source.critic_adams.clone();
-        }
-    }
-    if !keep_critics {
-        l.critic_warmup_left = t.critic_warmup_steps;
-    }
-    l
-}
-
 /// The name of one of HASAC's output policies on a task in evaluations.json (e.g. `task_actor:drawer-open`).
 fn output_key(role: Role, task: Task) -> String {
     format!("{}:{}", role.name(), task.name())
-}
-
-fn train_sequence(spec: &TrainSpec, hc: &HasacConfig, tasks: &[Task]) -> Result<Summary, AgentError> {
-    let out = &spec.out;
-    let dir = out.join("hasac");
-    std::fs::create_dir_all(&dir).map_err(|e| AgentError::io(&dir, e))?;
-    let metrics = out.join("metrics.csv");
-    let (log, progress) = if spec.resume {
-        let p: Progress = serde_json::from_str(
-            &std::fs::read_to_string(dir.join("progress.json")).map_err(|e| AgentError::io(dir.join("progress.json"), e))?,
-        )
-        .map_err(|e| AgentError::checkpoint(dir.join("progress.json"), e.to_string()))?;
-        let rows = read_rows(&metrics)?;
-        let mut log = MetricsLog::create(&metrics)?;
-        for r in rows.iter().filter(|r| p.done.iter().any(|(t, ph)| *t == r.task && ph.to_string() == r.phase)) {
-            log.write(r)?;
-        }
-        (log, p)
-    } else {
-        (MetricsLog::create(&metrics)?, Progress::default())
-    };
-    write_json(&out.join("config.json"), &serde_json::json!({ "spec": spec, "hasac": hc }))?;
-    let mut cx = Ctx { spec, hc, dir, log, progress };
-    let lr = hc.sac.learning_rate;
-    let seed = spec.seed;
-    let n = spec.eval_episodes;
-    let arch = &hc.sac.net_arch;
-    // ρ^T; every hyper-actor has its own weights and noise stream, seeded from the run's seed
-    let mut hyper_task = hc.hyper_actors.then(|| HyperActor::new(arch, lr, seed ^ 0x5EED_7A5C));
-    // the last trained learner of each module kind, from earlier tasks
-    let mut last_of_module: [Option<Learner>; 2] = [None, None];
-    let (reach_steps, pull_steps, task_steps) = split_budget(spec.steps, hc);
-
-    for (ti, &task) in tasks.iter().enumerate() {
-        let tdir = cx.task_dir(task);
-        std::fs::create_dir_all(&tdir).map_err(|e| AgentError::io(&tdir, e))?;
-        let mut eval_env = env_config(task, None).build()?;
-        let mut hyper_module = hc.hyper_actors.then(|| HyperActor::new(arch, lr, seed.wrapping_add(ti as u64) ^ 0x5EED_3000));
-        let mut prev_in_task: Option<Learner> = None;
-        let mut offset = 0u64;
-
-        // ---- modules ----
-        for (mi, (module, steps)) in MODULES.into_iter().zip([reach_steps, pull_steps]).enumerate() {
-            let phase = Phase::Module(module);
-            let agent_path = tdir.join(format!("{}.safetensors", module.name()));
-            let hyper_path = tdir.join(format!("hyper_actor_module.after-{}.safetensors", module.name()));
-            let phase_seed = seed.wrapping_add(1000 * ti as u64 + 10 * mi as u64);
-            let learner = if cx.progress.is_done(task, phase) {
-                // resume: reload what this phase produced
-                let mut a = Sac::new(hc.sac.clone(), Replay::plain(1), phase_seed);
-                load_sac_into(&Loaded::read(&agent_path)?, &mut a)?;
-                if let Some(hm) = hyper_module.as_mut() {
-                    load_hyper_into(&hyper_path, hm)?;
-                }
-                a.learner
-            } else {
-                let source = last_of_module[mi].as_ref().or(prev_in_task.as_ref());
-                let learner = match source {
-                    Some(src) => transferred_learner(hc, phase_seed, src.actor.clone(), &src.actor_adam, src, true),
-                    None => Learner::new(hc.sac.clone(), phase_seed),
-                };
-                let mut a = Sac::with_learner(learner, cx.replay(), phase_seed);
-                a.random_warmup = !(source.is_some() && hc.transfer.skip_random_warmup);
-                a.hyper = hyper_module.take();
-                let mut env = env_config(task, Some(module)).build()?;
-                let mut module_eval_env = env_config(task, Some(module)).build()?;
-                let pc = cx.phase_config(task, phase, steps, offset, phase_seed);
-                let ht = &mut hyper_task;
-                let mut eval = |a: &mut dyn Agent| {
-                    let mut out = vec![];
-                    if let Some(h) = a.hyper_policy() {
-                        out.push((EvalPolicy::HyperActorModule, evaluate(&mut eval_env, h, n, EVAL_SEED)?));
-                    }
-                    out.push((EvalPolicy::ModuleActorOnTask, evaluate(&mut eval_env, a, n, EVAL_SEED)?));
-                    out.push((EvalPolicy::ModuleActor, evaluate(&mut module_eval_env, a, n, EVAL_SEED)?));
-                    if let Some(h) = ht.as_mut() {
-                        out.push((EvalPolicy::HyperActorTask, evaluate(&mut eval_env, h, n, EVAL_SEED)?));
-                    }
-                    Ok(out)
-                };
-                let header = cx.header(Role::ModuleAgent, task, Some(module));
-                let report = run_phase(&mut env, &mut a, &pc, &mut cx.log, &header, 0, &mut eval)?;
-                hyper_module = a.hyper.take();
-                let mut h = header.clone();
-                h.run_step = offset + steps;
-                save_sac(&a, &agent_path, &h)?;
-                if let Some(hm) = &hyper_module {
-                    save_hyper(hm, &hyper_path, &cx.header(Role::HyperActorModule, task, None).at(offset + steps, 0, 0))?;
-                }
-                cx.finish_phase(task, phase, report)?;
-                a.learner
-            };
-            last_of_module[mi] = Some(learner.clone());
-            prev_in_task = Some(learner);
-            offset += steps;
-        }
-        if let Some(hm) = &hyper_module {
-            let hm_path = tdir.join("hyper_actor_module.safetensors");
-            save_actor(&hm.actor, &hm_path, &cx.header(Role::HyperActorModule, task, None).at(offset, 0, hm.updates))?;
-        }
-
-        // ---- the full task: actor from ρ^{M_i} (without hyper-actors: the last module's actor), fresh critics ----
-        let phase = Phase::Task;
-        let task_path = tdir.join("task_agent.safetensors");
-        let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
-        let after_path = hyper_task_path.with_extension(format!("after-{}.safetensors", task.name()));
-        if cx.progress.is_done(task, phase) {
-            if let Some(ht) = hyper_task.as_mut() {
-                load_hyper_into(&after_path, ht)?;
-            }
-        } else {
-            let phase_seed = seed.wrapping_add(1000 * ti as u64 + 500);
-            let last_module = prev_in_task.as_ref().expect("the module phases ran");
-            let (actor, adam) = match &hyper_module {
-                Some(hm) => (hm.actor.clone(), &hm.adam),
-                None => (last_module.actor.clone(), &last_module.actor_adam),
-            };
-            let learner = transferred_learner(hc, phase_seed, actor, adam, last_module, false);
-            let mut a = Sac::with_learner(learner, cx.replay(), phase_seed);
-            a.random_warmup = !hc.transfer.skip_random_warmup;
-            a.hyper = hyper_task.take();
-            let mut env = env_config(task, None).build()?;
-            let pc = cx.phase_config(task, phase, task_steps, offset, phase_seed);
-            let hm = &mut hyper_module;
-            let mut eval = |a: &mut dyn Agent| {
-                let mut out = vec![(EvalPolicy::TaskActor, evaluate(&mut eval_env, a, n, EVAL_SEED)?)];
-                if let Some(h) = a.hyper_policy() {
-                    out.push((EvalPolicy::HyperActorTask, evaluate(&mut eval_env, h, n, EVAL_SEED)?));
-                }
-                if let Some(h) = hm.as_mut() {
-                    out.push((EvalPolicy::HyperActorModule, evaluate(&mut eval_env, h, n, EVAL_SEED)?));
-                }
-                Ok(out)
-            };
-            let header = cx.header(Role::TaskAgent, task, None);
-            let report = run_phase(&mut env, &mut a, &pc, &mut cx.log, &header, 0, &mut eval)?;
-            hyper_task = a.hyper.take();
-            let mut h = header.clone();
-            h.run_step = offset + task_steps;
-            save_sac(&a, &task_path, &h)?;
-            let stamp = (offset + task_steps, a.num_timesteps, a.learner.updates);
-            let actor_header = cx.header(Role::TaskActor, task, None).at(stamp.0, stamp.1, stamp.2);
-            save_actor(&a.learner.actor, &tdir.join("task_actor.safetensors"), &actor_header)?;
-            if let Some(ht) = &hyper_task {
-                save_hyper(ht, &after_path, &cx.header(Role::HyperActorTask, task, None).at(offset + task_steps, 0, 0))?;
-            }
-            // evaluations of this task's outputs
-            if let Some(hm) = &hyper_module {
-                let mut pm = ActorPolicy::new(arch, hm.actor.clone(), seed);
-                let rm = evaluate(&mut eval_env, &mut pm, n, EVAL_SEED)?;
-                cx.progress.outputs.push((output_key(Role::HyperActorModule, task), rm));
-            }
-            let mut pt = ActorPolicy::new(arch, a.learner.actor.clone(), seed);
-            let rt = evaluate(&mut eval_env, &mut pt, n, EVAL_SEED)?;
-            cx.progress.outputs.push((output_key(Role::TaskActor, task), rt));
-            cx.finish_phase(task, phase, report)?;
-        }
-    }
-
-    // ---- the multi-task policy ρ^T, evaluated on every task of the sequence ----
-    let mut outputs = cx.progress.outputs.clone();
-    if let Some(ht) = &hyper_task {
-        let hyper_task_path = cx.dir.join("hyper_actor_task.safetensors");
-        let header = cx.header(Role::HyperActorTask, *tasks.last().expect("tasks"), None).at(spec.steps, 0, ht.updates);
-        save_actor(&ht.actor, &hyper_task_path, &header)?;
-        let mut pt = ActorPolicy::new(arch, ht.actor.clone(), seed);
-        for &task in tasks {
-            let mut env = env_config(task, None).build()?;
-            outputs.push((output_key(Role::HyperActorTask, task), evaluate(&mut env, &mut pt, n, EVAL_SEED)?));
-        }
-    }
-    write_json(&out.join("evaluations.json"), &outputs)?;
-
-    // ---- summary: HASAC's curve (docs/compare.md) on the last task of the sequence ----
-    let rows = read_rows(&metrics)?;
-    let last = tasks.last().expect("tasks").name();
-    let evals: Vec<(u64, EvalResult)> = rows
-        .iter()
-        .filter(|r| r.task == last && r.phase.parse().is_ok_and(|ph| r.policy == curve_policy(ph, hc.hyper_actors).name()))
-        .map(row_eval)
-        .collect();
-    let (succ, ret) = curves(&evals);
-    let reports = cx.progress.reports.clone();
-    let env_steps = spec.steps * tasks.len() as u64;
-    let train_s: f64 = reports.iter().map(|r| r.env_steps as f64 / r.train_steps_per_s.max(1e-9)).sum();
-    let summary = Summary {
-        agent: Algorithm::Hasac,
-        task: if tasks.len() == 1 { last.into() } else { "all".into() },
-        module: None,
-        seed,
-        env_steps,
-        wall_s: cx.progress.wall_s,
-        train_steps_per_s: env_steps as f64 / train_s.max(1e-9),
-        success: CurveMetrics::of(&succ, spec.success_threshold, None),
-        eval_return: CurveMetrics::of(&ret, f64::INFINITY, None),
-        final_eval: outputs
-            .iter()
-            .find(|(k, _)| *k == output_key(Role::TaskActor, *tasks.last().expect("tasks")))
-            .map(|o| o.1.clone())
-            .unwrap_or_default(),
-        phases: reports,
-        outputs,
-        config: serde_json::to_value(hc).map_err(|e| AgentError::Config(e.to_string()))?,
-        version: env!("CARGO_PKG_VERSION").into(),
-    };
-    write_json(&out.join("summary.json"), &summary)?;
-    Ok(summary)
-}
-
-/// Evaluates a saved policy checkpoint (any role) on a task.
-pub fn evaluate_checkpoint(
-    path: &Path,
-    task: Task,
-    module: Option<Module>,
-    episodes: usize,
-    seed: u64,
-) -> Result<EvalResult, AgentError> {
-    let (mut p, _) = load_policy(path, seed)?;
-    let mut env = env_config(task, module).build()?;
-    evaluate(&mut env, p.as_mut() as &mut dyn Policy, episodes, EVAL_SEED)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::config::{SacConfig, TransferConfig};
+    use crate::run::transferred_learner;
+    use crate::sac::Learner;
 
     fn hc(transfer: TransferConfig) -> HasacConfig {
         HasacConfig { sac: SacConfig { net_arch: vec![64, 64], ..SacConfig::default() }, transfer, ..HasacConfig::default() }
@@ -476,25 +284,25 @@ mod tests {
             hc(TransferConfig { skip_random_warmup: true, carry_entropy: true, carry_optimiser: true, critic_warmup_steps: 40 });
         let src = trained_source(&all.sac);
         // between modules: actor and critics transferred, with their optimiser states and α
-        let l = transferred_learner(&all, 1, src.actor.clone(), &src.actor_adam, &src, true);
+        let l = transferred_learner(&all.sac, &all.transfer, 1, src.actor.clone(), &src.actor_adam, &src, true);
         assert_eq!((l.log_alpha, l.alpha_opt), (src.log_alpha, src.alpha_opt));
         assert_eq!(l.actor_adam, src.actor_adam);
         assert_eq!(l.critic_adams, src.critic_adams);
         assert_eq!(l.critics[0], src.critics[0]);
         assert_eq!(l.critic_warmup_left, 0, "critics were transferred: no critic warm-up");
         // into the task stage: fresh critics (fresh Adam), the warm-up armed
-        let l = transferred_learner(&all, 1, src.actor.clone(), &src.actor_adam, &src, false);
+        let l = transferred_learner(&all.sac, &all.transfer, 1, src.actor.clone(), &src.actor_adam, &src, false);
         assert_ne!(l.critics[0], src.critics[0]);
         assert_eq!(l.critic_adams[1].t, 0);
         assert_eq!(l.critic_warmup_left, 40);
         assert_eq!(l.log_alpha, -2.5);
         // every option off: α from ent_coef_init, fresh Adam states, no warm-up
         let none = hc(TransferConfig::none());
-        let l = transferred_learner(&none, 1, src.actor.clone(), &src.actor_adam, &src, true);
+        let l = transferred_learner(&none.sac, &none.transfer, 1, src.actor.clone(), &src.actor_adam, &src, true);
         assert_eq!(l.log_alpha, none.sac.ent_coef_init.ln());
         assert_eq!((l.alpha_opt.t, l.actor_adam.t, l.critic_adams[1].t), (0, 0, 0));
         assert_eq!(l.actor, src.actor, "the weights are transferred in any case");
-        let l = transferred_learner(&none, 1, src.actor.clone(), &src.actor_adam, &src, false);
+        let l = transferred_learner(&none.sac, &none.transfer, 1, src.actor.clone(), &src.actor_adam, &src, false);
         assert_eq!(l.critic_warmup_left, 0);
     }
 

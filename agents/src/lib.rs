@@ -9,9 +9,11 @@
 //! |---|---|---|
 //! | numerics | `nn` | network layouts and PyTorch's initialisation, fused MLP passes, Adam, the squashed Gaussian |
 //! | data | `error`, `config`, `replay`, `metrics`, `checkpoint` | errors, hyperparameters, replay and elite buffers, metrics.csv and curve metrics, checkpoint files (serialisation only) |
-//! | runner | `policy`, `runner`, `spec` | the `Agent`/`Policy` traits, one training phase with evaluation and progress, what a run is asked and reports |
-//! | algorithms | `sac`, `hasac` | SAC's learner, loss passes, state files and run; HASAC's curriculum on top of SAC |
-//! | entry | `train` | `train(spec)`; the `rapierworld` CLI and the Python bindings sit above the crate |
+//! | phase | `policy`, `phase`, `spec` | the `Agent`/`Policy` traits, one training phase with evaluation and progress, what a run is asked and reports |
+//! | learner | `sac` | SAC's learner, loss passes and state files; HASAC's hyper-actor |
+//! | run | `run` | a run as a list of phase plans, the seeds it derives, their execution with resume and outputs |
+//! | curricula | `hasac` | HASAC's curriculum as a list of phase plans, its budgets and curve |
+//! | entry | `train` | `train(spec)`: SAC's one-phase plan or HASAC's curriculum, executed; the `rapierworld` CLI and the Python bindings sit above the crate |
 
 mod checkpoint;
 mod config;
@@ -19,9 +21,10 @@ mod error;
 mod hasac;
 mod metrics;
 mod nn;
+mod phase;
 mod policy;
 mod replay;
-mod runner;
+mod run;
 mod sac;
 mod spec;
 mod train;
@@ -29,12 +32,13 @@ mod train;
 pub use checkpoint::{CheckpointKind, Header, Loaded, Role, FORMAT as CHECKPOINT_FORMAT};
 pub use config::{Algorithm, EliteConfig, HasacConfig, SacConfig, TransferConfig, MAX_WIDTH};
 pub use error::AgentError;
-pub use hasac::{curve_policy, evaluate_checkpoint, split_budget};
+pub use hasac::{curriculum, curve_policy, split_budget};
 pub use metrics::{read_rows, CurveMetrics, MetricsLog, Point, Row, CSV_HEADER};
 pub use nn::{Adam, Layout, ScalarAdam};
+pub use phase::{evaluate, run_phase, EvalPolicy, EvalResult, Evaluations, Phase, PhaseConfig, PhaseReport, EVAL_SEED};
 pub use policy::{load_policy, ActorPolicy, Agent, Policy, UpdateStats};
 pub use replay::{Batch, EliteThreshold, Replay, ReplayBuffer, Transition};
-pub use runner::{evaluate, on_pool, run_phase, EvalPolicy, EvalResult, Evaluations, Phase, PhaseConfig, PhaseReport, EVAL_SEED};
-pub use sac::{init_rng, load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, train_sac, HyperActor, Learner, Sac};
+pub use run::{execute, RunPlan, Seeds};
+pub use sac::{init_rng, load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, HyperActor, Learner, Sac};
 pub use spec::{Summary, TrainSpec};
-pub use train::train;
+pub use train::{on_pool, train};

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{Algorithm, EliteConfig, HasacConfig, SacConfig};
 use crate::error::AgentError;
 use crate::metrics::CurveMetrics;
-use crate::runner::{EvalResult, PhaseReport};
+use crate::phase::{EvalResult, PhaseReport};
 
 /// What `train` is asked to do.
 #[derive(Debug, Clone, Serialize, Deserialize)]

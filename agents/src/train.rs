@@ -4,7 +4,8 @@ use std::path::Path;
 
 use crate::config::Algorithm;
 use crate::error::AgentError;
-use crate::runner::on_pool;
+use crate::hasac::curriculum;
+use crate::run::{execute, RunPlan};
 use crate::spec::{Summary, TrainSpec};
 
 /// Trains an agent as `spec` says and writes `metrics.csv`, `summary.json`, `config.json` and the
@@ -31,9 +32,12 @@ pub fn train(spec: &TrainSpec) -> Result<Summary, AgentError> {
     // The run executes on a thread of rayon's pool, so the learner's two-thread splits are local
     // joins: called from outside the pool, every join would go through rayon's global injector
     // queue, which allocates a block every 63 jobs and wakes a sleeping worker each time.
-    let result = on_pool(|| match spec.agent {
-        Algorithm::Sac => crate::sac::train_sac(spec),
-        Algorithm::Hasac => crate::hasac::train_hasac(spec),
+    let result = on_pool(|| {
+        let plan = match spec.agent {
+            Algorithm::Sac => RunPlan::single(spec)?,
+            Algorithm::Hasac => curriculum(spec)?,
+        };
+        execute(&plan, spec)
     });
     if result.is_err() && created {
         remove_if_empty(&spec.out);
@@ -62,5 +66,16 @@ fn remove_if_empty(dir: &Path) {
     }
     if !holds_files(dir) {
         let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+/// Runs `f` on a thread of rayon's global pool (the caller waits), or in place if already on one.
+pub fn on_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    if rayon::current_thread_index().is_some() {
+        f()
+    } else {
+        let mut out = None;
+        rayon::scope(|_| out = Some(f()));
+        out.expect("the scope ran its closure")
     }
 }

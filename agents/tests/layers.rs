@@ -138,7 +138,7 @@ fn agents_modules_have_no_import_cycle_and_respect_the_layers() {
     let g = graph(&src);
     assert!(g.len() >= 10, "found only {:?}", g.keys());
     let table = layers(&std::fs::read_to_string(src.join("lib.rs")).expect("lib.rs"));
-    assert!(table.len() >= 13 && table["nn"] == 0 && table["train"] == 4, "lib.rs's layer table: {table:?}");
+    assert!(table.len() >= 13 && table["nn"] == 0 && table["train"] == 6, "lib.rs's layer table: {table:?}");
     if let Some(cycle) = find_cycle(&g) {
         panic!("import cycle between agents modules: {}", cycle.join(" -> "));
     }

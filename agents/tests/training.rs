@@ -170,15 +170,17 @@ fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
         eval_at_start: false,
         checkpoint_every: 200,
         checkpoint: Some(ck.clone()),
+        header,
         agent: Algorithm::Sac,
         task: Task::DrawerClose,
         phase: Phase::Task,
         seed: 0,
+        episodes_before: 0,
         progress: false,
         wall_offset: 0.0,
     };
     let mut eval = |a: &mut dyn Agent| Ok(vec![(EvalPolicy::Agent, evaluate(&mut eval_env, a, 1, EVAL_SEED)?)]);
-    let err = run_phase(&mut env, &mut agent, &cfg, &mut log, &header, 0, &mut eval).unwrap_err();
+    let err = run_phase(&mut env, &mut agent, &cfg, &mut log, &mut eval).unwrap_err();
     match &err {
         AgentError::NonFinite { step, what } => {
             assert!(*step > 350 && *step <= 400, "{err}");

@@ -18,7 +18,6 @@ use std::path::Path;
 mod loss;
 #[cfg(test)]
 mod reference_tests;
-mod run;
 mod state;
 
 use rapierworld_env::rng::Rng;
@@ -32,7 +31,6 @@ use crate::policy::{Agent, Policy, UpdateStats};
 use crate::replay::{Batch, Replay, Transition};
 
 use loss::{critic_rows, CriticWork, PolicyPass};
-pub use run::train_sac;
 pub use state::{load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac};
 
 /// d/d log α of stable-baselines3's entropy-coefficient loss −log α · mean(log π + H̄), with
