@@ -56,18 +56,26 @@ $(VENV)/.deps: bindings/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
 	$(PIP) install -q "./bindings[test]"
-	touch $@
+	touch $@ $(VENV)/.wheel-built  # that install built the wheel from the current sources
 
 # The anchors of the speed comparisons (Meta-World, envpool).
 $(VENV)/.bench: $(VENV)/.deps
 	$(PIP) install -q "./bindings[bench]"
+	touch $@ $(VENV)/.wheel-built
+
+# The wheel is rebuilt (about 3.6 min) only when a source it is built from changed since the last install, and not
+# right after an install of the package with its extras (.wheel-built: that built it from the current sources).
+WHEEL_SOURCES := $(shell find env/src agents/src bindings/src bindings/python -type f -not -path '*/__pycache__/*') \
+	Cargo.toml Cargo.lock env/Cargo.toml agents/Cargo.toml bindings/Cargo.toml bindings/pyproject.toml
+$(VENV)/.wheel: $(VENV)/.deps $(WHEEL_SOURCES)
+	if [ -f $(VENV)/.wheel-built ]; then rm $(VENV)/.wheel-built; else $(PIP) install -q --no-deps --force-reinstall ./bindings; fi
 	touch $@
 
-python: $(VENV)/.deps
-	$(PIP) install -q --no-deps --force-reinstall ./bindings
+python: $(VENV)/.wheel
 
+# Under `make test` (and CI) a test requirement that is missing fails its tests instead of skipping them.
 test-python: python
-	cd python_tests && ../$(PY) -m pytest -q -p no:cacheprovider .
+	cd python_tests && RAPIERWORLD_TEST_REQUIRE_ALL=1 ../$(PY) -m pytest -q -p no:cacheprovider .
 
 compare: python
 	$(PY) -m rapierworld.compare run --preset demo --out results/demo --jobs 2

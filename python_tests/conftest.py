@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib
+import os
 import pathlib
 
 import gymnasium as gym
@@ -14,6 +16,17 @@ DATA = pathlib.Path(__file__).parent / "data"
 GOLDEN = pathlib.Path(__file__).parent.parent / "env" / "tests" / "data" / "golden_trajectories.txt"
 TASKS = rapierworld.TASKS
 MODULES = (None, "reach", "pull-lever")
+#: Set by `make test-python` (so under CI): every test requirement must be installed, and a test module whose package
+#: is missing fails instead of being skipped.
+REQUIRE_ALL = os.environ.get("RAPIERWORLD_TEST_REQUIRE_ALL") == "1"
+
+
+def requirement(name: str):
+    """The package ``name``, one of the test requirements (bindings/pyproject.toml, ``test``): a test module that
+    needs it is skipped where it is missing, except under REQUIRE_ALL, where the ImportError fails it."""
+    if REQUIRE_ALL:
+        return importlib.import_module(name)
+    return pytest.importorskip(name, reason=f"{name} is part of the test requirements")
 
 
 def golden_action(t: int) -> np.ndarray:

@@ -274,3 +274,44 @@ def test_the_local_backend_prints_progress_while_runs_are_in_flight(tmp_path, mo
     between = [line for line in lines if "running]" in line]
     assert len(finished) == 2, lines
     assert between and all("env steps/s" in line and "ETA" in line for line in between), lines
+
+
+def test_a_stopped_local_run_resumes_from_its_checkpoint(tmp_path):
+    # as if the study had been stopped half-way through the run: its directory holds the first 1 000 of its 2 000
+    # steps (checkpoint, metrics.csv), no run.json
+    from rapierworld import agents
+    from rapierworld.compare import presets, runner
+
+    cfg = presets.preset("smoke")
+    cfg.update(agents=["sac"], seeds=1)
+    d = runner.run_dir(tmp_path, "sac", 0, "drawer-open")
+    sac = agents.sac_config("sb3", **cfg["sac"])
+    agents.train("sac", "drawer-open", 1000, 0, d, sac=sac, eval_every=500, eval_episodes=2, checkpoint_every=500,
+                 progress=False)
+    first = (d / "metrics.csv").read_text().splitlines()
+    lines = []
+    assert runner.run_all(cfg, tmp_path, 1, log=lines.append) == 0
+    assert "drawer-open/sac/seed0: resuming from its checkpoint at 1000 env steps" in lines, lines
+    rows = (d / "metrics.csv").read_text().splitlines()
+    assert rows[:len(first)] == first  # the first part's rows kept as they were
+    assert [r.split(",")[0] for r in rows[1:]] == ["0", "500", "1000", "1500", "2000"]  # each evaluation once
+    record = json.loads((d / "run.json").read_text())
+    assert record["complete"] and record["resumed_from"] == 1000
+
+
+def test_the_ray_store_refuses_files_from_a_superseded_attempt(tmp_path):
+    # a worker cut off from Ray but alive goes on shipping after its retry started: its writes are refused
+    from rapierworld.compare.distributed import RunStore
+
+    store = RunStore(str(tmp_path))
+    first = store.attempt("t/sac/seed0", dict(pid=1))
+    assert store.put("t/sac/seed0", first, {"metrics.csv": b"first"}, 0.5)
+    second = store.attempt("t/sac/seed0", dict(pid=2))
+    assert second == first + 1
+    assert store.put("t/sac/seed0", second, {"metrics.csv": b"retry"}, 0.1)
+    assert not store.put("t/sac/seed0", first, {"metrics.csv": b"stale", "x.bin": b"stale"}, 0.9)
+    assert (tmp_path / "t/sac/seed0/metrics.csv").read_bytes() == b"retry"
+    assert not (tmp_path / "t/sac/seed0/x.bin").exists()
+    assert store.status()[0]["t/sac/seed0"] == 0.1  # the stale attempt's progress is not taken either
+    store.finished("t/sac/seed0")
+    assert not store.put("t/sac/seed0", second, {"metrics.csv": b"late"})  # nor anything after the run ended

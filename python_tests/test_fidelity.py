@@ -11,11 +11,12 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import requirement
 
 from rapierworld.compare import baseline, report
 from rapierworld.compare.schema import CSV_COLUMNS
 
-pytest.importorskip("metaworld", reason="metaworld is part of the test requirements")
+requirement("metaworld")
 pytestmark = pytest.mark.filterwarnings("ignore:.*WARN:")  # Meta-World's observations leave its declared bounds
 
 

@@ -9,8 +9,9 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import requirement
 
-metaworld = pytest.importorskip("metaworld", reason="metaworld is part of the test requirements")
+metaworld = requirement("metaworld")
 
 
 def metaworld_mt1(task: str, seed: int):

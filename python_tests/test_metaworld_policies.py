@@ -7,10 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import requirement
 
 import rapierworld  # noqa: F401  (registers RapierWorld/MT1)
 
-metaworld = pytest.importorskip("metaworld", reason="metaworld is part of the test requirements")
+metaworld = requirement("metaworld")
 from metaworld import policies  # noqa: E402
 
 from rapierworld.compare.baseline import make_envs  # noqa: E402

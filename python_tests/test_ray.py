@@ -18,8 +18,9 @@ import sys
 import time
 
 import pytest
+from conftest import requirement
 
-pytest.importorskip("ray", reason="ray is part of the test requirements")
+requirement("ray")
 
 RAY = pathlib.Path(sys.executable).with_name("ray")
 SMOKE_RUNS = 10  # the smoke preset: 5 agents x 2 seeds on drawer-open

@@ -33,12 +33,15 @@ pub use checkpoint::{CheckpointKind, Header, Loaded, Role, FORMAT as CHECKPOINT_
 pub use config::{Algorithm, EliteConfig, HasacConfig, SacConfig, TransferConfig, MAX_WIDTH};
 pub use error::AgentError;
 pub use hasac::{curriculum, curve_policy, split_budget};
-pub use metrics::{read_rows, CurveMetrics, MetricsLog, Point, Row, CSV_HEADER};
+pub use metrics::{read_rows, CurveMetrics, MetricsLog, Point, Row, SuccessMetrics, CSV_HEADER};
 pub use nn::{Adam, Layout, ScalarAdam};
 pub use phase::{evaluate, run_phase, EvalPolicy, EvalResult, Evaluations, Phase, PhaseConfig, PhaseReport, EVAL_SEED};
 pub use policy::{load_policy, ActorPolicy, Agent, Policy, UpdateStats};
 pub use replay::{Batch, EliteThreshold, Replay, ReplayBuffer, Transition};
-pub use run::{execute, RunPlan, Seeds};
+pub use run::{
+    execute, ActorFrom, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval, PhasePlan, RunPlan, Save,
+    Seeds, Subject,
+};
 pub use sac::{init_rng, load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, HyperActor, Learner, Sac};
 pub use spec::{Summary, TrainSpec};
 pub use train::{on_pool, train};

@@ -2,12 +2,15 @@
 //!
 //! All curve metrics take evaluation points (env step, value) of one run; the value is an
 //! evaluation success rate or mean return. With x the env steps and y the value:
-//! - initial performance y(x₀) and **jumpstart** y_run(x₀) − y_base(x₀);
+//! - initial performance y(x₀);
 //! - **asymptotic performance**: mean of the last k points (k = 3 by default);
 //! - **area under the curve**: trapezoidal ∫ y dx over the run, divided by its span (= time-averaged
 //!   performance, in the value's units), and the **total reward** as the raw area;
-//! - **time to threshold**: the first x with y ≥ threshold (None if never);
-//! - **transfer ratio**: area_run / area_base (over the common span), None if the baseline area is 0.
+//! - **time to threshold**: the first x with y ≥ threshold (None if never).
+//!
+//! These are the one implementation: the comparison (Python) reads them through the bindings
+//! (`_native.curve_metrics_json`) and builds the metrics against a baseline (jumpstart, transfer
+//! ratio: against the mean of SAC's seeds, docs/compare.md) from them.
 
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, BufWriter, Write};
@@ -53,21 +56,6 @@ pub fn time_to_threshold(points: &[Point], threshold: f64) -> Option<u64> {
     points.iter().find(|p| p.1 >= threshold).map(|p| p.0)
 }
 
-pub fn jumpstart(run: &[Point], baseline: &[Point]) -> Option<f64> {
-    Some(initial(run)? - initial(baseline)?)
-}
-
-/// Points of `p` up to step `end`.
-fn until(p: &[Point], end: u64) -> Vec<Point> {
-    p.iter().copied().filter(|q| q.0 <= end).collect()
-}
-
-pub fn transfer_ratio(run: &[Point], baseline: &[Point]) -> Option<f64> {
-    let end = run.last()?.0.min(baseline.last()?.0);
-    let base = area(&until(baseline, end));
-    (base != 0.0).then(|| area(&until(run, end)) / base)
-}
-
 /// The metrics of one curve.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct CurveMetrics {
@@ -77,25 +65,27 @@ pub struct CurveMetrics {
     pub auc_mean: Option<f64>,
     /// Raw trapezoidal area (value × env steps).
     pub area: f64,
-    pub time_to_threshold: Option<u64>,
-    pub threshold: f64,
-    /// Against a baseline run, when one was given.
-    pub jumpstart: Option<f64>,
-    pub transfer_ratio: Option<f64>,
 }
 
 impl CurveMetrics {
-    pub fn of(points: &[Point], threshold: f64, baseline: Option<&[Point]>) -> Self {
-        Self {
-            initial: initial(points),
-            asymptotic: asymptotic(points, 3),
-            auc_mean: mean_over_time(points),
-            area: area(points),
-            time_to_threshold: time_to_threshold(points, threshold),
-            threshold,
-            jumpstart: baseline.and_then(|b| jumpstart(points, b)),
-            transfer_ratio: baseline.and_then(|b| transfer_ratio(points, b)),
-        }
+    pub fn of(points: &[Point]) -> Self {
+        Self { initial: initial(points), asymptotic: asymptotic(points, 3), auc_mean: mean_over_time(points), area: area(points) }
+    }
+}
+
+/// A success curve's metrics: those of any curve, and the time to a success threshold.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct SuccessMetrics {
+    #[serde(flatten)]
+    pub curve: CurveMetrics,
+    pub threshold: f64,
+    /// The first env step with success ≥ `threshold` (None if never).
+    pub time_to_threshold: Option<u64>,
+}
+
+impl SuccessMetrics {
+    pub fn of(points: &[Point], threshold: f64) -> Self {
+        Self { curve: CurveMetrics::of(points), threshold, time_to_threshold: time_to_threshold(points, threshold) }
     }
 }
 
@@ -240,10 +230,12 @@ mod tests {
         assert_eq!(asymptotic(&run, 3), Some((0.6 + 1.0 + 1.0) / 3.0));
         assert_eq!(time_to_threshold(&run, 0.9), Some(20));
         assert_eq!(time_to_threshold(&base, 0.9), None);
-        assert!((jumpstart(&run, &base).unwrap() - 0.2).abs() < 1e-12);
-        let ratio = transfer_ratio(&run, &base).unwrap();
-        assert!((ratio - 22.0 / 9.0).abs() < 1e-12, "{ratio}");
-        assert_eq!(transfer_ratio(&run, &[(0, 0.0), (30, 0.0)]), None);
+        let m = SuccessMetrics::of(&run, 0.9);
+        assert_eq!((m.curve.initial, m.time_to_threshold, m.curve.area), (Some(0.2), Some(20), area(&run)));
+        assert_eq!(CurveMetrics::of(&[]), CurveMetrics::default());
+        // a success curve's JSON: the curve's fields and the threshold's, side by side
+        let json = serde_json::to_value(&m).unwrap();
+        assert_eq!((json["area"].as_f64(), json["time_to_threshold"].as_u64()), (Some(22.0), Some(20)));
     }
 
     #[test]

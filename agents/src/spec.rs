@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{Algorithm, EliteConfig, HasacConfig, SacConfig};
 use crate::error::AgentError;
-use crate::metrics::CurveMetrics;
+use crate::metrics::{CurveMetrics, SuccessMetrics};
 use crate::phase::{EvalResult, PhaseReport};
 
 /// What `train` is asked to do.
@@ -44,6 +44,15 @@ pub struct TrainSpec {
 }
 
 impl TrainSpec {
+    /// Env steps between evaluations, unless a run says otherwise (CLI, Python and the comparison read it here).
+    pub const EVAL_EVERY: u64 = 5000;
+    /// Deterministic episodes per evaluation.
+    pub const EVAL_EPISODES: usize = 10;
+    /// Env steps between checkpoints.
+    pub const CHECKPOINT_EVERY: u64 = 10_000;
+    /// The success rate at which "time to threshold" is measured.
+    pub const SUCCESS_THRESHOLD: f64 = 0.9;
+
     pub fn new(agent: Algorithm, task: &str, steps: u64, seed: u64, out: impl Into<PathBuf>) -> Self {
         Self {
             agent,
@@ -53,16 +62,16 @@ impl TrainSpec {
             seed,
             out: out.into(),
             preset: None,
-            eval_every: 5000,
-            eval_episodes: 10,
-            checkpoint_every: 10_000,
+            eval_every: Self::EVAL_EVERY,
+            eval_episodes: Self::EVAL_EPISODES,
+            checkpoint_every: Self::CHECKPOINT_EVERY,
             resume: false,
             overwrite: false,
             progress: false,
             sac: None,
             hasac: None,
             elite: None,
-            success_threshold: 0.9,
+            success_threshold: Self::SUCCESS_THRESHOLD,
         }
     }
 
@@ -94,7 +103,7 @@ pub struct Summary {
     pub env_steps: u64,
     pub wall_s: f64,
     pub train_steps_per_s: f64,
-    pub success: CurveMetrics,
+    pub success: SuccessMetrics,
     pub eval_return: CurveMetrics,
     pub final_eval: EvalResult,
     pub phases: Vec<PhaseReport>,

@@ -113,7 +113,7 @@ fn sac_run_writes_its_outputs_and_resume_continues_the_step_count() {
     // is not checkpointed) 50 more transitions after the resume before updates continue
     assert_eq!(ck.header.updates, (1200 - 50) + (800 - 50));
     // summary curve metrics come from the CSV's evaluations
-    assert_eq!(resumed.success.initial, Some(rows[0].eval_success_rate));
+    assert_eq!(resumed.success.curve.initial, Some(rows[0].eval_success_rate));
 
     // resuming with another configuration is refused
     s.sac = Some(SacConfig { learning_rate: 1e-3, ..small() });

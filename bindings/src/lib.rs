@@ -538,6 +538,38 @@ fn hasac_config_json() -> PyResult<String> {
     serde_json::to_string(&rapierworld_agents::HasacConfig::default()).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// The metrics of one learning curve (`steps` non-decreasing, `values` as many), as JSON: initial,
+/// asymptotic, auc_mean, area, and with a `threshold` (a success curve) time_to_threshold (the
+/// agents crate's metrics.rs, the one implementation; the comparison builds its metrics on it).
+#[pyfunction]
+#[pyo3(signature = (steps, values, threshold=None))]
+fn curve_metrics_json(steps: Vec<u64>, values: Vec<f64>, threshold: Option<f64>) -> PyResult<String> {
+    guarded(|| {
+        if steps.len() != values.len() {
+            return Err(InvalidArgument::new_err(format!("{} steps but {} values", steps.len(), values.len())));
+        }
+        if let Some(i) = steps.windows(2).position(|w| w[1] < w[0]) {
+            return Err(InvalidArgument::new_err(format!("steps must not decrease: {} then {}", steps[i], steps[i + 1])));
+        }
+        let points: Vec<rapierworld_agents::Point> = steps.into_iter().zip(values).collect();
+        match threshold {
+            Some(t) => serde_json::to_string(&rapierworld_agents::SuccessMetrics::of(&points, t)),
+            None => serde_json::to_string(&rapierworld_agents::CurveMetrics::of(&points)),
+        }
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    })
+}
+
+/// The policy whose evaluations are HASAC's curve in `phase` ("task", "module:reach", ...), with or
+/// without hyper-actors (docs/compare.md).
+#[pyfunction]
+fn curve_policy(phase: &str, hyper_actors: bool) -> PyResult<&'static str> {
+    guarded(|| {
+        let phase: rapierworld_agents::Phase = phase.parse().map_err(agent_err)?;
+        Ok(rapierworld_agents::curve_policy(phase, hyper_actors).name())
+    })
+}
+
 /// Trains an agent from a JSON `TrainSpec` (see `rapierworld.agents.train`), with the GIL released.
 /// Returns summary.json's content.
 #[pyfunction]
@@ -618,6 +650,16 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TASKS", Task::ALL.map(Task::name))?;
     m.add("MODULES", Module::ALL.map(Module::name))?;
     m.add("REWARD_MODES", RewardMode::ALL.map(RewardMode::name))?;
+    // training's defaults, metrics.csv's columns, the evaluation seeds and HASAC's task sequence: from the agents crate
+    let defaults = pyo3::types::PyDict::new(m.py());
+    defaults.set_item("eval_every", rapierworld_agents::TrainSpec::EVAL_EVERY)?;
+    defaults.set_item("eval_episodes", rapierworld_agents::TrainSpec::EVAL_EPISODES)?;
+    defaults.set_item("checkpoint_every", rapierworld_agents::TrainSpec::CHECKPOINT_EVERY)?;
+    defaults.set_item("success_threshold", rapierworld_agents::TrainSpec::SUCCESS_THRESHOLD)?;
+    m.add("TRAIN_DEFAULTS", defaults)?;
+    m.add("CSV_HEADER", rapierworld_agents::CSV_HEADER)?;
+    m.add("EVAL_SEED", rapierworld_agents::EVAL_SEED)?;
+    m.add("HASAC_TASKS", rapierworld_agents::HasacConfig::default().tasks)?;
     m.add_class::<PyEnv>()?;
     m.add_class::<PyVecEnv>()?;
     m.add_function(wrap_pyfunction!(mt1_task_vectors_for, m)?)?;
@@ -629,5 +671,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sac_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(hasac_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(train_json, m)?)?;
+    m.add_function(wrap_pyfunction!(curve_metrics_json, m)?)?;
+    m.add_function(wrap_pyfunction!(curve_policy, m)?)?;
     Ok(())
 }

@@ -88,13 +88,13 @@ struct TrainArgs {
     #[arg(long)]
     overwrite: bool,
     /// Env steps between evaluations.
-    #[arg(long, default_value_t = 5000)]
+    #[arg(long, default_value_t = TrainSpec::EVAL_EVERY)]
     eval_every: u64,
     /// Deterministic episodes per evaluation (fixed start seeds, the same for every agent).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = TrainSpec::EVAL_EPISODES)]
     eval_episodes: usize,
     /// Env steps between checkpoints.
-    #[arg(long, default_value_t = 10_000)]
+    #[arg(long, default_value_t = TrainSpec::CHECKPOINT_EVERY)]
     checkpoint_every: u64,
     /// Override: hidden-layer widths of actor and critics, as stable-baselines3's net_arch (e.g. 400,300).
     #[arg(long, value_delimiter = ',', num_args = 1..)]
@@ -108,8 +108,11 @@ struct TrainArgs {
     /// Override: learning rate.
     #[arg(long)]
     learning_rate: Option<f64>,
+    /// Override: the entropy target H̄ of the automatic entropy coefficient (default −|A| = −4).
+    #[arg(long, allow_hyphen_values = true)]
+    target_entropy: Option<f64>,
     /// Success rate at which "time to threshold" is measured.
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, default_value_t = TrainSpec::SUCCESS_THRESHOLD)]
     success_threshold: f64,
     /// SAC only: replay with HASAC's elite buffer (default elite settings; the "SAC + elite" ablation).
     #[arg(long)]
@@ -129,7 +132,7 @@ struct EvalArgs {
     #[arg(long)]
     checkpoint: PathBuf,
     /// Episodes (deterministic actions, start seeds 1000000 + k as in training evaluations).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = TrainSpec::EVAL_EPISODES)]
     episodes: usize,
     /// Task to evaluate on (default: the checkpoint's task; Meta-World's "-v3" names too).
     #[arg(long, value_parser = parse_task)]
@@ -168,6 +171,9 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     }
     if let Some(lr) = a.learning_rate {
         cfg.learning_rate = lr;
+    }
+    if let Some(h) = a.target_entropy {
+        cfg.target_entropy = Some(h);
     }
     spec.sac = Some(cfg);
     if a.elite {

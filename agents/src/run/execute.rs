@@ -19,7 +19,7 @@ use super::seeds::Seeds;
 use crate::checkpoint::{Header, Loaded};
 use crate::config::{SacConfig, TransferConfig};
 use crate::error::AgentError;
-use crate::metrics::{read_rows, CurveMetrics, MetricsLog, Point, Row};
+use crate::metrics::{read_rows, CurveMetrics, MetricsLog, Point, Row, SuccessMetrics};
 use crate::nn::Adam;
 use crate::phase::{evaluate, run_phase, EvalResult, Evaluations, Phase, PhaseConfig, PhaseReport, EVAL_SEED};
 use crate::policy::{ActorPolicy, Agent};
@@ -443,8 +443,8 @@ fn summarize(
         env_steps: plan.env_steps(),
         wall_s,
         train_steps_per_s: steps as f64 / train_s.max(1e-9),
-        success: CurveMetrics::of(&success, spec.success_threshold, None),
-        eval_return: CurveMetrics::of(&returns, f64::INFINITY, None),
+        success: SuccessMetrics::of(&success, spec.success_threshold),
+        eval_return: CurveMetrics::of(&returns),
         final_eval: final_eval.unwrap_or_default(),
         phases: reports,
         outputs,

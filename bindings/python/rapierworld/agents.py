@@ -24,6 +24,8 @@ from . import _native
 from .errors import InvalidArgument
 
 AGENTS = ("sac", "hasac")
+# The defaults of a run (evaluation interval and episodes, checkpoint interval, success threshold): the agents crate's
+_DEFAULTS = _native.TRAIN_DEFAULTS
 
 
 def sac_config(preset: str = "sb3", **overrides: Any) -> dict:
@@ -58,9 +60,10 @@ def hasac_config(**overrides: Any) -> dict:
 
 def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, *, module: str | None = None,
           preset: str | None = None, sac: dict | None = None, hasac: dict | None = None, elite: dict | None = None,
-          eval_every: int = 5000,
-          eval_episodes: int = 10, checkpoint_every: int = 10_000, resume: bool = False, overwrite: bool = False,
-          progress: bool = True, success_threshold: float = 0.9, net_arch: list[int] | None = None) -> dict:
+          eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
+          checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
+          progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
+          net_arch: list[int] | None = None) -> dict:
     """Trains a Rust agent and returns its summary (summary.json) as a dict.
 
     ``agent``: "sac" or "hasac". ``task``: a task name (HASAC also "all": the paper's task sequence).

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import pathlib
 import sys
 
@@ -17,12 +16,9 @@ from .schema import AGENTS, ENTRIES, PROTOCOLS
 
 def cmd_run(args) -> int:
     if args.backend == "ray":
-        if not args.address:
-            # a local instance: every port on 127.0.0.1 (Ray otherwise swaps in the machine's outward address);
-            # read by Ray when it is imported, so set first (docs/distributed.md, Security)
-            os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
         try:
-            require_ray()
+            # a local instance (no --address) binds every port to 127.0.0.1 (docs/distributed.md, Security)
+            require_ray(local=not args.address)
         except RuntimeError as e:
             print(f"error: {e}", file=sys.stderr)
             return 2

@@ -20,28 +20,28 @@ import os
 import pathlib
 import shutil
 import socket
-import sys
 import tempfile
 import threading
 import time
 
+from .jobs import MARKERS, complete_record, one_run, progress_fraction, resume_step
 from .schema import atomic_write
 
 RAY_MISSING = ('the ray backend needs Ray: pip install "./bindings[ray]" (or pip install "ray>=2.9" tqdm) on the '
                "driver and on every node")
 MAX_RETRIES = 3        # Ray retries of a run whose worker died
 SYNC_S = 1.0           # how often a run's changed files are shipped to the driver
-PROGRESS_S = 2.0       # how often the driver redraws its progress
-LOG_EVERY_S = 30.0     # progress line interval when stderr is not a terminal
-# Files whose presence says a run can resume, by engine; each is written after the files it depends on, so it is read
-# first and the rest after it (a snapshot is never older than its marker).
-MARKERS = {"sac": "checkpoint.safetensors", "hasac": "hasac/progress.json", "sb3": "sb3_state.json"}
 FINAL = "run.json"     # written last by the driver: complete runs are skipped
 ATTEMPTS = "attempts.jsonl"  # the store's log of a run's attempts
 DRIVER_OWNED = (FINAL, ATTEMPTS)  # never shipped from a worker
 
 
-def require_ray():
+def require_ray(local: bool = False):
+    """Ray, imported; with ``local`` for a private instance on this machine bound to loopback (127.0.0.1), which
+    is Ray's choice when its cluster switch ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER`` is off: read once, when Ray is
+    imported, and left as the caller set it if set."""
+    if local:
+        os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
     try:
         import ray
     except ImportError as e:
@@ -67,16 +67,23 @@ class RunStore:
         self.out = pathlib.Path(out)
         self.progress: dict[str, float] = {}    # run -> fraction of its env steps done
         self.running: dict[str, int] = {}       # run -> pid of its current attempt
+        self.current: dict[str, int] = {}       # run -> number of its current attempt
 
     def fetch(self, run: str) -> dict[str, bytes]:
         d = self.out / run
         return {rel: (d / rel).read_bytes() for rel in _files(d) if rel not in DRIVER_OWNED} if d.is_dir() else {}
 
-    def put(self, run: str, files: dict[str, bytes], progress: float | None = None) -> None:
+    def put(self, run: str, attempt: int, files: dict[str, bytes], progress: float | None = None) -> bool:
+        """Writes files of ``run`` from its attempt ``attempt``; refused (False, nothing written) unless that is the
+        run's current attempt: a worker cut off from Ray but still alive must not interleave its writes with those
+        of the retry that replaced it."""
+        if self.current.get(run) != attempt:
+            return False
         for rel, data in files.items():
             atomic_write(self.out / run / rel, data)
         if progress is not None:
             self.progress[run] = progress
+        return True
 
     def attempt(self, run: str, info: dict) -> int:
         """Logs an attempt of ``run``; returns its number (1 for the first)."""
@@ -86,10 +93,12 @@ class RunStore:
         with open(path, "a") as f:
             f.write(json.dumps(dict(info, attempt=n)) + "\n")
         self.running[run] = info["pid"]
+        self.current[run] = n
         return n
 
     def finished(self, run: str) -> None:
         self.running.pop(run, None)
+        self.current.pop(run, None)
         self.progress[run] = 1.0
 
     def status(self) -> tuple[dict[str, float], dict[str, int]]:
@@ -99,9 +108,10 @@ class RunStore:
 class _Sync(threading.Thread):
     """Ships a run's changed files to the store every SYNC_S seconds: the marker first, then the rest."""
 
-    def __init__(self, store, run: str, local: pathlib.Path, marker: str, progress) -> None:
+    def __init__(self, store, run: str, attempt: int, local: pathlib.Path, marker: str, progress) -> None:
         super().__init__(daemon=True)
-        self.store, self.run_name, self.local, self.marker, self.progress = store, run, local, marker, progress
+        self.store, self.run_name, self.attempt, self.local = store, run, attempt, local
+        self.marker, self.progress = marker, progress
         self.seen = _files(local)  # what the store already has (fetched for a resume)
         self.stop = threading.Event()
         self.error: BaseException | None = None
@@ -124,8 +134,9 @@ class _Sync(threading.Thread):
             except FileNotFoundError:  # replaced between listing and reading: the next round ships it
                 continue
             self.seen[rel] = sig
-        if files or final:
-            ray.get(self.store.put.remote(self.run_name, files, self.progress()))
+        if (files or final) and not ray.get(self.store.put.remote(self.run_name, self.attempt, files, self.progress())):
+            raise RuntimeError(f"{self.run_name}: attempt {self.attempt} was superseded by a retry; its files are "
+                               "not the run's any more")
 
     def run(self) -> None:
         while not self.stop.wait(SYNC_S):
@@ -136,30 +147,12 @@ class _Sync(threading.Thread):
                 return
 
 
-def resume_step(engine: str, local: pathlib.Path) -> int | None:
-    """The step a run resumes from (HASAC: the number of phases done), or None when it starts afresh."""
-    marker = local / MARKERS[engine]
-    if not marker.exists():
-        return None
-    if engine == "sb3":
-        return int(json.loads(marker.read_text())["step"])
-    if engine == "hasac":
-        return len(json.loads(marker.read_text()).get("done", []))
-    # a safetensors file: an 8-byte little-endian header length, then the JSON header; the checkpoint's own header
-    # (agents/src/checkpoint.rs) is the metadata entry "rapierworld"
-    with open(marker, "rb") as f:
-        header = json.loads(f.read(int.from_bytes(f.read(8), "little")))
-    return int(json.loads(header["__metadata__"]["rapierworld"])["run_step"])
-
-
 def run_on_worker(job: dict, store) -> dict:
     """One run as a Ray task: fetch the run's files from the store, resume if they hold a checkpoint, train in a
     scratch directory while shipping changed files, return the run's record (the driver writes run.json)."""
     import ray
 
     import rapierworld
-
-    from .runner import one_run, progress_fraction
 
     if rapierworld.__version__ != job["version"]:
         raise RuntimeError(f"rapierworld {rapierworld.__version__} on {socket.gethostname()}, the driver has "
@@ -168,9 +161,7 @@ def run_on_worker(job: dict, store) -> dict:
     try:
         for rel, data in ray.get(store.fetch.remote(job["run"])).items():
             atomic_write(local / rel, data)
-        step = resume_step(job["engine"], local)
-        if step is not None and job["engine"] != "hasac" and step >= job["steps"]:
-            step = None  # killed between its last checkpoint and its end: the last phase is rerun from scratch
+        step = resume_step(job, local)
         if step is None:
             shutil.rmtree(local)
             local.mkdir()
@@ -180,7 +171,7 @@ def run_on_worker(job: dict, store) -> dict:
         n = ray.get(store.attempt.remote(job["run"], info))
         what = "from scratch" if step is None else f"resuming from its checkpoint at {step} {info['unit']}"
         print(f"{job['run']}: attempt {n} on {info['host']} (pid {info['pid']}), {what}", flush=True)
-        sync = _Sync(store, job["run"], local, MARKERS[job["engine"]], lambda: progress_fraction(job, local))
+        sync = _Sync(store, job["run"], n, local, MARKERS[job["engine"]], lambda: progress_fraction(job, local))
         sync.start()
         try:
             record = one_run(dict(job, dir=str(local), resume=step is not None))
@@ -196,96 +187,50 @@ def run_on_worker(job: dict, store) -> dict:
         shutil.rmtree(local, ignore_errors=True)
 
 
-def _init(ray, address: str | None) -> None:
-    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    try:
-        if address:
-            ray.init(address=address, log_to_driver=True)
-        else:
-            # a private single-machine cluster: every port on loopback, no dashboard (docs/distributed.md, Security)
-            ray.init(num_cpus=os.cpu_count(), include_dashboard=False, _node_ip_address="127.0.0.1",
-                     log_to_driver=True)
-    except Exception as e:  # noqa: BLE001 - Ray's connection and authentication errors, said plainly
-        where = f"join the Ray cluster at {address}" if address else "start a local Ray instance"
-        raise RuntimeError(f"could not {where}: {type(e).__name__}: {e}") from e
+class RayBackend:
+    """Runs jobs as Ray tasks (``num_cpus`` = their threads, retried up to MAX_RETRIES times), with the run store on
+    this node; ``submit`` returns a concurrent.futures.Future, so the study's one job loop (runner.run_all) drives
+    both backends. The driver writes run.json when a run's result arrives."""
 
+    name = "ray"
 
-class _Progress:
-    """Runs done / running / failed, env steps/s over the cluster and the ETA: a tqdm bar on a terminal, a line every
-    LOG_EVERY_S seconds otherwise."""
+    def __init__(self, out: pathlib.Path, address: str | None, threads: int) -> None:
+        self.ray = ray = require_ray(local=address is None)
+        from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
-    def __init__(self, total_steps: int, runs: int, log) -> None:
-        self.total, self.runs, self.log = total_steps, runs, log
-        self.start = time.perf_counter()
-        self.last_line = 0.0
-        self.bar = None
-        if sys.stderr.isatty():
-            from tqdm import tqdm
+        import rapierworld
 
-            self.bar = tqdm(total=total_steps, unit="env step", unit_scale=True, dynamic_ncols=True)
+        self.out, self.version = out.resolve(), rapierworld.__version__
+        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+        try:
+            if address:
+                ray.init(address=address, log_to_driver=True)
+            else:
+                # a private single-machine instance: no dashboard, every port on loopback (require_ray(local=True)
+                # set Ray's own switch for that before Ray was imported; docs/distributed.md, Security)
+                ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=True)
+        except Exception as e:  # noqa: BLE001 - Ray's connection and authentication errors, said plainly
+            where = f"join the Ray cluster at {address}" if address else "start a local Ray instance"
+            raise RuntimeError(f"could not {where}: {type(e).__name__}: {e}") from e
+        here = ray.get_runtime_context().get_node_id()
+        self.store = ray.remote(RunStore).options(
+            num_cpus=0, scheduling_strategy=NodeAffinitySchedulingStrategy(here, soft=False)).remote(str(self.out))
+        self.task = ray.remote(run_on_worker).options(num_cpus=threads, max_retries=MAX_RETRIES,
+                                                      retry_exceptions=False)
 
-    def update(self, done_steps: float, done: int, running: int, failed: int) -> None:
-        state = f"runs {done}/{self.runs} done, {running} running, {failed} failed"
-        if self.bar is not None:
-            self.bar.n = int(done_steps)
-            self.bar.set_postfix_str(state, refresh=True)
-            return
-        now = time.perf_counter() - self.start
-        if now - self.last_line >= LOG_EVERY_S or done + failed == self.runs:
-            self.last_line = now
-            rate = done_steps / now if now > 0 else 0.0
-            eta = (self.total - done_steps) / rate if rate > 0 else float("nan")
-            self.log(f"{state}; {rate:.0f} env steps/s over the cluster, elapsed {now / 60:.1f} min, "
-                     f"ETA {eta / 60:.1f} min")
+    def submit(self, job: dict):
+        job["version"] = self.version
+        return self.task.remote(job, self.store).future()
+
+    def fractions(self, jobs: list[dict]) -> list[float]:
+        progress, _ = self.ray.get(self.store.status.remote())
+        return [progress.get(j["run"], 0.0) for j in jobs]
+
+    def finished(self, job: dict, record: dict) -> str:
+        """Writes the run's run.json (every other file of it has arrived) and says how many attempts it took."""
+        complete_record(pathlib.Path(job["dir"]), record)
+        self.ray.get(self.store.finished.remote(job["run"]))
+        return f" (attempt {record['attempts']}, resumed from {record['resumed_from']})" if record["attempts"] > 1 else ""
 
     def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-
-def run_ray(todo: list[dict], out: pathlib.Path, address: str | None, threads: int, log=print) -> int:
-    """Runs ``todo`` (runner.plan's jobs) as Ray tasks; returns the number of failed runs."""
-    ray = require_ray()
-    from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
-
-    import rapierworld
-
-    from .runner import complete_record
-
-    _init(ray, address)
-    try:
-        here = ray.get_runtime_context().get_node_id()
-        store = ray.remote(RunStore).options(
-            num_cpus=0, scheduling_strategy=NodeAffinitySchedulingStrategy(here, soft=False)).remote(str(out.resolve()))
-        task = ray.remote(run_on_worker).options(num_cpus=threads, max_retries=MAX_RETRIES, retry_exceptions=False)
-        pending = {}
-        for j in todo:
-            j.update(threads=threads, version=rapierworld.__version__,
-                     run=pathlib.Path(j["dir"]).resolve().relative_to(out.resolve()).as_posix())
-            pending[task.remote(j, store)] = j
-        weights = {j["run"]: j["steps"] * len(j["tasks"]) for j in todo}
-        progress = _Progress(sum(weights.values()), len(todo), log)
-        done = failed = 0
-        try:
-            while pending:
-                ready, _ = ray.wait(list(pending), num_returns=len(pending), timeout=PROGRESS_S)
-                for ref in ready:
-                    j = pending.pop(ref)
-                    try:
-                        record = ray.get(ref)
-                        complete_record(pathlib.Path(j["dir"]), record)
-                        done += 1
-                        status = "done" + (f" (attempt {record['attempts']}, resumed from {record['resumed_from']})"
-                                           if record["attempts"] > 1 else "")
-                    except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
-                        failed += 1
-                        status = f"FAILED: {e}"
-                    ray.get(store.finished.remote(j["run"]))
-                    log(f"{j['run']}: {status}")
-                fractions, running = ray.get(store.status.remote())
-                progress.update(sum(weights[r] * fractions.get(r, 0.0) for r in weights), done, len(running), failed)
-        finally:
-            progress.close()
-        return failed
-    finally:
-        ray.shutdown()
+        self.ray.shutdown()

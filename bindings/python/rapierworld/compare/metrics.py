@@ -3,23 +3,31 @@ the formulas). Curves come from :mod:`.curves`; statistics over seeds from :mod:
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 
+from .. import _native
 from .curves import Curve
+
+
+def curve_metrics(x, y, threshold: float | None = None) -> dict:
+    """Rust's metrics of one curve (agents/src/metrics.rs, the one implementation): initial, asymptotic (mean of the
+    last 3), auc_mean (area / span), area (trapezoidal), and with a threshold time_to_threshold; None where
+    undefined."""
+    return json.loads(_native.curve_metrics_json([int(v) for v in x], [float(v) for v in y], threshold))
 
 
 def area(x: np.ndarray, y: np.ndarray) -> float:
     """Trapezoidal area under (x, y)."""
-    return float(np.sum(np.diff(x) * (y[1:] + y[:-1]) / 2)) if len(x) > 1 else 0.0
+    return curve_metrics(x, y)["area"]
 
 
 def auc(c: Curve, key: str = "success") -> float:
     """Time-averaged value: area / span (the value itself for a single point)."""
-    y = getattr(c, key)
-    span = c.x[-1] - c.x[0] if len(c) else 0
-    return area(c.x, y) / span if span > 0 else (float(y[0]) if len(c) else math.nan)
+    m = curve_metrics(c.x, getattr(c, key))["auc_mean"]
+    return math.nan if m is None else m
 
 
 def until(c: Curve, end: float) -> Curve:
@@ -29,8 +37,8 @@ def until(c: Curve, end: float) -> Curve:
 
 def time_to(c: Curve, threshold: float) -> float:
     """The first x with success ≥ threshold; NaN if never."""
-    hit = np.nonzero(c.success >= threshold)[0]
-    return float(c.x[hit[0]]) if len(hit) else math.nan
+    t = curve_metrics(c.x, c.success, threshold)["time_to_threshold"]
+    return math.nan if t is None else float(t)
 
 
 def transfer_ratio(run: Curve, base_area: float, key: str = "ret") -> float:
@@ -39,16 +47,20 @@ def transfer_ratio(run: Curve, base_area: float, key: str = "ret") -> float:
 
 
 def summary(c: Curve) -> dict:
-    """Per-run numbers of one curve."""
+    """Per-run numbers of one curve: Rust's curve metrics of its success and return curves, its final values and the
+    mean return over its evaluations (the paper's "average reward")."""
+    success, ret = curve_metrics(c.x, c.success, 0.9), curve_metrics(c.x, c.ret)
+    half = curve_metrics(c.x, c.success, 0.5)["time_to_threshold"]
+    nan = lambda v: math.nan if v is None else float(v)  # noqa: E731 - undefined metrics are NaN in the tables
     return dict(
         average_reward=float(np.nanmean(c.ret)),
         final_success=float(c.success[-1]),
         final_return=float(c.ret[-1]),
-        asymptotic_success=float(np.mean(c.success[-3:])),
-        asymptotic_return=float(np.mean(c.ret[-3:])),
-        auc_success=auc(c, "success"),
-        auc_return=auc(c, "ret"),
-        time_to_50=time_to(c, 0.5),
-        time_to_90=time_to(c, 0.9),
+        asymptotic_success=nan(success["asymptotic"]),
+        asymptotic_return=nan(ret["asymptotic"]),
+        auc_success=nan(success["auc_mean"]),
+        auc_return=nan(ret["auc_mean"]),
+        time_to_50=nan(half),
+        time_to_90=nan(success["time_to_threshold"]),
         first_success=float(c.first[-1]),
     )

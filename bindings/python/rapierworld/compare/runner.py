@@ -1,44 +1,25 @@
-"""Planning and running a study: one job per run (a from-scratch run of one task, or one sequence run), run in a
-process pool, each in its own directory with run.json; complete runs are skipped, so a stopped study resumes."""
+"""Planning and running a study: one job per run (a from-scratch run of one task, or one sequence run), each in its
+own directory with run.json, executed by a backend (a local process pool, or Ray: docs/distributed.md) through one job
+loop with one progress display. Complete runs are skipped and incomplete ones resume from their checkpoints, so a
+stopped study goes on where it stopped."""
 
 from __future__ import annotations
 
-import json
 import multiprocessing
 import os
 import pathlib
-import platform
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-
-import numpy as np
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
 from .curves import is_complete
-from .presets import estimate_hours, hasac_overrides, rate, task_steps
-from .schema import AGENT_KINDS, SEQUENCE_DIR, atomic_write
+from .jobs import one_run, progress_fraction, resume_step
+from .presets import estimate_hours, rate, task_steps
+from .schema import AGENT_KINDS, SEQUENCE_DIR
 
 
 def run_dir(out: pathlib.Path, agent: str, seed: int, task: str | None) -> pathlib.Path:
     """``out/<task>/<agent>/seed<k>``, or ``out/sequence/<agent>/seed<k>`` for a sequence run (task None)."""
     return out / (task or SEQUENCE_DIR) / agent / f"seed{seed}"
-
-
-def machine() -> dict:
-    import gymnasium
-
-    import rapierworld
-
-    info = dict(python=platform.python_version(), platform=platform.platform(), processor=platform.processor(),
-                cpus=os.cpu_count(), rapierworld=rapierworld.__version__, gymnasium=gymnasium.__version__,
-                numpy=np.__version__)
-    try:
-        import stable_baselines3
-        import torch
-
-        info.update(stable_baselines3=stable_baselines3.__version__, torch=torch.__version__)
-    except ImportError:
-        pass
-    return info
 
 
 def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
@@ -63,75 +44,6 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
     return jobs
 
 
-def progress_fraction(job: dict, d: pathlib.Path) -> float:
-    """The fraction of a run's env steps done, from the last row of its metrics.csv in ``d`` (0 when none)."""
-    try:
-        with open(d / "metrics.csv", "rb") as f:
-            f.seek(max(0, f.seek(0, 2) - 4096))
-            last = f.read().decode(errors="replace").strip().splitlines()[-1].split(",")
-        i = job["tasks"].index(last[8]) if last[8] in job["tasks"] else 0
-        return min(1.0, (i * job["steps"] + int(last[0])) / (job["steps"] * len(job["tasks"])))
-    except (OSError, IndexError, ValueError):
-        return 0.0
-
-
-def checkpoint_every(job: dict) -> int:
-    """Every run checkpoints four times (a resume redoes at most a quarter of a run, or of a HASAC phase)."""
-    return max(job["steps"] // 4, 1)
-
-
-def complete_record(d: pathlib.Path, record: dict) -> None:
-    """Writes the run's run.json with ``complete: true``, atomically: the last file of a run, so that a run is
-    skipped only when everything else of it is on disk."""
-    atomic_write(d / "run.json", json.dumps(dict(record, complete=True), indent=2))
-
-
-def one_run(job: dict) -> dict:
-    """A single training run (in a worker process); with ``job["resume"]`` it continues from the checkpoint in its
-    directory (the Ray backend's retries, docs/distributed.md)."""
-    threads = job["threads"]
-    resume = bool(job.get("resume"))
-    os.environ["RAYON_NUM_THREADS"] = str(threads)
-    d = pathlib.Path(job["dir"])
-    d.mkdir(parents=True, exist_ok=True)
-    from rapierworld import agents
-
-    sac = agents.sac_config("sb3", **job["sac"])
-    record = dict(agent=job["agent"], task=job["task"] or "all", tasks=job["tasks"], seed=job["seed"],
-                  simulator=job["simulator"], entry=job["entry"], steps=job["steps"], eval_every=job["eval_every"],
-                  eval_episodes=job["eval_episodes"], sac=sac,
-                  threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False,
-                  backend=job.get("backend", "local"))
-    hasac = None
-    if job["engine"] == "hasac":
-        hasac = agents.hasac_config(**hasac_overrides(job["agent"], job["hasac"]), tasks=job["tasks"])
-        record["hasac"] = hasac
-    elite = agents.hasac_config()["elite"] if job["agent"] == "sac-elite" else None
-    if elite:
-        record["elite"] = elite
-    (d / "run.json").write_text(json.dumps(record, indent=2))
-    t = time.perf_counter()
-    if job["engine"] == "sb3":
-        import torch
-
-        from .baseline import sb3_train
-
-        torch.set_num_threads(threads)
-        result = sb3_train(job["task"], job["seed"], job["steps"], sac, job["eval_every"], job["eval_episodes"], d,
-                           agent=job["agent"], simulator=job["simulator"], entry=job["entry"],
-                           checkpoint_every=checkpoint_every(job), resume=resume)
-    else:
-        # the study owns its run directories: a run that is not resumed starts again from scratch (overwrite)
-        result = agents.train(job["engine"], job["task"] or "all", job["steps"], job["seed"], d, sac=sac,
-                              hasac=hasac, elite=elite, eval_every=job["eval_every"],
-                              eval_episodes=job["eval_episodes"], checkpoint_every=checkpoint_every(job),
-                              resume=resume, overwrite=not resume, progress=False)
-    # a resumed run's wall clock includes its earlier attempts (as its metrics.csv's wall_s does)
-    record.update(wall_s=result["wall_s"] if resume else time.perf_counter() - t)
-    complete_record(d, record)
-    return dict(record, complete=True)
-
-
 def budget_text(cfg: dict) -> str:
     per_task = cfg.get("task_steps") or {}
     if not per_task:
@@ -143,73 +55,129 @@ def budget_text(cfg: dict) -> str:
 PROGRESS_EVERY_S = 30.0
 
 
+class LocalBackend:
+    """Runs jobs in a pool of spawned processes on this machine; each worker writes its run's files (run.json
+    last) into the study's directory itself."""
+
+    name = "local"
+
+    def __init__(self, jobs_in_parallel: int) -> None:
+        # spawned, not forked, workers: a forked child inherits the parent's Rust thread pools without their
+        # threads (rayon's global pool exists once per process) and would block on its first join when the caller
+        # has trained in-process before (python_tests do)
+        self.pool = ProcessPoolExecutor(max_workers=jobs_in_parallel, mp_context=multiprocessing.get_context("spawn"))
+
+    def submit(self, job: dict) -> Future:
+        return self.pool.submit(one_run, job)
+
+    def fractions(self, jobs: list[dict]) -> list[float]:
+        """How far each of these runs in flight has got (its metrics.csv)."""
+        return [progress_fraction(j, pathlib.Path(j["dir"])) for j in jobs]
+
+    def finished(self, job: dict, record: dict | None) -> str:
+        """What the loop reports of a finished run (its worker wrote run.json already)."""
+        return ""
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+class StudyProgress:
+    """The one progress display of a study: a line per finished run and, while runs are in flight, one every
+    PROGRESS_EVERY_S seconds, each with runs done, env steps/s over all jobs and the ETA. The runs in flight count
+    with the part they have done (their metrics.csv), and the ETA is the expected cost of what is left (the
+    measured rates of each engine, which differ 8x), scaled by how this study's runs compare with them."""
+
+    def __init__(self, cfg: dict, todo: list[dict], log) -> None:
+        self.log, self.total = log, len(todo)
+        self.expected = {id(j): j["steps"] * len(j["tasks"]) / rate(j["agent"], cfg["sac"]) for j in todo}
+        self.remaining = sum(self.expected.values())
+        self.start = time.perf_counter()
+        self.last_line = self.start
+        self.done = self.failed = 0
+        self.done_steps, self.done_expected = 0, 0.0
+
+    def _rate_and_eta(self, in_flight: list[tuple[dict, float]]) -> str:
+        el = time.perf_counter() - self.start
+        flight_steps = sum(j["steps"] * len(j["tasks"]) * x for j, x in in_flight)
+        flight_expected = sum(self.expected[id(j)] * x for j, x in in_flight)
+        so_far = self.done_expected + flight_expected
+        eta = max(0.0, (self.remaining - flight_expected) * el / so_far) if so_far > 0 else float("nan")
+        return (f"{(self.done_steps + flight_steps) / max(el, 1e-9):.0f} env steps/s over all jobs, elapsed "
+                f"{el / 60:.1f} min, ETA {eta / 60:.1f} min")
+
+    def finished(self, job: dict, status: str, ok: bool, in_flight: list[tuple[dict, float]]) -> None:
+        self.done += ok
+        self.failed += not ok
+        self.done_steps += job["steps"] * len(job["tasks"])
+        self.done_expected += self.expected[id(job)]
+        self.remaining -= self.expected[id(job)]
+        self.log(f"[{self.done + self.failed}/{self.total}] {job['run']}: {status} ({self._rate_and_eta(in_flight)})")
+        self.last_line = time.perf_counter()
+
+    def tick(self, in_flight: list[tuple[dict, float]]) -> None:
+        if in_flight and time.perf_counter() - self.last_line >= PROGRESS_EVERY_S:
+            self.log(f"[{self.done + self.failed}/{self.total} done, {len(in_flight)} running] "
+                     f"{self._rate_and_eta(in_flight)}")
+            self.last_line = time.perf_counter()
+
+    def close(self) -> None:
+        self.log(f"runs {self.done}/{self.total} done, 0 running, {self.failed} failed")
+
+
 def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, backend: str = "local",
             address: str | None = None, threads: int | None = None) -> int:
-    """Runs every incomplete job of the study; prints progress (runs done, env steps/s, ETA). Returns the number of
-    failed runs. ``backend`` "ray" runs them as Ray tasks (docs/distributed.md); "local" in a process pool."""
+    """Runs every incomplete job of the study, resuming those whose directory holds a checkpoint; prints progress.
+    Returns the number of failed runs. ``backend`` "ray" runs them as Ray tasks (docs/distributed.md); "local" in a
+    process pool of ``jobs_in_parallel`` workers."""
     jobs = plan(dict(cfg, backend=backend), out)
     todo = [j for j in jobs if not j["done"]]
+    for j in todo:
+        j["run"] = pathlib.Path(j["dir"]).resolve().relative_to(out.resolve()).as_posix()
+    head = (f"{cfg['preset']} ({cfg['protocol']} protocol): {len(jobs)} runs ({len(jobs) - len(todo)} already "
+            f"complete), {budget_text(cfg)}")
     if backend == "ray":
-        from .distributed import run_ray
+        from .distributed import RayBackend
 
-        log(f"{cfg['preset']} ({cfg['protocol']} protocol): {len(jobs)} runs ({len(jobs) - len(todo)} already "
-            f"complete), {budget_text(cfg)}, on Ray ({address or 'a local instance on 127.0.0.1'}), {threads or 1} "
-            f"thread(s) per run; {estimate_hours(cfg, 1, todo):.2f} core-hours at this machine's rates")
-        return run_ray(todo, out, address, threads or 1, log=log)
-    threads = max(1, (os.cpu_count() or 2) // jobs_in_parallel)
+        threads = threads or 1
+        log(f"{head}, on Ray ({address or 'a local instance on 127.0.0.1'}), {threads} thread(s) per run; "
+            f"{estimate_hours(cfg, 1, todo):.2f} core-hours at this machine's rates")
+        runner = RayBackend(out, address, threads)
+    else:
+        threads = max(1, (os.cpu_count() or 2) // jobs_in_parallel)
+        for j in todo:
+            # a run stopped part-way (a study stopped, a session ended) goes on from its checkpoint
+            step = resume_step(j, pathlib.Path(j["dir"]))
+            j.update(resume=step is not None, resumed_from=step)
+            if step is not None:
+                unit = "phases done" if j["engine"] == "hasac" else "env steps"
+                log(f"{j['run']}: resuming from its checkpoint at {step} {unit}")
+        log(f"{head}, {jobs_in_parallel} parallel jobs; estimated "
+            f"{estimate_hours(cfg, jobs_in_parallel, todo):.2f} h on this machine")
+        runner = LocalBackend(jobs_in_parallel)
     for j in todo:
         j["threads"] = threads
-    hours = estimate_hours(cfg, jobs_in_parallel, todo)
-    log(f"{cfg['preset']} ({cfg['protocol']} protocol): {len(jobs)} runs ({len(jobs) - len(todo)} already complete), "
-        f"{budget_text(cfg)}, {jobs_in_parallel} parallel jobs; estimated {hours:.2f} h on this machine")
-    def expected_s(j: dict) -> float:  # from the measured rates; runs of different engines differ 8x in speed
-        return j["steps"] * len(j["tasks"]) / rate(j["agent"], cfg["sac"])
+    progress = StudyProgress(cfg, todo, log)
+    try:
+        futures = {runner.submit(j): j for j in todo}
+        pending = set(futures)
 
-    remaining = sum(expected_s(j) for j in todo)
-    start = time.perf_counter()
-    failed, done_steps, done_expected = 0, 0, 0.0
+        def in_flight(fs: set) -> list[tuple[dict, float]]:
+            running = [futures[f] for f in fs]
+            return list(zip(running, runner.fractions(running)))
 
-    def rate_and_eta(futures: dict) -> tuple[float, float, float]:
-        """(env steps/s over all jobs, elapsed s, ETA s). The runs still training count with the part they have
-        done (their metrics.csv), so that the ETA is not inflated by the work in flight; the ETA is the expected
-        cost of what is left, scaled by how this study's runs compare with the measured rates."""
-        el = time.perf_counter() - start
-        unfinished = [u for f, u in futures.items() if not f.done()]
-        fractions = [progress_fraction(u, pathlib.Path(u["dir"])) for u in unfinished]
-        flight_steps = sum(u["steps"] * len(u["tasks"]) * x for u, x in zip(unfinished, fractions))
-        flight_expected = sum(expected_s(u) * x for u, x in zip(unfinished, fractions))
-        done_so_far = done_expected + flight_expected
-        eta = max(0.0, (remaining - flight_expected) * el / done_so_far) if done_so_far > 0 else float("nan")
-        return (done_steps + flight_steps) / max(el, 1e-9), el, eta
-
-    # spawned, not forked, workers: a forked child inherits the parent's Rust thread pools without their threads
-    # (rayon's global pool exists once per process) and would block on its first join when the caller has trained
-    # in-process before (python_tests do)
-    with ProcessPoolExecutor(max_workers=jobs_in_parallel, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {pool.submit(one_run, j): j for j in todo}
-        pending, n, last_line = set(futures), 0, time.perf_counter()
         while pending:
             finished, pending = wait(pending, timeout=PROGRESS_EVERY_S, return_when=FIRST_COMPLETED)
             for fut in finished:
-                n += 1
                 j = futures[fut]
                 try:
-                    fut.result()
-                    status = "done"
+                    status = "done" + runner.finished(j, fut.result())
+                    ok = True
                 except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
-                    failed += 1
-                    status = f"FAILED: {e}"
-                done_steps += j["steps"] * len(j["tasks"])
-                done_expected += expected_s(j)
-                remaining -= expected_s(j)
-                speed, el, eta = rate_and_eta(futures)
-                log(f"[{n}/{len(todo)}] {j['task'] or 'sequence'} {j['agent']} seed {j['seed']}: {status} "
-                    f"({speed:.0f} env steps/s over all jobs, elapsed {el / 60:.1f} min, ETA {eta / 60:.1f} min)")
-                last_line = time.perf_counter()
-            if pending and time.perf_counter() - last_line >= PROGRESS_EVERY_S:
-                # long runs finish rarely: a line at a steady interval in between
-                speed, el, eta = rate_and_eta(futures)
-                log(f"[{n}/{len(todo)} done, {len(pending)} running] {speed:.0f} env steps/s over all jobs, "
-                    f"elapsed {el / 60:.1f} min, ETA {eta / 60:.1f} min")
-                last_line = time.perf_counter()
-    return failed
+                    status, ok = f"FAILED: {e}", False
+                progress.finished(j, status, ok, in_flight(pending))
+            progress.tick(in_flight(pending))
+    finally:
+        runner.close()
+    progress.close()
+    return progress.failed

@@ -9,12 +9,14 @@ import os
 import pathlib
 from dataclasses import dataclass
 
-# Evaluation episodes start from seeds EVAL_SEED + k for every agent (the Rust agents' train::EVAL_SEED).
-EVAL_SEED = 1_000_000
-CSV_COLUMNS = ["step", "wall_s", "episodes", "train_return", "eval_return", "eval_success_rate", "eval_first_success",
-               "agent", "task", "phase", "policy"]
-# The paper's task order (HASAC's default sequence): window-open, window-close, drawer-open, drawer-close.
-TASKS = ("window-open", "window-close", "drawer-open", "drawer-close")
+from .. import _native
+
+# The facts the Rust agents define, read from them (bindings/src/lib.rs): evaluation episodes start from seeds
+# EVAL_SEED + k for every agent; metrics.csv's columns; the paper's task order (HASAC's default sequence: window-open,
+# window-close, drawer-open, drawer-close).
+EVAL_SEED: int = _native.EVAL_SEED
+CSV_COLUMNS: list[str] = _native.CSV_HEADER.split(",")
+TASKS: tuple[str, ...] = tuple(_native.HASAC_TASKS)
 PRIMARY_TASK = "drawer-close"  # the paper's claim is strongest on the last task of the sequence
 PROTOCOLS = ("single", "sequence")
 # How the sb3 arms meet a task (baseline.py): "task" = RapierWorld/<task>-v0; "mt1" = the MT1 entry point of each
@@ -47,15 +49,13 @@ SEQUENCE_DIR = "sequence"  # out/sequence/<agent>/seed<k>: one run over all task
 
 
 def curve_policy(agent: str, phase: str) -> str:
-    """The policy whose evaluations are the agent's learning curve in `phase` (the Rust side's
-    hasac::curve_policy): SAC agents their own actor; HASAC rho^{M_i} on the task during the module stages
-    (the curriculum ablation, without hyper-actors: the module's actor on the task), then the task actor."""
+    """The policy whose evaluations are the agent's learning curve in `phase`: SAC agents their own actor; HASAC's
+    engine as the Rust side's hasac::curve_policy says (rho^{M_i} on the task during the module stages; the
+    curriculum ablation, without hyper-actors, the module's actor on the task; then the task actor)."""
     kind = AGENT_KINDS[agent]
     if kind.engine != "hasac":
         return "agent"
-    if phase == "task":
-        return "task_actor"
-    return "hyper_actor_module" if agent == "hasac" else "module_actor_on_task"
+    return _native.curve_policy(phase, agent == "hasac")
 
 
 def atomic_write(path: pathlib.Path, data: bytes | str) -> None:

@@ -1,0 +1,126 @@
+"""One run of a study, as a worker executes it (in a local process or a Ray task): its setup record (run.json), the
+training call for its engine, resume from the checkpoint its directory holds, and how far it has got."""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import platform
+import time
+
+import numpy as np
+
+from .presets import hasac_overrides
+from .schema import atomic_write
+
+# The file whose presence says a run can resume, by engine; each is written after the files it depends on.
+MARKERS = {"sac": "checkpoint.safetensors", "hasac": "hasac/progress.json", "sb3": "sb3_state.json"}
+
+
+def machine() -> dict:
+    import gymnasium
+
+    import rapierworld
+
+    info = dict(python=platform.python_version(), platform=platform.platform(), processor=platform.processor(),
+                cpus=os.cpu_count(), rapierworld=rapierworld.__version__, gymnasium=gymnasium.__version__,
+                numpy=np.__version__)
+    try:
+        import stable_baselines3
+        import torch
+
+        info.update(stable_baselines3=stable_baselines3.__version__, torch=torch.__version__)
+    except ImportError:
+        pass
+    return info
+
+
+def progress_fraction(job: dict, d: pathlib.Path) -> float:
+    """The fraction of a run's env steps done, from the last row of its metrics.csv in ``d`` (0 when none): its step
+    within its task, and for a sequence run the tasks before it."""
+    try:
+        with open(d / "metrics.csv", "rb") as f:
+            header = f.readline().decode().strip().split(",")
+            f.seek(max(0, f.seek(0, 2) - 4096))
+            last = dict(zip(header, f.read().decode(errors="replace").strip().splitlines()[-1].split(",")))
+        i = job["tasks"].index(last["task"]) if last.get("task") in job["tasks"] else 0
+        return min(1.0, (i * job["steps"] + int(last["step"])) / (job["steps"] * len(job["tasks"])))
+    except (OSError, IndexError, ValueError, KeyError):
+        return 0.0
+
+
+def checkpoint_every(job: dict) -> int:
+    """Every run checkpoints four times (a resume redoes at most a quarter of a run, or of a HASAC phase)."""
+    return max(job["steps"] // 4, 1)
+
+
+def complete_record(d: pathlib.Path, record: dict) -> None:
+    """Writes the run's run.json with ``complete: true``, atomically: the last file of a run, so that a run is
+    skipped only when everything else of it is on disk."""
+    atomic_write(d / "run.json", json.dumps(dict(record, complete=True), indent=2))
+
+
+def one_run(job: dict) -> dict:
+    """A single training run (in a worker process); with ``job["resume"]`` it continues from the checkpoint in its
+    directory (the Ray backend's retries, docs/distributed.md)."""
+    threads = job["threads"]
+    resume = bool(job.get("resume"))
+    os.environ["RAYON_NUM_THREADS"] = str(threads)
+    d = pathlib.Path(job["dir"])
+    d.mkdir(parents=True, exist_ok=True)
+    from rapierworld import agents
+
+    sac = agents.sac_config("sb3", **job["sac"])
+    record = dict(agent=job["agent"], task=job["task"] or "all", tasks=job["tasks"], seed=job["seed"],
+                  simulator=job["simulator"], entry=job["entry"], steps=job["steps"], eval_every=job["eval_every"],
+                  eval_episodes=job["eval_episodes"], sac=sac,
+                  threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False,
+                  backend=job.get("backend", "local"), resumed_from=job.get("resumed_from"))
+    hasac = None
+    if job["engine"] == "hasac":
+        hasac = agents.hasac_config(**hasac_overrides(job["agent"], job["hasac"]), tasks=job["tasks"])
+        record["hasac"] = hasac
+    elite = agents.hasac_config()["elite"] if job["agent"] == "sac-elite" else None
+    if elite:
+        record["elite"] = elite
+    (d / "run.json").write_text(json.dumps(record, indent=2))
+    t = time.perf_counter()
+    if job["engine"] == "sb3":
+        import torch
+
+        from .baseline import sb3_train
+
+        torch.set_num_threads(threads)
+        result = sb3_train(job["task"], job["seed"], job["steps"], sac, job["eval_every"], job["eval_episodes"], d,
+                           agent=job["agent"], simulator=job["simulator"], entry=job["entry"],
+                           checkpoint_every=checkpoint_every(job), resume=resume)
+    else:
+        # the study owns its run directories: a run that is not resumed starts again from scratch (overwrite)
+        result = agents.train(job["engine"], job["task"] or "all", job["steps"], job["seed"], d, sac=sac,
+                              hasac=hasac, elite=elite, eval_every=job["eval_every"],
+                              eval_episodes=job["eval_episodes"], checkpoint_every=checkpoint_every(job),
+                              resume=resume, overwrite=not resume, progress=False)
+    # a resumed run's wall clock includes its earlier attempts (as its metrics.csv's wall_s does)
+    record.update(wall_s=result["wall_s"] if resume else time.perf_counter() - t)
+    complete_record(d, record)
+    return dict(record, complete=True)
+
+
+def resume_step(job: dict, d: pathlib.Path) -> int | None:
+    """Where the run in ``d`` resumes (env steps; HASAC: phases done), or None when it must start afresh: no
+    checkpoint, or one at the run's last step (killed after its last checkpoint but before its summary: the end is
+    redone from scratch, which only a run that has a next step to take could avoid)."""
+    engine = job["engine"]
+    marker = d / MARKERS[engine]
+    if not marker.exists():
+        return None
+    if engine == "hasac":
+        return len(json.loads(marker.read_text()).get("done", []))
+    if engine == "sb3":
+        step = int(json.loads(marker.read_text())["step"])
+    else:
+        from rapierworld import agents
+
+        step = int(agents.load_policy(marker).header["run_step"])  # the checkpoint's header, read by the bindings
+    return step if step < job["steps"] else None
