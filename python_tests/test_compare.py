@@ -204,16 +204,17 @@ def test_per_task_split_and_both_axes_match_hand_computed_values(tmp_path):
     tm = report.task_metrics(curves.by_task_agent(runs)["drawer-close"], "drawer-close")
     m = tm["hasac"][0]
     sac_start_succ, sac_start_ret = 0.0, np.mean([0 + 0, 0 + 5])  # SAC's step-0 success and return, over seeds
-    assert m["jumpstart_actor"]["success"] == pytest.approx(0.2 - sac_start_succ)
-    assert m["jumpstart_actor"]["ret"] == pytest.approx(151 - sac_start_ret)
-    assert m["jumpstart_rho_T"]["ret"] == pytest.approx(10 - sac_start_ret)  # rho^T at task 2's step 0: ret 10 * 1 + 0
-    assert "jumpstart_rho_T" not in report.task_metrics(curves.by_task_agent(runs)["drawer-open"], "drawer-open")["hasac"][0]
-    assert m["modules"]["reach"]["step"] == 25 and m["modules"]["pull-lever"]["step"] == 50
+    assert m.jumpstart_actor.success == pytest.approx(0.2 - sac_start_succ)
+    assert m.jumpstart_actor.ret == pytest.approx(151 - sac_start_ret)
+    assert m.jumpstart_rho_T.ret == pytest.approx(10 - sac_start_ret)  # rho^T at task 2's step 0: ret 10 * 1 + 0
+    first = report.task_metrics(curves.by_task_agent(runs)["drawer-open"], "drawer-open")["hasac"][0]
+    assert first.jumpstart_rho_T is None  # the first task: rho^T untrained
+    assert m.modules["reach"]["step"] == 25 and m.modules["pull-lever"]["step"] == 50
     # transfer ratio on the task-local axis: HASAC's area over [0, 50] / SAC's mean area over [0, 50]
     hasac_area = (151 + 176) / 2 * 25 + (176 + 201) / 2 * 25
     sac_area = np.mean([(0 + 50) / 2 * 50, (5 + 55) / 2 * 50])
-    assert m["transfer_ratio"] == pytest.approx(hasac_area / sac_area)
-    assert m["task-local"]["final_success"] == 1.0 and m["cumulative"]["time_to_90"] == 200
+    assert m.transfer_ratio == pytest.approx(hasac_area / sac_area)
+    assert m["task-local"].final_success == 1.0 and m["cumulative"].time_to_90 == 200
     # the whole report builds, with the primary endpoint first
     path, _ = report.write(out)
     text = path.read_text()
@@ -315,3 +316,33 @@ def test_the_ray_store_refuses_files_from_a_superseded_attempt(tmp_path):
     assert store.status()[0]["t/sac/seed0"] == 0.1  # the stale attempt's progress is not taken either
     store.finished("t/sac/seed0")
     assert not store.put("t/sac/seed0", second, {"metrics.csv": b"late"})  # nor anything after the run ended
+
+
+def test_compare_modules_have_no_import_cycle():
+    # every `from .x import` / `from . import x` of the package's modules, function-level imports included
+    import ast
+    import pathlib
+
+    pkg = pathlib.Path(compare.__file__).parent
+    graph = {}
+    for path in pkg.glob("*.py"):
+        deps = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                deps |= {node.module} if node.module else {a.name for a in node.names}
+        graph[path.stem] = deps & {p.stem for p in pkg.glob("*.py")}
+    assert {"runner", "distributed", "jobs", "results", "report"} <= set(graph)
+
+    def cycle_from(start, node, seen):
+        for d in graph[node]:
+            if d == start:
+                return [*seen, d]
+            if d not in seen:
+                found = cycle_from(start, d, [*seen, d])
+                if found:
+                    return found
+        return None
+
+    for m in graph:
+        assert cycle_from(m, m, [m]) is None, f"import cycle: {' -> '.join(cycle_from(m, m, [m]))}"
+    assert "runner" not in graph["distributed"] and "runner" not in graph["jobs"]

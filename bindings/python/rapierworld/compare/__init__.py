@@ -10,9 +10,10 @@ agents on each task from scratch with the same per-task budget and seeds. Every 
 same metrics.csv schema. Each run's directory records versions, seeds, hyperparameters and the machine (run.json);
 finished runs are skipped, so an interrupted ``run`` resumes where it stopped. docs/compare.md has the protocol.
 
-Modules: schema (agents, tasks, CSV schema, curve policies), presets (studies and their cost), runner (planning and
-the process pool), baseline (the stable-baselines3 arm), curves (runs on disk, the two x-axes), metrics (curve
-metrics), stats (scipy estimators), plots, report, cli.
+Modules: schema (agents, tasks, CSV schema, curve policies), presets (studies and their cost), jobs (one run and its
+resume), runner (planning, the one job loop, the local backend), distributed (the Ray backend), baseline (the
+stable-baselines3 arm), curves (runs on disk, the two x-axes), metrics (on the Rust curve metrics), stats (scipy
+estimators), results (a report's numbers, typed), report (renders them through report.md.j2), plots, cli.
 """
 
 from .cli import main

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -46,13 +47,30 @@ def transfer_ratio(run: Curve, base_area: float, key: str = "ret") -> float:
     return area(run.x, getattr(run, key)) / base_area if base_area else math.nan
 
 
-def summary(c: Curve) -> dict:
-    """Per-run numbers of one curve: Rust's curve metrics of its success and return curves, its final values and the
-    mean return over its evaluations (the paper's "average reward")."""
+@dataclass
+class CurveSummary:
+    """Per-run numbers of one curve (NaN where undefined)."""
+    average_reward: float      # mean return over its evaluations (the paper's "average reward")
+    final_success: float
+    final_return: float
+    asymptotic_success: float  # mean of the last 3 evaluations
+    asymptotic_return: float
+    auc_success: float         # area / span
+    auc_return: float
+    time_to_50: float          # first env step with success ≥ 0.5
+    time_to_90: float
+    first_success: float       # the last evaluation's mean first-success step
+
+
+def summary(c: Curve) -> CurveSummary:
+    """Rust's curve metrics of a curve's success and return, its final values and its average reward."""
     success, ret = curve_metrics(c.x, c.success, 0.9), curve_metrics(c.x, c.ret)
     half = curve_metrics(c.x, c.success, 0.5)["time_to_threshold"]
-    nan = lambda v: math.nan if v is None else float(v)  # noqa: E731 - undefined metrics are NaN in the tables
-    return dict(
+
+    def nan(v) -> float:
+        return math.nan if v is None else float(v)
+
+    return CurveSummary(
         average_reward=float(np.nanmean(c.ret)),
         final_success=float(c.success[-1]),
         final_return=float(c.ret[-1]),
