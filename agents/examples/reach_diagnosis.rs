@@ -10,8 +10,8 @@
 //! final distance ‖hand − r‖, the final offset hand − r (cm), the hand's final speed, and the steps
 //! in contact with static geometry (table, frame, case) and with the moving object.
 use rapierworld_agents::load_policy;
-use rapierworld_env::modules::{reach_point, ModuleConstants, ModuleRewards};
-use rapierworld_env::{env::nominal_start_hand, Env, EnvConfig, Module, Task};
+use rapierworld_env::{nominal_start_hand, Env, EnvConfig, Module, Task};
+use rapierworld_env::{reach_point, ModuleConstants, ModuleRewards};
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use rapierworld_agents::{Batch, Learner, Replay, SacConfig, Transition};
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::ACT_DIM;
 
 use crate::checkpoint::{Header, Loaded};

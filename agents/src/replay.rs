@@ -5,7 +5,7 @@
 //! Nothing here allocates after construction: pushes copy into the rings, batches are written into a
 //! reused [`Batch`]. The ring storage is allocated zeroed, so untouched capacity costs no memory.
 
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::{ACT_DIM, OBS_DIM};
 use serde::{Deserialize, Serialize};
 

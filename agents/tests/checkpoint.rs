@@ -6,7 +6,7 @@ use rapierworld_agents::{
     load_policy, load_sac_into, save_actor, save_sac, AgentError, Algorithm, CheckpointKind, Header, Loaded, Replay, Role, Sac,
     SacConfig, Transition,
 };
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 
 fn cfg() -> SacConfig {
     SacConfig { net_arch: vec![64, 64], batch_size: 32, learning_starts: 50, ..SacConfig::default() }

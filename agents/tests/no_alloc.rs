@@ -11,7 +11,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rapierworld_agents::{Batch, EliteThreshold, Learner, Replay, SacConfig, Transition};
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);

@@ -16,8 +16,8 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 use pyo3::{intern, IntoPyObjectExt};
 
-use rapierworld_env::error::panic_to_error;
-use rapierworld_env::mt1::mt1_task_vectors;
+use rapierworld_env::mt1_task_vectors;
+use rapierworld_env::panic_to_error;
 use rapierworld_env::{
     scripted_policy, Env as _, EnvConfig, EnvError, Module, RapierWorldEnv, RewardMode, StepInfo, Task, VecEnv, ACT_DIM, OBS_DIM,
 };

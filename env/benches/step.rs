@@ -1,7 +1,7 @@
 //! Criterion benchmarks of env step and reset per task, and of VecEnv on 1 vs 2 threads.
 //! `cargo bench -p rapierworld-env --bench step`
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::{scripted_action, Env, EnvConfig, Task, VecEnv};
 
 const TASKS: [Task; 4] = [Task::DrawerOpen, Task::DrawerClose, Task::WindowOpen, Task::WindowClose];

@@ -20,7 +20,7 @@ fn main() {
         }
         let s = env.scene().expect("scene");
         let lag = s.mocap[axis] - s.hand_pos()[axis];
-        let sag = if axis == 2 { rapierworld_env::scene::HAND_SAG } else { 0.0 };
+        let sag = if axis == 2 { rapierworld_env::HAND_SAG } else { 0.0 };
         println!("steady lag at 0.8 m/s along {name}: {:.1} cm", (lag - sag) * 100.0);
     }
 }

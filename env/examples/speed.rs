@@ -2,7 +2,7 @@
 //! untimed reset, autoreset every 500 steps inside the timed loop, median of 5 runs).
 //!
 //! `cargo run --release -p rapierworld-env --example speed -- [--json] [steps] [runs]`
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::{Env, EnvConfig, Task};
 use std::time::Instant;
 

@@ -1,5 +1,5 @@
 //! VecEnv vs sequential single envs: `cargo run --release -p rapierworld-env --example vecspeed`
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::{Env, EnvConfig, Task, VecEnv};
 use std::time::Instant;
 

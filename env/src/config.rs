@@ -133,6 +133,9 @@ impl FromStr for RewardMode {
     }
 }
 
+/// Simulated time of one env step, s (docs/metaworld.md, Simulation: 5 × 0.0025 s).
+pub const ENV_DT: f64 = 0.0125;
+
 /// Physics resolution. The defaults are the documented, tested choice (docs/physics.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhysicsConfig {

@@ -3,11 +3,12 @@
 use crate::api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM};
 use crate::config::{EnvConfig, Module, RewardMode, Task};
 use crate::error::EnvError;
+use crate::fingers::Fingers;
 use crate::modules::{reach_point, ModuleConstants, ModuleRewards, REACH_SUCCESS_RADIUS};
 use crate::obs::{self, Frame};
 use crate::reward::{metaworld_reward, RewardConstants, RewardInput};
 use crate::rng::Rng;
-use crate::scene::{Fingers, Scene, HAND_SAG};
+use crate::scene::{Scene, HAND_SAG};
 use crate::task::{ACTION_SCALE, MOCAP_HIGH, MOCAP_LOW};
 
 /// Per-episode state.
@@ -51,10 +52,6 @@ pub fn nominal_start_hand(task: Task) -> [f64; 3] {
 /// The current 18-value frame of `scene` for `task` with task vector `v`.
 fn frame_of(task: Task, scene: &Scene, v: [f64; 3]) -> Frame {
     Frame::new(scene.hand_pos(), scene.fingers.opening(), task.object_point(v, scene.slide()), task.object_quat())
-}
-
-fn tcp_of(hand: [f64; 3], fingers: &Fingers) -> [f64; 3] {
-    [hand[0], hand[1] + 0.5 * (fingers.q[0] + fingers.q[1]), hand[2] - 0.045]
 }
 
 /// Gap (m) the gripper must keep from every other collider where a pull-lever episode starts.
@@ -229,7 +226,7 @@ impl Env for RapierWorldEnv {
         let target = task.target(v);
         let reward_constants = RewardConstants {
             target,
-            init_tcp: tcp_of(nominal_hand, &Fingers::open()),
+            init_tcp: Fingers::open().tcp(nominal_hand),
             obj_init_pos: task.obj_init_pos(v),
             handle_init: task.handle_init(v),
         };

@@ -20,27 +20,37 @@
 //!
 //! Units: metres, seconds, kilograms; world z up, the table toward +y. One env step is 0.0125 s.
 
-pub mod api;
-pub mod config;
-pub mod env;
-pub mod error;
-pub mod modules;
-pub mod mt1;
-pub mod obs;
-pub mod render;
-pub mod reward;
-pub mod rng;
-pub mod rollout;
-pub mod scene;
-pub mod scripted;
-pub mod task;
-pub mod vec_env;
+mod api;
+mod config;
+mod env;
+mod error;
+mod fingers;
+mod modules;
+mod mt1;
+mod obs;
+mod render;
+mod reward;
+mod rng;
+mod rollout;
+mod scene;
+mod scripted;
+mod task;
+mod vec_env;
 
+// The crate's face: the env and its spaces, configuration, errors, the vector env and rollouts, Meta-World's
+// scripted controllers and MT1 task vectors, and the formulas and constants a user checks against (rewards, module
+// points, physics limits).
 pub use api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM, OBS_DIM};
-pub use config::{EnvConfig, Module, PhysicsConfig, RewardMode, Task};
-pub use env::RapierWorldEnv;
-pub use error::EnvError;
+pub use config::{EnvConfig, Module, PhysicsConfig, RewardMode, Task, ENV_DT};
+pub use env::{nominal_start_hand, RapierWorldEnv};
+pub use error::{panic_to_error, EnvError};
+pub use fingers::{Fingers, FINGER_RANGE, TCP_BELOW_HAND};
+pub use modules::{handle_pose, reach_point, ModuleConstants, ModuleRewards, HANDLE_TOLERANCE, REACH_SUCCESS_RADIUS};
+pub use mt1::mt1_task_vectors;
+pub use reward::{metaworld_reward, RewardConstants, RewardInput};
+pub use rng::Rng;
 pub use rollout::{rollout, Rollout};
+pub use scene::{HAND_SAG, HARD_STOP_MARGIN};
 pub use scripted::{scripted_action, scripted_policy, scripted_reach_action};
 pub use vec_env::{VecEnv, VecStep};
 

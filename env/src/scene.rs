@@ -1,12 +1,12 @@
 //! The rapier world of one episode: table, gripper on a compliant mocap coupling, and the drawer or
-//! window with its sliding part. All Meta-World numbers come from docs/metaworld.md
-//! (`shared/reference/metaworld-v3-four-tasks.md`, sections 1.2, 1.3, 5.1, 5.4); docs/physics.md
-//! explains the model and every deviation from MuJoCo.
+//! window with its sliding part (the fingers are `crate::fingers`'). All Meta-World numbers come from
+//! docs/metaworld.md, which gives each one's Meta-World source; docs/physics.md explains the model
+//! and every deviation from MuJoCo.
 
 use rapier3d::prelude::*;
 
-/// Physics timestep of one env step (docs/metaworld.md, Simulation: 5 × 0.0025 s).
-pub const ENV_DT: f64 = 0.0125;
+use crate::config::ENV_DT;
+use crate::fingers::Fingers;
 
 /// Hand coupling: natural frequency ω (rad/s) of the hand following its mocap target. Chosen so that
 /// the hand lags 3.1 cm at full speed (measured, example `coupling`; MuJoCo: 3.2-4.1 cm) and hangs 4.5 mm below the target at rest
@@ -22,22 +22,6 @@ pub const HAND_STIFFNESS: f64 = HAND_MASS * HAND_OMEGA * HAND_OMEGA;
 pub const HAND_DAMPING: f64 = 2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS;
 /// Static sag of the hand below its target under gravity, g / ω² (m).
 pub const HAND_SAG: f64 = 9.81 / (HAND_OMEGA * HAND_OMEGA);
-
-/// Finger slide ranges (docs/metaworld.md, Robot): right [0, 0.04], left [-0.03, 0]; + closes the right finger.
-pub const FINGER_RANGE: [[f64; 2]; 2] = [[0.0, 0.04], [-0.03, 0.0]];
-/// Effective finger inertia: armature 100 + claw 0.0162 kg (docs/metaworld.md, Robot).
-const FINGER_MASS: f64 = 100.0162;
-/// Finger joint damping, N·s/m.
-const FINGER_DAMPING: f64 = 1000.0;
-/// Position servo gain kp, N/m (targets ±1 m, so a near-constant force).
-const FINGER_KP: f64 = 400.0;
-/// Stiffness of the finger joint limits, N/m: 0.2 mm penetration under the 384 N servo force, which
-/// reproduces MuJoCo's measured closed opening 0.296 and open q_r = -0.00017.
-const FINGER_LIMIT_K: f64 = 1.9e6;
-/// Critical damping of the finger limit spring.
-const FINGER_LIMIT_C: f64 = 27_600.0;
-/// Finger integration substeps per env step (implicit Euler, 2.5 ms each like MuJoCo's timestep).
-const FINGER_SUBSTEPS: usize = 5;
 
 /// Drawer slide range (docs/metaworld.md, Tasks) and window slide range (docs/metaworld.md, Tasks).
 pub const DRAWER_RANGE: [f64; 2] = [-0.16, 0.0];
@@ -97,67 +81,6 @@ impl Articulation {
         } else {
             JointAxis::LinY
         }
-    }
-}
-
-/// Finger state: slide positions (m) and velocities (m/s), index 0 = right (`r_close`), 1 = left.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Fingers {
-    pub q: [f64; 2],
-    pub v: [f64; 2],
-}
-
-impl Fingers {
-    /// Fully open and at rest, as after Meta-World's hand reset (q_r = -0.00017, q_l = +0.00017).
-    pub fn open() -> Self {
-        let pen = FINGER_KP * 1.0 / FINGER_LIMIT_K;
-        Self { q: [-pen, pen], v: [0.0; 2] }
-    }
-    /// Fully closed and at rest (q_r ≈ 0.0402, q_l ≈ -0.0302).
-    pub fn closed() -> Self {
-        let q_r = (FINGER_KP * (1.0 - 0.04) + FINGER_LIMIT_K * 0.04) / (FINGER_KP + FINGER_LIMIT_K);
-        let q_l = (FINGER_KP * (-1.0 + 0.03) - FINGER_LIMIT_K * 0.03) / (FINGER_KP + FINGER_LIMIT_K);
-        Self { q: [q_r, q_l], v: [0.0; 2] }
-    }
-
-    /// Advances the fingers by one env step under gripper effort `a4` (clamped to [-1, 1] like
-    /// MuJoCo's ctrlrange): f = kp (u − q) − c q̇ plus stiff limit springs, implicit Euler.
-    pub fn advance(&mut self, a4: f64) {
-        let a4 = a4.clamp(-1.0, 1.0);
-        let targets = [a4, -a4];
-        let h = ENV_DT / FINGER_SUBSTEPS as f64;
-        for _ in 0..FINGER_SUBSTEPS {
-            for i in 0..2 {
-                let (q0, v0) = (self.q[i], self.v[i]);
-                let [lo, hi] = FINGER_RANGE[i];
-                let mut lhs = FINGER_MASS + h * FINGER_DAMPING + h * h * FINGER_KP;
-                let mut rhs = FINGER_MASS * v0 + h * FINGER_KP * (targets[i] - q0);
-                // The limit spring always pushes back; its damping only resists going deeper
-                // (a constraint never pulls the finger back into the limit).
-                // Activation on the predicted position, so the spring acts within the substep that
-                // would cross the limit (as MuJoCo's constraint does).
-                let q_pred = q0 + h * v0;
-                let limit = if q_pred < lo {
-                    Some((lo, v0 < 0.0))
-                } else if q_pred > hi {
-                    Some((hi, v0 > 0.0))
-                } else {
-                    None
-                };
-                if let Some((l, deeper)) = limit {
-                    lhs += h * h * FINGER_LIMIT_K + if deeper { h * FINGER_LIMIT_C } else { 0.0 };
-                    rhs -= h * FINGER_LIMIT_K * (q0 - l);
-                }
-                let v1 = rhs / lhs;
-                self.v[i] = v1;
-                self.q[i] = q0 + h * v1;
-            }
-        }
-    }
-
-    /// Gripper opening observation: clip(‖p_rightclaw − p_leftclaw‖ / 0.1, 0, 1).
-    pub fn opening(&self) -> f64 {
-        ((0.1 - self.q[0] + self.q[1]) / 0.1).clamp(0.0, 1.0)
     }
 }
 
@@ -456,10 +379,9 @@ impl Scene {
         [v.x as f64, v.y as f64, v.z as f64]
     }
 
-    /// Tool-centre point: midpoint of the fingertips, H + (0, (q_r + q_l)/2, −0.045).
+    /// Tool-centre point (the fingertips' midpoint) of the hand and fingers now: [`Fingers::tcp`].
     pub fn tcp(&self) -> [f64; 3] {
-        let h = self.hand_pos();
-        [h[0], h[1] + 0.5 * (self.fingers.q[0] + self.fingers.q[1]), h[2] - 0.045]
+        self.fingers.tcp(self.hand_pos())
     }
 
     /// Slide joint position of the articulation (q_d or q_w), m.
@@ -563,41 +485,4 @@ pub enum ColliderKind {
     Static,
     Gripper,
     Object,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fingers_match_mujoco_timing() {
-        // docs/metaworld.md, Robot table: from open, a4 = +1: q_r ≈ 0.0042 after 4 steps, ≈ 0.0147 after 8, settles ≈ 0.0402.
-        let mut f = Fingers::open();
-        let mut q = vec![];
-        for _ in 0..40 {
-            f.advance(1.0);
-            q.push(f.q[0]);
-        }
-        println!("q_r after 4/8/12/16 steps: {:.4} {:.4} {:.4} {:.4}", q[3], q[7], q[11], q[15]);
-        assert!((q[3] - 0.0042).abs() < 0.001, "{:?}", &q[..16]);
-        assert!((q[7] - 0.0147).abs() < 0.002, "{}", q[7]);
-        assert!((q[39] - 0.0402).abs() < 0.0003, "{}", q[39]);
-        assert!((f.opening() - 0.296).abs() < 0.002, "{}", f.opening());
-        assert!((Fingers::closed().opening() - f.opening()).abs() < 1e-3);
-        for _ in 0..40 {
-            f.advance(-1.0);
-        }
-        assert!(f.q[0].abs() < 0.0005 && f.q[1].abs() < 0.0005);
-        assert_eq!(f.opening(), 1.0);
-        // Bang-bang efforts never push a finger more than 1 mm past its range (MuJoCo: 0.7 mm).
-        let mut worst: f64 = 0.0;
-        for k in 0..400 {
-            f.advance(if (k / 7) % 2 == 0 { 1.0 } else { -1.0 });
-            for i in 0..2 {
-                let [lo, hi] = FINGER_RANGE[i];
-                worst = worst.max(lo - f.q[i]).max(f.q[i] - hi);
-            }
-        }
-        assert!(worst < 0.001, "overshoot {worst}");
-    }
 }

@@ -2,7 +2,7 @@
 
 mod common;
 use common::*;
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::{Env, EnvConfig, Module, Step, VecEnv};
 
 fn random_rollout(task: rapierworld_env::Task, module: Option<Module>, seed: u64, n: usize) -> (Vec<f32>, Vec<Step>) {

@@ -4,8 +4,8 @@
 mod common;
 use common::*;
 use proptest::prelude::*;
-use rapierworld_env::scene::{FINGER_RANGE, HARD_STOP_MARGIN};
 use rapierworld_env::{Env, Module};
+use rapierworld_env::{FINGER_RANGE, HARD_STOP_MARGIN};
 
 fn module_of(i: u8) -> Option<Module> {
     match i % 3 {

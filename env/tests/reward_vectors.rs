@@ -1,7 +1,7 @@
 //! Meta-World's reward test vectors (measured on Meta-World; docs/metaworld.md, Rewards): same inputs, same outputs to 1e-6.
 
-use rapierworld_env::reward::{metaworld_reward, RewardConstants, RewardInput};
 use rapierworld_env::Task;
+use rapierworld_env::{metaworld_reward, RewardConstants, RewardInput};
 
 struct Sample {
     hand: [f64; 3],

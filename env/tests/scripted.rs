@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use rapierworld_env::modules::{handle_pose, reach_point, REACH_SUCCESS_RADIUS};
+use rapierworld_env::{handle_pose, reach_point, REACH_SUCCESS_RADIUS};
 use rapierworld_env::{Env, Module, Task};
 
 #[test]

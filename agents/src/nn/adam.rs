@@ -91,7 +91,7 @@ impl ScalarAdam {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rapierworld_env::rng::Rng;
+    use rapierworld_env::Rng;
 
     #[test]
     fn first_step_has_size_lr() {

@@ -1,7 +1,7 @@
 //! stable-baselines3's tanh-squashed diagonal Gaussian (`SquashedDiagGaussianDistribution`) and the
 //! project's standard normal sampler.
 
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::ACT_DIM;
 
 use super::layout::Layout;

@@ -177,7 +177,7 @@ pub fn pair<A: Send, B: Send>(parallel: bool, a: impl FnOnce() -> A + Send, b: i
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rapierworld_env::rng::Rng;
+    use rapierworld_env::Rng;
 
     fn naive(m: usize, n: usize, k: usize, a: &[f32], b: &[f32]) -> Vec<f32> {
         let mut c = vec![0.0; m * n];

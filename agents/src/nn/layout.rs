@@ -6,7 +6,7 @@
 //! trunk layers first, then the heads (the order of PyTorch's `state_dict` for the same modules, and
 //! of dfdx's visiting order, so checkpoints written before the runtime layout load unchanged).
 
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::{ACT_DIM, OBS_DIM};
 
 /// Input width of the critic: action and observation concatenated, (a, s).

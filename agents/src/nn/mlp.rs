@@ -139,7 +139,7 @@ pub fn backward(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rapierworld_env::rng::Rng;
+    use rapierworld_env::Rng;
 
     /// L = Σ w ⊙ [head0 | head1] of the forward pass of `x`.
     fn weighted_heads(l: &Layout, p: &[f32], x: &[f32], rows: usize, w: &[f32]) -> f64 {

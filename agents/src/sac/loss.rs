@@ -2,7 +2,7 @@
 //! loss through the squashed Gaussian and the smaller of the two critics, each with its gradient.
 //! Everything is preallocated and reused from step to step.
 
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::{ACT_DIM, OBS_DIM};
 
 use crate::nn::{

@@ -20,7 +20,7 @@ mod loss;
 mod reference_tests;
 mod state;
 
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::ACT_DIM;
 
 use crate::checkpoint::Header;

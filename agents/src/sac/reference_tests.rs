@@ -11,7 +11,7 @@
 
 use dfdx::prelude::*;
 
-use rapierworld_env::rng::Rng;
+use rapierworld_env::Rng;
 use rapierworld_env::{ACT_DIM, OBS_DIM};
 
 use super::loss::{critic_rows, CriticWork, PolicyPass};
