@@ -104,7 +104,7 @@ class RapierWorldEnv(gym.Env):
 
     | index | observation | unit |
     |---|---|---|
-    | 0, 1, 2 | hand (tool centre point) position x, y, z | m |
+    | 0, 1, 2 | hand body position x, y, z (Meta-World 3.1's `get_endeff_pos`; the tool-centre point, which the rewards use, is 4.5 cm below it between the fingertips) | m |
     | 3 | gripper opening, 0 closed to 1 open | unitless |
     | 4, 5, 6 | object point: the drawer handle or the window handle | m |
     | 7, 8, 9, 10 | object orientation quaternion (w, x, y, z) | unitless |
