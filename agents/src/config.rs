@@ -9,7 +9,8 @@ use crate::error::AgentError;
 use crate::replay::EliteThreshold;
 
 /// Which algorithm trains (or wrote a checkpoint).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Algorithm {
     /// stable-baselines3's SAC.

@@ -29,19 +29,34 @@ mod sac;
 mod spec;
 mod train;
 
+// The crate's face: training (spec, configs, summary), the run plans, policies and evaluation, checkpoints and
+// metrics files, HASAC's curriculum rules.
 pub use checkpoint::{CheckpointKind, Header, Loaded, Role, FORMAT as CHECKPOINT_FORMAT};
 pub use config::{Algorithm, EliteConfig, HasacConfig, SacConfig, TransferConfig, MAX_WIDTH};
 pub use error::AgentError;
 pub use hasac::{curriculum, curve_policy, split_budget};
-pub use metrics::{read_rows, CurveMetrics, MetricsLog, Point, Row, SuccessMetrics, CSV_HEADER};
-pub use nn::{Adam, Layout, ScalarAdam};
-pub use phase::{evaluate, run_phase, EvalPolicy, EvalResult, Evaluations, Phase, PhaseConfig, PhaseReport, EVAL_SEED};
+pub use metrics::{read_rows, CurveMetrics, Point, Row, SuccessMetrics, CSV_HEADER};
+pub use phase::{evaluate, EvalPolicy, EvalResult, Phase, PhaseReport, EVAL_SEED};
 pub use policy::{load_policy, ActorPolicy, Agent, Policy, UpdateStats};
-pub use replay::{Batch, EliteThreshold, Replay, ReplayBuffer, Transition};
+pub use replay::{EliteThreshold, Transition};
 pub use run::{
     execute, ActorFrom, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval, PhasePlan, RunPlan, Save,
     Seeds, Subject,
 };
-pub use sac::{init_rng, load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, HyperActor, Learner, Sac};
 pub use spec::{Summary, TrainSpec};
-pub use train::{on_pool, train};
+pub use train::train;
+
+// The building blocks below the face, for the crate's own tests, examples and benchmarks (the learner and its
+// buffers, the phase loop, checkpoint savers): public so that those can reach them, hidden from the docs.
+#[doc(hidden)]
+pub use metrics::MetricsLog;
+#[doc(hidden)]
+pub use nn::{Adam, Layout, ScalarAdam};
+#[doc(hidden)]
+pub use phase::{run_phase, Evaluations, PhaseConfig};
+#[doc(hidden)]
+pub use replay::{Batch, Replay, ReplayBuffer};
+#[doc(hidden)]
+pub use sac::{init_rng, load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, HyperActor, Learner, Sac};
+#[doc(hidden)]
+pub use train::on_pool;
