@@ -11,6 +11,9 @@ pub enum AgentError {
     Env(#[from] EnvError),
     #[error("invalid agent configuration: {0}")]
     Config(String),
+    /// An input a policy was asked to act on or a caller passed in (an observation of the wrong size, NaN).
+    #[error("{0}")]
+    InvalidInput(String),
     #[error("checkpoint {path}: {reason}")]
     Checkpoint { path: PathBuf, reason: String },
     #[error("i/o error on {path}: {source}")]

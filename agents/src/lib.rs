@@ -37,7 +37,7 @@ pub use error::AgentError;
 pub use hasac::{curriculum, curve_policy, split_budget};
 pub use metrics::{read_rows, CurveMetrics, Point, Row, SuccessMetrics, CSV_HEADER};
 pub use phase::{evaluate, EvalPolicy, EvalResult, Phase, PhaseReport, EVAL_SEED};
-pub use policy::{load_policy, ActorPolicy, Agent, Policy, UpdateStats};
+pub use policy::{act_checked, load_policy, ActorPolicy, Agent, Policy, UpdateStats};
 pub use replay::{EliteThreshold, Transition};
 pub use run::{
     execute, ActorFrom, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval, PhasePlan, RunPlan, Save,

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use rapierworld_env::Rng;
-use rapierworld_env::ACT_DIM;
+use rapierworld_env::{ACT_DIM, OBS_DIM};
 
 use crate::checkpoint::{Header, Loaded};
 use crate::error::AgentError;
@@ -14,6 +14,19 @@ use crate::replay::Transition;
 pub trait Policy: Send {
     /// An action for `obs`: the mean action if `deterministic`, a sample otherwise.
     fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM];
+}
+
+/// The action of `policy` for `obs`, checked first: an observation that is not 39 finite numbers is refused with an
+/// error naming what is wrong. For callers outside training (the bindings, tools); in training the env guarantees
+/// its observations.
+pub fn act_checked(policy: &mut dyn Policy, obs: &[f32], deterministic: bool) -> Result<[f32; ACT_DIM], AgentError> {
+    if obs.len() != OBS_DIM {
+        return Err(AgentError::InvalidInput(format!("obs must hold {OBS_DIM} numbers, got {}", obs.len())));
+    }
+    if let Some(i) = obs.iter().position(|x| !x.is_finite()) {
+        return Err(AgentError::InvalidInput(format!("obs component {i} is not finite ({})", obs[i])));
+    }
+    Ok(policy.act(obs, deterministic))
 }
 
 /// What one gradient step measured.

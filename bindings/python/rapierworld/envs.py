@@ -104,13 +104,15 @@ class RapierWorldEnv(gym.Env):
 
     | index | observation | unit |
     |---|---|---|
-    | 0, 1, 2 | hand body position x, y, z (Meta-World 3.1's `get_endeff_pos`; the tool-centre point, which the rewards use, is 4.5 cm below it between the fingertips) | m |
+    | 0, 1, 2 | hand body position x, y, z (Meta-World 3.1's ``get_endeff_pos``; not the tool-centre point) | m |
     | 3 | gripper opening, 0 closed to 1 open | unitless |
     | 4, 5, 6 | object point: the drawer handle or the window handle | m |
     | 7, 8, 9, 10 | object orientation quaternion (w, x, y, z) | unitless |
     | 11-17 | zeros (Meta-World's second-object slot) | - |
     | 18-35 | indices 0-17 of the previous step | as above |
     | 36, 37, 38 | goal position (zeros with ``goal_observable=False``) | m |
+
+    The rewards use the tool-centre point, the fingertips' midpoint, 4.5 cm below the hand body.
 
     ## Rewards
 

@@ -116,7 +116,8 @@ class RapierWorldVectorEnv(VectorEnv):
         return self._venv.reset(seeds), {}
 
     def step(self, actions):
-        return self._venv.step(actions)
+        obs, rewards, terminated, truncated, values, reset = self._venv.step(actions)
+        return obs, rewards, terminated, truncated, _vector_infos(values, reset)
 
     def render(self):
         """A tuple of RGB images, one per sub-env (as SyncVectorEnv returns), or None without render_mode."""
@@ -133,3 +134,19 @@ class RapierWorldVectorEnv(VectorEnv):
     def close_extras(self, **kwargs: Any) -> None:
         # Dropping the native object joins its worker threads.
         self._venv = None
+
+
+def _vector_infos(values: dict, reset: np.ndarray) -> dict:
+    """Gymnasium's vector info dict: each key's array over the sub-envs, and a boolean ``_key`` array saying which
+    sub-envs have it; the sub-envs being reset this step (next-step autoreset) have none, so the dict is empty when
+    every sub-env was reset."""
+    present = ~reset
+    if not present.any():
+        return {}
+    infos: dict = {}
+    for key, v in values.items():
+        if key == "active_module":
+            v = np.array([m if p else None for m, p in zip(v, present)], dtype=object)
+        infos[key] = v
+        infos["_" + key] = present
+    return infos

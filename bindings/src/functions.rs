@@ -1,0 +1,71 @@
+//! Module functions: MT1 task vectors, scripted actions, rollouts.
+
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use rapierworld_env::mt1_task_vectors;
+use rapierworld_env::{scripted_policy, Module, Task, ACT_DIM, OBS_DIM};
+
+use crate::convert::{f32_rows, make_config, parse, read_f32};
+use crate::errors::{env_err, guarded, InvalidAction};
+
+/// Meta-World's 50 MT1 task vectors for `task` and constructor seed `seed` (50 × 3, float64),
+/// bit-identical to `gymnasium.make("Meta-World/MT1", env_name=..., seed=seed)`.
+#[pyfunction]
+pub(crate) fn mt1_task_vectors_for<'py>(py: Python<'py>, task: &str, seed: u32) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    guarded(|| {
+        let v: Vec<f64> = mt1_task_vectors(parse::<Task>(task)?, seed).into_iter().flatten().collect();
+        PyArray1::from_vec(py, v).reshape(vec![50, 3])
+    })
+}
+
+/// The scripted controller's action for an observation (Meta-World's policy; the reach
+/// controller for the "reach" module). Raw, unclipped, as Meta-World's policies return it.
+#[pyfunction]
+#[pyo3(signature = (task, obs, module=None))]
+pub(crate) fn scripted_action<'py>(
+    py: Python<'py>,
+    task: &str,
+    obs: &Bound<'py, PyAny>,
+    module: Option<&str>,
+) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    guarded(|| {
+        let task = parse::<Task>(task)?;
+        let module = module.map(parse::<Module>).transpose()?;
+        let mut o = Vec::with_capacity(OBS_DIM);
+        read_f32(obs, &[OBS_DIM], "obs", &mut o)?;
+        Ok(PyArray1::from_slice(py, &scripted_policy(task, module, &o)))
+    })
+}
+
+/// Runs a whole action sequence (T × 4) in Rust from `reset(seed)`, with the GIL released.
+/// Returns (obs (T+1) × 39, rewards T, terminated T, truncated T). For checking that the Python
+/// classes reproduce the Rust trajectory, and as the no-Python-overhead speed reference.
+#[pyfunction]
+#[pyo3(signature = (task, seed, actions, module=None, reward_mode="metaworld", horizon=500))]
+#[allow(clippy::type_complexity)]
+pub(crate) fn rollout<'py>(
+    py: Python<'py>,
+    task: &str,
+    seed: u64,
+    actions: PyReadonlyArrayDyn<'py, f32>,
+    module: Option<&str>,
+    reward_mode: &str,
+    horizon: u32,
+) -> PyResult<(Bound<'py, PyArrayDyn<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>)> {
+    guarded(|| {
+        let shape = actions.shape().to_vec();
+        if shape.len() != 2 || shape[1] != ACT_DIM {
+            return Err(InvalidAction::new_err(format!("actions must have shape (T, 4), got {shape:?}")));
+        }
+        let acts: Vec<f32> = actions.as_array().iter().copied().collect();
+        let mut env = make_config(task, module, reward_mode, false, horizon, true)?.build().map_err(env_err)?;
+        let r = py.detach(|| rapierworld_env::rollout(&mut env, seed, &acts)).map_err(env_err)?;
+        Ok((
+            f32_rows(py, &r.obs, OBS_DIM)?,
+            PyArray1::from_vec(py, r.rewards),
+            PyArray1::from_vec(py, r.terminated),
+            PyArray1::from_vec(py, r.truncated),
+        ))
+    })
+}
