@@ -100,7 +100,7 @@ def test_run_skips_complete_runs_and_rejects_unknown_agents_and_changed_setups(r
     assert r.returncode == 0 and "10 already complete" in r.stdout
     bad = run_cli("run", "--agents", "ppo", "--out", str(results), timeout=60)
     assert bad.returncode == 2 and "unknown agent" in bad.stderr
-    changed = run_cli("run", "--preset", "smoke", "--steps", "3000", "--out", str(results), timeout=60)
+    changed = run_cli("run", "--preset", "smoke", "--steps", "4000", "--out", str(results), timeout=60)
     assert changed.returncode == 2 and "another setup" in changed.stderr
 
 
@@ -346,3 +346,20 @@ def test_compare_modules_have_no_import_cycle():
     for m in graph:
         assert cycle_from(m, m, [m]) is None, f"import cycle: {' -> '.join(cycle_from(m, m, [m]))}"
     assert "runner" not in graph["distributed"] and "runner" not in graph["jobs"]
+
+
+def test_an_off_grid_budget_is_refused_before_any_run_starts(tmp_path):
+    # sequence-smoke's HASAC splits 150 steps into modules of 38: off its 100-step evaluation grid
+    out = tmp_path / "bad"
+    r = run_cli("run", "--preset", "sequence-smoke", "--steps", "150", "--out", str(out), timeout=120)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "Nearest valid --steps with --eval-every 100: none below, 400 above" in r.stderr, r.stderr
+    assert "--eval-every 2" in r.stderr and "sequence/hasac/seed0" in r.stderr
+    assert not (out / "study.json").exists() and not any(out.glob("*/*/seed*"))  # nothing ran, nothing recorded
+    # --eval-every overrides the preset's grid
+    ok = run_cli("run", "--preset", "smoke", "--agents", "sac", "--seeds", "1", "--steps", "600", "--eval-every", "300",
+                 "--out", str(tmp_path / "ok"), timeout=300)
+    assert ok.returncode == 0, ok.stdout + ok.stderr
+    rows = (tmp_path / "ok" / "drawer-open" / "sac" / "seed0" / "metrics.csv").read_text().splitlines()
+    assert [r.split(",")[0] for r in rows[1:]] == ["0", "300", "600"]
+    assert json.loads((tmp_path / "ok" / "study.json").read_text())["eval_every"] == 300

@@ -44,7 +44,7 @@ pub use run::{
     Seeds, Subject,
 };
 pub use spec::{Summary, TrainSpec};
-pub use train::train;
+pub use train::{plan, train};
 
 // The building blocks below the face, for the crate's own tests, examples and benchmarks (the learner and its
 // buffers, the phase loop, checkpoint savers): public so that those can reach them, hidden from the docs.

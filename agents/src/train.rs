@@ -32,17 +32,22 @@ pub fn train(spec: &TrainSpec) -> Result<Summary, AgentError> {
     // The run executes on a thread of rayon's pool, so the learner's two-thread splits are local
     // joins: called from outside the pool, every join would go through rayon's global injector
     // queue, which allocates a block every 63 jobs and wakes a sleeping worker each time.
-    let result = on_pool(|| {
-        let plan = match spec.agent {
-            Algorithm::Sac => RunPlan::single(spec)?,
-            Algorithm::Hasac => curriculum(spec)?,
-        };
-        execute(&plan, spec)
-    });
+    let result = on_pool(|| execute(&plan(spec)?, spec));
     if result.is_err() && created {
         remove_if_empty(&spec.out);
     }
     result
+}
+
+/// The run `spec` asks for, checked and planned, without training: SAC's one phase or HASAC's
+/// curriculum. Everything `train` refuses before its first step it refuses here (a study checks
+/// each of its runs with it before it starts any).
+pub fn plan(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
+    spec.validate()?;
+    match spec.agent {
+        Algorithm::Sac => RunPlan::single(spec),
+        Algorithm::Hasac => curriculum(spec),
+    }
 }
 
 /// What a run writes at the top of its output directory (SAC and HASAC): where any of these is, a

@@ -75,6 +75,17 @@ pub(crate) fn curve_policy(phase: &str, hyper_actors: bool) -> PyResult<&'static
     })
 }
 
+/// Checks a JSON `TrainSpec` as `train_json` would before its first step (config, budgets on the
+/// evaluation grid, names), without training; raises what `train_json` would raise.
+#[pyfunction]
+pub(crate) fn check_train_json(spec: &str) -> PyResult<()> {
+    guarded(|| {
+        let spec: rapierworld_agents::TrainSpec =
+            serde_json::from_str(spec).map_err(|e| InvalidArgument::new_err(format!("invalid training spec: {e}")))?;
+        rapierworld_agents::plan(&spec).map(|_| ()).map_err(agent_err)
+    })
+}
+
 /// Trains an agent from a JSON `TrainSpec` (see `rapierworld.agents.train`), with the GIL released.
 /// Returns summary.json's content.
 #[pyfunction]

@@ -18,7 +18,7 @@ use pyo3::prelude::*;
 
 use rapierworld_env::{Module, RewardMode, Task, ACT_DIM, OBS_DIM};
 
-use agents::{curve_metrics_json, curve_policy, hasac_config_json, sac_config_json, train_json, PyPolicy};
+use agents::{check_train_json, curve_metrics_json, curve_policy, hasac_config_json, sac_config_json, train_json, PyPolicy};
 use env::PyEnv;
 use errors::{_hold_gil_for_test, _panic_for_test};
 use functions::{mt1_task_vectors_for, rollout, scripted_action};
@@ -55,6 +55,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hasac_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(train_json, m)?)?;
     m.add_function(wrap_pyfunction!(curve_metrics_json, m)?)?;
+    m.add_function(wrap_pyfunction!(check_train_json, m)?)?;
     m.add_function(wrap_pyfunction!(curve_policy, m)?)?;
     Ok(())
 }

@@ -74,6 +74,29 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     ``out`` that already holds a run is refused (``InvalidArgument``, nothing changed) unless ``resume`` continues it
     or ``overwrite`` replaces it.
     """
+    return json.loads(_native.train_json(json.dumps(_spec(**locals()))))  # every argument, by name
+
+
+def check(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, *, module: str | None = None,
+          preset: str | None = None, sac: dict | None = None, hasac: dict | None = None, elite: dict | None = None,
+          eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
+          checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
+          progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
+          net_arch: list[int] | None = None) -> None:
+    """Checks what :func:`train` with these arguments would refuse before its first step (names, configs, budgets
+    on the evaluation grid, with the nearest valid budgets named), without training: raises the same
+    ``InvalidArgument``. A study checks every run with it before it starts any."""
+    _native.check_train_json(json.dumps(_spec(**locals())))  # every argument, by name
+
+
+def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, *, module: str | None = None,
+          preset: str | None = None, sac: dict | None = None, hasac: dict | None = None, elite: dict | None = None,
+          eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
+          checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
+          progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
+          net_arch: list[int] | None = None) -> dict:
+    """The TrainSpec (agents/src/spec.rs) of :func:`train`'s arguments, as a dict; bad arguments raise."""
+
     if agent not in AGENTS:
         raise InvalidArgument(f"unknown agent {agent!r}: expected one of {AGENTS}")
     for name, v in (("steps", steps), ("seed", seed), ("eval_every", eval_every), ("eval_episodes", eval_episodes),
@@ -96,7 +119,7 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
         "progress": bool(progress),
         "sac": sac_cfg, "hasac": hasac_cfg, "elite": elite, "success_threshold": float(success_threshold),
     }
-    return json.loads(_native.train_json(json.dumps(spec)))
+    return spec
 
 
 class Policy:

@@ -10,7 +10,7 @@ import sys
 from . import report
 from .distributed import require_ray
 from .presets import PRESETS, cost_lines, preset, validate
-from .runner import run_all
+from .runner import check_setup, run_all
 from .schema import AGENTS, ENTRIES, PROTOCOLS
 
 
@@ -29,16 +29,18 @@ def cmd_run(args) -> int:
     for key, value in (("tasks", args.tasks), ("agents", args.agents)):
         if value:
             cfg[key] = value.split(",")
-    for key in ("seeds", "steps", "protocol", "entry"):
+    for key in ("seeds", "steps", "protocol", "entry", "eval_every"):
         if getattr(args, key):
             cfg[key] = getattr(args, key)
     if args.steps:
         cfg.pop("task_steps", None)  # one budget for every task
     bad = validate(cfg)
+    out = pathlib.Path(args.out)
+    # every run's setup is checked before the first one starts, and before the study is recorded
+    bad = bad or check_setup(cfg, out)
     if bad:
         print("error: " + "; ".join(bad), file=sys.stderr)
         return 2
-    out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     study = out / "study.json"
     record = dict(cfg, jobs=args.jobs)
@@ -86,6 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--seeds", type=int, help="number of seeds (default: the preset's)")
     r.add_argument("--steps", type=int, help="env-step budget per run and task, the same for every task (default: the "
                    "preset's)")
+    r.add_argument("--eval-every", type=int, help="env steps between evaluations (default: the preset's); HASAC needs "
+                   "its module budgets on this grid")
     r.add_argument("--jobs", type=int, default=2, help="local backend: runs in parallel (processes)")
     r.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="local: a process pool on this machine; ray: one Ray task per run (docs/distributed.md)")

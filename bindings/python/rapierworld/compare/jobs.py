@@ -71,19 +71,14 @@ def one_run(job: dict) -> dict:
     d.mkdir(parents=True, exist_ok=True)
     from rapierworld import agents
 
-    sac = agents.sac_config("sb3", **job["sac"])
+    configs = agent_configs(job)
+    sac = configs["sac"]
     record = dict(agent=job["agent"], task=job["task"] or "all", tasks=job["tasks"], seed=job["seed"],
                   simulator=job["simulator"], entry=job["entry"], steps=job["steps"], eval_every=job["eval_every"],
                   eval_episodes=job["eval_episodes"], sac=sac,
                   threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False,
                   backend=job.get("backend", "local"), resumed_from=job.get("resumed_from"))
-    hasac = None
-    if job["engine"] == "hasac":
-        hasac = agents.hasac_config(**hasac_overrides(job["agent"], job["hasac"]), tasks=job["tasks"])
-        record["hasac"] = hasac
-    elite = agents.hasac_config()["elite"] if job["agent"] == "sac-elite" else None
-    if elite:
-        record["elite"] = elite
+    record.update({k: v for k, v in configs.items() if k != "sac" and v is not None})
     (d / "run.json").write_text(json.dumps(record, indent=2))
     t = time.perf_counter()
     if job["engine"] == "sb3":
@@ -97,14 +92,47 @@ def one_run(job: dict) -> dict:
                            checkpoint_every=checkpoint_every(job), resume=resume)
     else:
         # the study owns its run directories: a run that is not resumed starts again from scratch (overwrite)
-        result = agents.train(job["engine"], job["task"] or "all", job["steps"], job["seed"], d, sac=sac,
-                              hasac=hasac, elite=elite, eval_every=job["eval_every"],
-                              eval_episodes=job["eval_episodes"], checkpoint_every=checkpoint_every(job),
-                              resume=resume, overwrite=not resume, progress=False)
+        args, kwargs = rust_run(job, d)
+        result = agents.train(*args, resume=resume, overwrite=not resume, **kwargs)
     # a resumed run's wall clock includes its earlier attempts (as its metrics.csv's wall_s does)
     record.update(wall_s=result["wall_s"] if resume else time.perf_counter() - t)
     complete_record(d, record)
     return dict(record, complete=True)
+
+
+def agent_configs(job: dict) -> dict:
+    """The configs a run trains with: SAC's (every engine), HASAC's curriculum (HASAC's engine), the elite buffer
+    (the sac-elite ablation); None where the run has none."""
+    from rapierworld import agents
+
+    hasac = (agents.hasac_config(**hasac_overrides(job["agent"], job["hasac"]), tasks=job["tasks"])
+             if job["engine"] == "hasac" else None)
+    elite = agents.hasac_config()["elite"] if job["agent"] == "sac-elite" else None
+    return dict(sac=agents.sac_config("sb3", **job["sac"]), hasac=hasac, elite=elite)
+
+
+def rust_run(job: dict, d: pathlib.Path) -> tuple[tuple, dict]:
+    """``agents.train``'s arguments for the Rust run of ``job`` into ``d``: its configs and schedule (resume and
+    overwrite are the caller's)."""
+    args = (job["engine"], job["task"] or "all", job["steps"], job["seed"], d)
+    return args, dict(eval_every=job["eval_every"], eval_episodes=job["eval_episodes"],
+                      checkpoint_every=checkpoint_every(job), progress=False, **agent_configs(job))
+
+
+def check(job: dict) -> str | None:
+    """What ``agents.train`` would refuse in this job before its first step (a Rust run's config and budgets), or
+    None; stable-baselines3 runs have no such check."""
+    if job["engine"] == "sb3":
+        return None
+    from rapierworld import agents
+    from rapierworld.errors import InvalidArgument
+
+    args, kwargs = rust_run(job, pathlib.Path(job["dir"]))
+    try:
+        agents.check(*args, **kwargs)
+    except InvalidArgument as e:
+        return str(e)
+    return None
 
 
 def resume_step(job: dict, d: pathlib.Path) -> int | None:

@@ -12,7 +12,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
 from .curves import is_complete
-from .jobs import one_run, progress_fraction, resume_step
+from .jobs import check, one_run, progress_fraction, resume_step
 from .presets import estimate_hours, rate, task_steps
 from .schema import AGENT_KINDS, SEQUENCE_DIR
 
@@ -42,6 +42,17 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
     # longest first, so that the pool is not left waiting for one long sequence run at the end
     jobs.sort(key=lambda j: -len(j["tasks"]))
     return jobs
+
+
+def check_setup(cfg: dict, out: pathlib.Path) -> list[str]:
+    """What the Rust agents would refuse in any run of the study (configs, budgets off the evaluation grid with the
+    nearest valid ones named), found before any run starts: one line per distinct problem, with the runs it hits."""
+    problems: dict[str, list[str]] = {}
+    for j in plan(cfg, out):
+        why = check(j)
+        if why:
+            problems.setdefault(why, []).append(f"{j['task'] or 'sequence'}/{j['agent']}/seed{j['seed']}")
+    return [f"{why} (runs {', '.join(runs[:3])}{', ...' if len(runs) > 3 else ''})" for why, runs in problems.items()]
 
 
 def budget_text(cfg: dict) -> str:
