@@ -153,6 +153,7 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
     };
     Ok(RunPlan {
         agent: Algorithm::Hasac,
+        label: if hyper { "hasac" } else { "curriculum" }.into(),
         sac: hc.sac.clone(),
         transfer: hc.transfer.clone(),
         elite: Some(hc.elite.clone()),

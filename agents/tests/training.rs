@@ -171,7 +171,7 @@ fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
         checkpoint_every: 200,
         checkpoint: Some(ck.clone()),
         header,
-        agent: Algorithm::Sac,
+        label: "sac".into(),
         task: Task::DrawerClose,
         phase: Phase::Task,
         seed: 0,

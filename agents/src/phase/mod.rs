@@ -15,7 +15,6 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use rapierworld_env::{Env, Module, Task};
 
 use crate::checkpoint::Header;
-use crate::config::Algorithm;
 use crate::error::AgentError;
 use crate::metrics::{MetricsLog, Row};
 use crate::policy::Agent;
@@ -86,7 +85,9 @@ pub struct PhaseConfig {
     pub checkpoint: Option<PathBuf>,
     /// The checkpoints' header; each is stamped with its step and episode count.
     pub header: Header,
-    pub agent: Algorithm,
+    /// The agent's name in metrics.csv's `agent` column and the progress lines ("sac", "sac-elite",
+    /// "hasac", "curriculum": the comparison's names, so an ablation's rows say what they came from).
+    pub label: String,
     pub task: Task,
     pub phase: Phase,
     /// The seed of the env's first reset.
@@ -238,7 +239,7 @@ impl Bookkeeping<'_> {
                 eval_return: r.mean_return,
                 eval_success_rate: r.success_rate,
                 eval_first_success: r.mean_first_success.unwrap_or(f64::NAN),
-                agent: cfg.agent.name().into(),
+                agent: cfg.label.clone(),
                 task: cfg.task.name().into(),
                 phase: cfg.phase.to_string(),
                 policy: policy.name().into(),

@@ -335,7 +335,7 @@ fn train_phase(
         checkpoint_every: spec.checkpoint_every,
         checkpoint: p.checkpoint.clone(),
         header: header.clone(),
-        agent: plan.agent,
+        label: plan.label.clone(),
         task: p.task,
         phase: p.phase,
         seed: Seeds::resumed_reset(p.seed, start - p.step_offset),

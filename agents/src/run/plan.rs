@@ -172,8 +172,11 @@ pub enum FinalEval {
 /// A whole run: its phases and what surrounds them.
 #[derive(Debug, Clone)]
 pub struct RunPlan {
-    /// The agent column of metrics.csv and the algorithm of every file's header.
+    /// The algorithm of every file's header.
     pub agent: Algorithm,
+    /// metrics.csv's `agent` column: the algorithm's name, or its ablation's ("sac-elite": SAC with the elite
+    /// buffer; "curriculum": HASAC without hyper-actors).
+    pub label: String,
     pub sac: SacConfig,
     /// What a transferred learner keeps ([`LearnerFrom::Transfer`]).
     pub transfer: TransferConfig,
@@ -222,6 +225,7 @@ impl RunPlan {
         };
         Ok(Self {
             agent: Algorithm::Sac,
+            label: if spec.elite.is_some() { "sac-elite" } else { "sac" }.into(),
             config: serde_json::to_value(&sac).map_err(|e| AgentError::Config(e.to_string()))?,
             sac,
             transfer: TransferConfig::none(),
