@@ -62,6 +62,15 @@ def test_every_run_logs_the_common_schema_and_records_its_setup(results):
             run = json.loads((d / "run.json").read_text())
             assert run["complete"] and run["seed"] == seed and run["steps"] == 2000
             assert run["sac"]["net_arch"] == [64, 64] and "rapierworld" in run["machine"]
+            # every run, stable-baselines3's too, has the Rust runs' summary.json and a config.json
+            summary = json.loads((d / "summary.json").read_text())
+            assert summary["env_steps"] == 2000 and summary["success"]["threshold"] == 0.9
+            assert summary["final_eval"]["success_rate"] == float(rs[-1]["eval_success_rate"])
+            assert summary["eval_return"]["initial"] == float(rs[0]["eval_return"])
+            config = json.loads((d / "config.json").read_text())
+            assert (config.get("sac") or config["hasac"]["sac"])["net_arch"] == [64, 64]
+            # metrics.csv names the agent, ablations included
+            assert {r["agent"] for r in rs} == {agent}
     # the same evaluation schedule for SAC and stable-baselines3
     assert [r["step"] for r in rows(results / "drawer-open/sb3/seed0/metrics.csv")] == \
         [r["step"] for r in rows(results / "drawer-open/sac/seed0/metrics.csv")] == ["0", "500", "1000", "1500", "2000"]
@@ -214,6 +223,10 @@ def test_per_task_split_and_both_axes_match_hand_computed_values(tmp_path):
     hasac_area = (151 + 176) / 2 * 25 + (176 + 201) / 2 * 25
     sac_area = np.mean([(0 + 50) / 2 * 50, (5 + 55) / 2 * 50])
     assert m.transfer_ratio == pytest.approx(hasac_area / sac_area)
+    # the paper's Table 2 average reward counts each evaluation step once: the curve holds two evaluations at the
+    # phase boundaries 25 and 50 (a phase's end, the next one's start); the later one is kept
+    assert m["cumulative"].average_reward == pytest.approx((10 + 35 + 151 + 176 + 201) / 5)
+    assert m["task-local"].average_reward == pytest.approx((151 + 176 + 201) / 3)  # the task stage alone
     assert m["task-local"].final_success == 1.0 and m["cumulative"].time_to_90 == 200
     # the whole report builds, with the primary endpoint first
     path, _ = report.write(out)

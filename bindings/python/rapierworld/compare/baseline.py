@@ -124,7 +124,8 @@ def _metrics_until(path: pathlib.Path, step: int) -> float:
 def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval_episodes: int,
               out: pathlib.Path, *, agent: str = "sb3", simulator: str = "rapier", entry: str = "task",
               checkpoint_every: int | None = None, resume: bool = False) -> dict:
-    """Trains stable-baselines3 SAC on ``task`` and writes ``out/metrics.csv`` and ``out/sb3_model.zip``.
+    """Trains stable-baselines3 SAC on ``task`` and writes ``out/metrics.csv``, ``config.json``, ``summary.json`` (the
+    Rust runs' schema) and ``sb3_model.zip``; returns the summary.
 
     With ``checkpoint_every`` it saves the model (networks, optimisers, entropy coefficient, counters) every that
     many env steps as ``sb3_checkpoint-<step>.zip``, then ``sb3_state.json`` naming it. ``resume`` continues from the
@@ -149,9 +150,14 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
             super().__init__()
             self.episodes, self.recent, self.ret = state["episodes"], list(state["recent"]), 0.0
             self.refill = resume  # no updates until the new replay buffer holds more than learning_starts
+            self.eval_s, self.last_eval = 0.0, {}
 
         def row(self, step):
+            t = time.perf_counter()
             ret, succ, first = evaluate(self.model, eval_env, reset_eval, eval_episodes)
+            self.eval_s += time.perf_counter() - t
+            self.last_eval = dict(episodes=eval_episodes, mean_return=ret, success_rate=succ,
+                                  mean_first_success=None if math.isnan(first) else first)
             train = float(np.mean(self.recent)) if self.recent else math.nan
             writer.writerow([step, f"{wall_offset + time.perf_counter() - start:.3f}", self.episodes, fmt(train),
                              fmt(ret), fmt(succ), fmt(first), agent, task, "task", "agent"])
@@ -193,9 +199,36 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
                     gamma=sac["gamma"], train_freq=sac["train_freq"], gradient_steps=sac["gradient_steps"],
                     ent_coef="auto", target_update_interval=sac["target_update_interval"], target_entropy="auto",
                     policy_kwargs=dict(net_arch=list(net_arch(sac))), seed=seed, device="cpu", verbose=0)
+    log = Log()
+    spec = dict(agent=agent, task=task, seed=seed, steps=steps, eval_every=eval_every, eval_episodes=eval_episodes,
+                checkpoint_every=checkpoint_every, simulator=simulator, entry=entry, resume=resume)
+    atomic_write(out / "config.json", json.dumps(dict(spec=spec, sac=sac), indent=2))
     try:
-        model.learn(total_timesteps=steps - state["step"], callback=Log(), reset_num_timesteps=not resume)
+        model.learn(total_timesteps=steps - state["step"], callback=log, reset_num_timesteps=not resume)
     finally:
         f.close()
     model.save(out / "sb3_model.zip")
-    return dict(wall_s=wall_offset + time.perf_counter() - start)
+    wall = time.perf_counter() - start
+    summary = _summary(metrics, spec, sac, wall_offset + wall, (steps - state["step"]) / max(wall - log.eval_s, 1e-9),
+                       log.last_eval)
+    atomic_write(out / "summary.json", json.dumps(summary, indent=2))
+    return summary
+
+
+def _summary(metrics_csv: pathlib.Path, spec: dict, sac: dict, wall_s: float, train_steps_per_s: float,
+             final_eval: dict) -> dict:
+    """summary.json of a stable-baselines3 run, in the Rust runs' schema (agents/src/spec.rs, Summary): the curve
+    metrics of its success and return curves (the Rust implementation, metrics.curve_metrics), its final
+    evaluation (without per-episode lists), wall time and training env steps/s (evaluations excluded)."""
+    import rapierworld
+
+    from .metrics import curve_metrics
+
+    with open(metrics_csv, newline="") as f:
+        rows = list(csv.DictReader(f))
+    x = [int(r["step"]) for r in rows]
+    success = curve_metrics(x, [float(r["eval_success_rate"]) for r in rows], 0.9)
+    ret = curve_metrics(x, [float(r["eval_return"]) for r in rows])
+    return dict(agent=spec["agent"], task=spec["task"], module=None, seed=spec["seed"], env_steps=spec["steps"],
+                wall_s=wall_s, train_steps_per_s=train_steps_per_s, success=success, eval_return=ret,
+                final_eval=final_eval, phases=[], outputs=[], config=sac, version=rapierworld.__version__)

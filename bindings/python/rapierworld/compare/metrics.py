@@ -50,7 +50,7 @@ def transfer_ratio(run: Curve, base_area: float, key: str = "ret") -> float:
 @dataclass
 class CurveSummary:
     """Per-run numbers of one curve (NaN where undefined)."""
-    average_reward: float      # mean return over its evaluations (the paper's "average reward")
+    average_reward: float      # mean return over its evaluation steps, each once (the paper's "average reward")
     final_success: float
     final_return: float
     asymptotic_success: float  # mean of the last 3 evaluations
@@ -70,8 +70,11 @@ def summary(c: Curve) -> CurveSummary:
     def nan(v) -> float:
         return math.nan if v is None else float(v)
 
+    # each env step once: at a phase boundary a curve holds the end of one phase and the start of the next at the
+    # same step; the later one (the policy the curve goes on with) is kept
+    once = np.r_[c.x[1:] != c.x[:-1], True] if len(c) else np.zeros(0, dtype=bool)
     return CurveSummary(
-        average_reward=float(np.nanmean(c.ret)),
+        average_reward=float(np.nanmean(c.ret[once])),
         final_success=float(c.success[-1]),
         final_return=float(c.ret[-1]),
         asymptotic_success=nan(success["asymptotic"]),
