@@ -33,6 +33,7 @@ use crate::checkpoint::Role;
 use crate::config::{Algorithm, HasacConfig};
 use crate::error::AgentError;
 use crate::phase::{EvalPolicy, Phase};
+use crate::run::files;
 use crate::run::{
     ActorFrom, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval, PhasePlan, RunPlan, Save, Seeds, Subject,
 };
@@ -46,7 +47,7 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
     let hc = checked_config(spec)?;
     let tasks: Vec<Task> = hc.tasks.iter().map(|t| t.parse()).collect::<Result<_, _>>()?;
     let last = *tasks.last().expect("validated: at least one task");
-    let (seeds, dir, hyper) = (Seeds::of(spec.seed), spec.out.join("hasac"), hc.hyper_actors);
+    let (seeds, dir, hyper) = (Seeds::of(spec.seed), spec.out.join(files::HASAC_DIR), hc.hyper_actors);
     let (reach_steps, pull_steps, task_steps) = split_budget(spec.steps, &hc);
     let on = |policy, of, on| PhaseEval { policy, of, on };
     let rho_t = HyperId::Task;

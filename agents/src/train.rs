@@ -5,6 +5,7 @@ use std::path::Path;
 use crate::config::Algorithm;
 use crate::error::AgentError;
 use crate::hasac::curriculum;
+use crate::run::files::RUN_FILES;
 use crate::run::{execute, RunPlan};
 use crate::spec::{Summary, TrainSpec};
 
@@ -49,11 +50,6 @@ pub fn plan(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
         Algorithm::Hasac => curriculum(spec),
     }
 }
-
-/// What a run writes at the top of its output directory (SAC and HASAC): where any of these is, a
-/// run is. Other files are not the run's and are never touched.
-const RUN_FILES: [&str; 7] =
-    ["metrics.csv", "config.json", "summary.json", "checkpoint.safetensors", "policy.safetensors", "evaluations.json", "hasac"];
 
 /// The run files present in `dir`.
 fn run_files(dir: &Path) -> Vec<std::path::PathBuf> {

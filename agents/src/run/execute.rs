@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use rapierworld_env::{Env, EnvConfig, Module};
 
+use super::files;
 use super::plan::{ActorFrom, EvalEnv, FinalEval, HyperId, LearnerFrom, PhasePlan, RunPlan, Save, Subject};
 use super::seeds::Seeds;
 use crate::checkpoint::{Header, Loaded};
@@ -167,7 +168,7 @@ struct MidPhase {
 /// Runs `plan` with `spec`'s schedule (evaluation, checkpoints, progress, resume) into `spec.out`.
 pub fn execute(plan: &RunPlan, spec: &TrainSpec) -> Result<Summary, AgentError> {
     let out = &spec.out;
-    let metrics = out.join("metrics.csv");
+    let metrics = out.join(files::METRICS);
     let mut done = match (&plan.progress_file, spec.resume) {
         (Some(path), true) => read_progress(path)?,
         _ => PhasesDone::default(),
@@ -204,7 +205,7 @@ pub fn execute(plan: &RunPlan, spec: &TrainSpec) -> Result<Summary, AgentError> 
     let mut config = serde_json::Map::new();
     config.insert("spec".into(), serde_json::to_value(spec).map_err(|e| AgentError::Config(e.to_string()))?);
     config.insert(plan.config_key.into(), plan.config.clone());
-    write_json(&out.join("config.json"), &serde_json::Value::Object(config))?;
+    write_json(&out.join(files::CONFIG), &serde_json::Value::Object(config))?;
 
     let mut handover = Handover::new(plan);
     for (i, p) in plan.phases.iter().enumerate() {
@@ -239,10 +240,10 @@ pub fn execute(plan: &RunPlan, spec: &TrainSpec) -> Result<Summary, AgentError> 
         }
     }
     if plan.phases.iter().any(|p| !p.outputs.is_empty()) || !plan.finals.is_empty() {
-        write_json(&out.join("evaluations.json"), &outputs)?;
+        write_json(&out.join(files::EVALUATIONS), &outputs)?;
     }
     let summary = summarize(plan, spec, &read_rows(&metrics)?, wall, done.reports, outputs)?;
-    write_json(&out.join("summary.json"), &summary)?;
+    write_json(&out.join(files::SUMMARY), &summary)?;
     Ok(summary)
 }
 

@@ -3,6 +3,7 @@
 //! phase; HASAC's curriculum (`crate::hasac`) is a list of them.
 
 mod execute;
+pub mod files;
 mod plan;
 mod seeds;
 

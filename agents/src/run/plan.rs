@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use rapierworld_env::{EnvConfig, Module, Task};
 
+use super::files;
 use super::seeds::Seeds;
 use crate::checkpoint::Role;
 use crate::config::{Algorithm, EliteConfig, SacConfig, TransferConfig};
@@ -219,8 +220,8 @@ impl RunPlan {
             role: Role::Agent,
             evals: vec![PhaseEval { policy: EvalPolicy::Agent, of: Subject::Learner, on: EvalEnv::Phase }],
             curve: EvalPolicy::Agent,
-            checkpoint: Some(out.join("checkpoint.safetensors")),
-            saves: vec![Save::Actor { role: Role::Agent, path: out.join("policy.safetensors") }],
+            checkpoint: Some(out.join(files::SAC_CHECKPOINT)),
+            saves: vec![Save::Actor { role: Role::Agent, path: out.join(files::SAC_POLICY) }],
             outputs: vec![],
         };
         Ok(Self {
