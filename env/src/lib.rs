@@ -25,6 +25,7 @@ mod config;
 mod env;
 mod error;
 mod fingers;
+mod geometry;
 mod modules;
 mod mt1;
 mod obs;

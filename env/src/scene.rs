@@ -7,6 +7,7 @@ use rapier3d::prelude::*;
 
 use crate::config::ENV_DT;
 use crate::fingers::Fingers;
+use crate::geometry;
 
 /// Hand coupling: natural frequency ω (rad/s) of the hand following its mocap target. Chosen so that
 /// the hand lags 3.1 cm at full speed (measured, example `coupling`; MuJoCo: 3.2-4.1 cm) and hangs 4.5 mm below the target at rest
@@ -114,13 +115,25 @@ fn v3(a: [f64; 3]) -> Vector {
     Vector::new(a[0] as Real, a[1] as Real, a[2] as Real)
 }
 
-fn cuboid(center: [f64; 3], half: [f64; 3]) -> ColliderBuilder {
-    ColliderBuilder::cuboid(half[0] as Real, half[1] as Real, half[2] as Real).translation(v3(center))
+/// A box collider of `b`, its centre offset by `origin`.
+fn cuboid(b: geometry::Cuboid, origin: [f64; 3]) -> ColliderBuilder {
+    let c = [origin[0] + b.centre[0], origin[1] + b.centre[1], origin[2] + b.centre[2]];
+    ColliderBuilder::cuboid(b.half[0] as Real, b.half[1] as Real, b.half[2] as Real).translation(v3(c))
+}
+
+fn capsule(c: &geometry::Capsule) -> ColliderBuilder {
+    let (h, r) = (c.half_length as Real, c.radius as Real);
+    let b = match c.axis {
+        0 => ColliderBuilder::capsule_x(h, r),
+        1 => ColliderBuilder::capsule_y(h, r),
+        _ => ColliderBuilder::capsule_z(h, r),
+    };
+    b.translation(v3(c.centre))
 }
 
 /// Offset of a finger collider from the hand origin: claw and pad merged into one box.
 fn finger_pose(i: usize, q: f64) -> Pose {
-    let y = if i == 0 { -0.0485 + q } else { 0.0485 + q };
+    let y = if i == 0 { -geometry::FINGER_OFFSET_Y + q } else { geometry::FINGER_OFFSET_Y + q };
     Pose::from_translation(v3([0.0, y, 0.0]))
 }
 
@@ -149,89 +162,37 @@ impl Scene {
 
         // Table top and retaining walls (docs/metaworld.md, Scene).
         let ground = bodies.insert(RigidBodyBuilder::fixed());
-        for (c, h) in [
-            ([0.0, 0.6, -0.46], [0.7, 0.4, 0.46]),
-            ([0.0, 0.21, 0.06], [0.7, 0.01, 0.06]),
-            ([0.0, 0.99, 0.06], [0.7, 0.01, 0.06]),
-            ([0.69, 0.6, 0.06], [0.01, 0.38, 0.06]),
-            ([-0.69, 0.6, 0.06], [0.01, 0.38, 0.06]),
-        ] {
-            colliders.insert_with_parent(static_mat(cuboid(c, h)), ground, &mut bodies);
+        for b in geometry::TABLE {
+            colliders.insert_with_parent(static_mat(cuboid(b, [0.0; 3])), ground, &mut bodies);
         }
 
-        // Articulated object: static part on the ground body, moving part on its own body.
-        let (origin, moving): ([f64; 3], Vec<ColliderBuilder>) = match articulation {
+        // Articulated object: static part on the ground body, moving part on its own body (docs/metaworld.md, Tasks).
+        let (origin, statics, moving): ([f64; 3], &[geometry::Cuboid], Vec<ColliderBuilder>) = match articulation {
             Articulation::Drawer { p } => {
-                // docs/metaworld.md, Tasks: static case (relative to P).
-                for (c, h) in [
-                    ([-0.11, 0.0, 0.084], [0.008, 0.1, 0.084]),
-                    ([0.11, 0.0, 0.084], [0.008, 0.1, 0.084]),
-                    ([0.0, 0.092, 0.076], [0.102, 0.008, 0.076]),
-                    ([0.0, -0.008, 0.014], [0.102, 0.092, 0.014]),
-                    ([0.0, 0.0, 0.16], [0.102, 0.1, 0.008]),
-                ] {
-                    let c = [p[0] + c[0], p[1] + c[1], p[2] + c[2]];
-                    colliders.insert_with_parent(static_mat(cuboid(c, h)), ground, &mut bodies);
-                }
-                let mut parts: Vec<ColliderBuilder> = [
-                    ([0.0, -0.092, 0.098], [0.1, 0.008, 0.052]),
-                    ([0.0, 0.072, 0.098], [0.1, 0.008, 0.052]),
-                    ([0.092, -0.01, 0.098], [0.008, 0.074, 0.052]),
-                    ([-0.092, -0.01, 0.098], [0.008, 0.074, 0.052]),
-                    ([0.0, -0.01, 0.038], [0.1, 0.09, 0.008]),
-                ]
-                .into_iter()
-                .map(|(c, h)| cuboid(c, h))
-                .collect();
-                for x in [-0.05, 0.05] {
-                    parts.push(ColliderBuilder::capsule_y(0.03, 0.009).translation(v3([x, -0.13, 0.09])));
-                }
-                parts.push(ColliderBuilder::capsule_x(0.05, 0.009).translation(v3([0.0, -0.16, 0.09])));
-                (p, parts)
+                let mut parts: Vec<ColliderBuilder> = geometry::DRAWER_BOX.iter().map(|&b| cuboid(b, [0.0; 3])).collect();
+                parts.extend(geometry::DRAWER_HANDLE.iter().map(capsule));
+                (p, &geometry::DRAWER_CASE, parts)
             }
             Articulation::Window { w } => {
-                // docs/metaworld.md, Tasks: frame and fixed pane (relative to W).
-                for (c, h) in [
-                    ([-0.216, 0.0, 0.0], [0.015, 0.03, 0.181]),
-                    ([0.216, 0.0, 0.0], [0.015, 0.03, 0.181]),
-                    ([0.0, 0.0, -0.192], [0.25, 0.06, 0.01]),
-                    ([0.0, 0.0, -0.166], [0.201, 0.03, 0.015]),
-                    ([0.0, 0.0, 0.166], [0.201, 0.03, 0.015]),
-                    ([0.1, 0.013, 0.14], [0.08, 0.012, 0.01]),
-                    ([0.1, 0.013, -0.14], [0.08, 0.012, 0.01]),
-                    ([0.1, 0.008, 0.0], [0.08, 0.001, 0.13]),
-                    ([0.1, 0.004, 0.0], [0.08, 0.003, 0.005]),
-                    ([0.19, 0.013, 0.0], [0.01, 0.012, 0.15]),
-                    ([0.01, 0.013, 0.0], [0.01, 0.012, 0.15]),
-                ] {
-                    let c = [w[0] + c[0], w[1] + c[1], w[2] + c[2]];
-                    colliders.insert_with_parent(static_mat(cuboid(c, h)), ground, &mut bodies);
-                }
                 let mut parts: Vec<ColliderBuilder> = Vec::new();
-                for z in [-0.045, 0.045] {
-                    parts.push(ColliderBuilder::cylinder(0.003, 0.012).translation(v3([-0.014, -0.028, z])));
-                    parts.push(ColliderBuilder::capsule_y(0.035, 0.008).translation(v3([-0.014, -0.06, z])));
+                for (mount, post) in geometry::WINDOW_HANDLE_MOUNTS.iter().zip(&geometry::WINDOW_HANDLE) {
+                    parts.push(
+                        ColliderBuilder::cylinder(mount.half_height as Real, mount.radius as Real).translation(v3(mount.centre)),
+                    );
+                    parts.push(capsule(post));
                 }
-                parts.push(ColliderBuilder::capsule_z(0.045, 0.008).translation(v3([-0.014, -0.095, 0.0])));
-                for (c, h) in [
-                    ([-0.014, -0.013, 0.0], [0.014, 0.012, 0.15]),
-                    ([-0.19, -0.013, 0.0], [0.01, 0.012, 0.15]),
-                    ([-0.104, -0.013, 0.14], [0.076, 0.012, 0.01]),
-                    ([-0.104, -0.013, -0.14], [0.076, 0.012, 0.01]),
-                    ([-0.104, -0.018, 0.0], [0.076, 0.001, 0.13]),
-                    ([-0.104, -0.022, 0.0], [0.076, 0.003, 0.005]),
-                ] {
-                    parts.push(cuboid(c, h));
-                }
-                (w, parts)
+                parts.push(capsule(&geometry::WINDOW_HANDLE[2]));
+                parts.extend(geometry::WINDOW_PANE.iter().map(|&b| cuboid(b, [0.0; 3])));
+                (w, &geometry::WINDOW_FRAME, parts)
             }
         };
+        for &b in statics {
+            colliders.insert_with_parent(static_mat(cuboid(b, origin)), ground, &mut bodies);
+        }
         let axis = articulation.slide_axis();
-        let (mass, damping) = match articulation {
-            // Drawer: 0.38 kg + 0.001 armature, joint damping 2 N·s/m (docs/metaworld.md, Tasks).
-            Articulation::Drawer { .. } => (0.381, 2.0),
-            // Window pane: 0.6378 kg + 0.001 armature, damping 2 (docs/metaworld.md, Tasks).
-            Articulation::Window { .. } => (0.6388, 2.0),
+        let geometry::SlideDynamics { mass, damping } = match articulation {
+            Articulation::Drawer { .. } => geometry::DRAWER_SLIDE,
+            Articulation::Window { .. } => geometry::WINDOW_SLIDE,
         };
         let mut start = origin;
         start[axis] += q0;
@@ -273,11 +234,11 @@ impl Scene {
         let gripper = |b: ColliderBuilder, friction: Real| {
             b.density(0.0).collision_groups(gripper_groups).friction(friction).friction_combine_rule(CoefficientCombineRule::Max)
         };
-        // Gripper base: box fit of the "eGripperBase" hull.
-        colliders.insert_with_parent(gripper(cuboid([-0.003, 0.0, 0.066], [0.027, 0.052, 0.027]), 1.0), hand_body, &mut bodies);
+        colliders.insert_with_parent(gripper(cuboid(geometry::GRIPPER_BASE, [0.0; 3]), 1.0), hand_body, &mut bodies);
         let mut finger_colliders = [ColliderHandle::invalid(); 2];
         for (i, handle) in finger_colliders.iter_mut().enumerate() {
-            let b = ColliderBuilder::cuboid(0.015, 0.0045, 0.045).position(finger_pose(i, fingers.q[i]));
+            let [hx, hy, hz] = geometry::FINGER_HALF;
+            let b = ColliderBuilder::cuboid(hx as Real, hy as Real, hz as Real).position(finger_pose(i, fingers.q[i]));
             *handle = colliders.insert_with_parent(gripper(b, 2.0), hand_body, &mut bodies);
         }
         // Compliant coupling hand <- mocap target: three linear force-based PD motors on a free joint.
