@@ -376,3 +376,25 @@ def test_an_off_grid_budget_is_refused_before_any_run_starts(tmp_path):
     rows = (tmp_path / "ok" / "drawer-open" / "sac" / "seed0" / "metrics.csv").read_text().splitlines()
     assert [r.split(",")[0] for r in rows[1:]] == ["0", "300", "600"]
     assert json.loads((tmp_path / "ok" / "study.json").read_text())["eval_every"] == 300
+
+
+def test_a_run_stopped_after_its_last_checkpoint_is_finished_from_it(tmp_path):
+    # the run trained to its end (checkpoint at 2 000 of 2 000) and was stopped before its final files
+    from rapierworld import agents
+    from rapierworld.compare import presets, runner
+
+    cfg = presets.preset("smoke")
+    cfg.update(agents=["sac"], seeds=1)
+    d = runner.run_dir(tmp_path, "sac", 0, "drawer-open")
+    sac = agents.sac_config("sb3", **cfg["sac"])
+    agents.train("sac", "drawer-open", 2000, 0, d, sac=sac, eval_every=500, eval_episodes=2, checkpoint_every=500,
+                 progress=False)
+    policy, metrics_csv = (d / "policy.safetensors").read_bytes(), (d / "metrics.csv").read_text()
+    for f in ("policy.safetensors", "summary.json"):
+        (d / f).unlink()
+    lines = []
+    assert runner.run_all(cfg, tmp_path, 1, log=lines.append) == 0
+    assert "drawer-open/sac/seed0: resuming from its checkpoint at 2000 env steps" in lines, lines
+    assert (d / "policy.safetensors").read_bytes() == policy  # finished from the checkpoint, bit for bit
+    assert (d / "metrics.csv").read_text() == metrics_csv  # nothing retrained, nothing evaluated twice
+    assert json.loads((d / "run.json").read_text())["resumed_from"] == 2000

@@ -179,6 +179,13 @@ def test_sb3_runs_resume_from_their_checkpoint(tmp_path):
     from stable_baselines3 import SAC
 
     assert SAC.load(tmp_path / "sb3_model.zip", device="cpu").num_timesteps == 900
+    # stopped after its last checkpoint (900 of 900), before its final files: finished from it, nothing retrained
+    before = rows(tmp_path / "metrics.csv")
+    (tmp_path / "summary.json").unlink()
+    summary = baseline.sb3_train("drawer-close", 0, 900, sac, 300, 1, tmp_path, checkpoint_every=300, resume=True)
+    assert rows(tmp_path / "metrics.csv") == before
+    assert summary["final_eval"]["success_rate"] == float(before[-1]["eval_success_rate"])
+    assert json.loads((tmp_path / "summary.json").read_text())["env_steps"] == 900
 
 
 def test_a_killed_hasac_worker_resumes_at_phase_granularity(cluster, tmp_path):

@@ -122,6 +122,29 @@ fn sac_run_writes_its_outputs_and_resume_continues_the_step_count() {
     assert!(e.contains("config differs"), "{e}");
 }
 
+#[test]
+fn a_sac_run_stopped_after_its_last_checkpoint_is_finished_from_it_without_training() {
+    let dir = out("after-last");
+    let mut s = spec(Algorithm::Sac, "drawer-close", 800, &dir);
+    let full = train(&s).unwrap();
+    let policy = std::fs::read(dir.join("policy.safetensors")).unwrap();
+    let metrics = std::fs::read(dir.join("metrics.csv")).unwrap();
+    // stopped after the checkpoint at step 800, before its policy file and summary were written
+    std::fs::remove_file(dir.join("policy.safetensors")).unwrap();
+    std::fs::remove_file(dir.join("summary.json")).unwrap();
+    s.resume = true;
+    let finished = train(&s).unwrap();
+    assert_eq!(std::fs::read(dir.join("policy.safetensors")).unwrap(), policy, "the same final policy, bit for bit");
+    assert_eq!(std::fs::read(dir.join("metrics.csv")).unwrap(), metrics, "no evaluation redone or added");
+    assert_eq!(finished.phases[0].env_steps, 0, "nothing trained");
+    assert!(finished.train_steps_per_s.is_nan());
+    assert_eq!((finished.success, finished.eval_return.area), (full.success.clone(), full.eval_return.area));
+    assert_eq!(finished.final_eval.success_rate, full.final_eval.success_rate);
+    // a checkpoint beyond the run's budget is refused
+    s.steps = 400;
+    assert!(train(&s).unwrap_err().to_string().contains("past this run's 400 steps"));
+}
+
 /// An env whose reward turns NaN after `after` steps (a broken reward, for the divergence guard).
 struct NanRewardAfter {
     inner: RapierWorldEnv,

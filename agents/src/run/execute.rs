@@ -277,9 +277,11 @@ fn mid_phase(plan: &RunPlan, i: usize) -> Result<Option<MidPhase>, AgentError> {
             "its config differs from this run's (same preset and options needed to resume)",
         ));
     }
-    if h.run_step >= p.end() {
-        return Err(AgentError::Config(format!("the checkpoint is at step {}, nothing left of {} steps", h.run_step, p.end())));
+    if h.run_step > p.end() {
+        return Err(AgentError::Config(format!("the checkpoint is at step {}, past this run's {} steps", h.run_step, p.end())));
     }
+    // at the phase's end: the run was stopped after its last checkpoint, before its final files; it is finished
+    // from the checkpoint without training
     Ok(Some(MidPhase { index: i, ck }))
 }
 
@@ -369,7 +371,11 @@ fn train_phase(
             }
             Ok(results)
         };
-        run_phase(&mut env, &mut agent, &cfg, log, &mut eval)?
+        if cfg.steps == 0 {
+            finished_report(p, &read_rows(&spec.out.join(files::METRICS))?)
+        } else {
+            run_phase(&mut env, &mut agent, &cfg, log, &mut eval)?
+        }
     };
     if let Some(id) = p.hyper {
         handover.hypers.insert(id, agent.hyper.take().ok_or_else(|| missing_hyper(id))?);
@@ -413,6 +419,37 @@ fn train_phase(
     Ok(Trained { learner: agent.learner, report, outputs })
 }
 
+/// The report of a phase whose training was already done (resumed from its final checkpoint): its
+/// primary policy's evaluations as metrics.csv holds them (without per-episode lists), no steps
+/// trained now, no training rate to give (NaN, null in summary.json).
+fn finished_report(p: &PhasePlan, rows: &[Row]) -> PhaseReport {
+    let primary = p.evals.first().map(|e| e.policy.name());
+    let evals = rows
+        .iter()
+        .filter(|r| r.task == p.task.name() && r.phase == p.phase.to_string() && Some(r.policy.as_str()) == primary)
+        .map(|r| {
+            let first = r.eval_first_success.is_finite().then_some(r.eval_first_success);
+            let e = EvalResult {
+                mean_return: r.eval_return,
+                success_rate: r.eval_success_rate,
+                mean_first_success: first,
+                ..EvalResult::default()
+            };
+            (r.step, e)
+        })
+        .collect();
+    PhaseReport {
+        phase: p.phase,
+        env_steps: 0,
+        episodes: 0,
+        wall_s: 0.0,
+        train_steps_per_s: f64::NAN,
+        evals,
+        random_steps: 0,
+        critic_only_updates: 0,
+    }
+}
+
 /// summary.json: the run's curve (the curve policy's evaluations on the last phase's task), the
 /// final evaluation, every phase's report and every output.
 fn summarize(
@@ -443,7 +480,8 @@ fn summarize(
         seed: spec.seed,
         env_steps: plan.env_steps(),
         wall_s,
-        train_steps_per_s: steps as f64 / train_s.max(1e-9),
+        // NaN (null) when this invocation trained nothing: a run finished from its final checkpoint
+        train_steps_per_s: if steps > 0 { steps as f64 / train_s.max(1e-9) } else { f64::NAN },
         success: SuccessMetrics::of(&success, spec.success_threshold),
         eval_return: CurveMetrics::of(&returns),
         final_eval: final_eval.unwrap_or_default(),

@@ -227,6 +227,11 @@ def _summary(metrics_csv: pathlib.Path, spec: dict, sac: dict, wall_s: float, tr
     with open(metrics_csv, newline="") as f:
         rows = list(csv.DictReader(f))
     x = [int(r["step"]) for r in rows]
+    if not final_eval:  # finished from its final checkpoint: this invocation evaluated nothing; metrics.csv has it
+        last = rows[-1]
+        first = float(last["eval_first_success"]) if last["eval_first_success"] else None
+        final_eval = dict(episodes=spec["eval_episodes"], mean_return=float(last["eval_return"]),
+                          success_rate=float(last["eval_success_rate"]), mean_first_success=first)
     success = curve_metrics(x, [float(r["eval_success_rate"]) for r in rows], 0.9)
     ret = curve_metrics(x, [float(r["eval_return"]) for r in rows])
     return dict(agent=spec["agent"], task=spec["task"], module=None, seed=spec["seed"], env_steps=spec["steps"],

@@ -136,9 +136,9 @@ def check(job: dict) -> str | None:
 
 
 def resume_step(job: dict, d: pathlib.Path) -> int | None:
-    """Where the run in ``d`` resumes (env steps; HASAC: phases done), or None when it must start afresh: no
-    checkpoint, or one at the run's last step (killed after its last checkpoint but before its summary: the end is
-    redone from scratch, which only a run that has a next step to take could avoid)."""
+    """Where the run in ``d`` resumes (env steps; HASAC: phases done), or None when it must start afresh (no
+    checkpoint). A checkpoint at the run's last step (stopped after it, before the run's final files) resumes too:
+    the run is finished from it without training."""
     engine = job["engine"]
     marker = d / MARKERS[engine]
     if not marker.exists():
@@ -151,4 +151,4 @@ def resume_step(job: dict, d: pathlib.Path) -> int | None:
         from rapierworld import agents
 
         step = int(agents.load_policy(marker).header["run_step"])  # the checkpoint's header, read by the bindings
-    return step if step < job["steps"] else None
+    return step if step <= job["steps"] else None
