@@ -290,9 +290,9 @@ def test_the_local_backend_prints_progress_while_runs_are_in_flight(tmp_path, mo
     assert between and all("env steps/s" in line and "ETA" in line for line in between), lines
 
 
-def test_a_stopped_local_run_resumes_from_its_checkpoint(tmp_path):
-    # as if the study had been stopped half-way through the run: its directory holds the first 1 000 of its 2 000
-    # steps (checkpoint, metrics.csv), no run.json
+def stopped_smoke_run(tmp_path, steps_done: int):
+    """The smoke preset with one Rust SAC run, and that run's directory as a stopped study leaves it: the first
+    ``steps_done`` of its 2 000 steps trained (checkpoints every 500, metrics.csv), no run.json."""
     from rapierworld import agents
     from rapierworld.compare import presets, runner
 
@@ -300,8 +300,16 @@ def test_a_stopped_local_run_resumes_from_its_checkpoint(tmp_path):
     cfg.update(agents=["sac"], seeds=1)
     d = runner.run_dir(tmp_path, "sac", 0, "drawer-open")
     sac = agents.sac_config("sb3", **cfg["sac"])
-    agents.train("sac", "drawer-open", 1000, 0, d, sac=sac, eval_every=500, eval_episodes=2, checkpoint_every=500,
-                 progress=False)
+    agents.train("sac", "drawer-open", steps_done, 0, d, sac=sac, eval_every=500, eval_episodes=2,
+                 checkpoint_every=500, progress=False)
+    return cfg, d
+
+
+def test_a_stopped_local_run_resumes_from_its_checkpoint(tmp_path):
+    # stopped half-way through the run
+    from rapierworld.compare import runner
+
+    cfg, d = stopped_smoke_run(tmp_path, 1000)
     first = (d / "metrics.csv").read_text().splitlines()
     lines = []
     assert runner.run_all(cfg, tmp_path, 1, log=lines.append) == 0
@@ -380,15 +388,9 @@ def test_an_off_grid_budget_is_refused_before_any_run_starts(tmp_path):
 
 def test_a_run_stopped_after_its_last_checkpoint_is_finished_from_it(tmp_path):
     # the run trained to its end (checkpoint at 2 000 of 2 000) and was stopped before its final files
-    from rapierworld import agents
-    from rapierworld.compare import presets, runner
+    from rapierworld.compare import runner
 
-    cfg = presets.preset("smoke")
-    cfg.update(agents=["sac"], seeds=1)
-    d = runner.run_dir(tmp_path, "sac", 0, "drawer-open")
-    sac = agents.sac_config("sb3", **cfg["sac"])
-    agents.train("sac", "drawer-open", 2000, 0, d, sac=sac, eval_every=500, eval_episodes=2, checkpoint_every=500,
-                 progress=False)
+    cfg, d = stopped_smoke_run(tmp_path, 2000)
     policy, metrics_csv = (d / "policy.safetensors").read_bytes(), (d / "metrics.csv").read_text()
     for f in ("policy.safetensors", "summary.json"):
         (d / f).unlink()
