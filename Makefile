@@ -20,7 +20,7 @@ help:
 	@echo "                    from scratch, with the ablations (about an hour on 2 cores): results/sequence-quick/"
 	@echo "make compare-quick  the single-task study on drawer-open (14.8 min measured on 2 cores): results/quick/report.md"
 	@echo "make compare-fidelity  stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World (MT1), drawer-close"
-	@echo "                    and window-open, 3 seeds (about an hour on 2 cores): results/fidelity/, docs/fidelity.md"
+	@echo "                    and window-open, 3 seeds (about an hour on 2 cores): results/fidelity/, docs/studies/fidelity.md"
 	@echo "make demo           run Meta-World's scripted controllers on the four tasks and print their results"
 	@echo "make bench          criterion benchmarks of step/reset (env crate)"
 	@echo "make bench-anchors  Rust env throughput vs Meta-World (MuJoCo) and envpool, same machine, same run"

@@ -1,10 +1,10 @@
 """Single-core env throughput of RapierWorld (Rust) against its anchors, Meta-World (MuJoCo) and envpool's C++
-MetaWorld v3, in one run on this machine. Prints a table of medians and ratios (markdown, for docs/benchmarks.md).
+MetaWorld v3, in one run on this machine. Prints a table of medians and ratios (markdown, for docs/studies/benchmarks.md).
 
     make bench-anchors          # or:
     python benches/env_anchors.py --rust target/dist/examples/speed
 
-Protocol (docs/metaworld.md, Speed protocol): process pinned to one core, 2000 steps of pre-sampled uniform random
+Protocol (docs/reference/metaworld.md, Speed protocol): process pinned to one core, 2000 steps of pre-sampled uniform random
 actions after an untimed first reset, automatic resets every 500 steps inside the timed loop, median of 5 runs.
 """
 import argparse

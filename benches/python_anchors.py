@@ -1,11 +1,11 @@
 """Env throughput through Python, side by side in one run: Meta-World (MuJoCo) `Meta-World/MT1`, envpool's C++
 MetaWorld v3 tasks, and RapierWorld's Gymnasium env and native vector env. Prints markdown tables of medians and
-ratios (for docs/benchmarks.md).
+ratios (for docs/studies/benchmarks.md).
 
     make bench-python           # or, in a venv with rapierworld, metaworld and envpool installed:
     python benches/python_anchors.py
 
-Single envs (docs/metaworld.md, Speed protocol): the process pinned to one core, 2000 steps of pre-sampled uniform
+Single envs (docs/reference/metaworld.md, Speed protocol): the process pinned to one core, 2000 steps of pre-sampled uniform
 random actions after an untimed first reset, a reset every 500 steps inside the timed loop, median of 5 runs.
 Meta-World and RapierWorld both go through `gymnasium.make` (so through the same Gymnasium wrappers: TimeLimit, OrderEnforcing,
 PassiveEnvChecker). Vector envs: both cores, 16 envs, 500 batches of random actions with autoreset, median of 5 runs;

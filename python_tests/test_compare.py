@@ -263,7 +263,7 @@ def test_statistics_come_from_scipy():
 
 
 def test_cost_of_a_preset_matches_its_measured_wall_clock():
-    # sequence-quick ran in 60.1 min on this project's 2 cores (docs/results.md); the rates predict it
+    # sequence-quick ran in 60.1 min on this project's 2 cores (docs/studies/results.md); the rates predict it
     r = run_cli("cost", "--preset", "sequence-quick", "--nodes", "1", "--cores", "2", timeout=60)
     assert r.returncode == 0, r.stderr
     line = next(x for x in r.stdout.splitlines() if x.startswith("| 1 x 2 |"))

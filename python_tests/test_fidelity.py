@@ -1,4 +1,4 @@
-"""The fidelity arm (docs/fidelity.md): stable-baselines3 SAC on MuJoCo Meta-World through Meta-World/MT1 beside the
+"""The fidelity arm (docs/studies/fidelity.md): stable-baselines3 SAC on MuJoCo Meta-World through Meta-World/MT1 beside the
 same agent on RapierWorld/MT1: end to end on a tiny budget in the common schema, the same evaluation task vectors on
 both simulators, the setup checks, and the report's fidelity section on fabricated CSVs."""
 

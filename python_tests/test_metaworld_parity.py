@@ -16,7 +16,8 @@ metaworld = requirement("metaworld")
 
 def metaworld_mt1(task: str, seed: int):
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # Meta-World's own out-of-bounds observation warnings (docs/metaworld.md, Observation)
+        # Meta-World's own out-of-bounds observation warnings (docs/reference/metaworld.md, Observation)
+        warnings.simplefilter("ignore")
         env = gym.make("Meta-World/MT1", env_name=f"{task}-v3", seed=seed, disable_env_checker=True)
     w = env
     while not hasattr(w, "tasks"):

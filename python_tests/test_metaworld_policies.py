@@ -1,7 +1,7 @@
 """Meta-World's own scripted policy classes (``metaworld.policies``) drive RapierWorld through Gymnasium as they drive
 MuJoCo Meta-World: on the first 20 MT1 task vectors of seed 0 each task succeeds at least 19 times in 20 on
 RapierWorld, and in every episode both simulators solve, RapierWorld's first success lies within 15 env steps of
-MuJoCo's (docs/fidelity.md, "Scripted policies")."""
+MuJoCo's (docs/studies/fidelity.md, "Scripted policies")."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from metaworld import policies  # noqa: E402
 
 from rapierworld.compare.baseline import make_envs  # noqa: E402
 
-# Meta-World's own warnings: its observations leave its declared bounds (docs/differences.md), and its policies'
+# Meta-World's own warnings: its observations leave its declared bounds (docs/design/differences.md), and its policies'
 # gains exceed the action range (the env clips; so does first_successes)
 pytestmark = [pytest.mark.filterwarnings("ignore:.*WARN:"), pytest.mark.filterwarnings("ignore:Constant")]
 

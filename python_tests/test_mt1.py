@@ -1,4 +1,4 @@
-"""RapierWorld/MT1: Meta-World's 50 task vectors and per-reset task choice (docs/metaworld.md, MT1)."""
+"""RapierWorld/MT1: Meta-World's 50 task vectors and per-reset task choice (docs/reference/metaworld.md, MT1)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from conftest import DATA
 
 import rapierworld
 
-# docs/metaworld.md, MT1: the first 20 task indices Meta-World/MT1 draws for seed 0
+# docs/reference/metaworld.md, MT1: the first 20 task indices Meta-World/MT1 draws for seed 0
 MW_FIRST_INDICES_SEED0 = [42, 31, 25, 13, 15, 2, 3, 0, 8, 40, 32, 45, 25, 30, 48, 36, 31, 27, 27, 46]
 
 

@@ -1,4 +1,4 @@
-"""The Ray backend (docs/distributed.md) on a real local Ray cluster bound to 127.0.0.1 (``ray start --head``, 2 CPUs,
+"""The Ray backend (docs/reference/distributed.md) on a real local Ray cluster bound to 127.0.0.1 (``ray start --head``, 2 CPUs,
 no dashboard): the smoke preset through ``--address`` gives the local backend's metrics.csv numbers for the same seeds;
 a run whose worker is killed while it trains is retried, resumes from its checkpoint (attempts.jsonl and the driver's
 log say so) and ends with every evaluation exactly once. The cluster is stopped at the end, also when a test fails."""
@@ -37,7 +37,7 @@ ENV: dict[str, str] = {}  # the cluster's environment, for the drivers too (set 
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    """A head node with 2 CPUs and no dashboard, every port on 127.0.0.1, token authentication on (docs/distributed.md,
+    """A head node with 2 CPUs and no dashboard, every port on 127.0.0.1, token authentication on (docs/reference/distributed.md,
     Security); its address."""
     port = free_port()
     temp = tmp_path_factory.mktemp("ray")

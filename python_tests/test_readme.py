@@ -1,5 +1,5 @@
-"""Every Python block in README.md and docs/*.md runs as written (the README's Rust example is a doctest of the env
-crate: env/src/lib.rs), so a doc change that breaks an example fails CI."""
+"""Every Python block in README.md and docs/ (reference, design, studies) runs as written (the README's Rust example
+is a doctest of the env crate: env/src/lib.rs), so a doc change that breaks an example fails CI."""
 
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ import re
 import pytest
 
 ROOT = pathlib.Path(__file__).parent.parent
-DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
+        *sorted(p for part in ("reference", "design", "studies") for p in (ROOT / "docs" / part).glob("*.md"))]
 
 
 def python_blocks(path: pathlib.Path) -> list[str]:

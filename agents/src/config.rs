@@ -15,7 +15,7 @@ use crate::replay::EliteThreshold;
 pub enum Algorithm {
     /// stable-baselines3's SAC.
     Sac,
-    /// Hyper-Actor SAC: modules, hyper-actors and elite replay (docs/hasac.md).
+    /// Hyper-Actor SAC: modules, hyper-actors and elite replay (docs/design/hasac.md).
     Hasac,
 }
 
@@ -96,7 +96,7 @@ impl SacConfig {
     /// 1e4 belongs to its HER-style epoch/cycle schedule, 40 batches per cycle, not to one update per
     /// env step), τ, automatic entropy. Not applicable to SAC and left out (DDPG/HER settings):
     /// random-action probability 0.3, Gaussian noise 0.2, action L2 1.0, observation and normalised
-    /// clipping. See docs/agents.md.
+    /// clipping. See docs/reference/agents.md.
     pub fn paper() -> Self {
         Self { net_arch: vec![256; 3], learning_rate: 1e-3, gamma: 0.98, ..Self::default() }
     }
@@ -158,7 +158,7 @@ impl Default for EliteConfig {
     }
 }
 
-/// What a learner keeps at a phase boundary when it starts from transferred weights (docs/hasac.md,
+/// What a learner keeps at a phase boundary when it starts from transferred weights (docs/design/hasac.md,
 /// "Transfer at phase boundaries"). Each option is switchable for ablation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -180,7 +180,7 @@ pub struct TransferConfig {
 }
 
 impl Default for TransferConfig {
-    /// The defaults chosen with the pilot of docs/hasac.md ("Pilot"): keep the transferred policy's
+    /// The defaults chosen with the pilot of docs/design/hasac.md ("Pilot"): keep the transferred policy's
     /// data, α and optimiser state; no critic warm-up (1000 critic-only steps cost about 300 of the
     /// task stage's mean return there).
     fn default() -> Self {
@@ -196,7 +196,7 @@ impl TransferConfig {
     }
 }
 
-/// HASAC's curriculum (docs/hasac.md).
+/// HASAC's curriculum (docs/design/hasac.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HasacConfig {

@@ -1,4 +1,4 @@
-//! HASAC (Hyper-Actor Soft Actor-Critic) as docs/hasac.md reads the paper (Algorithm 1), top to bottom:
+//! HASAC (Hyper-Actor Soft Actor-Critic) as docs/design/hasac.md reads the paper (Algorithm 1), top to bottom:
 //!
 //! ```text
 //! ρ^T ← new actor                                   Hyper-Actor-Task, kept across the task sequence
@@ -241,7 +241,7 @@ pub fn split_budget(steps: u64, hc: &HasacConfig) -> (u64, u64, u64) {
     (reach, pull, steps.saturating_sub(reach + pull).max(1))
 }
 
-/// The policy whose evaluations are "HASAC's curve" in a phase (docs/compare.md): ρ^{M_i} on the
+/// The policy whose evaluations are "HASAC's curve" in a phase (docs/reference/compare.md): ρ^{M_i} on the
 /// full task in the module stages (without hyper-actors: the module's actor on the full task), the
 /// task actor in the task stage.
 pub fn curve_policy(phase: Phase, hyper_actors: bool) -> EvalPolicy {

@@ -1,7 +1,7 @@
 //! # rapierworld-agents
 //!
 //! SAC (as stable-baselines3 implements it) and HASAC (Hyper-Actor Soft Actor-Critic, the reading
-//! in docs/hasac.md) on the CPU, programming against `rapierworld_env::Env` only.
+//! in docs/design/hasac.md) on the CPU, programming against `rapierworld_env::Env` only.
 //!
 //! The layers, bottom to top (no module uses one above it; `tests/layers.rs` reads this table and checks):
 //!

@@ -10,7 +10,7 @@
 //!
 //! These are the one implementation: the comparison (Python) reads them through the bindings
 //! (`_native.curve_metrics_json`) and builds the metrics against a baseline (jumpstart, transfer
-//! ratio: against the mean of SAC's seeds, docs/compare.md) from them.
+//! ratio: against the mean of SAC's seeds, docs/reference/compare.md) from them.
 
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, BufWriter, Write};

@@ -1,5 +1,5 @@
-//! SAC learns: seeded runs on modules within CI-sized budgets (docs/rewards.md, "Why this reach", and
-//! docs/agents.md, "Learning", have the measurements these assertions are drawn from).
+//! SAC learns: seeded runs on modules within CI-sized budgets (docs/design/rewards.md, "Why this reach", and
+//! docs/reference/agents.md, "Learning", have the measurements these assertions are drawn from).
 //!
 //! Every run here uses the studies' settings: SAC 2×64, stable-baselines3's defaults (lr 3e-4),
 //! `learning_starts` 1 000, and the reach pilot's evaluation (every 5 000 env steps, 20 deterministic
@@ -15,7 +15,7 @@
 //! * drawer-close "pull-lever" (from anywhere clear in the reach success ball in front of the handle;
 //!   push the drawer shut): the pilot's seed 101 solved it (1.0) at 6 000 steps
 //!   (`docs/data/pilot/pull-lever/peak/`; the windows' pull-lever, now started over the 5 cm ball, takes
-//!   longer and is reported in docs/rewards.md).
+//!   longer and is reported in docs/design/rewards.md).
 
 use rapierworld_agents::{train, Algorithm, SacConfig, TrainSpec};
 

@@ -4,7 +4,7 @@
 //! The gradient step itself is not allocation-free: gemm 0.19 allocates its packing buffers on every
 //! call, and no published gemm API takes a caller's buffer. The vendored gemm 0.15 patch that reused
 //! them per thread was dropped after interleaved A/B runs showed it bought nothing measurable
-//! (docs/benchmarks.md, "gemm"); `allocations_per_gradient_step_stay_constant` keeps the count from
+//! (docs/studies/benchmarks.md, "gemm"); `allocations_per_gradient_step_stay_constant` keeps the count from
 //! growing with the run.
 
 use std::alloc::{GlobalAlloc, Layout, System};

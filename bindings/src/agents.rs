@@ -66,7 +66,7 @@ pub(crate) fn curve_metrics_json(steps: Vec<u64>, values: Vec<f64>, threshold: O
 }
 
 /// The policy whose evaluations are HASAC's curve in `phase` ("task", "module:reach", ...), with or
-/// without hyper-actors (docs/compare.md).
+/// without hyper-actors (docs/reference/compare.md).
 #[pyfunction]
 pub(crate) fn curve_policy(phase: &str, hyper_actors: bool) -> PyResult<&'static str> {
     guarded(|| {

@@ -1,5 +1,5 @@
 """α = exp(log α) of every module learner at the end of its phase, from a study's HASAC checkpoints
-(docs/hasac.md quotes it for results/sequence-quick; checkpoints are not committed, rerun the study to get them).
+(docs/design/hasac.md quotes it for results/sequence-quick; checkpoints are not committed, rerun the study to get them).
 
     .venv/bin/python docs/data/module_alpha.py results/sequence-quick
 """

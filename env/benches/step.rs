@@ -16,7 +16,7 @@ fn step(c: &mut Criterion) {
     let mut g = c.benchmark_group("step");
     g.throughput(Throughput::Elements(1));
     for task in TASKS {
-        // Random actions (like Meta-World's measurement, docs/metaworld.md, Speed protocol), autoreset at the horizon.
+        // Random actions (like Meta-World's measurement, docs/reference/metaworld.md, Speed protocol), autoreset at the horizon.
         let mut env = EnvConfig::for_task(task).build().unwrap();
         env.reset(Some(0)).unwrap();
         let mut i = 0;

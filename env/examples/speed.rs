@@ -1,4 +1,4 @@
-//! Single-thread throughput of every task under the docs/metaworld.md, Speed protocol protocol (2000 random-action steps after an
+//! Single-thread throughput of every task under the docs/reference/metaworld.md, Speed protocol protocol (2000 random-action steps after an
 //! untimed reset, autoreset every 500 steps inside the timed loop, median of 5 runs).
 //!
 //! `cargo run --release -p rapierworld-env --example speed -- [--json] [steps] [runs]`

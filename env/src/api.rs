@@ -3,7 +3,7 @@
 use crate::config::Module;
 use crate::error::EnvError;
 
-/// Observation length (Meta-World layout, docs/metaworld.md, Observation).
+/// Observation length (Meta-World layout, docs/reference/metaworld.md, Observation).
 pub const OBS_DIM: usize = 39;
 /// Action length: (Δx, Δy, Δz, gripper effort).
 pub const ACT_DIM: usize = 4;
@@ -36,7 +36,7 @@ pub struct StepInfo {
     pub success: f64,
     /// Meta-World's `near_object`.
     pub near_object: f64,
-    /// Meta-World's `grasp_success` (see docs/rewards.md: not meaningful in these tasks).
+    /// Meta-World's `grasp_success` (see docs/design/rewards.md: not meaningful in these tasks).
     pub grasp_success: f64,
     /// Meta-World's `grasp_reward` (R_cage or R_reach).
     pub grasp_reward: f64,
@@ -49,10 +49,10 @@ pub struct StepInfo {
     /// Meta-World task success, whatever the environment's module.
     pub task_success: f64,
     /// Dense "reach" module reward, in [0, 1]: 1 inside the 5 cm success ball, a long tail outside
-    /// (Meta-World's reach-v3 reward; docs/rewards.md).
+    /// (Meta-World's reach-v3 reward; docs/design/rewards.md).
     pub reach_reward: f64,
     /// The "pull-lever" module reward R_pull, in [0, 1] (the joint term; for drawer-open staged: the
-    /// descent onto the handle, then ½ + ½ joint term; docs/rewards.md).
+    /// descent onto the handle, then ½ + ½ joint term; docs/design/rewards.md).
     pub pull_reward: f64,
     /// "reach" module success (hand within 5 cm of the reach point), 0.0 or 1.0.
     pub reach_success: f64,

@@ -106,7 +106,7 @@ pub enum RewardMode {
     /// Meta-World v3's own reward, formula for formula (range [0, 10]).
     #[default]
     MetaWorld,
-    /// The staged dense reward built from the module rewards (range [0, 10], see docs/rewards.md).
+    /// The staged dense reward built from the module rewards (range [0, 10], see docs/design/rewards.md).
     Modular,
 }
 
@@ -133,10 +133,10 @@ impl FromStr for RewardMode {
     }
 }
 
-/// Simulated time of one env step, s (docs/metaworld.md, Simulation: 5 × 0.0025 s).
+/// Simulated time of one env step, s (docs/reference/metaworld.md, Simulation: 5 × 0.0025 s).
 pub const ENV_DT: f64 = 0.0125;
 
-/// Physics resolution. The defaults are the documented, tested choice (docs/physics.md).
+/// Physics resolution. The defaults are the documented, tested choice (docs/design/physics.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhysicsConfig {
     /// rapier solver substeps per env step (one rapier step of 0.0125 s per env step).

@@ -254,7 +254,7 @@ impl Env for RapierWorldEnv {
             return Err(EnvError::EpisodeOver { reason: reason.to_string() });
         }
 
-        // docs/metaworld.md, Action: move the mocap target, clip it to the mocap box; then simulate one env step.
+        // docs/reference/metaworld.md, Action: move the mocap target, clip it to the mocap box; then simulate one env step.
         let scene = &mut ep.scene;
         for i in 0..3 {
             let d = (action[i] as f64).clamp(-1.0, 1.0) * ACTION_SCALE;
@@ -274,7 +274,7 @@ impl Env for RapierWorldEnv {
         ep.frame = frame;
 
         // Rewards are computed from the observation values (so they can be recomputed from obs),
-        // the live TCP and the raw gripper action, as in Meta-World (docs/metaworld.md, Step and reset step 9).
+        // the live TCP and the raw gripper action, as in Meta-World (docs/reference/metaworld.md, Step and reset step 9).
         let input = RewardInput {
             hand: f64s(&obs[0..3]),
             grip_obs: obs[3] as f64,

@@ -1,12 +1,12 @@
 //! The two gripper fingers: slide joints on a position servo with stiff compliant limits, integrated
 //! apart from the rapier world (implicit Euler at MuJoCo's timestep), and the tool-centre point they
-//! define. Numbers from docs/metaworld.md (Robot); docs/physics.md explains the model.
+//! define. Numbers from docs/reference/metaworld.md (Robot); docs/design/physics.md explains the model.
 
 use crate::config::ENV_DT;
 
-/// Finger slide ranges (docs/metaworld.md, Robot): right [0, 0.04], left [-0.03, 0]; + closes the right finger.
+/// Finger slide ranges (docs/reference/metaworld.md, Robot): right [0, 0.04], left [-0.03, 0]; + closes the right finger.
 pub const FINGER_RANGE: [[f64; 2]; 2] = [[0.0, 0.04], [-0.03, 0.0]];
-/// Effective finger inertia: armature 100 + claw 0.0162 kg (docs/metaworld.md, Robot).
+/// Effective finger inertia: armature 100 + claw 0.0162 kg (docs/reference/metaworld.md, Robot).
 const FINGER_MASS: f64 = 100.0162;
 /// Finger joint damping, N·s/m.
 const FINGER_DAMPING: f64 = 1000.0;
@@ -19,7 +19,7 @@ const FINGER_LIMIT_K: f64 = 1.9e6;
 const FINGER_LIMIT_C: f64 = 27_600.0;
 /// Finger integration substeps per env step (implicit Euler, 2.5 ms each like MuJoCo's timestep).
 const FINGER_SUBSTEPS: usize = 5;
-/// Height of the fingertips' midpoint below the hand body, m (docs/metaworld.md, Observation).
+/// Height of the fingertips' midpoint below the hand body, m (docs/reference/metaworld.md, Observation).
 pub const TCP_BELOW_HAND: f64 = 0.045;
 
 /// Finger state: slide positions (m) and velocities (m/s), index 0 = right (`r_close`), 1 = left.
@@ -78,7 +78,7 @@ impl Fingers {
     }
 
     /// Tool-centre point with the hand body at `hand`: the fingertips' midpoint,
-    /// H + (0, (q_r + q_l)/2, −TCP_BELOW_HAND) (docs/metaworld.md, Observation: `tcp_center`).
+    /// H + (0, (q_r + q_l)/2, −TCP_BELOW_HAND) (docs/reference/metaworld.md, Observation: `tcp_center`).
     pub fn tcp(&self, hand: [f64; 3]) -> [f64; 3] {
         [hand[0], hand[1] + 0.5 * (self.q[0] + self.q[1]), hand[2] - TCP_BELOW_HAND]
     }
@@ -95,7 +95,7 @@ mod tests {
 
     #[test]
     fn fingers_match_mujoco_timing() {
-        // docs/metaworld.md, Robot table: from open, a4 = +1: q_r ≈ 0.0042 after 4 steps, ≈ 0.0147 after 8, settles ≈ 0.0402.
+        // docs/reference/metaworld.md, Robot table: from open, a4 = +1: q_r ≈ 0.0042 after 4 steps, ≈ 0.0147 after 8, settles ≈ 0.0402.
         let mut f = Fingers::open();
         let mut q = vec![];
         for _ in 0..40 {

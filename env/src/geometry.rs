@@ -1,6 +1,6 @@
 //! The scene's geometry and the articulations' mass facts, as named tables (m, kg): the table, the
 //! drawer and window models, the gripper. Collision boxes are fits of Meta-World's collision geoms
-//! (docs/metaworld.md, Scene, Robot and Tasks, which give each one's Meta-World source); docs/physics.md
+//! (docs/reference/metaworld.md, Scene, Robot and Tasks, which give each one's Meta-World source); docs/design/physics.md
 //! says where the fit departs from the meshes. `crate::scene` builds the rapier world from these.
 
 /// A box collider: centre and half extents.
@@ -116,9 +116,9 @@ pub struct SlideDynamics {
     pub damping: f64,
 }
 
-/// The drawer: 0.38 kg + 0.001 armature, damping 2 (docs/metaworld.md, Tasks).
+/// The drawer: 0.38 kg + 0.001 armature, damping 2 (docs/reference/metaworld.md, Tasks).
 pub const DRAWER_SLIDE: SlideDynamics = SlideDynamics { mass: 0.381, damping: 2.0 };
-/// The window pane: 0.6378 kg + 0.001 armature, damping 2 (docs/metaworld.md, Tasks).
+/// The window pane: 0.6378 kg + 0.001 armature, damping 2 (docs/reference/metaworld.md, Tasks).
 pub const WINDOW_SLIDE: SlideDynamics = SlideDynamics { mass: 0.6388, damping: 2.0 };
 
 /// The gripper base, on the hand body: a box fit of the "eGripperBase" hull.

@@ -1,5 +1,5 @@
 //! The module decomposition of every task (HASAC's "reach" and "pull-lever") and the dense module
-//! rewards (docs/rewards.md has the formulas).
+//! rewards (docs/design/rewards.md has the formulas).
 //!
 //! * reach point r = o + Δ_task, where o is the object point (obs 4-6) and Δ_task the hand pose the
 //!   Meta-World scripted controller takes before it pulls or pushes ([`Task::handle_pose_offset`]),
@@ -9,7 +9,7 @@
 //!   start (so the term is 0.1 there). The term peaks at r itself, so it still pulls the hand
 //!   toward r inside the success ball: a term flat over the ball (Meta-World's) left SAC hovering
 //!   at its edge, a 2 cm ball with a +1 bonus (the previous definition) was rarely entered
-//!   (docs/rewards.md, "Why this reach").
+//!   (docs/design/rewards.md, "Why this reach").
 //! * the pull-lever module starts where reach ends: anywhere in the reach success ball around r
 //!   where the gripper touches nothing (drawn at reset), with the fingers as the task's scripted
 //!   policy holds them. Its job is to take the hand from r to the handle pose
@@ -32,7 +32,7 @@ use crate::config::{Module, Task};
 use crate::reward::{dist, tolerance, Sigmoid};
 
 /// Radius (m) of the reach module's success ball around the reach point: Meta-World reach-v3's
-/// `_TARGET_RADIUS` (docs/metaworld.md, Rewards).
+/// `_TARGET_RADIUS` (docs/reference/metaworld.md, Rewards).
 pub const REACH_SUCCESS_RADIUS: f64 = 0.05;
 /// Distance (m) within which the hand counts as at the handle pose (the full task's and drawer-open
 /// pull-lever's stage switch: the fingers must be around the handle to work it).

@@ -1,4 +1,4 @@
-//! Meta-World MT1 task vectors (docs/metaworld.md, MT1): the 50 task vectors that
+//! Meta-World MT1 task vectors (docs/reference/metaworld.md, MT1): the 50 task vectors that
 //! `gymnasium.make("Meta-World/MT1", env_name=..., seed=S)` builds, reproduced bit for bit.
 //!
 //! Meta-World reseeds NumPy's legacy global generator (MT19937, `init_genrand(S)`), performs 50

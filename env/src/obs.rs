@@ -1,10 +1,10 @@
-//! The 39-value observation (docs/metaworld.md, Observation) and its declared bounds, fixed so that every real
-//! observation lies inside them (docs/metaworld.md, Observation).
+//! The 39-value observation (docs/reference/metaworld.md, Observation) and its declared bounds, fixed so that every real
+//! observation lies inside them (docs/reference/metaworld.md, Observation).
 
 use crate::api::{BoxSpace, Obs, OBS_DIM};
 use crate::task::{MOCAP_HIGH, MOCAP_LOW};
 
-/// `_HAND_SPACE` (docs/metaworld.md, Observation): bounds of obs 0-2 and 18-20.
+/// `_HAND_SPACE` (docs/reference/metaworld.md, Observation): bounds of obs 0-2 and 18-20.
 pub const HAND_SPACE_LOW: [f32; 3] = [-0.525, 0.348, -0.0525];
 pub const HAND_SPACE_HIGH: [f32; 3] = [0.525, 1.025, 0.7];
 

@@ -1,6 +1,6 @@
 //! Meta-World v3 reward primitives and the four task rewards, formula for formula
-//! (docs/metaworld.md, Rewards; docs/rewards.md). Everything here is pure `f64` arithmetic so that it can
-//! be unit-tested against reward vectors measured on Meta-World (docs/metaworld.md, Rewards).
+//! (docs/reference/metaworld.md, Rewards; docs/design/rewards.md). Everything here is pure `f64` arithmetic so that it can
+//! be unit-tested against reward vectors measured on Meta-World (docs/reference/metaworld.md, Rewards).
 
 use crate::config::Task;
 
@@ -92,7 +92,7 @@ pub struct MetaWorldReward {
     pub obj_to_target: f64,
 }
 
-/// Meta-World v3's reward of `task` (docs/metaworld.md, Tasks), with its info fields.
+/// Meta-World v3's reward of `task` (docs/reference/metaworld.md, Tasks), with its info fields.
 pub fn metaworld_reward(task: Task, k: &RewardConstants, x: &RewardInput) -> MetaWorldReward {
     match task {
         Task::DrawerOpen => drawer_open(k, x),
@@ -102,7 +102,7 @@ pub fn metaworld_reward(task: Task, k: &RewardConstants, x: &RewardInput) -> Met
     }
 }
 
-/// docs/metaworld.md, Rewards: r = 5 (R_cage + R_open).
+/// docs/reference/metaworld.md, Rewards: r = 5 (R_cage + R_open).
 fn drawer_open(k: &RewardConstants, x: &RewardInput) -> MetaWorldReward {
     let g = x.hand;
     let h = x.obj;
@@ -127,7 +127,7 @@ fn drawer_open(k: &RewardConstants, x: &RewardInput) -> MetaWorldReward {
     }
 }
 
-/// docs/metaworld.md, Rewards: r = 10 · (1 if d ≤ 0.065 else H(R_reach, R_place)).
+/// docs/reference/metaworld.md, Rewards: r = 10 · (1 if d ≤ 0.065 else H(R_reach, R_place)).
 fn drawer_close(k: &RewardConstants, x: &RewardInput) -> MetaWorldReward {
     let o = x.obj;
     let c = x.tcp;
@@ -154,7 +154,7 @@ fn drawer_close(k: &RewardConstants, x: &RewardInput) -> MetaWorldReward {
     }
 }
 
-/// docs/metaworld.md, Rewards: r = 10 · H(R_reach, R_place); the two windows differ only in the reach shape.
+/// docs/reference/metaworld.md, Rewards: r = 10 · H(R_reach, R_place); the two windows differ only in the reach shape.
 fn window(k: &RewardConstants, x: &RewardInput, reach_shape: Sigmoid, target_radius: f64) -> MetaWorldReward {
     let o = x.obj;
     let c = x.tcp;

@@ -1,6 +1,6 @@
 //! The rapier world of one episode: table, gripper on a compliant mocap coupling, and the drawer or
 //! window with its sliding part (the fingers are `crate::fingers`'). All Meta-World numbers come from
-//! docs/metaworld.md, which gives each one's Meta-World source; docs/physics.md explains the model
+//! docs/reference/metaworld.md, which gives each one's Meta-World source; docs/design/physics.md explains the model
 //! and every deviation from MuJoCo.
 
 use rapier3d::prelude::*;
@@ -11,7 +11,7 @@ use crate::geometry;
 
 /// Hand coupling: natural frequency ω (rad/s) of the hand following its mocap target. Chosen so that
 /// the hand lags 3.1 cm at full speed (measured, example `coupling`; MuJoCo: 3.2-4.1 cm) and hangs 4.5 mm below the target at rest
-/// (MuJoCo: 4-5 mm); docs/metaworld.md, Action.
+/// (MuJoCo: 4-5 mm); docs/reference/metaworld.md, Action.
 pub const HAND_OMEGA: f64 = 46.7;
 /// Hand coupling damping ratio ζ (MuJoCo fits: 0.75-1.2).
 pub const HAND_ZETA: f64 = 1.0;
@@ -24,13 +24,13 @@ pub const HAND_DAMPING: f64 = 2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS;
 /// Static sag of the hand below its target under gravity, g / ω² (m).
 pub const HAND_SAG: f64 = 9.81 / (HAND_OMEGA * HAND_OMEGA);
 
-/// Drawer slide range (docs/metaworld.md, Tasks) and window slide range (docs/metaworld.md, Tasks).
+/// Drawer slide range (docs/reference/metaworld.md, Tasks) and window slide range (docs/reference/metaworld.md, Tasks).
 pub const DRAWER_RANGE: [f64; 2] = [-0.16, 0.0];
 pub const WINDOW_RANGE: [f64; 2] = [0.0, 0.2];
 /// Compliant slide limits: beyond its range the slide is pushed back by a spring-damper
 /// (N/m, N·s/m), like MuJoCo's soft limits. MuJoCo's drawer limit lets the scripted drawer-open pull
 /// reach q_d = -0.2026 (≈ 800 N over 4.3 cm); drawer-open success needs q_d ≤ -0.16, i.e. the drawer
-/// at or past its limit (docs/metaworld.md, Quirks kept or not). The window is stopped by contacts 1 mm past its limits in
+/// at or past its limit (docs/reference/metaworld.md, Quirks kept or not). The window is stopped by contacts 1 mm past its limits in
 /// MuJoCo (measured 0.2035 / -0.0037), hence a stiffer spring.
 pub const DRAWER_LIMIT_SPRING: (f64, f64) = (30_000.0, 200.0);
 pub const WINDOW_LIMIT_SPRING: (f64, f64) = (300_000.0, 600.0);
@@ -40,7 +40,7 @@ pub const HARD_STOP_MARGIN: f64 = 0.06;
 const HARD_STOP_HZ: f64 = 1000.0;
 /// Contact softness (natural frequency Hz, damping ratio). rapier scales contact stiffness with the
 /// bodies' masses; its 30 Hz default lets the 5 kg hand push a finger through the 0.38 kg drawer's
-/// handle under the ≈1 kN pull (measured: the finger reached the bar's axis), 300 Hz holds it (docs/physics.md).
+/// handle under the ≈1 kN pull (measured: the finger reached the bar's axis), 300 Hz holds it (docs/design/physics.md).
 pub const CONTACT_SOFTNESS: (f64, f64) = (300.0, 1.0);
 
 const GROUP_STATIC: Group = Group::GROUP_1;
@@ -160,13 +160,13 @@ impl Scene {
             b.collision_groups(static_groups).friction(1.0).friction_combine_rule(CoefficientCombineRule::Max)
         };
 
-        // Table top and retaining walls (docs/metaworld.md, Scene).
+        // Table top and retaining walls (docs/reference/metaworld.md, Scene).
         let ground = bodies.insert(RigidBodyBuilder::fixed());
         for b in geometry::TABLE {
             colliders.insert_with_parent(static_mat(cuboid(b, [0.0; 3])), ground, &mut bodies);
         }
 
-        // Articulated object: static part on the ground body, moving part on its own body (docs/metaworld.md, Tasks).
+        // Articulated object: static part on the ground body, moving part on its own body (docs/reference/metaworld.md, Tasks).
         let (origin, statics, moving): ([f64; 3], &[geometry::Cuboid], Vec<ColliderBuilder>) = match articulation {
             Articulation::Drawer { p } => {
                 let mut parts: Vec<ColliderBuilder> = geometry::DRAWER_BOX.iter().map(|&b| cuboid(b, [0.0; 3])).collect();
@@ -223,7 +223,7 @@ impl Scene {
             .build();
         let object_joint = joints.insert(ground, object, limit, true);
 
-        // Gripper: one dynamic hand body carrying the base and the two fingers (docs/metaworld.md, Robot).
+        // Gripper: one dynamic hand body carrying the base and the two fingers (docs/reference/metaworld.md, Robot).
         let hand_body = bodies.insert(
             RigidBodyBuilder::dynamic()
                 .translation(v3(hand))

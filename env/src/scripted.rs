@@ -1,4 +1,4 @@
-//! Meta-World's scripted controllers for the four tasks (docs/metaworld.md, Scripted policies, `metaworld.policies`), reading
+//! Meta-World's scripted controllers for the four tasks (docs/reference/metaworld.md, Scripted policies, `metaworld.policies`), reading
 //! only the observation, plus a "reach" controller per task that stops at the handle pose.
 //! Each returns the raw action Δ = K (p − h) with a fixed gripper effort; the env clips it.
 
@@ -21,7 +21,7 @@ fn act(h: [f64; 3], p: [f64; 3], k: f64, grip: f64) -> [f32; 4] {
     [(k * (p[0] - h[0])) as f32, (k * (p[1] - h[1])) as f32, (k * (p[2] - h[2])) as f32, grip as f32]
 }
 
-/// Meta-World's scripted policy for `task` (docs/metaworld.md, Scripted policies), from an observation (obs 0-2 hand, 4-6 object).
+/// Meta-World's scripted policy for `task` (docs/reference/metaworld.md, Scripted policies), from an observation (obs 0-2 hand, 4-6 object).
 pub fn scripted_action(task: Task, obs: &[f32]) -> [f32; 4] {
     let h = v(obs, 0);
     let o = v(obs, 4);

@@ -1,17 +1,17 @@
 //! Per-task facts: reset sampling box, initial joint state, target, the observed object point and
-//! the success test (docs/metaworld.md, Tasks). Every Meta-World number of a task lives here.
+//! the success test (docs/reference/metaworld.md, Tasks). Every Meta-World number of a task lives here.
 
 use crate::config::Task;
 use crate::scene::Articulation;
 
-/// Mocap box = hand box of all four tasks (docs/metaworld.md, Action).
+/// Mocap box = hand box of all four tasks (docs/reference/metaworld.md, Action).
 pub const MOCAP_LOW: [f64; 3] = [-0.5, 0.40, 0.05];
 pub const MOCAP_HIGH: [f64; 3] = [0.5, 1.0, 0.5];
-/// Hand translation per unit action per env step, m (docs/metaworld.md, Simulation).
+/// Hand translation per unit action per env step, m (docs/reference/metaworld.md, Simulation).
 pub const ACTION_SCALE: f64 = 0.01;
 
 impl Task {
-    /// `hand_init_pos` (docs/metaworld.md, Tasks).
+    /// `hand_init_pos` (docs/reference/metaworld.md, Tasks).
     pub fn hand_init(self) -> [f64; 3] {
         if self.is_drawer() {
             [0.0, 0.6, 0.2]
@@ -20,7 +20,7 @@ impl Task {
         }
     }
 
-    /// The random reset box (`obj_low`, `obj_high`) of the task vector (docs/metaworld.md, Tasks).
+    /// The random reset box (`obj_low`, `obj_high`) of the task vector (docs/reference/metaworld.md, Tasks).
     pub fn task_vector_box(self) -> ([f64; 3], [f64; 3]) {
         match self {
             Task::DrawerOpen | Task::DrawerClose => ([-0.1, 0.9, 0.0], [0.1, 0.9, 0.0]),
@@ -38,7 +38,7 @@ impl Task {
         }
     }
 
-    /// Slide position at reset: q_d = 0 / −0.15, q_w = 0 / 0.2 (docs/metaworld.md, Tasks).
+    /// Slide position at reset: q_d = 0 / −0.15, q_w = 0 / 0.2 (docs/reference/metaworld.md, Tasks).
     pub fn initial_slide(self) -> f64 {
         match self {
             Task::DrawerOpen | Task::WindowOpen => 0.0,
@@ -47,7 +47,7 @@ impl Task {
         }
     }
 
-    /// The goal G for task vector v (docs/metaworld.md, Tasks).
+    /// The goal G for task vector v (docs/reference/metaworld.md, Tasks).
     pub fn target(self, v: [f64; 3]) -> [f64; 3] {
         match self {
             Task::DrawerOpen => [v[0], v[1] - 0.36, v[2] + 0.09],
@@ -57,7 +57,7 @@ impl Task {
         }
     }
 
-    /// The observed object point (obs 4-6) for task vector v and slide position q (docs/metaworld.md, Tasks).
+    /// The observed object point (obs 4-6) for task vector v and slide position q (docs/reference/metaworld.md, Tasks).
     pub fn object_point(self, v: [f64; 3], q: f64) -> [f64; 3] {
         match self {
             Task::DrawerOpen => [v[0], v[1] - 0.17 + q, v[2] + 0.09],
@@ -68,7 +68,7 @@ impl Task {
     }
 
     /// The object quaternion slot (obs 7-10): drawer-open reports the drawer's (1, 0, 0, 0), the
-    /// others (0, 0, 0, 0) (docs/metaworld.md, Observation, kept for layout compatibility).
+    /// others (0, 0, 0, 0) (docs/reference/metaworld.md, Observation, kept for layout compatibility).
     pub fn object_quat(self) -> [f64; 4] {
         if self == Task::DrawerOpen {
             [1.0, 0.0, 0.0, 0.0]
@@ -91,7 +91,7 @@ impl Task {
         self.object_point(v, self.initial_slide())
     }
 
-    /// Interval of slide positions in which the task counts as solved (docs/metaworld.md, Tasks, "success in joint
+    /// Interval of slide positions in which the task counts as solved (docs/reference/metaworld.md, Tasks, "success in joint
     /// terms"), with infinite ends where the test is one-sided.
     pub fn success_interval(self) -> [f64; 2] {
         match self {
@@ -113,7 +113,7 @@ impl Task {
     }
 
     /// Where the hand body must be relative to the object point to work the handle: the pose the
-    /// Meta-World scripted controller reaches before it starts to pull/push (docs/metaworld.md, Scripted policies).
+    /// Meta-World scripted controller reaches before it starts to pull/push (docs/reference/metaworld.md, Scripted policies).
     pub fn handle_pose_offset(self) -> [f64; 3] {
         match self {
             Task::DrawerOpen => [0.0, 0.0, -0.02],
@@ -128,7 +128,7 @@ impl Task {
     /// where the fingertips (4.5 cm below the hand) are 5.7 cm above the case top (z = 0.168). The handle
     /// pose puts the open fingers on both sides of the handle bar, which can only be entered from
     /// above, and its back finger 1.7 cm from the case front (a hand that overshoots by that in y
-    /// jams there); SAC does not learn it (docs/agents.md, "Learning"). Meta-World's scripted
+    /// jams there); SAC does not learn it (docs/reference/agents.md, "Learning"). Meta-World's scripted
     /// drawer-open policy also first goes above the handle (30 cm), then descends.
     pub fn reach_pose_offset(self) -> [f64; 3] {
         match self {
@@ -144,7 +144,7 @@ mod tests {
 
     #[test]
     fn derived_points_match_metaworlds_reset_observations() {
-        // Task 42 of MT1 seed 0 (reset observations read from Meta-World; docs/metaworld.md, Tasks).
+        // Task 42 of MT1 seed 0 (reset observations read from Meta-World; docs/reference/metaworld.md, Tasks).
         let px = -0.083316;
         let v = [px, 0.9, 0.0];
         let o = Task::DrawerOpen.object_point(v, 0.0);

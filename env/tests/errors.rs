@@ -51,7 +51,7 @@ fn step_before_reset_and_past_the_horizon() {
     let err = e.step(&[0.0; 4]).unwrap_err();
     assert!(matches!(err, EnvError::EpisodeOver { .. }), "{err:?}");
     assert!(err.to_string().contains("reset"));
-    // Unlike Meta-World (docs/metaworld.md, Quirks kept or not), the rejected step moved nothing.
+    // Unlike Meta-World (docs/reference/metaworld.md, Quirks kept or not), the rejected step moved nothing.
     let mocap = e.scene().unwrap().mocap;
     let _ = e.step(&[1.0; 4]);
     assert_eq!(e.scene().unwrap().mocap, mocap);

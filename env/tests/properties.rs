@@ -64,7 +64,7 @@ proptest! {
 
 #[test]
 fn stale_observation_quirk_is_fixed() {
-    // Meta-World's window-close reset observation reports the handle at q_w = 0 (docs/metaworld.md, Rewards).
+    // Meta-World's window-close reset observation reports the handle at q_w = 0 (docs/reference/metaworld.md, Rewards).
     let mut e = env(rapierworld_env::Task::WindowClose, None);
     let obs = e.reset(Some(0)).unwrap();
     let w = e.task_vector().unwrap();
@@ -76,7 +76,7 @@ fn stale_observation_quirk_is_fixed() {
 
 #[test]
 fn reset_observation_layout_matches_metaworld() {
-    // Meta-World MT1 seed 0 task 42 reset observations (docs/metaworld.md, Tasks) (hand within 5 mm: see docs/differences.md).
+    // Meta-World MT1 seed 0 task 42 reset observations (docs/reference/metaworld.md, Tasks) (hand within 5 mm: see docs/design/differences.md).
     let cases = [
         (
             rapierworld_env::Task::DrawerOpen,

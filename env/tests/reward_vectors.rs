@@ -1,4 +1,4 @@
-//! Meta-World's reward test vectors (measured on Meta-World; docs/metaworld.md, Rewards): same inputs, same outputs to 1e-6.
+//! Meta-World's reward test vectors (measured on Meta-World; docs/reference/metaworld.md, Rewards): same inputs, same outputs to 1e-6.
 
 use rapierworld_env::Task;
 use rapierworld_env::{metaworld_reward, RewardConstants, RewardInput};
@@ -155,7 +155,7 @@ fn window_close_vectors() {
 
 #[test]
 fn drawer_close_reward_is_zero_without_grip_effort() {
-    // docs/metaworld.md, Rewards: before success the reward is 0 whenever a4 <= 0.
+    // docs/reference/metaworld.md, Rewards: before success the reward is 0 whenever a4 <= 0.
     let k = RewardConstants {
         target: [0.0, 0.74, 0.09],
         init_tcp: [0.0043, 0.6015, 0.1502],

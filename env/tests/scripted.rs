@@ -1,5 +1,5 @@
 //! Meta-World's scripted controllers solve the rebuilt tasks as they solve MuJoCo's
-//! (docs/metaworld.md, Scripted policies: 20/20 success, first success at steps 78-89).
+//! (docs/reference/metaworld.md, Scripted policies: 20/20 success, first success at steps 78-89).
 
 mod common;
 use common::*;
@@ -30,7 +30,7 @@ fn scripted_controllers_solve_every_task() {
 
 #[test]
 fn scripted_returns_are_close_to_metaworld() {
-    // docs/metaworld.md, Scripted policies mean returns over 20 MT1 episodes: 4035, 4247, 1967, 3604; random-action baselines are
+    // docs/reference/metaworld.md, Scripted policies mean returns over 20 MT1 episodes: 4035, 4247, 1967, 3604; random-action baselines are
     // 226-722, so being within 20 % of MuJoCo's returns means the same behaviour, step by step.
     let reference = [4035.43, 4247.12, 1967.37, 3603.79];
     for (task, mw) in TASKS.into_iter().zip(reference) {

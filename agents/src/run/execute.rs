@@ -129,7 +129,7 @@ fn missing_hyper(id: HyperId) -> AgentError {
     AgentError::Config(format!("the run plan uses hyper-actor {id:?}, which the run does not have"))
 }
 
-/// The learner of a phase that starts from transferred weights (docs/hasac.md, "Transfer at phase
+/// The learner of a phase that starts from transferred weights (docs/design/hasac.md, "Transfer at phase
 /// boundaries"): `actor` with `actor_adam` (its optimiser state, where it has one), the critics of
 /// `source` if `keep_critics` else fresh ones, and what `t` says to carry from `source`.
 pub(crate) fn transferred_learner(

@@ -27,7 +27,7 @@ pub enum LearnerFrom {
     /// Fresh networks, a random warm-up (stable-baselines3's start).
     Fresh,
     /// The learner an earlier phase (by index in [`RunPlan::phases`]) ended with, carried as the
-    /// run's [`TransferConfig`] says (docs/hasac.md, "Transfer at phase boundaries").
+    /// run's [`TransferConfig`] says (docs/design/hasac.md, "Transfer at phase boundaries").
     Transfer {
         from: usize,
         /// The actor (and its optimiser state): the source learner's, or a hyper-actor's.
@@ -117,7 +117,7 @@ pub struct PhasePlan {
     pub role: Role,
     /// The policies evaluated at each evaluation point, the primary first.
     pub evals: Vec<PhaseEval>,
-    /// The policy whose evaluations are the run's curve in this phase (docs/compare.md).
+    /// The policy whose evaluations are the run's curve in this phase (docs/reference/compare.md).
     pub curve: EvalPolicy,
     /// Mid-phase checkpoints (every `checkpoint_every` steps), from which the phase resumes; without,
     /// an interrupted phase starts again.

@@ -8,7 +8,7 @@
 //!   `adam_steps` (one count), so that a resumed HASAC run carries the same Adam state into the
 //!   task stage.
 //!
-//! The replay buffer and the noise streams are not stored (docs/agents.md: what resuming restores).
+//! The replay buffer and the noise streams are not stored (docs/reference/agents.md: what resuming restores).
 
 use std::path::Path;
 

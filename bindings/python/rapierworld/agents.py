@@ -9,7 +9,7 @@
 Outputs of a run (in ``out``): metrics.csv (one row per evaluation: step, wall_s, episodes, train_return,
 eval_return, eval_success_rate, eval_first_success, agent, task, phase, policy), summary.json (the
 returned dict: curve and transfer metrics, final evaluation, phases), config.json and checkpoints. See
-docs/agents.md and docs/hasac.md.
+docs/reference/agents.md and docs/design/hasac.md.
 """
 
 from __future__ import annotations

@@ -85,9 +85,9 @@ class RapierWorldEnv(gym.Env):
 
     A Sawyer gripper above a table moves a drawer (``drawer-open``, ``drawer-close``) or a sliding window
     (``window-open``, ``window-close``), as Meta-World v3's tasks of the same names: the same observation layout,
-    reward formulas and success tests, on rapier physics (docs/physics.md, docs/differences.md). A module
+    reward formulas and success tests, on rapier physics (docs/design/physics.md, docs/design/differences.md). A module
     (``module="reach"`` or ``"pull-lever"``) is one stage of the task as its own environment with its own start,
-    reward and success test (docs/rewards.md).
+    reward and success test (docs/design/rewards.md).
 
     ## Action Space
 
@@ -119,7 +119,7 @@ class RapierWorldEnv(gym.Env):
     ``reward_mode="metaworld"``: Meta-World v3's reward of the task, in [0, 10] (drawer-open 5 (R_cage + R_open);
     drawer-close 10 at success else 10·H(R_reach, R_place); the windows 10·H(R_reach, R_place), H the Hamacher
     product); for a module, the module's dense reward (both in [0, 1]). ``"modular"``: the staged reach-then-pull
-    reward of the whole task, in [0, 10]. Every formula is in docs/rewards.md.
+    reward of the whole task, in [0, 10]. Every formula is in docs/design/rewards.md.
 
     ## Starting State
 
@@ -256,7 +256,7 @@ class RapierWorldMT1Env(RapierWorldEnv):
     ## Starting State
 
     At construction the env builds the same 50 task vectors as Meta-World for the same ``seed`` (MT19937,
-    docs/metaworld.md, MT1; bit-identical). Each ``reset`` draws one task uniformly with replacement from
+    docs/reference/metaworld.md, MT1; bit-identical). Each ``reset`` draws one task uniformly with replacement from
     ``np_random`` (PCG64 seeded with ``seed``), as Meta-World's RandomTaskSelectWrapper does, so ``seed=0`` gives
     Meta-World's task sequence 42, 31, 25, ... Unlike Meta-World, ``reset(seed=X)`` is honoured: it reseeds the task
     choice with X. ``reset(options={"task_index": k})`` loads task k instead of drawing one; ``info["task_index"]``

@@ -1,4 +1,4 @@
-"""The table of docs/fidelity.md, "Meta-World's scripted policies on RapierWorld": Meta-World's policy classes on
+"""The table of docs/studies/fidelity.md, "Meta-World's scripted policies on RapierWorld": Meta-World's policy classes on
 RapierWorld/MT1 and Meta-World/MT1, seed 0, task vectors 0-19 (python_tests/test_metaworld_policies.py asserts on it).
 
     python docs/data/fidelity/scripted_policies.py

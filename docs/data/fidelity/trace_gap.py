@@ -1,4 +1,4 @@
-"""The window-open trace of docs/fidelity.md ("Tracing the window-open gap"), steps 1, 3, 5 and 6: what both simulators do
+"""The window-open trace of docs/studies/fidelity.md ("Tracing the window-open gap"), steps 1, 3, 5 and 6: what both simulators do
 under the same actions. Prints every figure the doc quotes from it.
 
     python docs/data/fidelity/trace_gap.py [RESULTS]   # RESULTS: a fidelity study (default results/fidelity) for step 6

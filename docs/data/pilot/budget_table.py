@@ -1,4 +1,4 @@
-"""Tables of the SAC budget pilot (issue 18; docs/compare.md, "Budget pilot"), from the runs'
+"""Tables of the SAC budget pilot (issue 18; docs/reference/compare.md, "Budget pilot"), from the runs'
 docs/data/pilot/sac-budget/<label>/<task>-s<seed>/metrics.csv and progress.log.
 
     python docs/data/pilot/budget_table.py            # every label, every finished run

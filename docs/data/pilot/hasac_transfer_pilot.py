@@ -1,4 +1,4 @@
-"""Pilot 2 (docs/hasac.md, "Pilot"): HASAC's transfer options over the four-task sequence, pilot seed 100.
+"""Pilot 2 (docs/design/hasac.md, "Pilot"): HASAC's transfer options over the four-task sequence, pilot seed 100.
 
     .venv/bin/python docs/data/pilot/hasac_transfer_pilot.py OUT VARIANT [STEPS]   # STEPS per task, default 50 000
 """

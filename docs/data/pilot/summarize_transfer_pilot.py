@@ -1,4 +1,4 @@
-"""Summary of pilot 2 (docs/hasac.md, "Pilot"): per variant and task, each module's own success at the end of its
+"""Summary of pilot 2 (docs/design/hasac.md, "Pilot"): per variant and task, each module's own success at the end of its
 phase, the task stage's first and last evaluation (task actor) and its time-averaged return.
 
     .venv/bin/python docs/data/pilot/summarize_transfer_pilot.py docs/data/pilot/hasac-transfer

@@ -8,7 +8,7 @@ curriculum ablation once over window-open, window-close, drawer-open, drawer-clo
 agents on each task from scratch with the same per-task budget and seeds. Every run is evaluated on the same grid
 (every ``eval_every`` env steps and at step 0, K deterministic episodes from start seeds 1 000 000 + k) and logs the
 same metrics.csv schema. Each run's directory records versions, seeds, hyperparameters and the machine (run.json);
-finished runs are skipped, so an interrupted ``run`` resumes where it stopped. docs/compare.md has the protocol.
+finished runs are skipped, so an interrupted ``run`` resumes where it stopped. docs/reference/compare.md has the protocol.
 
 Modules: schema (agents, tasks, CSV schema, curve policies), presets (studies and their cost), jobs (one run and its
 resume), runner (planning, the one job loop, the local backend), distributed (the Ray backend), baseline (the

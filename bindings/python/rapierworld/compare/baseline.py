@@ -1,7 +1,7 @@
 """The stable-baselines3 SAC arms: the Rust SAC's hyperparameters, the same evaluation, the same metrics.csv schema
 (written by a callback), on RapierWorld ("sb3") or on MuJoCo Meta-World v3 ("sb3-mujoco", the fidelity arm).
 
-Two entry points (docs/compare.md, "Entry points"):
+Two entry points (docs/reference/compare.md, "Entry points"):
 
 - ``task``: ``RapierWorld/<task>-v0``, a fresh task vector per episode; evaluation episode k resets an env of the
   task with seed EVAL_SEED + k.
@@ -71,7 +71,7 @@ def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: i
     if simulator != "mujoco":
         raise ValueError(f"unknown simulator {simulator!r}: expected 'rapier' or 'mujoco'")
     require_metaworld()
-    # Meta-World's observations leave its own declared bounds, and its goal bounds are degenerate (docs/differences.md,
+    # Meta-World's observations leave its own declared bounds, and its goal bounds are degenerate (docs/design/differences.md,
     # the quirks RapierWorld fixes): Gymnasium's env checker says so once per env; not a fault of the run
     warnings.filterwarnings("ignore", message=r".*(not within the observation space|maximum and minimum values are "
                             r"equal)")
@@ -129,7 +129,7 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
 
     With ``checkpoint_every`` it saves the model (networks, optimisers, entropy coefficient, counters) every that
     many env steps as ``sb3_checkpoint-<step>.zip``, then ``sb3_state.json`` naming it. ``resume`` continues from the
-    state's checkpoint as the Rust SAC does (docs/agents.md): metrics.csv is cut back to its step, the replay buffer
+    state's checkpoint as the Rust SAC does (docs/reference/agents.md): metrics.csv is cut back to its step, the replay buffer
     (not stored) refills ``learning_starts`` transitions with the policy acting before updates start again, and the
     random stream restarts from seed + step."""
     from stable_baselines3 import SAC

@@ -17,7 +17,7 @@ from .schema import AGENTS, ENTRIES, PROTOCOLS
 def cmd_run(args) -> int:
     if args.backend == "ray":
         try:
-            # a local instance (no --address) binds every port to 127.0.0.1 (docs/distributed.md, Security)
+            # a local instance (no --address) binds every port to 127.0.0.1 (docs/reference/distributed.md, Security)
             require_ray(local=not args.address)
         except RuntimeError as e:
             print(f"error: {e}", file=sys.stderr)
@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", required=True)
     r.add_argument("--protocol", choices=PROTOCOLS, help="single or sequence (default: the preset's)")
     r.add_argument("--entry", choices=ENTRIES, help="how the sb3 arms meet a task: task or mt1 (default: the "
-                   "preset's; docs/compare.md)")
+                   "preset's; docs/reference/compare.md)")
     r.add_argument("--tasks", help="comma-separated tasks, in sequence order (default: the preset's)")
     r.add_argument("--agents", help=f"comma-separated agents among {', '.join(AGENTS)} (default: the preset's)")
     r.add_argument("--seeds", type=int, help="number of seeds (default: the preset's)")
@@ -92,14 +92,14 @@ def main(argv: list[str] | None = None) -> int:
                    "its module budgets on this grid")
     r.add_argument("--jobs", type=int, default=2, help="local backend: runs in parallel (processes)")
     r.add_argument("--backend", choices=("local", "ray"), default="local",
-                   help="local: a process pool on this machine; ray: one Ray task per run (docs/distributed.md)")
+                   help="local: a process pool on this machine; ray: one Ray task per run (docs/reference/distributed.md)")
     r.add_argument("--address", help="ray: join this cluster ('auto' or host:port); default: start a local Ray "
                    "instance on 127.0.0.1")
     r.add_argument("--threads", type=int, help="ray: threads (and Ray CPUs) per run (default 1)")
     rep = sub.add_parser("report", help="plots, report.md and report.json from a results directory")
     rep.add_argument("results")
     c = sub.add_parser("cost", help="a preset's core-hours per agent at this machine's measured rates, and its wall "
-                       "clock on N nodes of C cores (docs/distributed.md)")
+                       "clock on N nodes of C cores (docs/reference/distributed.md)")
     c.add_argument("--preset", choices=sorted(PRESETS), default="paper")
     c.add_argument("--nodes", default="1,2,4,8", help="comma-separated node counts")
     c.add_argument("--cores", type=int, default=16, help="cores per node (one run per core)")

@@ -1,4 +1,4 @@
-"""The Ray backend of the comparison (docs/distributed.md): every run of a study is one Ray task with ``num_cpus`` = its
+"""The Ray backend of the comparison (docs/reference/distributed.md): every run of a study is one Ray task with ``num_cpus`` = its
 threads, on whatever node Ray picks; no filesystem is shared.
 
 - A run trains in a scratch directory of its node. A thread beside it ships every file that changes (checkpoints,
@@ -207,7 +207,7 @@ class RayBackend:
                 ray.init(address=address, log_to_driver=True)
             else:
                 # a private single-machine instance: no dashboard, every port on loopback (require_ray(local=True)
-                # set Ray's own switch for that before Ray was imported; docs/distributed.md, Security)
+                # set Ray's own switch for that before Ray was imported; docs/reference/distributed.md, Security)
                 ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=True)
         except Exception as e:  # noqa: BLE001 - Ray's connection and authentication errors, said plainly
             where = f"join the Ray cluster at {address}" if address else "start a local Ray instance"

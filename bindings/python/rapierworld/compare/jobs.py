@@ -63,7 +63,7 @@ def complete_record(d: pathlib.Path, record: dict) -> None:
 
 def one_run(job: dict) -> dict:
     """A single training run (in a worker process); with ``job["resume"]`` it continues from the checkpoint in its
-    directory (the Ray backend's retries, docs/distributed.md)."""
+    directory (the Ray backend's retries, docs/reference/distributed.md)."""
     threads = job["threads"]
     resume = bool(job.get("resume"))
     os.environ["RAYON_NUM_THREADS"] = str(threads)

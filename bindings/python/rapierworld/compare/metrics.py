@@ -1,4 +1,4 @@
-"""Learning-curve metrics of one run on one task (Taylor & Stone 2009, the HASAC paper's list; docs/compare.md has
+"""Learning-curve metrics of one run on one task (Taylor & Stone 2009, the HASAC paper's list; docs/reference/compare.md has
 the formulas). Curves come from :mod:`.curves`; statistics over seeds from :mod:`.stats`."""
 
 from __future__ import annotations

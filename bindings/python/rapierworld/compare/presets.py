@@ -4,7 +4,7 @@ Every preset names its protocol ("single": every agent trains each task on its o
 curriculum ablation train once over the tasks in the paper's order, the others each task from scratch), its tasks,
 agents, seeds, the env-step budget per run and task, the evaluation grid, the SAC hyperparameters shared by every
 agent (stable-baselines3's defaults plus these overrides) and HASAC's curriculum overrides (module fractions: every
-module budget must be a multiple of eval_every). docs/compare.md lists them with their measured cost."""
+module budget must be a multiple of eval_every). docs/reference/compare.md lists them with their measured cost."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS, net_arch, sh
 
 ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier"]
 SMALL = dict(net_arch=[64, 64])
-# The fidelity preset's budgets, from its pilot (docs/fidelity.md, "Protocol"; raw data in
+# The fidelity preset's budgets, from its pilot (docs/studies/fidelity.md, "Protocol"; raw data in
 # docs/data/pilot/fidelity-budget, seed 100): stable-baselines3 SAC 2 x 64 on MuJoCo's MT1 first reaches 100 % success
 # on window-open at 95 000 env steps (learning rate 3e-4; 1e-3 is no faster: 90 % at 90 000), and drawer-close at
 # 5 000. Its rate (env steps/s of one run beside another, evaluations included) is the pilot's.
@@ -28,19 +28,19 @@ PRESETS: dict[str, dict] = {
     # the sequence protocol end to end on tiny budgets (tests)
     "sequence-smoke": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=2, steps=400,
                            eval_every=100, eval_episodes=1, sac=dict(SMALL, learning_starts=50, batch_size=32)),
-    # the README's main job: SAC learns drawer-close, side by side with stable-baselines3 (docs/compare.md)
+    # the README's main job: SAC learns drawer-close, side by side with stable-baselines3 (docs/reference/compare.md)
     "demo": dict(protocol="single", tasks=["drawer-close"], agents=["sb3", "sac"], seeds=2, steps=30_000,
                  eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
-    # the single-task study of docs/results.md (drawer-open, stable-baselines3's networks)
+    # the single-task study of docs/studies/results.md (drawer-open, stable-baselines3's networks)
     "quick": dict(protocol="single", tasks=["drawer-open"], agents=["sb3", "sac", "hasac"], seeds=3, steps=20_000,
                   eval_every=2500, eval_episodes=10, sac=dict(net_arch=[256, 256], learning_starts=1000)),
-    # the paper's protocol at a budget this machine runs in about 75 minutes with 2 jobs (docs/results.md); module
-    # fractions from the pilot of docs/hasac.md: reach is the slowest module, so it gets the most
+    # the paper's protocol at a budget this machine runs in about 75 minutes with 2 jobs (docs/studies/results.md); module
+    # fractions from the pilot of docs/design/hasac.md: reach is the slowest module, so it gets the most
     "sequence-quick": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=3, steps=60_000,
                            eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000),
                            hasac=dict(reach_fraction=0.375, pull_fraction=0.25)),
-    # fidelity (docs/fidelity.md): stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World v3, both through
-    # their MT1 entry points; budgets per task from the pilot of docs/fidelity.md, sized to about an hour with 2 jobs
+    # fidelity (docs/studies/fidelity.md): stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World v3, both through
+    # their MT1 entry points; budgets per task from the pilot of docs/studies/fidelity.md, sized to about an hour with 2 jobs
     "fidelity": dict(protocol="single", entry="mt1", tasks=["drawer-close", "window-open"], agents=["sb3", "sb3-mujoco"],
                      seeds=3, steps=max(FIDELITY_TASK_STEPS.values()), task_steps=FIDELITY_TASK_STEPS,
                      eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
@@ -48,7 +48,7 @@ PRESETS: dict[str, dict] = {
     "fidelity-smoke": dict(protocol="single", entry="mt1", tasks=["drawer-close"], agents=["sb3", "sb3-mujoco"],
                            seeds=1, steps=600, eval_every=300, eval_episodes=2,
                            sac=dict(SMALL, learning_starts=100, batch_size=64)),
-    # the paper-scale study: the paper's networks, 5 seeds (docs/distributed.md for a cluster)
+    # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
     "paper": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=5, steps=500_000,
                   eval_every=10_000, eval_episodes=10, sac=dict(net_arch=[256, 256, 256], learning_starts=10_000),
                   hasac=dict(reach_fraction=0.2, pull_fraction=0.2)),
@@ -56,8 +56,8 @@ PRESETS: dict[str, dict] = {
 
 # Training env steps/s of one run with one thread on this project's 2-core machine while another job runs beside it
 # (evaluations included), per engine and network shape (net_arch), for the cost estimate printed before a
-# study starts. 2 x 64: the sequence-quick study of 2026-12-14 (docs/results.md: per-run env steps/s);
-# 2 x 256: the quick study (docs/results.md); 3 x 256: make bench-train's ratios applied to the 2 x 256 rates.
+# study starts. 2 x 64: the sequence-quick study of 2026-12-14 (docs/studies/results.md: per-run env steps/s);
+# 2 x 256: the quick study (docs/studies/results.md); 3 x 256: make bench-train's ratios applied to the 2 x 256 rates.
 # the sb3 arm on MuJoCo Meta-World (sb3-mujoco): MuJoCo's step is slower than rapier's, the learner the same
 RATES = {
     ("sac", (64, 64)): 1180.0, ("hasac", (64, 64)): 816.0, ("sb3", (64, 64)): 160.0,

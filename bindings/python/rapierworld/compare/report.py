@@ -1,5 +1,5 @@
 """report.md, report.json and the plots of a study: the numbers computed by :mod:`.results`, the prose and layout in
-the template report.md.j2 (docs/compare.md has the definitions)."""
+the template report.md.j2 (docs/reference/compare.md has the definitions)."""
 
 from __future__ import annotations
 

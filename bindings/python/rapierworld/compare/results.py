@@ -1,5 +1,5 @@
 """What a study's report says, computed from its runs into typed results (report.py renders them through the
-template report.md.j2; docs/compare.md has the definitions). Every number here comes from the runs' metrics.csv and
+template report.md.j2; docs/reference/compare.md has the definitions). Every number here comes from the runs' metrics.csv and
 evaluations.json, with the curve metrics of the Rust agents crate (metrics.py)."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from .curves import AXES, Run, by_task_agent, curve, load, module_end, stage_sta
 from .schema import AGENT_KINDS, PRIMARY_TASK
 
 BASELINE = "sac"  # transfer metrics and differences are against Rust SAC trained from scratch
-# The fidelity comparison: the same stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World (docs/fidelity.md)
+# The fidelity comparison: the same stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World (docs/studies/fidelity.md)
 FIDELITY_ARMS = ("sb3", "sb3-mujoco")
 # The numbers the fidelity section compares, with the name each row has.
 FIDELITY_ROWS = dict(final_success="final success", final_return="final return",

@@ -1,5 +1,5 @@
 """Planning and running a study: one job per run (a from-scratch run of one task, or one sequence run), each in its
-own directory with run.json, executed by a backend (a local process pool, or Ray: docs/distributed.md) through one job
+own directory with run.json, executed by a backend (a local process pool, or Ray: docs/reference/distributed.md) through one job
 loop with one progress display. Complete runs are skipped and incomplete ones resume from their checkpoints, so a
 stopped study goes on where it stopped."""
 
@@ -139,7 +139,7 @@ class StudyProgress:
 def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, backend: str = "local",
             address: str | None = None, threads: int | None = None) -> int:
     """Runs every incomplete job of the study, resuming those whose directory holds a checkpoint; prints progress.
-    Returns the number of failed runs. ``backend`` "ray" runs them as Ray tasks (docs/distributed.md); "local" in a
+    Returns the number of failed runs. ``backend`` "ray" runs them as Ray tasks (docs/reference/distributed.md); "local" in a
     process pool of ``jobs_in_parallel`` workers."""
     jobs = plan(dict(cfg, backend=backend), out)
     todo = [j for j in jobs if not j["done"]]

@@ -1,5 +1,5 @@
 """The facts every part of the comparison shares: agents, tasks, the metrics.csv schema, evaluation seeds, and which
-policy is each agent's curve in each stage (docs/compare.md)."""
+policy is each agent's curve in each stage (docs/reference/compare.md)."""
 
 from __future__ import annotations
 

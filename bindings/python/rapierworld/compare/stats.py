@@ -4,7 +4,7 @@ exact permutation test (``scipy.stats.permutation_test``).
 
 With n seeds a percentile bootstrap interval is built from resamples of n values, so it can only take a handful of
 distinct values and under-covers for small n: with n = 3 it spans at most the range of the three values. The report
-states n next to every interval and says what it is worth (docs/compare.md)."""
+states n next to every interval and says what it is worth (docs/reference/compare.md)."""
 
 from __future__ import annotations
 
