@@ -27,6 +27,8 @@
 //! [`curriculum`] writes this down as the run's list of phases (`crate::run`); resume works at phase
 //! granularity: completed phases are reloaded, the interrupted one restarts.
 
+use std::path::PathBuf;
+
 use rapierworld_env::{Module, Task};
 
 use crate::checkpoint::Role;
@@ -47,120 +49,43 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
     let hc = checked_config(spec)?;
     let tasks: Vec<Task> = hc.tasks.iter().map(|t| t.parse()).collect::<Result<_, _>>()?;
     let last = *tasks.last().expect("validated: at least one task");
-    let (seeds, dir, hyper) = (Seeds::of(spec.seed), spec.out.join(files::HASAC_DIR), hc.hyper_actors);
+    let b = Phases { seeds: Seeds::of(spec.seed), dir: spec.out.join(files::HASAC_DIR), hyper: hc.hyper_actors };
     let (reach_steps, pull_steps, task_steps) = split_budget(spec.steps, &hc);
-    let on = |policy, of, on| PhaseEval { policy, of, on };
-    let rho_t = HyperId::Task;
-    let mut hypers = if hyper { vec![(rho_t, seeds.hyper_task())] } else { vec![] };
+    let mut hypers = if b.hyper { vec![(HyperId::Task, b.seeds.hyper_task())] } else { vec![] };
     let mut phases: Vec<PhasePlan> = vec![];
-    // the phase that last trained each module kind, on an earlier task
-    let mut last_of_module: [Option<usize>; 2] = [None, None];
+    let mut last_of_module: [Option<usize>; 2] = [None, None]; // the phase that last trained each module kind
 
     for (ti, &task) in tasks.iter().enumerate() {
-        let tdir = dir.join(task.name());
-        let rho_m = HyperId::Module(ti);
-        if hyper {
-            hypers.push((rho_m, seeds.hyper_module(ti)));
+        if b.hyper {
+            hypers.push((HyperId::Module(ti), b.seeds.hyper_module(ti))); // ρ^{M_i}
         }
         let (mut offset, mut prev_in_task) = (0, None);
-
-        // ---- the modules: each starts from the most related earlier module, ρ^{M_i} trains alongside ----
         for (mi, (module, steps)) in MODULES.into_iter().zip([reach_steps, pull_steps]).enumerate() {
+            // the most related earlier module: the same module of the previous task, else this task's previous one
             let source = last_of_module[mi].or(prev_in_task);
-            let mut saves = vec![Save::Agent(tdir.join(format!("{}.safetensors", module.name())))];
-            let mut evals = vec![
-                on(EvalPolicy::ModuleActorOnTask, Subject::Learner, EvalEnv::Task),
-                on(EvalPolicy::ModuleActor, Subject::Learner, EvalEnv::Phase),
-            ];
-            if hyper {
-                let after = format!("hyper_actor_module.after-{}.safetensors", module.name());
-                saves.push(Save::Hyper { id: rho_m, role: Role::HyperActorModule, path: tdir.join(after), actor_only: false });
-                if mi + 1 == MODULES.len() {
-                    // "the final action design for task i"
-                    let path = tdir.join("hyper_actor_module.safetensors");
-                    saves.push(Save::Hyper { id: rho_m, role: Role::HyperActorModule, path, actor_only: true });
-                }
-                evals.insert(0, on(EvalPolicy::HyperActorModule, Subject::Hyper(rho_m), EvalEnv::Task));
-                evals.push(on(EvalPolicy::HyperActorTask, Subject::Hyper(rho_t), EvalEnv::Task));
-            }
-            let phase = Phase::Module(module);
-            phases.push(PhasePlan {
-                task,
-                phase,
-                steps,
-                step_offset: offset,
-                seed: seeds.module_phase(ti, mi),
-                learner: source.map_or(LearnerFrom::Fresh, |from| LearnerFrom::Transfer {
-                    from,
-                    actor: ActorFrom::Source,
-                    keep_critics: true,
-                }),
-                hyper: hyper.then_some(rho_m),
-                role: Role::ModuleAgent,
-                evals,
-                curve: curve_policy(phase, hyper),
-                checkpoint: None,
-                saves,
-                outputs: vec![],
-            });
+            phases.push(b.module(ti, task, module, steps, offset, source));
             (last_of_module[mi], prev_in_task) = (Some(phases.len() - 1), Some(phases.len() - 1));
             offset += steps;
         }
-
-        // ---- the full task: actor from ρ^{M_i} (without hyper-actors: the last module's actor), fresh
-        // critics, ρ^T trains alongside ----
-        let last_module = prev_in_task.expect("two module phases");
-        let mut saves = vec![
-            Save::Agent(tdir.join("task_agent.safetensors")),
-            Save::Actor { role: Role::TaskActor, path: tdir.join("task_actor.safetensors") },
-        ];
-        let mut evals = vec![on(EvalPolicy::TaskActor, Subject::Learner, EvalEnv::Task)];
-        let mut outputs = vec![];
-        if hyper {
-            let path = dir.join(format!("hyper_actor_task.after-{}.safetensors", task.name()));
-            saves.push(Save::Hyper { id: rho_t, role: Role::HyperActorTask, path, actor_only: false });
-            evals.push(on(EvalPolicy::HyperActorTask, Subject::Hyper(rho_t), EvalEnv::Task));
-            evals.push(on(EvalPolicy::HyperActorModule, Subject::Hyper(rho_m), EvalEnv::Task));
-            outputs.push(Output { name: output_key(Role::HyperActorModule, task), of: Subject::Hyper(rho_m) });
-        }
-        outputs.push(Output { name: output_key(Role::TaskActor, task), of: Subject::Learner });
-        phases.push(PhasePlan {
-            task,
-            phase: Phase::Task,
-            steps: task_steps,
-            step_offset: offset,
-            seed: seeds.task_phase(ti),
-            learner: LearnerFrom::Transfer {
-                from: last_module,
-                actor: if hyper { ActorFrom::Hyper(rho_m) } else { ActorFrom::Source },
-                keep_critics: false,
-            },
-            hyper: hyper.then_some(rho_t),
-            role: Role::TaskAgent,
-            evals,
-            curve: curve_policy(Phase::Task, hyper),
-            checkpoint: None,
-            saves,
-            outputs,
-        });
+        phases.push(b.task_stage(ti, task, task_steps, offset, prev_in_task.expect("two module phases")));
     }
 
-    // ---- the multi-task policy ρ^T, evaluated on every task of the sequence ----
-    let finals = if hyper {
-        let path = dir.join("hyper_actor_task.safetensors");
-        vec![FinalOutput { id: rho_t, role: Role::HyperActorTask, path, task: last, on: tasks.clone() }]
+    // the multi-task policy ρ^T, saved and evaluated on every task of the sequence
+    let finals = if b.hyper {
+        let path = b.dir.join("hyper_actor_task.safetensors");
+        vec![FinalOutput { id: HyperId::Task, role: Role::HyperActorTask, path, task: last, on: tasks.clone() }]
     } else {
         vec![]
     };
     Ok(RunPlan {
         agent: Algorithm::Hasac,
-        label: if hyper { "hasac" } else { "curriculum" }.into(),
+        label: if b.hyper { "hasac" } else { "curriculum" }.into(),
         sac: hc.sac.clone(),
         transfer: hc.transfer.clone(),
         elite: Some(hc.elite.clone()),
         hypers,
         phases,
-        progress_file: Some(dir.join("progress.json")),
+        progress_file: Some(b.dir.join("progress.json")),
         finals,
         // HASAC's final evaluation: the last task's task actor
         final_eval: FinalEval::Output(output_key(Role::TaskActor, last)),
@@ -169,6 +94,101 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
         config_key: "hasac",
         config: serde_json::to_value(&hc).map_err(|e| AgentError::Config(e.to_string()))?,
     })
+}
+
+/// What every phase of a curriculum shares: the run's seeds, its directory, whether it has hyper-actors.
+struct Phases {
+    seeds: Seeds,
+    dir: PathBuf,
+    hyper: bool,
+}
+
+fn on(policy: EvalPolicy, of: Subject, on: EvalEnv) -> PhaseEval {
+    PhaseEval { policy, of, on }
+}
+
+impl Phases {
+    /// Module `module` of the `ti`-th task: SAC on the module env from `source`'s learner (its actor and
+    /// critics; fresh for the very first), ρ^{M_i} trained alongside.
+    fn module(&self, ti: usize, task: Task, module: Module, steps: u64, offset: u64, source: Option<usize>) -> PhasePlan {
+        let mi = MODULES.iter().position(|m| *m == module).expect("one of MODULES");
+        let (tdir, rho_m) = (self.dir.join(task.name()), HyperId::Module(ti));
+        let mut saves = vec![Save::Agent(tdir.join(format!("{}.safetensors", module.name())))];
+        let mut evals = vec![
+            on(EvalPolicy::ModuleActorOnTask, Subject::Learner, EvalEnv::Task),
+            on(EvalPolicy::ModuleActor, Subject::Learner, EvalEnv::Phase),
+        ];
+        if self.hyper {
+            let after = tdir.join(format!("hyper_actor_module.after-{}.safetensors", module.name()));
+            saves.push(Save::Hyper { id: rho_m, role: Role::HyperActorModule, path: after, actor_only: false });
+            if mi + 1 == MODULES.len() {
+                // "the final action design for task i"
+                let path = tdir.join("hyper_actor_module.safetensors");
+                saves.push(Save::Hyper { id: rho_m, role: Role::HyperActorModule, path, actor_only: true });
+            }
+            evals.insert(0, on(EvalPolicy::HyperActorModule, Subject::Hyper(rho_m), EvalEnv::Task));
+            evals.push(on(EvalPolicy::HyperActorTask, Subject::Hyper(HyperId::Task), EvalEnv::Task));
+        }
+        let phase = Phase::Module(module);
+        PhasePlan {
+            task,
+            phase,
+            steps,
+            step_offset: offset,
+            seed: self.seeds.module_phase(ti, mi),
+            learner: source.map_or(LearnerFrom::Fresh, |from| LearnerFrom::Transfer {
+                from,
+                actor: ActorFrom::Source,
+                keep_critics: true,
+            }),
+            hyper: self.hyper.then_some(rho_m),
+            role: Role::ModuleAgent,
+            evals,
+            curve: curve_policy(phase, self.hyper),
+            checkpoint: None,
+            saves,
+            outputs: vec![],
+        }
+    }
+
+    /// The `ti`-th task's task stage: its actor from ρ^{M_i} (without hyper-actors: the last module's actor, phase
+    /// `last_module`), fresh critics, ρ^T trained alongside; its outputs evaluated at its end.
+    fn task_stage(&self, ti: usize, task: Task, steps: u64, offset: u64, last_module: usize) -> PhasePlan {
+        let (tdir, rho_m, rho_t) = (self.dir.join(task.name()), HyperId::Module(ti), HyperId::Task);
+        let mut saves = vec![
+            Save::Agent(tdir.join("task_agent.safetensors")),
+            Save::Actor { role: Role::TaskActor, path: tdir.join("task_actor.safetensors") },
+        ];
+        let mut evals = vec![on(EvalPolicy::TaskActor, Subject::Learner, EvalEnv::Task)];
+        let mut outputs = vec![];
+        if self.hyper {
+            let path = self.dir.join(format!("hyper_actor_task.after-{}.safetensors", task.name()));
+            saves.push(Save::Hyper { id: rho_t, role: Role::HyperActorTask, path, actor_only: false });
+            evals.push(on(EvalPolicy::HyperActorTask, Subject::Hyper(rho_t), EvalEnv::Task));
+            evals.push(on(EvalPolicy::HyperActorModule, Subject::Hyper(rho_m), EvalEnv::Task));
+            outputs.push(Output { name: output_key(Role::HyperActorModule, task), of: Subject::Hyper(rho_m) });
+        }
+        outputs.push(Output { name: output_key(Role::TaskActor, task), of: Subject::Learner });
+        PhasePlan {
+            task,
+            phase: Phase::Task,
+            steps,
+            step_offset: offset,
+            seed: self.seeds.task_phase(ti),
+            learner: LearnerFrom::Transfer {
+                from: last_module,
+                actor: if self.hyper { ActorFrom::Hyper(rho_m) } else { ActorFrom::Source },
+                keep_critics: false,
+            },
+            hyper: self.hyper.then_some(rho_t),
+            role: Role::TaskAgent,
+            evals,
+            curve: curve_policy(Phase::Task, self.hyper),
+            checkpoint: None,
+            saves,
+            outputs,
+        }
+    }
 }
 
 /// HASAC's config for `spec`, checked: the spec's SAC config, its task (or the sequence for "all"),
