@@ -1,4 +1,5 @@
-//! The module layers of the agents crate, as lib.rs's table lists them: no import cycle between
+//! The module layers of the agents crate, as lib.rs's table lists them (and, for the env crate and the
+//! bindings, no import cycle either): no import cycle between
 //! modules, and no module uses one in a layer above it. A module is a file or folder under `src/` (`sac/loss.rs`
 //! belongs to `sac`); a use is any `crate::<module>` path in code (comments are skipped).
 
@@ -148,6 +149,19 @@ fn agents_modules_have_no_import_cycle_and_respect_the_layers() {
         for d in deps {
             let ld = layer(d).unwrap_or_else(|| panic!("'{m}' uses '{d}', which is in no layer"));
             assert!(ld <= lm, "'{m}' (layer {lm}) uses '{d}' (layer {ld}), a layer above it");
+        }
+    }
+}
+
+#[test]
+fn the_env_crate_and_the_bindings_have_no_import_cycle_either() {
+    // the other two crates have no layer table, but the same rule: no module uses one that uses it back
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("the workspace");
+    for krate in ["env", "bindings"] {
+        let g = graph(&root.join(krate).join("src"));
+        assert!(g.len() >= 5, "{krate}: found only {:?}", g.keys());
+        if let Some(cycle) = find_cycle(&g) {
+            panic!("import cycle between {krate} modules: {}", cycle.join(" -> "));
         }
     }
 }
