@@ -44,10 +44,6 @@ pub trait Agent: Policy {
     fn explore(&mut self, obs: &[f32]) -> [f32; ACT_DIM];
     /// Stores a transition; runs the gradient steps that are due. `Err` names a non-finite quantity.
     fn observe(&mut self, t: &Transition<'_>) -> Result<Option<UpdateStats>, String>;
-    /// Env steps observed so far.
-    fn num_timesteps(&self) -> u64;
-    /// Gradient steps taken so far.
-    fn updates(&self) -> u64;
     /// Writes a checkpoint (atomically) with `header`'s bookkeeping.
     fn save(&self, path: &Path, header: &Header) -> Result<(), AgentError>;
     /// The agent's current entropy coefficient α.

@@ -165,8 +165,6 @@ pub struct Learner {
     al: Layout,
     cl: Layout,
     work: Work,
-    /// Whether every thread of the pool has sized its GEMM buffers (see `ready_threads`).
-    threads_ready: bool,
 }
 
 impl Learner {
@@ -205,28 +203,7 @@ impl Learner {
             al,
             cl,
             work: Work::default(),
-            threads_ready: false,
         }
-    }
-
-    /// Before the first parallel step: every thread of rayon's pool runs one serial gradient step
-    /// on a throw-away copy of the learner, so that each thread's GEMM packing buffers (kept per
-    /// thread) reach the size of every pass. Which thread runs which half of a
-    /// `join` varies from step to step (an idle thread may steal nothing for many steps), so without
-    /// this a thread could meet its first large GEMM, and allocate, at any later step. The serial
-    /// passes are at least as large as the split ones. The copies' results are dropped.
-    fn ready_threads(&mut self, b: &Batch) {
-        self.threads_ready = true;
-        let mut copy = self.clone();
-        copy.cfg.parallel_critics = false;
-        copy.threads_ready = true;
-        copy.critic_warmup_left = 0; // the full step sizes every buffer
-        let copy = &copy;
-        rayon::broadcast(|_| {
-            let mut c = copy.clone();
-            // only the buffers matter: a non-finite loss on the copy is the real step's to report
-            let _ = c.gradient_step(b, None);
-        });
     }
 
     pub fn alpha(&self) -> f64 {
@@ -239,9 +216,6 @@ impl Learner {
     pub fn gradient_step(&mut self, b: &Batch, hyper: Option<&mut HyperActor>) -> Result<UpdateStats, String> {
         let n = b.rows;
         let par = self.cfg.parallel_critics;
-        if par && !self.threads_ready {
-            self.ready_threads(b);
-        }
         let critics_only = self.critic_warmup_left > 0;
         let (al, cl) = (&self.al, &self.cl);
         let w = &mut self.work;
@@ -412,12 +386,6 @@ impl Agent for Sac {
     }
     fn observe(&mut self, t: &Transition<'_>) -> Result<Option<UpdateStats>, String> {
         Sac::observe(self, t)
-    }
-    fn num_timesteps(&self) -> u64 {
-        self.num_timesteps
-    }
-    fn updates(&self) -> u64 {
-        self.learner.updates
     }
     fn save(&self, path: &Path, header: &Header) -> Result<(), AgentError> {
         save_sac(self, path, header)

@@ -83,6 +83,13 @@ def task_steps(cfg: dict, task: str | None) -> int:
     return (cfg.get("task_steps") or {}).get(task, cfg["steps"])
 
 
+def budget_text(cfg: dict) -> str:
+    """A study's budget in words (the cost line before a run, the report's setup line)."""
+    if not cfg.get("task_steps"):
+        return f"{cfg.get('steps')} env steps per run and task"
+    return "env steps per run: " + ", ".join(f"{t} {task_steps(cfg, t)}" for t in cfg["tasks"])
+
+
 def validate(cfg: dict) -> list[str]:
     """What is wrong with a study's setup (empty when nothing): unknown names, and agents on an entry point they do
     not support (the MuJoCo arm needs mt1; the Rust agents train on RapierWorld's task entry)."""

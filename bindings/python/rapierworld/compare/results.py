@@ -13,6 +13,7 @@ import numpy as np
 
 from . import metrics, stats
 from .curves import AXES, Run, by_task_agent, curve, load, module_end, stage_start
+from .presets import budget_text
 from .schema import AGENT_KINDS, PRIMARY_TASK
 
 BASELINE = "sac"  # transfer metrics and differences are against Rust SAC trained from scratch
@@ -287,10 +288,7 @@ class StudyResult:
 
     @property
     def budget(self) -> str:
-        per_task = self.study.get("task_steps") or {}
-        if per_task:
-            return "env steps per run: " + ", ".join(f"{t} {n}" for t, n in per_task.items())
-        return f"{self.study.get('steps')} env steps per run and task"
+        return budget_text(self.study)
 
     @property
     def speed_caution_steps(self) -> int | None:

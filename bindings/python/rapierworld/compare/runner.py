@@ -13,7 +13,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 
 from .curves import is_complete
 from .jobs import check, one_run, progress_fraction, resume_step
-from .presets import estimate_hours, rate, task_steps
+from .presets import budget_text, estimate_hours, rate, task_steps
 from .schema import AGENT_KINDS, SEQUENCE_DIR
 
 
@@ -53,13 +53,6 @@ def check_setup(cfg: dict, out: pathlib.Path) -> list[str]:
         if why:
             problems.setdefault(why, []).append(f"{j['task'] or 'sequence'}/{j['agent']}/seed{j['seed']}")
     return [f"{why} (runs {', '.join(runs[:3])}{', ...' if len(runs) > 3 else ''})" for why, runs in problems.items()]
-
-
-def budget_text(cfg: dict) -> str:
-    per_task = cfg.get("task_steps") or {}
-    if not per_task:
-        return f"{cfg['steps']} env steps per run and task"
-    return "env steps per run: " + ", ".join(f"{t} {task_steps(cfg, t)}" for t in cfg["tasks"])
 
 
 # Seconds between the progress lines printed while runs are in flight.
