@@ -116,6 +116,10 @@ pub struct PhaseReport {
     /// Gradient steps of the critics alone (critic warm-up).
     #[serde(default)]
     pub critic_only_updates: u64,
+    /// The learner's entropy coefficient α at each evaluation point (step, α): how SAC's exploration
+    /// evolved alongside its success (docs/reference/compare.md, "Budget pilot").
+    #[serde(default)]
+    pub ent_coef: Vec<(u64, f64)>,
 }
 
 /// Episodes whose mean return is metrics.csv's `train_return`.
@@ -140,6 +144,7 @@ pub fn run_phase(
         recent: Vec::with_capacity(RECENT_EPISODES),
         episodes: cfg.episodes_before,
         evals: vec![],
+        ent_coef: vec![],
     };
     let mut display = ProgressDisplay::new(cfg);
     if cfg.eval_at_start {
@@ -191,6 +196,7 @@ pub fn run_phase(
         wall_s,
         train_steps_per_s: cfg.steps as f64 / (wall_s - book.eval_time).max(1e-9),
         evals: book.evals,
+        ent_coef: book.ent_coef,
         random_steps: agent.random_steps(),
         critic_only_updates: agent.critic_only_updates(),
     })
@@ -210,6 +216,8 @@ struct Bookkeeping<'a> {
     episodes: u64,
     /// The primary policy's evaluations.
     evals: Vec<(u64, EvalResult)>,
+    /// α at each evaluation point.
+    ent_coef: Vec<(u64, f64)>,
 }
 
 impl Bookkeeping<'_> {
@@ -247,6 +255,7 @@ impl Bookkeeping<'_> {
         }
         let primary = results.into_iter().next().ok_or_else(|| AgentError::Config("an evaluation evaluated no policy".into()))?;
         self.evals.push((step, primary.1));
+        self.ent_coef.push((step, agent.ent_coef()));
         Ok(())
     }
 }

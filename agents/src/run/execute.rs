@@ -447,6 +447,7 @@ fn finished_report(p: &PhasePlan, rows: &[Row]) -> PhaseReport {
         evals,
         random_steps: 0,
         critic_only_updates: 0,
+        ent_coef: vec![],
     }
 }
 

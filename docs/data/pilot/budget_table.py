@@ -6,8 +6,8 @@ docs/data/pilot/sac-budget/<label>/<task>-s<seed>/metrics.csv and progress.log.
 
 Per run: success at 300 000, 400 000 and 500 000 env steps (the final success), the first step with success ≥ 0.9,
 how many of the last 6 evaluations (400 000-500 000) are ≥ 0.9, the largest drop between consecutive evaluations
-after the first ≥ 0.9, and the entropy coefficient α at 250 000 and 500 000 (from progress.log, where the run
-logged one)."""
+after the first ≥ 0.9, and the entropy coefficient α at 250 000 and 500 000 (summary.json's per-evaluation α, or
+progress.log for older runs)."""
 
 from __future__ import annotations
 
@@ -26,7 +26,13 @@ def curve(run: pathlib.Path) -> list[tuple[int, float]]:
 
 
 def alphas(run: pathlib.Path) -> list[tuple[int, float]]:
-    """(step, α) of the progress lines, where the run kept them."""
+    """(step, α): at each evaluation from summary.json where the run recorded it (runs since 2026-12-15, 12:45 UTC),
+    else from the progress lines, where the run kept them."""
+    import json
+
+    phases = json.loads((run / "summary.json").read_text()).get("phases", [])
+    if phases and phases[0].get("ent_coef"):
+        return [(int(s), float(a)) for s, a in phases[0]["ent_coef"]]
     log = run / "progress.log"
     if not log.exists():
         return []
