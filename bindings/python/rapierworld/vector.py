@@ -136,6 +136,10 @@ class RapierWorldVectorEnv(VectorEnv):
         self._venv = None
 
 
+#: "_<key>" for each info key, built once: the info dict is built on every step.
+_MASK_NAMES: dict[str, str] = {}
+
+
 def _vector_infos(values: dict, reset: np.ndarray) -> dict:
     """Gymnasium's vector info dict: each key's array over the sub-envs, and a boolean ``_key`` array saying which
     sub-envs have it; the sub-envs being reset this step (next-step autoreset) have none, so the dict is empty when
@@ -145,8 +149,10 @@ def _vector_infos(values: dict, reset: np.ndarray) -> dict:
         return {}
     infos: dict = {}
     for key, v in values.items():
-        if key == "active_module":
-            v = np.array([m if p else None for m, p in zip(v, present)], dtype=object)
         infos[key] = v
-        infos["_" + key] = present
+        infos[_MASK_NAMES.get(key) or _MASK_NAMES.setdefault(key, "_" + key)] = present
+    modules = np.array(values["active_module"], dtype=object)
+    if reset.any():
+        modules[reset] = None
+    infos["active_module"] = modules
     return infos

@@ -12,6 +12,7 @@ progress.log for older runs)."""
 from __future__ import annotations
 
 import csv
+import json
 import pathlib
 import re
 import sys
@@ -28,8 +29,6 @@ def curve(run: pathlib.Path) -> list[tuple[int, float]]:
 def alphas(run: pathlib.Path) -> list[tuple[int, float]]:
     """(step, α): at each evaluation from summary.json where the run recorded it (runs since 2026-12-15, 12:45 UTC),
     else from the progress lines, where the run kept them."""
-    import json
-
     phases = json.loads((run / "summary.json").read_text()).get("phases", [])
     if phases and phases[0].get("ent_coef"):
         return [(int(s), float(a)) for s, a in phases[0]["ent_coef"]]
