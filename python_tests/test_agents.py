@@ -86,11 +86,12 @@ def test_training_releases_the_gil(tmp_path):
     result = {}
 
     def work():
-        result["s"] = agents.train("sac", "window-close", 8000, 0, tmp_path, module="reach", sac=SMALL,
-                                   eval_every=8000, eval_episodes=1, progress=False)
+        # long enough to tell on an idle machine too: 8 000 steps took 0.82 s on this one (2026-12-15)
+        result["s"] = agents.train("sac", "window-close", 30_000, 0, tmp_path, module="reach", sac=SMALL,
+                                   eval_every=30_000, eval_episodes=1, progress=False)
 
     duration, stall = longest_main_thread_stall(work)
-    assert result["s"]["env_steps"] == 8000
+    assert result["s"]["env_steps"] == 30_000
     assert duration > 4 * GIL_STALL_S, f"the call ({duration:.2f} s) is too short to tell"
     # with the GIL held for the whole call this thread would have stalled for all of it
     assert stall < GIL_STALL_S, f"the main thread stalled {stall:.3f} s during a {duration:.2f} s training call"
