@@ -1,7 +1,12 @@
 """Training throughput, side by side in one run: Rust SAC (fused kernels) against stable-baselines3 SAC (PyTorch)
-on the same RapierWorld task, env steps per second with one gradient step per env step.
+on the same env, env steps per second with one gradient step per env step.
 
     make bench-train            # or: python benches/train_throughput.py [--net-arch 256,256,256 --steps 1500]
+    python benches/train_throughput.py --env mt1 --net-arch 64,64   # both on MuJoCo Meta-World (MT1) via Gymnasium
+
+--env rapierworld (the default): the RapierWorld task, Rust SAC through `rapierworld.agents.train`. --env mt1:
+Meta-World's own MuJoCo task through Gymnasium (`Meta-World/MT1`, the metaworld package), Rust SAC through
+`rapierworld.agents.SAC` (the Rust side steps the Python env, holding the GIL only for its steps).
 
 Both: batch 256, networks of --net-arch (default 256,256,256, the paper's), Adam, automatic entropy, RapierWorld drawer-open
 (the same Rust dynamics), 2 threads (torch.set_num_threads(2); Rust: rayon's pool of 2 plus the critic threads).
@@ -34,8 +39,16 @@ class Clock(BaseCallback):
         return True
 
 
-def sb3_rate(task, warmup, n, net_arch, seed):
-    env = gym.make(rapierworld.env_id(task))
+def make_env(env, task):
+    if env == "mt1":
+        import metaworld  # noqa: F401  (registers Meta-World/MT1)
+
+        return gym.make("Meta-World/MT1", env_name=f"{task}-v3")
+    return gym.make(rapierworld.env_id(task))
+
+
+def sb3_rate(env, task, warmup, n, net_arch, seed):
+    env = make_env(env, task)
     model = SAC("MlpPolicy", env, batch_size=256, learning_starts=warmup, seed=seed, device="cpu", verbose=0,
                 policy_kwargs=dict(net_arch=list(net_arch)))
     clock = Clock(warmup, warmup + n)
@@ -43,20 +56,29 @@ def sb3_rate(task, warmup, n, net_arch, seed):
     return n / (clock.t[warmup + n] - clock.t[warmup])
 
 
-def rust_time(task, steps, warmup, net_arch, seed):
+def rust_time(env, task, steps, warmup, net_arch, seed):
     with tempfile.TemporaryDirectory() as out:
+        if env == "mt1":
+            model = agents.SAC(make_env(env, task), eval_env=make_env(env, task), net_arch=list(net_arch),
+                               learning_starts=warmup, seed=seed, eval_freq=10**9, n_eval_episodes=1,
+                               checkpoint_every=10**9, out=out)
+            t = time.perf_counter()
+            model.learn(steps)
+            return time.perf_counter() - t
         t = time.perf_counter()
         agents.train("sac", task, steps, seed, out, sac=dict(net_arch=list(net_arch), learning_starts=warmup),
                      eval_every=10**9, eval_episodes=1, checkpoint_every=10**9, progress=False)
         return time.perf_counter() - t
 
 
-def rust_rate(task, warmup, n, net_arch, seed):
-    return n / (rust_time(task, warmup + n, warmup, net_arch, seed) - rust_time(task, warmup, warmup, net_arch, seed))
+def rust_rate(env, task, warmup, n, net_arch, seed):
+    return n / (rust_time(env, task, warmup + n, warmup, net_arch, seed) - rust_time(env, task, warmup, warmup, net_arch, seed))
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--env", choices=("rapierworld", "mt1"), default="rapierworld",
+                   help="RapierWorld's task, or Meta-World's MuJoCo task (Meta-World/MT1)")
     p.add_argument("--task", default="drawer-open")
     p.add_argument("--net-arch", default="256,256,256", help="hidden-layer widths, e.g. 256,256 or 400,300")
     p.add_argument("--warmup", type=int, default=500)
@@ -68,10 +90,10 @@ def main():
     arch = [int(w) for w in args.net_arch.split(",")]
     rs, sb = [], []
     for r in range(args.runs):
-        rs.append(rust_rate(args.task, args.warmup, args.steps, arch, r))
-        sb.append(sb3_rate(args.task, args.warmup, args.steps, arch, r))
+        rs.append(rust_rate(args.env, args.task, args.warmup, args.steps, arch, r))
+        sb.append(sb3_rate(args.env, args.task, args.warmup, args.steps, arch, r))
     rust, sb3 = statistics.median(rs), statistics.median(sb)
-    print(f"task {args.task}, net_arch {arch}, batch 256, 1 gradient step per env step, "
+    print(f"env {args.env}, task {args.task}, net_arch {arch}, batch 256, 1 gradient step per env step, "
           f"{args.steps} measured steps after {args.warmup} warm-up, torch {torch.__version__} on {args.threads} threads, "
           f"median of {args.runs}\n")
     print("| agent | env steps/s (median) | runs | vs stable-baselines3 |")

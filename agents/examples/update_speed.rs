@@ -6,6 +6,8 @@ use std::time::Instant;
 use rapierworld_agents::{Batch, Learner, Replay, SacConfig, Transition};
 use rapierworld_env::Rng;
 
+const D: rapierworld_agents::Dims = rapierworld_agents::Dims::RAPIERWORLD;
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let net_arch: Vec<usize> =
@@ -13,15 +15,15 @@ fn main() {
     let steps: usize = args.get(2).map_or(200, |s| s.parse().expect("steps"));
     let serial = args.get(3).is_some_and(|s| s == "serial");
     let cfg = SacConfig { net_arch, parallel_critics: !serial, ..SacConfig::default() };
-    let mut learner = Learner::new(cfg.clone(), 0);
-    let mut replay = Replay::plain(10_000);
+    let mut learner = Learner::new(cfg.clone(), D, 0);
+    let mut replay = Replay::plain(10_000, D);
     let mut rng = Rng::seed_from_u64(1);
     for _ in 0..5000 {
         let o: Vec<f32> = (0..39).map(|_| rng.next_f64() as f32).collect();
         let a: Vec<f32> = (0..4).map(|_| rng.next_f64() as f32 * 2.0 - 1.0).collect();
         replay.push(&Transition { obs: &o, action: &a, reward: rng.next_f64() as f32, next_obs: &o, terminated: false });
     }
-    let mut b = Batch::with_capacity(cfg.batch_size);
+    let mut b = Batch::with_capacity(cfg.batch_size, D);
     for _ in 0..20 {
         replay.sample(&mut rng, cfg.batch_size, &mut b);
         learner.gradient_step(&b, None).expect("finite losses");

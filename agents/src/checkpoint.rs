@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{Algorithm, SacConfig};
 use crate::error::AgentError;
+use crate::nn::Dims;
 
 pub const FORMAT: &str = "rapierworld-checkpoint/2";
 /// The format before `net_arch`; read and converted.
@@ -82,6 +83,16 @@ pub struct Header {
     pub algorithm: Algorithm,
     pub role: Role,
     pub config: SacConfig,
+    /// The observation and action sizes of the env the networks were built for. Written only where they
+    /// are not RapierWorld's (39 and 4), so RapierWorld's files stay as they were before the sizes became
+    /// runtime values; a file without them is RapierWorld's.
+    #[serde(default = "rapierworld_dims", skip_serializing_if = "is_rapierworld")]
+    pub dims: Dims,
+    /// The bounds of the env's actions, where the agent's [-1, 1] actions were rescaled to them (an
+    /// external env's; stable-baselines3 stores the action space with a model too). RapierWorld's actions
+    /// are [-1, 1] and its files carry none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action_bounds: Option<ActionBounds>,
     pub task: String,
     pub module: Option<String>,
     pub seed: u64,
@@ -95,15 +106,40 @@ pub struct Header {
     pub episodes: u64,
 }
 
+fn rapierworld_dims() -> Dims {
+    Dims::RAPIERWORLD
+}
+
+fn is_rapierworld(d: &Dims) -> bool {
+    *d == Dims::RAPIERWORLD
+}
+
+/// An env's action bounds, per component.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActionBounds {
+    pub low: Vec<f64>,
+    pub high: Vec<f64>,
+}
+
 impl Header {
-    /// A header for a policy file; savers of other kinds set `kind`.
-    pub fn new(algorithm: Algorithm, role: Role, config: &SacConfig, task: &str, module: Option<&str>, seed: u64) -> Self {
+    /// A header for a policy file of networks for envs of `dims`; savers of other kinds set `kind`.
+    pub fn new(
+        algorithm: Algorithm,
+        role: Role,
+        config: &SacConfig,
+        dims: Dims,
+        task: &str,
+        module: Option<&str>,
+        seed: u64,
+    ) -> Self {
         Self {
             format: FORMAT.into(),
             kind: CheckpointKind::Policy,
             algorithm,
             role,
             config: config.clone(),
+            dims,
+            action_bounds: None,
             task: task.into(),
             module: module.map(String::from),
             seed,
@@ -201,6 +237,17 @@ impl Loaded {
         }
         let header: Header = serde_json::from_value(value).map_err(|e| bad(format!("unreadable header: {e}")))?;
         header.config.validate().map_err(|e| bad(format!("header config: {e}")))?;
+        if header.dims.obs == 0 || header.dims.act == 0 {
+            return Err(bad(format!("header dims {:?}: observation and action sizes must be positive", header.dims)));
+        }
+        if let Some(b) = &header.action_bounds {
+            let ok = b.low.len() == header.dims.act
+                && b.high.len() == header.dims.act
+                && b.low.iter().zip(&b.high).all(|(l, h)| l.is_finite() && h.is_finite() && l < h);
+            if !ok {
+                return Err(bad(format!("header action_bounds {b:?}: {} finite pairs with low < high needed", header.dims.act)));
+            }
+        }
         SafeTensors::deserialize(&bytes).map_err(|e| bad(format!("corrupt tensor data ({e:?})")))?;
         Ok(Self { path: path.to_path_buf(), header, bytes })
     }

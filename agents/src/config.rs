@@ -59,7 +59,7 @@ pub struct SacConfig {
     /// Initial entropy coefficient α (learned when `auto_entropy`).
     pub ent_coef_init: f64,
     pub auto_entropy: bool,
-    /// Target entropy; None = −|A| = −4.
+    /// Target entropy; None = −|A| (−4 on RapierWorld's tasks).
     pub target_entropy: Option<f64>,
     pub target_update_interval: usize,
     /// Step the two critics' updates on two threads (results are identical either way).
@@ -110,8 +110,9 @@ impl SacConfig {
         }
     }
 
-    pub fn target_entropy(&self) -> f64 {
-        self.target_entropy.unwrap_or(-(rapierworld_env::ACT_DIM as f64))
+    /// The target entropy for actions of `act_dim` components: the configured one, or −|A|.
+    pub fn target_entropy(&self, act_dim: usize) -> f64 {
+        self.target_entropy.unwrap_or(-(act_dim as f64))
     }
 
     pub fn validate(&self) -> Result<(), AgentError> {

@@ -34,10 +34,12 @@ use rapierworld_env::{Module, Task};
 use crate::checkpoint::Role;
 use crate::config::{Algorithm, HasacConfig};
 use crate::error::AgentError;
+use crate::nn::Dims;
 use crate::phase::{EvalPolicy, Phase};
 use crate::run::files;
 use crate::run::{
-    ActorFrom, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval, PhasePlan, RunPlan, Save, Seeds, Subject,
+    ActorFrom, Envs, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval, PhasePlan, RunPlan, Save, Seeds,
+    Subject,
 };
 use crate::spec::TrainSpec;
 
@@ -73,12 +75,15 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
     // the multi-task policy ρ^T, saved and evaluated on every task of the sequence
     let finals = if b.hyper {
         let path = b.dir.join("hyper_actor_task.safetensors");
-        vec![FinalOutput { id: HyperId::Task, role: Role::HyperActorTask, path, task: last, on: tasks.clone() }]
+        let on = tasks.iter().map(|t| t.name().to_string()).collect();
+        vec![FinalOutput { id: HyperId::Task, role: Role::HyperActorTask, path, task: last.name().into(), on }]
     } else {
         vec![]
     };
     Ok(RunPlan {
         agent: Algorithm::Hasac,
+        envs: Envs::rapierworld(),
+        dims: Dims::RAPIERWORLD,
         label: if b.hyper { "hasac" } else { "curriculum" }.into(),
         sac: hc.sac.clone(),
         transfer: hc.transfer.clone(),
@@ -131,7 +136,7 @@ impl Phases {
         }
         let phase = Phase::Module(module);
         PhasePlan {
-            task,
+            task: task.name().into(),
             phase,
             steps,
             step_offset: offset,
@@ -170,7 +175,7 @@ impl Phases {
         }
         outputs.push(Output { name: output_key(Role::TaskActor, task), of: Subject::Learner });
         PhasePlan {
-            task,
+            task: task.name().into(),
             phase: Phase::Task,
             steps,
             step_offset: offset,
@@ -284,13 +289,15 @@ mod tests {
     use crate::run::transferred_learner;
     use crate::sac::Learner;
 
+    const D: Dims = Dims::RAPIERWORLD;
+
     fn hc(transfer: TransferConfig) -> HasacConfig {
         HasacConfig { sac: SacConfig { net_arch: vec![64, 64], ..SacConfig::default() }, transfer, ..HasacConfig::default() }
     }
 
     /// A source learner whose α and optimiser states differ from a fresh learner's.
     fn trained_source(cfg: &SacConfig) -> Learner {
-        let mut src = Learner::new(cfg.clone(), 5);
+        let mut src = Learner::new(cfg.clone(), D, 5);
         src.log_alpha = -2.5;
         src.alpha_opt.t = 7;
         src.alpha_opt.m = 0.3;

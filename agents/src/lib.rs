@@ -1,7 +1,8 @@
 //! # rapierworld-agents
 //!
 //! SAC (as stable-baselines3 implements it) and HASAC (Hyper-Actor Soft Actor-Critic, the reading
-//! in docs/design/hasac.md) on the CPU, programming against `rapierworld_env::Env` only.
+//! in docs/design/hasac.md) on the CPU, programming against `rapierworld_env::Env` only: SAC trains on any env
+//! with box spaces ([`train_on`]), HASAC on RapierWorld's tasks and their modules.
 //!
 //! The layers, bottom to top (no module uses one above it; `tests/layers.rs` reads this table and checks):
 //!
@@ -31,20 +32,21 @@ mod train;
 
 // The crate's face: training (spec, configs, summary), the run plans, policies and evaluation, checkpoints and
 // metrics files, HASAC's curriculum rules.
-pub use checkpoint::{CheckpointKind, Header, Loaded, Role, FORMAT as CHECKPOINT_FORMAT};
+pub use checkpoint::{ActionBounds, CheckpointKind, Header, Loaded, Role, FORMAT as CHECKPOINT_FORMAT};
 pub use config::{Algorithm, EliteConfig, HasacConfig, SacConfig, TransferConfig, MAX_WIDTH};
 pub use error::AgentError;
 pub use hasac::{curriculum, curve_policy, split_budget};
 pub use metrics::{read_rows, CurveMetrics, Point, Row, SuccessMetrics, CSV_HEADER};
+pub use nn::Dims;
 pub use phase::{evaluate, EvalPolicy, EvalResult, Phase, PhaseReport, EVAL_SEED};
 pub use policy::{act_checked, load_policy, ActorPolicy, Agent, Policy, UpdateStats};
 pub use replay::{EliteThreshold, Transition};
 pub use run::{
-    execute, ActorFrom, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval, PhasePlan, RunPlan, Save,
-    Seeds, Subject,
+    dims_of, execute, ActorFrom, EnvSource, Envs, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval,
+    PhasePlan, Purpose, RunPlan, Save, Seeds, Subject,
 };
 pub use spec::{Summary, TrainSpec};
-pub use train::{plan, train};
+pub use train::{plan, train, train_on};
 
 // The building blocks below the face, for the crate's own tests, examples and benchmarks (the learner and its
 // buffers, the phase loop, checkpoint savers): public so that those can reach them, hidden from the docs.

@@ -6,8 +6,9 @@
 //! reused [`Batch`]. The ring storage is allocated zeroed, so untouched capacity costs no memory.
 
 use rapierworld_env::Rng;
-use rapierworld_env::{ACT_DIM, OBS_DIM};
 use serde::{Deserialize, Serialize};
+
+use crate::nn::Dims;
 
 /// One transition. `terminated` is the true terminal flag: a time-limit truncation is not terminal
 /// (the target bootstraps from `next_obs`), as stable-baselines3's `handle_timeout_termination`.
@@ -35,13 +36,13 @@ pub struct Batch {
 }
 
 impl Batch {
-    pub fn with_capacity(rows: usize) -> Self {
+    pub fn with_capacity(rows: usize, dims: Dims) -> Self {
         Self {
             rows: 0,
-            obs: Vec::with_capacity(rows * OBS_DIM),
-            action: Vec::with_capacity(rows * ACT_DIM),
+            obs: Vec::with_capacity(rows * dims.obs),
+            action: Vec::with_capacity(rows * dims.act),
             reward: Vec::with_capacity(rows),
-            next_obs: Vec::with_capacity(rows * OBS_DIM),
+            next_obs: Vec::with_capacity(rows * dims.obs),
             done: Vec::with_capacity(rows),
             elite_rows: 0,
         }
@@ -61,6 +62,7 @@ impl Batch {
 /// A FIFO ring of transitions with uniform sampling (with replacement, as stable-baselines3).
 #[derive(Debug, Clone)]
 pub struct ReplayBuffer {
+    dims: Dims,
     capacity: usize,
     len: usize,
     next: usize,
@@ -72,16 +74,17 @@ pub struct ReplayBuffer {
 }
 
 impl ReplayBuffer {
-    pub fn new(capacity: usize) -> Self {
+    pub fn new(capacity: usize, dims: Dims) -> Self {
         assert!(capacity > 0, "replay capacity must be positive");
         Self {
+            dims,
             capacity,
             len: 0,
             next: 0,
-            obs: vec![0.0; capacity * OBS_DIM],
-            action: vec![0.0; capacity * ACT_DIM],
+            obs: vec![0.0; capacity * dims.obs],
+            action: vec![0.0; capacity * dims.act],
             reward: vec![0.0; capacity],
-            next_obs: vec![0.0; capacity * OBS_DIM],
+            next_obs: vec![0.0; capacity * dims.obs],
             done: vec![0.0; capacity],
         }
     }
@@ -96,11 +99,11 @@ impl ReplayBuffer {
 
     /// Stores `t`, overwriting the oldest transition once full.
     pub fn push(&mut self, t: &Transition<'_>) {
-        let i = self.next;
-        self.obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(t.obs);
-        self.action[i * ACT_DIM..(i + 1) * ACT_DIM].copy_from_slice(t.action);
+        let (i, Dims { obs: o, act: a }) = (self.next, self.dims);
+        self.obs[i * o..(i + 1) * o].copy_from_slice(t.obs);
+        self.action[i * a..(i + 1) * a].copy_from_slice(t.action);
         self.reward[i] = t.reward;
-        self.next_obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(t.next_obs);
+        self.next_obs[i * o..(i + 1) * o].copy_from_slice(t.next_obs);
         self.done[i] = if t.terminated { 1.0 } else { 0.0 };
         self.next = (i + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
@@ -115,12 +118,13 @@ impl ReplayBuffer {
     /// Appends `n` uniformly drawn transitions to `out`.
     pub fn sample_into(&self, rng: &mut Rng, n: usize, out: &mut Batch) {
         assert!(self.len > 0, "cannot sample from an empty buffer");
+        let Dims { obs: o, act: a } = self.dims;
         for _ in 0..n {
             let i = rng.below(self.len as u64) as usize;
-            out.obs.extend_from_slice(&self.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
-            out.action.extend_from_slice(&self.action[i * ACT_DIM..(i + 1) * ACT_DIM]);
+            out.obs.extend_from_slice(&self.obs[i * o..(i + 1) * o]);
+            out.action.extend_from_slice(&self.action[i * a..(i + 1) * a]);
             out.reward.push(self.reward[i]);
-            out.next_obs.extend_from_slice(&self.next_obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+            out.next_obs.extend_from_slice(&self.next_obs[i * o..(i + 1) * o]);
             out.done.push(self.done[i]);
         }
         out.rows += n;
@@ -162,14 +166,14 @@ struct EliteState {
 }
 
 impl Replay {
-    /// A plain FIFO buffer D.
-    pub fn plain(capacity: usize) -> Self {
-        Self { main: ReplayBuffer::new(capacity), elite: None }
+    /// A plain FIFO buffer D of transitions of `dims`.
+    pub fn plain(capacity: usize, dims: Dims) -> Self {
+        Self { main: ReplayBuffer::new(capacity, dims), elite: None }
     }
 
     /// D plus an elite buffer D_e of `elite_capacity`; batches take `fraction` of their rows from D_e
     /// (when it holds anything).
-    pub fn with_elite(capacity: usize, elite_capacity: usize, threshold: EliteThreshold, fraction: f64) -> Self {
+    pub fn with_elite(dims: Dims, capacity: usize, elite_capacity: usize, threshold: EliteThreshold, fraction: f64) -> Self {
         assert!((0.0..=1.0).contains(&fraction), "elite fraction must be in [0, 1]");
         let window = match threshold {
             EliteThreshold::Quantile { window, q } => {
@@ -183,9 +187,9 @@ impl Replay {
             EliteThreshold::Quantile { .. } => f64::INFINITY,
         };
         Self {
-            main: ReplayBuffer::new(capacity),
+            main: ReplayBuffer::new(capacity, dims),
             elite: Some(EliteState {
-                buffer: ReplayBuffer::new(elite_capacity),
+                buffer: ReplayBuffer::new(elite_capacity, dims),
                 threshold,
                 fraction,
                 current,
@@ -196,6 +200,11 @@ impl Replay {
                 scratch: Vec::with_capacity(window),
             }),
         }
+    }
+
+    /// The sizes of the transitions it stores.
+    pub fn dims(&self) -> Dims {
+        self.main.dims
     }
 
     /// Transitions in D and D_e together.
@@ -284,13 +293,17 @@ impl EliteState {
 mod tests {
     use super::*;
 
+    const D: Dims = Dims::RAPIERWORLD;
+    const OBS_DIM: usize = D.obs;
+    const ACT_DIM: usize = D.act;
+
     fn t(r: f32, obs: &[f32; OBS_DIM]) -> Transition<'_> {
         Transition { obs, action: &[0.1, 0.2, 0.3, 0.4], reward: r, next_obs: obs, terminated: r > 100.0 }
     }
 
     #[test]
     fn ring_wraps_around_and_keeps_the_newest() {
-        let mut b = ReplayBuffer::new(3);
+        let mut b = ReplayBuffer::new(3, D);
         let o = [0.0; OBS_DIM];
         for r in 0..5 {
             b.push(&t(r as f32, &o));
@@ -299,7 +312,7 @@ mod tests {
         // slots: 3, 4, 2 (slot 0 and 1 overwritten by rewards 3 and 4)
         assert_eq!([b.reward_at(0), b.reward_at(1), b.reward_at(2)], [3.0, 4.0, 2.0]);
         let mut rng = Rng::seed_from_u64(0);
-        let mut out = Batch::with_capacity(64);
+        let mut out = Batch::with_capacity(64, D);
         b.sample_into(&mut rng, 64, &mut out);
         assert!(out.reward.iter().all(|r| [2.0, 3.0, 4.0].contains(r)));
         assert_eq!((out.rows, out.obs.len(), out.action.len()), (64, 64 * OBS_DIM, 64 * ACT_DIM));
@@ -307,13 +320,13 @@ mod tests {
 
     #[test]
     fn samples_cover_the_buffer_uniformly() {
-        let mut b = ReplayBuffer::new(4);
+        let mut b = ReplayBuffer::new(4, D);
         let o = [0.0; OBS_DIM];
         for r in 0..4 {
             b.push(&t(r as f32, &o));
         }
         let mut rng = Rng::seed_from_u64(1);
-        let mut out = Batch::with_capacity(8000);
+        let mut out = Batch::with_capacity(8000, D);
         b.sample_into(&mut rng, 8000, &mut out);
         for r in 0..4 {
             let c = out.reward.iter().filter(|x| **x == r as f32).count();
@@ -323,7 +336,7 @@ mod tests {
 
     #[test]
     fn elite_routing_and_batch_mix() {
-        let mut rp = Replay::with_elite(100, 100, EliteThreshold::Absolute(5.0), 0.25);
+        let mut rp = Replay::with_elite(D, 100, 100, EliteThreshold::Absolute(5.0), 0.25);
         let o = [0.0; OBS_DIM];
         for r in [1.0, 6.0, 2.0, 9.0, 5.0] {
             rp.push(&t(r, &o));
@@ -332,7 +345,7 @@ mod tests {
         assert_eq!(rp.main().len(), 3);
         assert_eq!(rp.elite().unwrap().len(), 2);
         let mut rng = Rng::seed_from_u64(2);
-        let mut out = Batch::with_capacity(16);
+        let mut out = Batch::with_capacity(16, D);
         rp.sample(&mut rng, 16, &mut out);
         assert_eq!((out.rows, out.elite_rows), (16, 4));
         assert!(out.reward[..4].iter().all(|r| *r > 5.0));
@@ -342,7 +355,7 @@ mod tests {
 
     #[test]
     fn elite_quantile_threshold_follows_recent_rewards() {
-        let mut rp = Replay::with_elite(1000, 1000, EliteThreshold::Quantile { q: 0.9, window: 100 }, 0.5);
+        let mut rp = Replay::with_elite(D, 1000, 1000, EliteThreshold::Quantile { q: 0.9, window: 100 }, 0.5);
         let o = [0.0; OBS_DIM];
         for i in 0..100 {
             rp.push(&t(i as f32, &o));
@@ -357,7 +370,7 @@ mod tests {
 
     #[test]
     fn elite_quantile_starts_before_a_long_window_fills() {
-        let mut rp = Replay::with_elite(5000, 5000, EliteThreshold::Quantile { q: 0.9, window: 10_000 }, 0.5);
+        let mut rp = Replay::with_elite(D, 5000, 5000, EliteThreshold::Quantile { q: 0.9, window: 10_000 }, 0.5);
         let o = [0.0; OBS_DIM];
         for i in 0..999 {
             rp.push(&t(i as f32, &o));
@@ -371,11 +384,11 @@ mod tests {
 
     #[test]
     fn plain_replay_never_uses_an_elite_buffer() {
-        let mut rp = Replay::plain(10);
+        let mut rp = Replay::plain(10, D);
         let o = [0.0; OBS_DIM];
         rp.push(&t(1e9, &o));
         assert!(rp.elite().is_none() && rp.elite_threshold().is_none());
-        let mut out = Batch::with_capacity(4);
+        let mut out = Batch::with_capacity(4, D);
         rp.sample(&mut Rng::seed_from_u64(0), 4, &mut out);
         assert_eq!((out.rows, out.elite_rows), (4, 0));
         assert!(out.done.iter().all(|d| *d == 1.0)); // r > 100 marked terminal in the helper

@@ -5,14 +5,37 @@ use std::path::Path;
 use crate::config::Algorithm;
 use crate::error::AgentError;
 use crate::hasac::curriculum;
+use crate::nn::Dims;
 use crate::run::files::RUN_FILES;
-use crate::run::{execute, RunPlan};
+use crate::run::{execute, Envs, RunPlan};
 use crate::spec::{Summary, TrainSpec};
 
 /// Trains an agent as `spec` says and writes `metrics.csv`, `summary.json`, `config.json` and the
 /// checkpoints into `spec.out`. Returns the summary.
 pub fn train(spec: &TrainSpec) -> Result<Summary, AgentError> {
     spec.validate()?;
+    run_into(spec, || plan(spec))
+}
+
+/// Trains SAC on the env `envs` builds for `spec.task` (its name; any env with box spaces of sizes
+/// `dims`, e.g. a Gymnasium env through the Python bindings): the run `spec` asks for, with the same
+/// files, evaluation, checkpoints and resume as [`train`] on a RapierWorld task.
+pub fn train_on(spec: &TrainSpec, envs: Envs, dims: Dims) -> Result<Summary, AgentError> {
+    spec.validate()?;
+    if spec.agent != Algorithm::Sac || spec.module.is_some() || spec.elite.is_some() {
+        return Err(AgentError::Config(
+            "an external env trains SAC on the whole env: HASAC, modules and the elite buffer need RapierWorld's tasks".into(),
+        ));
+    }
+    if dims.obs == 0 || dims.act == 0 {
+        return Err(AgentError::Config(format!("the env's spaces must not be empty (got {dims:?})")));
+    }
+    run_into(spec, || RunPlan::single_on(spec, &spec.task, None, envs, dims))
+}
+
+/// Executes the plan `make_plan` returns into `spec.out`: refuses an `out` holding a run unless told to resume or
+/// overwrite, and leaves no empty directory behind a failure.
+fn run_into(spec: &TrainSpec, make_plan: impl FnOnce() -> Result<RunPlan, AgentError> + Send) -> Result<Summary, AgentError> {
     let held = run_files(&spec.out);
     if !held.is_empty() && !spec.resume {
         if !spec.overwrite {
@@ -33,7 +56,7 @@ pub fn train(spec: &TrainSpec) -> Result<Summary, AgentError> {
     // The run executes on a thread of rayon's pool, so the learner's two-thread splits are local
     // joins: called from outside the pool, every join would go through rayon's global injector
     // queue, which allocates a block every 63 jobs and wakes a sleeping worker each time.
-    let result = on_pool(|| execute(&plan(spec)?, spec));
+    let result = on_pool(|| execute(&make_plan()?, spec));
     if result.is_err() && created {
         remove_if_empty(&spec.out);
     }

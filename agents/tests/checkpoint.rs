@@ -8,6 +8,8 @@ use rapierworld_agents::{
 };
 use rapierworld_env::Rng;
 
+const D: rapierworld_agents::Dims = rapierworld_agents::Dims::RAPIERWORLD;
+
 fn cfg() -> SacConfig {
     SacConfig { net_arch: vec![64, 64], batch_size: 32, learning_starts: 50, ..SacConfig::default() }
 }
@@ -17,7 +19,7 @@ fn trained_agent() -> Sac {
 }
 
 fn trained_agent_of(cfg: SacConfig) -> Sac {
-    let mut sac = Sac::new(cfg, Replay::plain(1000), 5);
+    let mut sac = Sac::new(cfg, D, Replay::plain(1000, D), 5);
     let mut rng = Rng::seed_from_u64(1);
     for _ in 0..120 {
         let o: Vec<f32> = (0..39).map(|_| rng.next_f64() as f32).collect();
@@ -29,7 +31,7 @@ fn trained_agent_of(cfg: SacConfig) -> Sac {
 }
 
 fn header() -> Header {
-    Header::new(Algorithm::Sac, Role::Agent, &cfg(), "drawer-open", Some("reach"), 5)
+    Header::new(Algorithm::Sac, Role::Agent, &cfg(), D, "drawer-open", Some("reach"), 5)
 }
 
 fn probe_obs() -> Vec<Vec<f32>> {
@@ -60,7 +62,7 @@ fn round_trip_gives_the_same_actions_and_counters() {
     let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, vec![std::ffi::OsString::from("agent.safetensors")]);
 
-    let mut fresh = Sac::new(cfg(), Replay::plain(10), 99);
+    let mut fresh = Sac::new(cfg(), D, Replay::plain(10, D), 99);
     let ck = Loaded::read(&path).unwrap();
     assert_eq!(ck.header.kind, CheckpointKind::Sac);
     assert_eq!(ck.header.num_timesteps, 120);
@@ -129,7 +131,7 @@ fn corrupt_and_mismatched_files_give_clear_errors() {
     assert!(corrupt(&missing).contains("missing.safetensors"));
 
     // a [64, 64] agent cannot be loaded into a [256, 256] one
-    let mut big = Sac::new(SacConfig::default(), Replay::plain(10), 0);
+    let mut big = Sac::new(SacConfig::default(), D, Replay::plain(10, D), 0);
     let msg = err_text(load_sac_into(&Loaded::read(&good).unwrap(), &mut big));
     assert!(msg.contains("net_arch [64, 64]") && msg.contains("[256, 256]"), "{msg}");
     // a header whose net_arch does not fit the tensors: the tensor length check names it
@@ -149,7 +151,7 @@ fn hyper_actor_files_keep_the_optimiser_and_load_as_policies() {
     let path = dir.join("hyper.safetensors");
     // a hyper-actor trained alongside a learner, so that its Adam state is not the initial one
     let mut sac = trained_agent();
-    sac.hyper = Some(HyperActor::from_actor(&[64, 64], sac.learner.actor.clone(), 3e-4, 11));
+    sac.hyper = Some(HyperActor::from_actor(D, &[64, 64], sac.learner.actor.clone(), 3e-4, 11));
     let mut rng = Rng::seed_from_u64(2);
     for _ in 0..20 {
         let o: Vec<f32> = (0..39).map(|_| rng.next_f64() as f32).collect();
@@ -158,8 +160,8 @@ fn hyper_actor_files_keep_the_optimiser_and_load_as_policies() {
     }
     let h = sac.hyper.take().unwrap();
     assert!(h.adam.t == 20 && h.updates == 20);
-    save_hyper(&h, &path, &Header::new(Algorithm::Hasac, Role::HyperActorTask, &cfg(), "drawer-open", None, 5)).unwrap();
-    let mut back = HyperActor::from_actor(&[64, 64], Sac::new(cfg(), Replay::plain(1), 9).learner.actor, 3e-4, 11);
+    save_hyper(&h, &path, &Header::new(Algorithm::Hasac, Role::HyperActorTask, &cfg(), D, "drawer-open", None, 5)).unwrap();
+    let mut back = HyperActor::from_actor(D, &[64, 64], Sac::new(cfg(), D, Replay::plain(1, D), 9).learner.actor, 3e-4, 11);
     load_hyper_into(&path, &mut back).unwrap();
     assert_eq!((back.actor.clone(), back.adam.clone(), back.updates), (h.actor.clone(), h.adam.clone(), 20));
     // the same file is a policy like any actor file
@@ -169,7 +171,7 @@ fn hyper_actor_files_keep_the_optimiser_and_load_as_policies() {
     // an actor-only file is not a hyper-actor file: a clear error, nothing loaded
     let actor_only = dir.join("actor.safetensors");
     save_actor(&h.actor, &actor_only, &header).unwrap();
-    let mut other = HyperActor::from_actor(&[64, 64], Sac::new(cfg(), Replay::plain(1), 9).learner.actor, 3e-4, 11);
+    let mut other = HyperActor::from_actor(D, &[64, 64], Sac::new(cfg(), D, Replay::plain(1, D), 9).learner.actor, 3e-4, 11);
     let before = other.actor.clone();
     let err = load_hyper_into(&actor_only, &mut other).unwrap_err().to_string();
     assert!(err.contains("adam_actor_m"), "{err}");
@@ -184,11 +186,11 @@ fn any_net_arch_round_trips() {
         let cfg = SacConfig { net_arch: arch.clone(), ..cfg() };
         let mut sac = trained_agent_of(cfg.clone());
         let path = dir.join("agent.safetensors");
-        let h = Header::new(Algorithm::Sac, Role::Agent, &cfg, "drawer-open", None, 5);
+        let h = Header::new(Algorithm::Sac, Role::Agent, &cfg, D, "drawer-open", None, 5);
         save_sac(&sac, &path, &h).unwrap();
         let ck = Loaded::read(&path).unwrap();
         assert_eq!(ck.header.config.net_arch, arch);
-        let mut back = Sac::new(cfg.clone(), Replay::plain(10), 1);
+        let mut back = Sac::new(cfg.clone(), D, Replay::plain(10, D), 1);
         load_sac_into(&ck, &mut back).unwrap();
         assert_eq!(
             (&back.learner.actor, &back.learner.critics, &back.learner.targets),

@@ -13,6 +13,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rapierworld_agents::{Batch, EliteThreshold, Learner, Replay, SacConfig, Transition};
 use rapierworld_env::Rng;
 
+const D: rapierworld_agents::Dims = rapierworld_agents::Dims::RAPIERWORLD;
+
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
@@ -49,9 +51,11 @@ fn allocation_counts() {
 }
 
 fn replay_push_and_sample_allocate_nothing() {
-    for mut replay in [Replay::plain(500), Replay::with_elite(500, 100, EliteThreshold::Quantile { q: 0.9, window: 200 }, 0.25)] {
+    for mut replay in
+        [Replay::plain(500, D), Replay::with_elite(D, 500, 100, EliteThreshold::Quantile { q: 0.9, window: 200 }, 0.25)]
+    {
         let mut rng = Rng::seed_from_u64(1);
-        let mut b = Batch::with_capacity(64);
+        let mut b = Batch::with_capacity(64, D);
         // fill past capacity once (the rings wrap) and size the batch
         for _ in 0..700 {
             let (o, a, r, o2) = transition(&mut rng);
@@ -75,13 +79,13 @@ fn allocations_per_gradient_step_stay_constant() {
         rayon::broadcast(|_| ());
         let cfg = SacConfig { net_arch: vec![64, 64], batch_size: 64, parallel_critics: false, ..SacConfig::default() };
         let mut rng = Rng::seed_from_u64(1);
-        let mut replay = Replay::plain(1000);
+        let mut replay = Replay::plain(1000, D);
         for _ in 0..300 {
             let (o, a, r, o2) = transition(&mut rng);
             replay.push(&Transition { obs: &o, action: &a, reward: r, next_obs: &o2, terminated: false });
         }
-        let mut learner = Learner::new(cfg, 0);
-        let mut b = Batch::with_capacity(64);
+        let mut learner = Learner::new(cfg, D, 0);
+        let mut b = Batch::with_capacity(64, D);
         let mut per_step = vec![];
         for step in 0..30 {
             replay.sample(&mut rng, 64, &mut b);

@@ -6,7 +6,9 @@ use rapierworld_agents::{
     evaluate, read_rows, run_phase, train, Agent, AgentError, Algorithm, CheckpointKind, EliteThreshold, EvalPolicy, HasacConfig,
     Loaded, MetricsLog, Phase, PhaseConfig, Replay, Role, Sac, SacConfig, TrainSpec, TransferConfig, CSV_HEADER, EVAL_SEED,
 };
-use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, Obs, RapierWorldEnv, Step, Task};
+use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, Obs, RapierWorldEnv, Step};
+
+const D: rapierworld_agents::Dims = rapierworld_agents::Dims::RAPIERWORLD;
 
 fn small() -> SacConfig {
     SacConfig { net_arch: vec![64, 64], batch_size: 32, learning_starts: 50, ..SacConfig::default() }
@@ -182,9 +184,9 @@ fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
     let ck = dir.join("checkpoint.safetensors");
     let mut env = NanRewardAfter { inner: EnvConfig::new("drawer-close").unwrap().build().unwrap(), steps: 0, after: 350 };
     let mut eval_env = EnvConfig::new("drawer-close").unwrap().build().unwrap();
-    let mut agent = Sac::new(small(), Replay::plain(10_000), 0);
+    let mut agent = Sac::new(small(), D, Replay::plain(10_000, D), 0);
     let mut log = MetricsLog::create(&dir.join("metrics.csv")).unwrap();
-    let header = rapierworld_agents::Header::new(Algorithm::Sac, Role::Agent, &small(), "drawer-close", None, 0);
+    let header = rapierworld_agents::Header::new(Algorithm::Sac, Role::Agent, &small(), D, "drawer-close", None, 0);
     let cfg = PhaseConfig {
         steps: 1000,
         step_offset: 0,
@@ -195,7 +197,7 @@ fn a_non_finite_loss_stops_training_and_keeps_the_last_good_checkpoint() {
         checkpoint: Some(ck.clone()),
         header,
         label: "sac".into(),
-        task: Task::DrawerClose,
+        task: "drawer-close".into(),
         phase: Phase::Task,
         seed: 0,
         episodes_before: 0,

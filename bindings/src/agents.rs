@@ -7,13 +7,13 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
 use rapierworld_env::panic_to_error;
-use rapierworld_env::{EnvConfig, Module, Task, OBS_DIM};
+use rapierworld_env::{EnvConfig, Module, Task};
 
 use crate::convert::{parse, read_f32};
 use crate::errors::{env_err, guarded, InvalidArgument, PhysicsDiverged};
 
 /// A value as JSON for Python (the configs, summaries and evaluations the agents crate defines).
-fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
+pub(crate) fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
     serde_json::to_string(v).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
@@ -117,7 +117,8 @@ impl PyPolicy {
         guarded(|| {
             let (policy, header) = rapierworld_agents::load_policy(&path, seed).map_err(agent_err)?;
             let header = to_json(&header)?;
-            Ok(Self { policy: std::sync::Mutex::new(policy), header, obs: Vec::with_capacity(OBS_DIM) })
+            let obs = Vec::with_capacity(policy.dims().obs);
+            Ok(Self { policy: std::sync::Mutex::new(policy), header, obs })
         })
     }
 
@@ -127,12 +128,13 @@ impl PyPolicy {
         &self.header
     }
 
-    /// The action for one observation (39 floats): tanh(μ) if deterministic, else a sample.
+    /// The action in [-1, 1] per component for one observation (39 floats for RapierWorld's tasks; the
+    /// header's `dims` otherwise): tanh(μ) if deterministic, else a sample.
     #[pyo3(signature = (obs, deterministic=true))]
     fn act<'py>(&mut self, py: Python<'py>, obs: &Bound<'py, PyAny>, deterministic: bool) -> PyResult<Bound<'py, PyArray1<f32>>> {
         guarded(|| {
-            read_f32(obs, &[OBS_DIM], "obs", &mut self.obs)?;
             let mut p = self.policy.lock().unwrap_or_else(|e| e.into_inner());
+            read_f32(obs, &[p.dims().obs], "obs", &mut self.obs)?;
             let action = rapierworld_agents::act_checked(p.as_mut(), &self.obs, deterministic).map_err(agent_err)?;
             Ok(PyArray1::from_slice(py, &action))
         })

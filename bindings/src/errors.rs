@@ -25,6 +25,7 @@ pub(crate) fn env_err(e: EnvError) -> PyErr {
         EnvError::EpisodeOver { .. } => EpisodeOver::new_err(msg),
         EnvError::PhysicsDiverged { .. } => PhysicsDiverged::new_err(msg),
         EnvError::Internal(_) => InternalError::new_err(msg),
+        EnvError::External(_) => pyo3::exceptions::PyRuntimeError::new_err(msg),
         EnvError::UnknownTask(_)
         | EnvError::UnknownModule(_)
         | EnvError::UnknownRewardMode(_)

@@ -11,6 +11,7 @@ mod agents;
 mod convert;
 mod env;
 mod errors;
+mod external;
 mod functions;
 mod vec_env;
 
@@ -21,6 +22,7 @@ use rapierworld_env::{Module, RewardMode, Task, ACT_DIM, OBS_DIM};
 use agents::{check_train_json, curve_metrics_json, curve_policy, hasac_config_json, sac_config_json, train_json, PyPolicy};
 use env::PyEnv;
 use errors::{_hold_gil_for_test, _panic_for_test};
+use external::train_external_json;
 use functions::{mt1_task_vectors_for, rollout, scripted_action};
 use vec_env::PyVecEnv;
 
@@ -54,6 +56,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sac_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(hasac_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(train_json, m)?)?;
+    m.add_function(wrap_pyfunction!(train_external_json, m)?)?;
     m.add_function(wrap_pyfunction!(curve_metrics_json, m)?)?;
     m.add_function(wrap_pyfunction!(check_train_json, m)?)?;
     m.add_function(wrap_pyfunction!(curve_policy, m)?)?;

@@ -3,13 +3,14 @@
 use crate::config::Module;
 use crate::error::EnvError;
 
-/// Observation length (Meta-World layout, docs/reference/metaworld.md, Observation).
+/// Observation length of RapierWorld's tasks (Meta-World layout, docs/reference/metaworld.md, Observation).
+/// Agents read their sizes from an env's spaces instead: an [`Env`] may have any.
 pub const OBS_DIM: usize = 39;
-/// Action length: (Δx, Δy, Δz, gripper effort).
+/// Action length of RapierWorld's tasks: (Δx, Δy, Δz, gripper effort).
 pub const ACT_DIM: usize = 4;
 
-/// One observation.
-pub type Obs = [f32; OBS_DIM];
+/// One observation: `observation_space().dim()` numbers.
+pub type Obs = Vec<f32>;
 
 /// A box-shaped space with per-component bounds (`low[i] ≤ x[i] ≤ high[i]`).
 #[derive(Debug, Clone, PartialEq)]
@@ -58,6 +59,26 @@ pub struct StepInfo {
     pub reach_success: f64,
     /// The module the agent is in now: the env's module, or for a full task the current stage.
     pub active_module: Module,
+}
+
+impl StepInfo {
+    /// Every field 0, the full task's first stage: what the info says of an env that reports none of
+    /// these (an env outside RapierWorld sets `success` and `task_success` from its own info, the rest
+    /// stays 0).
+    pub const BLANK: StepInfo = StepInfo {
+        success: 0.0,
+        near_object: 0.0,
+        grasp_success: 0.0,
+        grasp_reward: 0.0,
+        in_place_reward: 0.0,
+        obj_to_target: 0.0,
+        unscaled_reward: 0.0,
+        task_success: 0.0,
+        reach_reward: 0.0,
+        pull_reward: 0.0,
+        reach_success: 0.0,
+        active_module: Module::Reach,
+    };
 }
 
 /// The result of one `step`.

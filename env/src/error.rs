@@ -39,6 +39,10 @@ pub enum EnvError {
     /// A task vector outside the task's sampling box.
     #[error("invalid task vector {vector:?}: must be finite and inside [{low:?}, {high:?}]")]
     InvalidTaskVector { vector: [f64; 3], low: [f64; 3], high: [f64; 3] },
+    /// An env outside this crate (a Gymnasium env driven through the Python bindings) failed: its
+    /// exception or the check it broke, in words.
+    #[error("the env failed: {0}")]
+    External(String),
     /// A bug inside the crate (a caught panic). The environment it happened in is abandoned; call `reset`.
     #[error("internal error (a bug, please report it): {0}; call reset()")]
     Internal(String),

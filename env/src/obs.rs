@@ -33,7 +33,7 @@ impl Frame {
 
 /// Assembles an observation: current frame, previous frame, goal (zeros when hidden).
 pub fn assemble(current: &Frame, previous: &Frame, goal: Option<[f64; 3]>) -> Obs {
-    let mut o = [0.0f32; OBS_DIM];
+    let mut o = vec![0.0f32; OBS_DIM];
     o[..18].copy_from_slice(&current.0);
     o[18..36].copy_from_slice(&previous.0);
     if let Some(g) = goal {

@@ -13,7 +13,7 @@ use std::thread::{self, JoinHandle};
 use std::time::{Duration, Instant};
 
 use crate::api::{Env, StepInfo, ACT_DIM, OBS_DIM};
-use crate::config::{EnvConfig, Module};
+use crate::config::EnvConfig;
 use crate::env::RapierWorldEnv;
 use crate::error::{panic_to_error, EnvError};
 
@@ -32,21 +32,6 @@ pub struct VecStep {
     pub reset: Vec<bool>,
 }
 
-const BLANK_INFO: StepInfo = StepInfo {
-    success: 0.0,
-    near_object: 0.0,
-    grasp_success: 0.0,
-    grasp_reward: 0.0,
-    in_place_reward: 0.0,
-    obj_to_target: 0.0,
-    unscaled_reward: 0.0,
-    task_success: 0.0,
-    reach_reward: 0.0,
-    pull_reward: 0.0,
-    reach_success: 0.0,
-    active_module: Module::Reach,
-};
-
 impl VecStep {
     fn new(n: usize) -> Self {
         Self {
@@ -54,7 +39,7 @@ impl VecStep {
             rewards: vec![0.0; n],
             terminated: vec![false; n],
             truncated: vec![false; n],
-            infos: vec![BLANK_INFO; n],
+            infos: vec![StepInfo::BLANK; n],
             reset: vec![false; n],
         }
     }
@@ -124,7 +109,7 @@ impl Shard {
                         self.out.rewards[i] = 0.0;
                         self.out.terminated[i] = false;
                         self.out.truncated[i] = false;
-                        self.out.infos[i] = BLANK_INFO;
+                        self.out.infos[i] = StepInfo::BLANK;
                         self.out.reset[i] = true;
                         self.needs_reset[i] = false;
                         continue;

@@ -20,7 +20,7 @@ pub fn scripted_episode(env: &mut RapierWorldEnv, seed: u64) -> Vec<Step> {
     let mut out = vec![];
     loop {
         let s = env.step(&controller(task, module, &obs)).unwrap();
-        obs = s.obs;
+        obs = s.obs.clone();
         let end = s.truncated || s.terminated;
         out.push(s);
         if end {

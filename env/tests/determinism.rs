@@ -15,11 +15,7 @@ fn random_rollout(task: rapierworld_env::Task, module: Option<Module>, seed: u64
         let a = if i % 3 == 0 {
             [0; 4].map(|_| (rng.next_f64() * 2.0 - 1.0) as f32)
         } else {
-            let last = steps.last().map(|s: &Step| s.obs).unwrap_or_else(|| {
-                let mut o = [0.0; 39];
-                o.copy_from_slice(&obs);
-                o
-            });
+            let last = steps.last().map_or_else(|| obs.clone(), |s: &Step| s.obs.clone());
             controller(task, module, &last)
         };
         steps.push(env.step(&a).unwrap());
@@ -35,7 +31,7 @@ fn same_seed_same_actions_bit_identical() {
             let (o2, s2) = random_rollout(task, module, 11, 300);
             assert_eq!(o1, o2);
             for (a, b) in s1.iter().zip(&s2) {
-                assert_eq!(a.obs.map(f32::to_bits), b.obs.map(f32::to_bits));
+                assert_eq!(bits(&a.obs), bits(&b.obs));
                 assert_eq!(a.reward.to_bits(), b.reward.to_bits());
                 assert_eq!(a.info, b.info);
             }
@@ -135,4 +131,8 @@ fn vec_env_reset_each_uses_one_seed_per_env() {
     assert_eq!(&vobs[0..39], &vobs[3 * 39..4 * 39]);
     assert_ne!(&vobs[0..39], &vobs[4 * 39..5 * 39]);
     assert!(matches!(venv.reset_each(&[Some(1)]), Err(rapierworld_env::EnvError::InvalidConfig(_))));
+}
+
+fn bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
 }

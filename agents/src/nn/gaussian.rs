@@ -2,7 +2,6 @@
 //! project's standard normal sampler.
 
 use rapierworld_env::Rng;
-use rapierworld_env::ACT_DIM;
 
 use super::layout::Layout;
 use super::mlp::{forward, Acts};
@@ -38,12 +37,13 @@ pub fn fill_normal(rng: &mut Rng, out: &mut [f32]) {
 /// u = μ + σ ε, a = tanh(u),
 /// log π(a|s) = Σ_j [ −½ ε_j² − log σ_j − ½ ln 2π ] − Σ_j ln(1 − a_j² + 10⁻⁶),
 ///
-/// with log σ clamped to [−20, 2] (stable-baselines3). Writes a, log π and σ (kept for the backward pass).
-pub fn squash(mu: &[f32], log_std: &[f32], eps: &[f32], a: &mut [f32], logp: &mut [f32], std: &mut [f32]) {
+/// with log σ clamped to [−20, 2] (stable-baselines3). Rows of `act` components; writes a, log π and σ (kept for
+/// the backward pass).
+pub fn squash(act: usize, mu: &[f32], log_std: &[f32], eps: &[f32], a: &mut [f32], logp: &mut [f32], std: &mut [f32]) {
     for (r, lp) in logp.iter_mut().enumerate() {
         let mut gauss = 0.0f32;
         let mut corr = 0.0f32;
-        for j in r * ACT_DIM..(r + 1) * ACT_DIM {
+        for j in r * act..(r + 1) * act {
             let ls = log_std[j].clamp(LOG_STD_MIN, LOG_STD_MAX);
             let s = ls.exp();
             std[j] = s;
@@ -57,21 +57,19 @@ pub fn squash(mu: &[f32], log_std: &[f32], eps: &[f32], a: &mut [f32], logp: &mu
 }
 
 /// The action of an actor for one observation: tanh(μ) if `deterministic`, else a sample.
-pub fn act(l: &Layout, p: &[f32], obs: &[f32], deterministic: bool, rng: &mut Rng, acts: &mut Acts) -> [f32; ACT_DIM] {
+pub fn act(l: &Layout, p: &[f32], obs: &[f32], deterministic: bool, rng: &mut Rng, acts: &mut Acts) -> Vec<f32> {
     forward(l, p, obs, 1, acts);
-    let (mu, ls) = (&acts.heads[0], &acts.heads[1]);
-    let mut out = [0.0f32; ACT_DIM];
+    let n = l.head_width();
+    let (mu, ls) = (&acts.heads[0][..n], &acts.heads[1][..n]);
     if deterministic {
-        for j in 0..ACT_DIM {
-            out[j] = mu[j].tanh();
-        }
+        mu.iter().map(|m| m.tanh()).collect()
     } else {
-        let mut eps = [0.0f32; ACT_DIM];
+        let mut eps = vec![0.0f32; n];
         fill_normal(rng, &mut eps);
-        let (mut logp, mut std) = ([0.0f32], [0.0f32; ACT_DIM]);
-        squash(mu, ls, &eps, &mut out, &mut logp, &mut std);
+        let (mut out, mut logp, mut std) = (vec![0.0f32; n], [0.0f32], vec![0.0f32; n]);
+        squash(n, mu, ls, &eps, &mut out, &mut logp, &mut std);
+        out
     }
-    out
 }
 
 #[cfg(test)]

@@ -6,11 +6,28 @@
 //! trunk layers first, then the heads (the order of PyTorch's `state_dict` for the same modules, and
 //! of dfdx's visiting order, so checkpoints written before the runtime layout load unchanged).
 
+use serde::{Deserialize, Serialize};
+
 use rapierworld_env::Rng;
 use rapierworld_env::{ACT_DIM, OBS_DIM};
 
-/// Input width of the critic: action and observation concatenated, (a, s).
-pub const CRITIC_IN: usize = OBS_DIM + ACT_DIM;
+/// The sizes of an env's observations and actions: runtime values, read from the env's spaces, so
+/// that one agent serves any env with box spaces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Dims {
+    pub obs: usize,
+    pub act: usize,
+}
+
+impl Dims {
+    /// RapierWorld's tasks: 39 observation and 4 action components (Meta-World's layout).
+    pub const RAPIERWORLD: Dims = Dims { obs: OBS_DIM, act: ACT_DIM };
+
+    /// Input width of the critic: action and observation concatenated, (a, s).
+    pub fn critic_in(self) -> usize {
+        self.obs + self.act
+    }
+}
 
 /// Where one dense layer lives in a flat parameter vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,14 +74,19 @@ impl Layout {
         Self { input, trunk, heads, len: off }
     }
 
-    /// The actor: observation in, heads μ and log σ (each `ACT_DIM` wide).
-    pub fn actor(net_arch: &[usize]) -> Self {
-        Self::new(OBS_DIM, net_arch, &[ACT_DIM, ACT_DIM])
+    /// The actor: observation in, heads μ and log σ (each `dims.act` wide).
+    pub fn actor(dims: Dims, net_arch: &[usize]) -> Self {
+        Self::new(dims.obs, net_arch, &[dims.act, dims.act])
     }
 
     /// The critic: (a, s) in, one value out.
-    pub fn critic(net_arch: &[usize]) -> Self {
-        Self::new(CRITIC_IN, net_arch, &[1])
+    pub fn critic(dims: Dims, net_arch: &[usize]) -> Self {
+        Self::new(dims.critic_in(), net_arch, &[1])
+    }
+
+    /// Width of the first head (an actor's action size).
+    pub fn head_width(&self) -> usize {
+        self.heads.first().map_or(0, |d| d.out)
     }
 
     /// Width of the last trunk layer (what the heads read).
@@ -98,20 +120,24 @@ mod tests {
 
     #[test]
     fn offsets_are_contiguous_for_any_widths() {
-        let l = Layout::actor(&[400, 300]);
+        let l = Layout::actor(Dims::RAPIERWORLD, &[400, 300]);
         assert_eq!(l.trunk[0], Dense { w: 0, b: 39 * 400, inp: 39, out: 400 });
         assert_eq!(l.trunk[1], Dense { w: 39 * 400 + 400, b: 39 * 400 + 400 + 400 * 300, inp: 400, out: 300 });
         assert_eq!(l.heads[0].inp, 300);
         assert_eq!(l.len, 39 * 400 + 400 + 400 * 300 + 300 + 2 * (300 * 4 + 4));
         assert_eq!(l.heads[1].b + 4, l.len);
         assert_eq!((l.last_width(), l.max_width()), (300, 400));
-        let c = Layout::critic(&[256, 256, 256]);
+        let c = Layout::critic(Dims::RAPIERWORLD, &[256, 256, 256]);
         assert_eq!(c.len, 43 * 256 + 256 + 2 * (256 * 256 + 256) + 256 + 1);
+        // any env's sizes: Pendulum's 3 observation and 1 action components
+        let p = Dims { obs: 3, act: 1 };
+        assert_eq!(Layout::actor(p, &[64]).len, 3 * 64 + 64 + 2 * (64 + 1));
+        assert_eq!((Layout::critic(p, &[64]).input, Layout::actor(p, &[64]).head_width()), (4, 1));
     }
 
     #[test]
     fn init_is_pytorch_uniform_per_layer_and_seeded() {
-        let l = Layout::critic(&[64, 16]);
+        let l = Layout::critic(Dims::RAPIERWORLD, &[64, 16]);
         let p = l.init(&mut Rng::seed_from_u64(7));
         assert_eq!(p, l.init(&mut Rng::seed_from_u64(7)), "same stream, same weights");
         assert_ne!(p, l.init(&mut Rng::seed_from_u64(8)));

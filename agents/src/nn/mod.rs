@@ -12,5 +12,5 @@ pub use gaussian::{act, fill_normal, squash, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS}
 pub use kernels::{add_assign, pair, polyak};
 #[cfg(test)]
 pub use layout::Dense;
-pub use layout::Layout;
+pub use layout::{Dims, Layout};
 pub use mlp::{backward, forward, Acts, Scratch};

@@ -20,7 +20,7 @@ pub(super) enum ProgressDisplay {
 
 impl ProgressDisplay {
     pub(super) fn new(cfg: &PhaseConfig) -> Self {
-        let prefix = format!("{} {} {}", cfg.label, cfg.task.name(), cfg.phase);
+        let prefix = format!("{} {} {}", cfg.label, cfg.task, cfg.phase);
         if !cfg.progress {
             return ProgressDisplay::Off;
         }

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use rapierworld_env::{Env, Module, Task};
+use rapierworld_env::{Env, Module};
 
 use crate::checkpoint::Header;
 use crate::error::AgentError;
@@ -88,7 +88,8 @@ pub struct PhaseConfig {
     /// The agent's name in metrics.csv's `agent` column and the progress lines ("sac", "sac-elite",
     /// "hasac", "curriculum": the comparison's names, so an ablation's rows say what they came from).
     pub label: String,
-    pub task: Task,
+    /// The task's name: metrics.csv's `task`.
+    pub task: String,
     pub phase: Phase,
     /// The seed of the env's first reset.
     pub seed: u64,
@@ -248,7 +249,7 @@ impl Bookkeeping<'_> {
                 eval_success_rate: r.success_rate,
                 eval_first_success: r.mean_first_success.unwrap_or(f64::NAN),
                 agent: cfg.label.clone(),
-                task: cfg.task.name().into(),
+                task: cfg.task.clone(),
                 phase: cfg.phase.to_string(),
                 policy: policy.name().into(),
             })?;

@@ -12,8 +12,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use rapierworld_env::{Env, EnvConfig, Module};
+use rapierworld_env::{Env, Module};
 
+use super::envs::Purpose;
 use super::files;
 use super::plan::{ActorFrom, EvalEnv, FinalEval, HyperId, LearnerFrom, PhasePlan, RunPlan, Save, Subject};
 use super::seeds::Seeds;
@@ -46,7 +47,7 @@ impl PhasesDone {
     }
 
     fn is_done(&self, p: &PhasePlan) -> bool {
-        self.done.iter().any(|(t, ph)| t == p.task.name() && *ph == p.phase)
+        self.done.iter().any(|(t, ph)| *t == p.task && *ph == p.phase)
     }
 }
 
@@ -67,8 +68,8 @@ impl Handover {
                 last_use[from] = Some(j);
             }
         }
-        let arch = &plan.sac.net_arch;
-        let hypers = plan.hypers.iter().map(|&(id, seed)| (id, HyperActor::new(arch, plan.sac.learning_rate, seed))).collect();
+        let (dims, arch, lr) = (plan.dims, &plan.sac.net_arch, plan.sac.learning_rate);
+        let hypers = plan.hypers.iter().map(|&(id, seed)| (id, HyperActor::new(dims, arch, lr, seed))).collect();
         Self { learners: vec![None; plan.phases.len()], hypers, last_use }
     }
 
@@ -79,10 +80,10 @@ impl Handover {
     /// The learner phase `p` starts with.
     fn learner_for(&self, plan: &RunPlan, p: &PhasePlan) -> Result<Learner, AgentError> {
         let LearnerFrom::Transfer { from, actor, keep_critics } = p.learner else {
-            return Ok(Learner::new(plan.sac.clone(), p.seed));
+            return Ok(Learner::new(plan.sac.clone(), plan.dims, p.seed));
         };
         let src = self.learners[from].as_ref().ok_or_else(|| {
-            AgentError::Config(format!("phase {} {} transfers from a phase whose learner is gone", p.task.name(), p.phase))
+            AgentError::Config(format!("phase {} {} transfers from a phase whose learner is gone", p.task, p.phase))
         })?;
         let (weights, adam) = match actor {
             ActorFrom::Source => (src.actor.clone(), &src.actor_adam),
@@ -99,10 +100,10 @@ impl Handover {
     fn restore(&mut self, plan: &RunPlan, i: usize) -> Result<(), AgentError> {
         let p = &plan.phases[i];
         if self.last_use[i].is_some() {
-            let path = p.agent_file().ok_or_else(|| {
-                AgentError::Config(format!("phase {} {} saves no agent to transfer from", p.task.name(), p.phase))
-            })?;
-            let mut a = Sac::new(plan.sac.clone(), Replay::plain(1), p.seed);
+            let path = p
+                .agent_file()
+                .ok_or_else(|| AgentError::Config(format!("phase {} {} saves no agent to transfer from", p.task, p.phase)))?;
+            let mut a = Sac::new(plan.sac.clone(), plan.dims, Replay::plain(1, plan.dims), p.seed);
             load_sac_into(&Loaded::read(path)?, &mut a)?;
             self.learners[i] = Some(a.learner);
         }
@@ -141,8 +142,8 @@ pub(crate) fn transferred_learner(
     source: &Learner,
     keep_critics: bool,
 ) -> Learner {
-    let critics = if keep_critics { source.critics.clone() } else { Learner::fresh_critics(cfg, seed) };
-    let mut l = Learner::from_parts(seed, cfg.clone(), actor, critics);
+    let critics = if keep_critics { source.critics.clone() } else { Learner::fresh_critics(cfg, source.dims, seed) };
+    let mut l = Learner::from_parts(seed, cfg.clone(), source.dims, actor, critics);
     if t.carry_entropy {
         l.log_alpha = source.log_alpha;
         l.alpha_opt = source.alpha_opt;
@@ -186,7 +187,7 @@ pub fn execute(plan: &RunPlan, spec: &TrainSpec) -> Result<Summary, AgentError> 
                 done.has(&r.task, &r.phase)
                     || mid.as_ref().is_some_and(|m| {
                         let p = &plan.phases[m.index];
-                        r.task == p.task.name() && r.phase == p.phase.to_string() && r.step <= m.ck.header.run_step
+                        r.task == p.task && r.phase == p.phase.to_string() && r.step <= m.ck.header.run_step
                     })
             })
             .collect();
@@ -220,7 +221,7 @@ pub fn execute(plan: &RunPlan, spec: &TrainSpec) -> Result<Summary, AgentError> 
         done.wall_s = wall;
         done.reports.push(report);
         done.outputs.extend(outputs);
-        done.done.push((p.task.name().into(), p.phase));
+        done.done.push((p.task.clone(), p.phase));
         if let Some(path) = &plan.progress_file {
             write_json(path, &done)?;
         }
@@ -230,13 +231,13 @@ pub fn execute(plan: &RunPlan, spec: &TrainSpec) -> Result<Summary, AgentError> 
     let end = plan.phases.last().map_or(0, PhasePlan::end);
     for f in &plan.finals {
         let h = handover.hyper(f.id)?;
-        let header = Header::new(plan.agent, f.role, &plan.sac, f.task.name(), None, spec.seed).at(end, 0, h.updates);
+        let header = Header::new(plan.agent, f.role, &plan.sac, plan.dims, &f.task, None, spec.seed).at(end, 0, h.updates);
         save_actor(&h.actor, &f.path, &header)?;
-        let mut policy = ActorPolicy::new(&plan.sac.net_arch, h.actor.clone(), Seeds::of(spec.seed).output_policy());
-        for &task in &f.on {
-            let mut env = EnvConfig::for_task(task).build()?;
-            let r = evaluate(&mut env, &mut policy, spec.eval_episodes, EVAL_SEED)?;
-            outputs.push((format!("{}:{}", f.role.name(), task.name()), r));
+        let mut policy = ActorPolicy::new(plan.dims, &plan.sac.net_arch, h.actor.clone(), Seeds::of(spec.seed).output_policy());
+        for task in &f.on {
+            let mut env = plan.envs.build(task, None, Purpose::Evaluate, plan.dims)?;
+            let r = evaluate(env.as_mut(), &mut policy, spec.eval_episodes, EVAL_SEED)?;
+            outputs.push((format!("{}:{}", f.role.name(), task), r));
         }
     }
     if plan.phases.iter().any(|p| !p.outputs.is_empty()) || !plan.finals.is_empty() {
@@ -258,7 +259,7 @@ fn mid_phase(plan: &RunPlan, i: usize) -> Result<Option<MidPhase>, AgentError> {
     let ck = Loaded::read(path)?;
     let h = &ck.header;
     let module = p.module().map(Module::name);
-    if h.algorithm != plan.agent || h.task != p.task.name() || h.module.as_deref() != module {
+    if h.algorithm != plan.agent || h.task != p.task || h.module.as_deref() != module {
         return Err(AgentError::checkpoint(
             path,
             format!(
@@ -267,9 +268,12 @@ fn mid_phase(plan: &RunPlan, i: usize) -> Result<Option<MidPhase>, AgentError> {
                 h.algorithm,
                 on_what(&h.task, h.module.as_deref()),
                 plan.agent,
-                on_what(p.task.name(), module)
+                on_what(&p.task, module)
             ),
         ));
+    }
+    if h.dims != plan.dims {
+        return Err(AgentError::checkpoint(path, format!("holds networks for {:?}; this run's env has {:?}", h.dims, plan.dims)));
     }
     if h.config != plan.sac {
         return Err(AgentError::checkpoint(
@@ -312,13 +316,17 @@ fn train_phase(
     wall_offset: f64,
     resumed: Option<Loaded>,
 ) -> Result<Trained, AgentError> {
+    let dims = plan.dims;
     let replay = match &plan.elite {
-        Some(e) => Replay::with_elite(plan.sac.buffer_size, e.capacity, e.threshold, e.fraction),
-        None => Replay::plain(plan.sac.buffer_size),
+        Some(e) => Replay::with_elite(dims, plan.sac.buffer_size, e.capacity, e.threshold, e.fraction),
+        None => Replay::plain(plan.sac.buffer_size, dims),
     };
     let mut agent = Sac::with_learner(handover.learner_for(plan, p)?, replay, p.seed);
     agent.random_warmup = p.learner == LearnerFrom::Fresh || !plan.transfer.skip_random_warmup;
-    let header = Header::new(plan.agent, p.role, &plan.sac, p.task.name(), p.module().map(Module::name), spec.seed);
+    let header = Header {
+        action_bounds: plan.envs.action_bounds(),
+        ..Header::new(plan.agent, p.role, &plan.sac, dims, &p.task, p.module().map(Module::name), spec.seed)
+    };
     let (start, episodes_before) = match &resumed {
         Some(ck) => {
             load_sac_into(ck, &mut agent)?;
@@ -339,26 +347,29 @@ fn train_phase(
         checkpoint: p.checkpoint.clone(),
         header: header.clone(),
         label: plan.label.clone(),
-        task: p.task,
+        task: p.task.clone(),
         phase: p.phase,
         seed: Seeds::resumed_reset(p.seed, start - p.step_offset),
         episodes_before,
         progress: spec.progress,
         wall_offset,
     };
-    let mut env = p.env().build()?;
-    let mut phase_env = p.env().build()?;
-    let mut task_env = EnvConfig::for_task(p.task).build()?;
+    let (envs, module) = (&plan.envs, p.module());
+    let mut env = envs.build(&p.task, module, Purpose::Train, dims)?;
+    // the envs the evaluations run on: the phase's own, and the full task's where an evaluation or output needs it
+    let mut phase_env = envs.build(&p.task, module, Purpose::Evaluate, dims)?;
+    let needs_task = !p.outputs.is_empty() || p.evals.iter().any(|e| e.on == EvalEnv::Task);
+    let mut task_env = if needs_task { Some(envs.build(&p.task, None, Purpose::Evaluate, dims)?) } else { None };
     let n = spec.eval_episodes;
     let report = {
         let hypers = &mut handover.hypers;
-        let (phase_env, task_env) = (&mut phase_env, &mut task_env);
+        let (phase_env, task_env) = (phase_env.as_mut(), &mut task_env);
         let mut eval = |a: &mut dyn Agent| -> Result<Evaluations, AgentError> {
             let mut results = Vec::with_capacity(p.evals.len());
             for e in &p.evals {
                 let env: &mut dyn Env = match e.on {
                     EvalEnv::Phase => &mut *phase_env,
-                    EvalEnv::Task => &mut *task_env,
+                    EvalEnv::Task => task_env.as_deref_mut().expect("built where an evaluation needs it"),
                 };
                 let r = match e.of {
                     Subject::Learner => evaluate(env, a, n, EVAL_SEED)?,
@@ -374,7 +385,7 @@ fn train_phase(
         if cfg.steps == 0 {
             finished_report(p, &read_rows(&spec.out.join(files::METRICS))?)
         } else {
-            run_phase(&mut env, &mut agent, &cfg, log, &mut eval)?
+            run_phase(env.as_mut(), &mut agent, &cfg, log, &mut eval)?
         }
     };
     if let Some(id) = p.hyper {
@@ -398,7 +409,7 @@ fn train_phase(
             }
             Save::Hyper { id, actor_only, .. } => {
                 let hyper = handover.hyper(*id)?;
-                let h = Header::new(plan.agent, role, &plan.sac, p.task.name(), None, spec.seed);
+                let h = Header::new(plan.agent, role, &plan.sac, dims, &p.task, None, spec.seed);
                 if *actor_only {
                     save_actor(&hyper.actor, path, &h.at(end, 0, hyper.updates))?;
                 } else {
@@ -413,8 +424,9 @@ fn train_phase(
             Subject::Learner => agent.learner.actor.clone(),
             Subject::Hyper(id) => handover.hyper(id)?.actor.clone(),
         };
-        let mut policy = ActorPolicy::new(&plan.sac.net_arch, actor, Seeds::of(spec.seed).output_policy());
-        outputs.push((o.name.clone(), evaluate(&mut task_env, &mut policy, n, EVAL_SEED)?));
+        let mut policy = ActorPolicy::new(dims, &plan.sac.net_arch, actor, Seeds::of(spec.seed).output_policy());
+        let env = task_env.as_deref_mut().expect("built where the phase has outputs");
+        outputs.push((o.name.clone(), evaluate(env, &mut policy, n, EVAL_SEED)?));
     }
     Ok(Trained { learner: agent.learner, report, outputs })
 }
@@ -426,7 +438,7 @@ fn finished_report(p: &PhasePlan, rows: &[Row]) -> PhaseReport {
     let primary = p.evals.first().map(|e| e.policy.name());
     let evals = rows
         .iter()
-        .filter(|r| r.task == p.task.name() && r.phase == p.phase.to_string() && Some(r.policy.as_str()) == primary)
+        .filter(|r| r.task == p.task && r.phase == p.phase.to_string() && Some(r.policy.as_str()) == primary)
         .map(|r| {
             let first = r.eval_first_success.is_finite().then_some(r.eval_first_success);
             let e = EvalResult {
@@ -462,10 +474,9 @@ fn summarize(
     outputs: Vec<(String, EvalResult)>,
 ) -> Result<Summary, AgentError> {
     let last = plan.phases.last().ok_or_else(|| AgentError::Config("a run needs at least one phase".into()))?;
-    let on_curve = |r: &Row| {
-        plan.phases.iter().any(|p| p.task.name() == r.task && p.phase.to_string() == r.phase && p.curve.name() == r.policy)
-    };
-    let curve: Vec<&Row> = rows.iter().filter(|r| r.task == last.task.name() && on_curve(r)).collect();
+    let on_curve =
+        |r: &Row| plan.phases.iter().any(|p| p.task == r.task && p.phase.to_string() == r.phase && p.curve.name() == r.policy);
+    let curve: Vec<&Row> = rows.iter().filter(|r| r.task == last.task && on_curve(r)).collect();
     let success: Vec<Point> = curve.iter().map(|r| (r.step, r.eval_success_rate)).collect();
     let returns: Vec<Point> = curve.iter().map(|r| (r.step, r.eval_return)).collect();
     let final_eval = match &plan.final_eval {

@@ -2,11 +2,13 @@
 //! ([`Seeds`]) and its execution ([`execute`]), generic over what the phases are. SAC's run is one
 //! phase; HASAC's curriculum (`crate::hasac`) is a list of them.
 
+mod envs;
 mod execute;
 pub mod files;
 mod plan;
 mod seeds;
 
+pub use envs::{dims_of, EnvSource, Envs, Purpose};
 pub use execute::execute;
 #[cfg(test)]
 pub(crate) use execute::transferred_learner;

@@ -4,13 +4,15 @@
 
 use std::path::PathBuf;
 
-use rapierworld_env::{EnvConfig, Module, Task};
+use rapierworld_env::{Module, Task};
 
+use super::envs::Envs;
 use super::files;
 use super::seeds::Seeds;
 use crate::checkpoint::Role;
 use crate::config::{Algorithm, EliteConfig, SacConfig, TransferConfig};
 use crate::error::AgentError;
+use crate::nn::Dims;
 use crate::phase::{EvalPolicy, Phase};
 use crate::spec::TrainSpec;
 
@@ -95,15 +97,17 @@ pub struct FinalOutput {
     pub role: Role,
     pub path: PathBuf,
     /// The task its file's header names.
-    pub task: Task,
+    pub task: String,
     /// Evaluated on each of these, as `<role>:<task>`.
-    pub on: Vec<Task>,
+    pub on: Vec<String>,
 }
 
 /// One phase of a run.
 #[derive(Debug, Clone)]
 pub struct PhasePlan {
-    pub task: Task,
+    /// The task's name (a RapierWorld task, or the name of the env an external source builds): what
+    /// its envs are built from and metrics.csv's `task`.
+    pub task: String,
     pub phase: Phase,
     pub steps: u64,
     /// metrics.csv's step at the phase's start (HASAC: env steps of the task's earlier phases).
@@ -132,11 +136,6 @@ impl PhasePlan {
             Phase::Module(m) => Some(m),
             Phase::Task => None,
         }
-    }
-
-    /// The env the phase trains on.
-    pub fn env(&self) -> EnvConfig {
-        EnvConfig::for_task(self.task).module(self.module())
     }
 
     /// The run step at its end.
@@ -175,6 +174,10 @@ pub enum FinalEval {
 pub struct RunPlan {
     /// The algorithm of every file's header.
     pub agent: Algorithm,
+    /// Where its envs come from.
+    pub envs: Envs,
+    /// The observation and action sizes of its envs (every env built is checked against them).
+    pub dims: Dims,
     /// metrics.csv's `agent` column: the algorithm's name, or its ablation's ("sac-elite": SAC with the elite
     /// buffer; "curriculum": HASAC without hyper-actors).
     pub label: String,
@@ -200,17 +203,22 @@ pub struct RunPlan {
 }
 
 impl RunPlan {
-    /// SAC on one task or module, from scratch (or resumed from its checkpoint).
+    /// SAC on one of RapierWorld's tasks or modules, from scratch (or resumed from its checkpoint).
     pub fn single(spec: &TrainSpec) -> Result<Self, AgentError> {
-        let sac = spec.sac_config()?;
         if spec.task == "all" {
             return Err(AgentError::Config("SAC trains one task: pass a task name, not 'all'".into()));
         }
         let task: Task = spec.task.parse()?;
         let module = spec.module.as_deref().map(str::parse::<Module>).transpose()?;
+        Self::single_on(spec, task.name(), module, Envs::rapierworld(), Dims::RAPIERWORLD)
+    }
+
+    /// SAC on `task` (an env's name; `module` RapierWorld's only) of `envs`, whose envs have sizes `dims`.
+    pub fn single_on(spec: &TrainSpec, task: &str, module: Option<Module>, envs: Envs, dims: Dims) -> Result<Self, AgentError> {
+        let sac = spec.sac_config()?;
         let out = &spec.out;
         let phase = PhasePlan {
-            task,
+            task: task.into(),
             phase: Phase::of(module),
             steps: spec.steps,
             step_offset: 0,
@@ -226,6 +234,8 @@ impl RunPlan {
         };
         Ok(Self {
             agent: Algorithm::Sac,
+            envs,
+            dims,
             label: if spec.elite.is_some() { "sac-elite" } else { "sac" }.into(),
             config: serde_json::to_value(&sac).map_err(|e| AgentError::Config(e.to_string()))?,
             sac,
@@ -236,7 +246,7 @@ impl RunPlan {
             progress_file: None,
             finals: vec![],
             final_eval: FinalEval::LastEvaluation,
-            task: task.name().into(),
+            task: task.into(),
             module: module.map(|m| m.name().into()),
             config_key: "sac",
         })

@@ -3,18 +3,18 @@
 //! Everything is preallocated and reused from step to step.
 
 use rapierworld_env::Rng;
-use rapierworld_env::{ACT_DIM, OBS_DIM};
 
 use crate::nn::{
-    add_assign, backward, fill_normal, forward, pair, squash, Acts, Layout, Scratch, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS,
+    add_assign, backward, fill_normal, forward, pair, squash, Acts, Dims, Layout, Scratch, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS,
 };
 
 /// The critic input rows (a, s).
-pub fn critic_rows(obs: &[f32], act: &[f32], rows: usize, x: &mut Vec<f32>) {
+pub fn critic_rows(dims: Dims, obs: &[f32], act: &[f32], rows: usize, x: &mut Vec<f32>) {
+    let Dims { obs: o, act: a } = dims;
     x.clear();
     for i in 0..rows {
-        x.extend_from_slice(&act[i * ACT_DIM..(i + 1) * ACT_DIM]);
-        x.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+        x.extend_from_slice(&act[i * a..(i + 1) * a]);
+        x.extend_from_slice(&obs[i * o..(i + 1) * o]);
     }
 }
 
@@ -25,7 +25,7 @@ pub struct CriticProbe {
     scratch: Scratch,
     /// ∂L/∂Q_i per row.
     dq: Vec<f32>,
-    /// ∂L/∂a per row through this critic (`rows × ACT_DIM`).
+    /// ∂L/∂a per row through this critic (`rows × act`).
     pub da: Vec<f32>,
 }
 
@@ -54,21 +54,22 @@ pub struct PolicyPass {
 }
 
 impl PolicyPass {
-    /// Draws the noise ε for `rows` rows (done on the calling thread, so the stream is fixed).
-    pub fn draw(&mut self, rng: &mut Rng, rows: usize) {
+    /// Draws the noise ε for `rows` rows of `act` components (done on the calling thread, so the stream is fixed).
+    pub fn draw(&mut self, rng: &mut Rng, rows: usize, act: usize) {
         self.rows = rows;
-        self.eps.resize(rows * ACT_DIM, 0.0);
+        self.eps.resize(rows * act, 0.0);
         fill_normal(rng, &mut self.eps);
     }
 
     /// The actor's forward pass on `obs` and the squashed sample with the drawn ε.
     pub fn sample(&mut self, l: &Layout, p: &[f32], obs: &[f32]) {
-        let rows = self.rows;
+        let (rows, act) = (self.rows, l.head_width());
         forward(l, p, obs, rows, &mut self.acts);
-        self.a.resize(rows * ACT_DIM, 0.0);
-        self.std.resize(rows * ACT_DIM, 0.0);
+        self.a.resize(rows * act, 0.0);
+        self.std.resize(rows * act, 0.0);
         self.logp.resize(rows, 0.0);
-        squash(&self.acts.heads[0], &self.acts.heads[1], &self.eps, &mut self.a, &mut self.logp, &mut self.std);
+        let heads = &self.acts.heads;
+        squash(act, &heads[0], &heads[1], &self.eps, &mut self.a, &mut self.logp, &mut self.std);
     }
 
     /// Mean log π of the sample.
@@ -90,12 +91,14 @@ impl PolicyPass {
         parallel: bool,
     ) -> (f64, &[f32]) {
         let n = self.rows;
-        critic_rows(obs, &self.a, n, &mut self.x);
+        let dims = Dims { obs: al.input, act: al.head_width() };
+        let act = dims.act;
+        critic_rows(dims, obs, &self.a, n, &mut self.x);
         let x = &self.x;
         let [p0, p1] = &mut self.probes;
         for probe in [&mut *p0, &mut *p1] {
             probe.dq.resize(n, 0.0);
-            probe.da.resize(n * ACT_DIM, 0.0);
+            probe.da.resize(n * act, 0.0);
         }
         pair(parallel, || forward(cl, critics[0], x, n, &mut p0.acts), || forward(cl, critics[1], x, n, &mut p1.acts));
         // the gradient of −mean min_i Q_i flows into the smaller critic of each row (torch.min keeps
@@ -111,14 +114,14 @@ impl PolicyPass {
         }
         let probe_back = |probe: &mut CriticProbe, cp: &[f32]| {
             let CriticProbe { acts, scratch, dq, da } = probe;
-            backward(cl, cp, x, acts, 0, n, &[&dq[..]], None, Some((&mut da[..], ACT_DIM)), scratch);
+            backward(cl, cp, x, acts, 0, n, &[&dq[..]], None, Some((&mut da[..], act)), scratch);
         };
         pair(parallel, || probe_back(p0, critics[0]), || probe_back(p1, critics[1]));
         // heads: a = tanh(μ + σε) with log π's own dependence on a and on log σ
-        self.dmu.resize(n * ACT_DIM, 0.0);
-        self.dls.resize(n * ACT_DIM, 0.0);
+        self.dmu.resize(n * act, 0.0);
+        self.dls.resize(n * act, 0.0);
         let k = alpha * inv_n;
-        for j in 0..n * ACT_DIM {
+        for j in 0..n * act {
             let a = self.a[j];
             let da = p0.da[j] + p1.da[j] + k * 2.0 * a / (1.0 - a * a + TANH_EPS);
             let du = da * (1.0 - a * a);
@@ -134,7 +137,7 @@ impl PolicyPass {
         g1.resize(al.len, 0.0);
         let [s0, s1] = &mut self.scratch;
         let back = |r0: usize, r1: usize, g: &mut Vec<f32>, s: &mut Scratch| {
-            let hd = [&dmu[r0 * ACT_DIM..r1 * ACT_DIM], &dls[r0 * ACT_DIM..r1 * ACT_DIM]];
+            let hd = [&dmu[r0 * act..r1 * act], &dls[r0 * act..r1 * act]];
             backward(al, p, obs, acts, r0, r1, &hd, Some(&mut g[..]), None, s);
         };
         pair(parallel, || back(0, half, g0, s0), || back(half, n, g1, s1));

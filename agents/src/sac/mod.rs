@@ -21,12 +21,11 @@ mod reference_tests;
 mod state;
 
 use rapierworld_env::Rng;
-use rapierworld_env::ACT_DIM;
 
 use crate::checkpoint::Header;
 use crate::config::SacConfig;
 use crate::error::AgentError;
-use crate::nn::{self, pair, Acts, Adam, Layout, ScalarAdam};
+use crate::nn::{self, pair, Acts, Adam, Dims, Layout, ScalarAdam};
 use crate::policy::{Agent, Policy, UpdateStats};
 use crate::replay::{Batch, Replay, Transition};
 
@@ -70,7 +69,7 @@ pub fn init_rng(seed: u64, network: &str) -> Rng {
 
 /// An extra actor trained with the policy loss of another learner's critics (HASAC's Hyper-Actor).
 pub struct HyperActor {
-    /// The actor's parameters (layout `Layout::actor(net_arch)`).
+    /// The actor's parameters (layout `Layout::actor(dims, net_arch)`).
     pub actor: Vec<f32>,
     pub adam: Adam,
     /// Gradient steps it has taken.
@@ -83,16 +82,16 @@ pub struct HyperActor {
 }
 
 impl HyperActor {
-    /// A freshly initialised hyper-actor of `net_arch`: weights and noise stream from `seed` (each
-    /// run and each hyper-actor of a run passes its own).
-    pub fn new(net_arch: &[usize], lr: f64, seed: u64) -> Self {
-        let actor = Layout::actor(net_arch).init(&mut init_rng(seed, "hyper_actor"));
-        Self::from_actor(net_arch, actor, lr, seed)
+    /// A freshly initialised hyper-actor of `net_arch` for envs of `dims`: weights and noise stream from
+    /// `seed` (each run and each hyper-actor of a run passes its own).
+    pub fn new(dims: Dims, net_arch: &[usize], lr: f64, seed: u64) -> Self {
+        let actor = Layout::actor(dims, net_arch).init(&mut init_rng(seed, "hyper_actor"));
+        Self::from_actor(dims, net_arch, actor, lr, seed)
     }
 
     /// A hyper-actor starting from the actor `actor` of `net_arch`; `seed` seeds its noise.
-    pub fn from_actor(net_arch: &[usize], actor: Vec<f32>, lr: f64, seed: u64) -> Self {
-        let layout = Layout::actor(net_arch);
+    pub fn from_actor(dims: Dims, net_arch: &[usize], actor: Vec<f32>, lr: f64, seed: u64) -> Self {
+        let layout = Layout::actor(dims, net_arch);
         assert_eq!(actor.len(), layout.len, "actor does not match net_arch");
         Self {
             adam: Adam::new(layout.len, lr),
@@ -115,7 +114,7 @@ impl HyperActor {
         alpha: f64,
         parallel: bool,
     ) -> Result<f64, String> {
-        self.pass.draw(&mut self.rng, rows);
+        self.pass.draw(&mut self.rng, rows, self.layout.head_width());
         self.pass.sample(&self.layout, &self.actor, obs);
         let (loss, g) = self.pass.loss_grad(&self.layout, &self.actor, obs, cl, critics, alpha as f32, parallel);
         let loss = finite(loss, "hyper-actor loss")?;
@@ -124,8 +123,13 @@ impl HyperActor {
         Ok(loss)
     }
 
-    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
+    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Vec<f32> {
         nn::act(&self.layout, &self.actor, obs, deterministic, &mut self.rng, &mut self.acts)
+    }
+
+    /// The observation and action sizes it acts on.
+    pub fn dims(&self) -> Dims {
+        Dims { obs: self.layout.input, act: self.layout.head_width() }
     }
 }
 
@@ -145,8 +149,8 @@ struct Work {
 #[derive(Clone)]
 pub struct Learner {
     pub cfg: SacConfig,
-    /// Parameters of the actor (layout `Layout::actor(cfg.net_arch)`), the critics and their targets
-    /// (`Layout::critic(cfg.net_arch)`).
+    /// Parameters of the actor (layout `Layout::actor(dims, cfg.net_arch)`), the critics and their targets
+    /// (`Layout::critic(dims, cfg.net_arch)`).
     pub actor: Vec<f32>,
     pub actor_adam: Adam,
     pub critics: [Vec<f32>; 2],
@@ -162,29 +166,31 @@ pub struct Learner {
     pub critic_only_updates: u64,
     /// The action-noise stream (training samples and stochastic actions).
     pub rng: Rng,
+    /// The observation and action sizes of the env it learns on.
+    pub dims: Dims,
     al: Layout,
     cl: Layout,
     work: Work,
 }
 
 impl Learner {
-    /// Fresh networks from `seed`: PyTorch's default initialisation, each network from its own
-    /// stream ([`init_rng`]).
-    pub fn new(cfg: SacConfig, seed: u64) -> Self {
-        let actor = Layout::actor(&cfg.net_arch).init(&mut init_rng(seed, "actor"));
-        let critics = Self::fresh_critics(&cfg, seed);
-        Self::from_parts(seed, cfg, actor, critics)
+    /// Fresh networks for envs of `dims` from `seed`: PyTorch's default initialisation, each network
+    /// from its own stream ([`init_rng`]).
+    pub fn new(cfg: SacConfig, dims: Dims, seed: u64) -> Self {
+        let actor = Layout::actor(dims, &cfg.net_arch).init(&mut init_rng(seed, "actor"));
+        let critics = Self::fresh_critics(&cfg, dims, seed);
+        Self::from_parts(seed, cfg, dims, actor, critics)
     }
 
     /// Two freshly initialised critics for a learner seeded `seed`.
-    pub fn fresh_critics(cfg: &SacConfig, seed: u64) -> [Vec<f32>; 2] {
-        let l = Layout::critic(&cfg.net_arch);
+    pub fn fresh_critics(cfg: &SacConfig, dims: Dims, seed: u64) -> [Vec<f32>; 2] {
+        let l = Layout::critic(dims, &cfg.net_arch);
         [l.init(&mut init_rng(seed, "critic0")), l.init(&mut init_rng(seed, "critic1"))]
     }
 
     /// A learner around given networks (targets start equal to the critics); `seed` seeds the noise.
-    pub fn from_parts(seed: u64, cfg: SacConfig, actor: Vec<f32>, critics: [Vec<f32>; 2]) -> Self {
-        let (al, cl) = (Layout::actor(&cfg.net_arch), Layout::critic(&cfg.net_arch));
+    pub fn from_parts(seed: u64, cfg: SacConfig, dims: Dims, actor: Vec<f32>, critics: [Vec<f32>; 2]) -> Self {
+        let (al, cl) = (Layout::actor(dims, &cfg.net_arch), Layout::critic(dims, &cfg.net_arch));
         assert!(actor.len() == al.len && critics.iter().all(|c| c.len() == cl.len), "networks do not match net_arch");
         let lr = cfg.learning_rate;
         Self {
@@ -200,6 +206,7 @@ impl Learner {
             critic_warmup_left: 0,
             critic_only_updates: 0,
             rng: noise_rng(seed),
+            dims,
             al,
             cl,
             work: Work::default(),
@@ -217,17 +224,17 @@ impl Learner {
         let n = b.rows;
         let par = self.cfg.parallel_critics;
         let critics_only = self.critic_warmup_left > 0;
-        let (al, cl) = (&self.al, &self.cl);
+        let (al, cl, dims) = (&self.al, &self.cl, self.dims);
         let w = &mut self.work;
 
         // 1 and 3 (sampling part): a_π ~ π(·|s) and a' ~ π(·|s'), noise drawn in this order
         let actor = &self.actor;
         if critics_only {
-            w.next.draw(&mut self.rng, n);
+            w.next.draw(&mut self.rng, n, dims.act);
             w.next.sample(al, actor, &b.next_obs);
         } else {
-            w.pi.draw(&mut self.rng, n);
-            w.next.draw(&mut self.rng, n);
+            w.pi.draw(&mut self.rng, n, dims.act);
+            w.next.draw(&mut self.rng, n, dims.act);
             let (pi, next) = (&mut w.pi, &mut w.next);
             pair(par, || pi.sample(al, actor, &b.obs), || next.sample(al, actor, &b.next_obs));
         }
@@ -236,7 +243,7 @@ impl Learner {
         let alpha = self.log_alpha.exp();
         if self.cfg.auto_entropy && !critics_only {
             // d/d log α of −log α · mean(log π + H̄)
-            let g = entropy_gradient(w.pi.logp_mean(), self.cfg.target_entropy());
+            let g = entropy_gradient(w.pi.logp_mean(), self.cfg.target_entropy(dims.act));
             if !g.is_finite() {
                 return Err(format!("entropy-coefficient gradient ({g})"));
             }
@@ -244,7 +251,7 @@ impl Learner {
         }
 
         // 3. soft Bellman target y = r + γ (1 − d) [min_i Q'_i(s', a') − α log π(a'|s')]
-        critic_rows(&b.next_obs, &w.next.a, n, &mut w.x_next);
+        critic_rows(dims, &b.next_obs, &w.next.a, n, &mut w.x_next);
         let [cw0, cw1] = &mut w.critics;
         let [t0, t1] = &self.targets;
         let xn = &w.x_next;
@@ -257,7 +264,7 @@ impl Learner {
         }
 
         // 4. the two critics, independent: one thread each
-        critic_rows(&b.obs, &b.action, n, &mut w.x);
+        critic_rows(dims, &b.obs, &b.action, n, &mut w.x);
         let (x, y) = (&w.x, &w.y);
         let [c0, c1] = &mut self.critics;
         let [o0, o1] = &mut self.critic_adams;
@@ -302,7 +309,7 @@ impl Learner {
     }
 
     /// The action for one observation: tanh(μ) if `deterministic`, a sample otherwise.
-    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
+    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Vec<f32> {
         nn::act(&self.al, &self.actor, obs, deterministic, &mut self.rng, &mut self.work.acts)
     }
 }
@@ -326,12 +333,14 @@ pub struct Sac {
 }
 
 impl Sac {
-    pub fn new(cfg: SacConfig, replay: Replay, seed: u64) -> Self {
-        Self::with_learner(Learner::new(cfg, seed), replay, seed)
+    /// A fresh agent for envs of `dims`; `replay` must be built for the same `dims`.
+    pub fn new(cfg: SacConfig, dims: Dims, replay: Replay, seed: u64) -> Self {
+        Self::with_learner(Learner::new(cfg, dims, seed), replay, seed)
     }
 
     pub fn with_learner(learner: Learner, replay: Replay, seed: u64) -> Self {
-        let batch = Batch::with_capacity(learner.cfg.batch_size);
+        assert_eq!(replay.dims(), learner.dims, "the replay's sizes differ from the learner's");
+        let batch = Batch::with_capacity(learner.cfg.batch_size, learner.dims);
         Self {
             learner,
             replay,
@@ -347,10 +356,10 @@ impl Sac {
 
     /// The exploration action: uniform random during warm-up (`num_timesteps < learning_starts`, when
     /// `random_warmup`), a policy sample otherwise.
-    pub fn explore(&mut self, obs: &[f32]) -> [f32; ACT_DIM] {
+    pub fn explore(&mut self, obs: &[f32]) -> Vec<f32> {
         if self.random_warmup && self.num_timesteps < self.learner.cfg.learning_starts {
             self.random_steps += 1;
-            [0; ACT_DIM].map(|_| (self.rng.next_f64() * 2.0 - 1.0) as f32)
+            (0..self.learner.dims.act).map(|_| (self.rng.next_f64() * 2.0 - 1.0) as f32).collect()
         } else {
             self.learner.act(obs, false)
         }
@@ -375,13 +384,16 @@ impl Sac {
 }
 
 impl Policy for Sac {
-    fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
+    fn act(&mut self, obs: &[f32], deterministic: bool) -> Vec<f32> {
         self.learner.act(obs, deterministic)
+    }
+    fn dims(&self) -> Dims {
+        self.learner.dims
     }
 }
 
 impl Agent for Sac {
-    fn explore(&mut self, obs: &[f32]) -> [f32; ACT_DIM] {
+    fn explore(&mut self, obs: &[f32]) -> Vec<f32> {
         Sac::explore(self, obs)
     }
     fn observe(&mut self, t: &Transition<'_>) -> Result<Option<UpdateStats>, String> {
@@ -405,7 +417,10 @@ impl Agent for Sac {
 }
 
 impl Policy for HyperActor {
-    fn act(&mut self, obs: &[f32], deterministic: bool) -> [f32; ACT_DIM] {
+    fn act(&mut self, obs: &[f32], deterministic: bool) -> Vec<f32> {
         HyperActor::act(self, obs, deterministic)
+    }
+    fn dims(&self) -> Dims {
+        HyperActor::dims(self)
     }
 }

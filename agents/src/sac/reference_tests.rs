@@ -14,6 +14,10 @@ use dfdx::prelude::*;
 use rapierworld_env::Rng;
 use rapierworld_env::{ACT_DIM, OBS_DIM};
 
+use crate::nn::Dims;
+
+const D: Dims = Dims::RAPIERWORLD;
+
 use super::loss::{critic_rows, CriticWork, PolicyPass};
 use super::{entropy_gradient, hyper_noise_rng, HyperActor, Learner};
 use crate::config::SacConfig;
@@ -107,7 +111,7 @@ fn forward_passes_match_dfdx_for_every_shape() {
     for arch in SHAPES {
         let mut rng = Rng::seed_from_u64(2);
         let n = 33;
-        let (al, cl) = (Layout::actor(arch), Layout::critic(arch));
+        let (al, cl) = (Layout::actor(D, arch), Layout::critic(D, arch));
         let (actor, critic) = (al.init(&mut rng), cl.init(&mut rng));
         let obs = uniform(&mut rng, n * OBS_DIM, -1.0, 1.0);
         let x = uniform(&mut rng, n * cl.input, -1.0, 1.0);
@@ -128,7 +132,7 @@ fn critic_loss_gradient_matches_dfdx_for_every_shape() {
     for arch in SHAPES {
         let mut rng = Rng::seed_from_u64(4);
         let n = 40;
-        let cl = Layout::critic(arch);
+        let cl = Layout::critic(D, arch);
         let critic = cl.init(&mut rng);
         let x = uniform(&mut rng, n * cl.input, -1.0, 1.0);
         let y = uniform(&mut rng, n, -2.0, 2.0);
@@ -151,7 +155,7 @@ fn actor_loss_check(arch: &[usize], log_std_shift: [f32; ACT_DIM], seed: u64) {
     let mut rng = Rng::seed_from_u64(seed);
     let n = 48;
     let alpha = 0.37f32;
-    let (al, cl) = (Layout::actor(arch), Layout::critic(arch));
+    let (al, cl) = (Layout::actor(D, arch), Layout::critic(D, arch));
     let mut actor = al.init(&mut rng);
     let ls_bias = al.heads[1].b;
     for (j, s) in log_std_shift.iter().enumerate() {
@@ -254,7 +258,7 @@ fn squashed_gaussian_matches_stable_baselines3_golden_values() {
     let mut beyond = 0;
     for (i, row) in golden.rows.iter().enumerate() {
         let (mut a, mut logp, mut std) = ([0.0f32; ACT_DIM], [0.0f32], [0.0f32; ACT_DIM]);
-        squash(&f32s(&row.mu), &f32s(&row.log_std), &f32s(&row.eps), &mut a, &mut logp, &mut std);
+        squash(ACT_DIM, &f32s(&row.mu), &f32s(&row.log_std), &f32s(&row.eps), &mut a, &mut logp, &mut std);
         beyond += row.log_std.iter().filter(|l| **l > 2.0 || **l < -20.0).count();
         // float32 rounding of a near ±1 moves ln(1 − a² + 1e-6) by about 2·|a|·δa / (1 − a² + 1e-6)
         let mut tol = 1e-4 * (1.0 + row.log_prob.abs());
@@ -302,13 +306,13 @@ fn the_td_target_and_critic_loss_match_an_f64_recomputation() {
     // y = r + γ (1 − d) [min_i Q'_i(s', a') − α log π(a'|s')], a' = tanh(μ(s') + σ(s') ε'),
     // critic loss Σ_i ½ mean (Q_i(s, a) − y)², all with the networks before the step
     let cfg = SacConfig { net_arch: vec![48, 32], batch_size: 32, gamma: 0.97, ..SacConfig::default() };
-    let mut l = Learner::new(cfg, 21);
+    let mut l = Learner::new(cfg, D, 21);
     // targets distinct from the critics, α ≠ 1
     l.targets[0].iter_mut().for_each(|v| *v *= 0.9);
     l.targets[1].iter_mut().for_each(|v| *v += 0.01);
     l.log_alpha = -1.3;
     let replay = filled_replay(300);
-    let mut b = Batch::with_capacity(32);
+    let mut b = Batch::with_capacity(32, D);
     replay.sample(&mut Rng::seed_from_u64(5), 32, &mut b);
     assert!(b.done.contains(&1.0) && b.done.contains(&0.0), "the batch needs terminal and non-terminal rows");
     let n = b.rows;
@@ -317,7 +321,7 @@ fn the_td_target_and_critic_loss_match_an_f64_recomputation() {
     let (mut eps_pi, mut eps_next) = (vec![0.0f32; n * ACT_DIM], vec![0.0f32; n * ACT_DIM]);
     fill_normal(&mut rng, &mut eps_pi);
     fill_normal(&mut rng, &mut eps_next);
-    let (al, cl) = (Layout::actor(&l.cfg.net_arch), Layout::critic(&l.cfg.net_arch));
+    let (al, cl) = (Layout::actor(D, &l.cfg.net_arch), Layout::critic(D, &l.cfg.net_arch));
     let alpha = l.alpha();
     let heads = naive_forward(&al, &l.actor, &b.next_obs, n);
     let mut y = vec![0.0f64; n];
@@ -333,14 +337,14 @@ fn the_td_target_and_critic_loss_match_an_f64_recomputation() {
             logp_next[r] += -0.5 * e * e - ls - 0.5 * (2.0 * std::f64::consts::PI).ln() - (1.0 - a * a + 1e-6).ln();
         }
     }
-    critic_rows(&b.next_obs, &a_next, n, &mut x_next);
+    critic_rows(D, &b.next_obs, &a_next, n, &mut x_next);
     let (t0, t1) = (naive_forward(&cl, &l.targets[0], &x_next, n), naive_forward(&cl, &l.targets[1], &x_next, n));
     for r in 0..n {
         let v = t0[r][0].min(t1[r][0]) - alpha * logp_next[r];
         y[r] = f64::from(b.reward[r]) + (1.0 - f64::from(b.done[r])) * l.cfg.gamma * v;
     }
     let mut x = vec![];
-    critic_rows(&b.obs, &b.action, n, &mut x);
+    critic_rows(D, &b.obs, &b.action, n, &mut x);
     let want: f64 = l
         .critics
         .iter()
@@ -360,17 +364,17 @@ fn the_hyper_actor_takes_one_adam_step_on_the_policy_loss_against_the_given_crit
     // its gradient is the same policy-loss gradient (checked against dfdx above) with its own
     // noise stream; Adam's first step moves each parameter by lr · g / (|g| + ε)
     let arch = [32usize, 24];
-    let (al, cl) = (Layout::actor(&arch), Layout::critic(&arch));
+    let (al, cl) = (Layout::actor(D, &arch), Layout::critic(D, &arch));
     let mut rng = Rng::seed_from_u64(17);
     let critics = [cl.init(&mut rng), cl.init(&mut rng)];
     let actor = al.init(&mut rng);
     let n = 20;
     let obs = uniform(&mut rng, n * OBS_DIM, -1.0, 1.0);
     let (lr, alpha, seed) = (1e-3, 0.25, 99);
-    let mut h = HyperActor::from_actor(&arch, actor.clone(), lr, seed);
+    let mut h = HyperActor::from_actor(D, &arch, actor.clone(), lr, seed);
     // the reference: the policy pass with the noise the hyper-actor's own stream draws first
     let mut pass = PolicyPass::default();
-    pass.draw(&mut hyper_noise_rng(seed), n);
+    pass.draw(&mut hyper_noise_rng(seed), n, ACT_DIM);
     pass.sample(&al, &actor, &obs);
     let (want_loss, g) = pass.loss_grad(&al, &actor, &obs, &cl, [&critics[0], &critics[1]], alpha as f32, false);
     let g = g.to_vec();
@@ -386,7 +390,7 @@ fn the_hyper_actor_takes_one_adam_step_on_the_policy_loss_against_the_given_crit
     assert!(moved * 2 > actor.len(), "most parameters move on the first step ({moved} of {})", actor.len());
     // and with other critics the step differs: the hyper-actor follows the critics it is given
     let other = [cl.init(&mut rng), cl.init(&mut rng)];
-    let mut h2 = HyperActor::from_actor(&arch, actor.clone(), lr, seed);
+    let mut h2 = HyperActor::from_actor(D, &arch, actor.clone(), lr, seed);
     h2.update([&other[0], &other[1]], &cl, &obs, n, alpha, true).unwrap();
     assert_ne!(h2.actor, h.actor);
 }
@@ -394,21 +398,21 @@ fn the_hyper_actor_takes_one_adam_step_on_the_policy_loss_against_the_given_crit
 #[test]
 fn every_network_draws_its_weights_from_its_own_stream() {
     let cfg = SacConfig { net_arch: vec![400, 300], ..SacConfig::default() };
-    let a = Learner::new(cfg.clone(), 3);
-    let b = Learner::new(cfg.clone(), 3);
+    let a = Learner::new(cfg.clone(), D, 3);
+    let b = Learner::new(cfg.clone(), D, 3);
     assert_eq!((&a.actor, &a.critics), (&b.actor, &b.critics), "same seed, same weights");
     assert_ne!(a.critics[0], a.critics[1], "the two critics differ");
     // a hyper-actor built before a learner changes nothing about the learner's weights
-    let _h = HyperActor::new(&cfg.net_arch, 3e-4, 3);
-    assert_eq!(Learner::new(cfg.clone(), 3).actor, a.actor);
-    assert_ne!(Learner::new(cfg, 4).actor, a.actor);
+    let _h = HyperActor::new(D, &cfg.net_arch, 3e-4, 3);
+    assert_eq!(Learner::new(cfg.clone(), D, 3).actor, a.actor);
+    assert_ne!(Learner::new(cfg, D, 4).actor, a.actor);
 }
 
 /// `nn::squash` for `rows` rows: (a, log π).
 fn squashed(mu: &[f32], ls: &[f32], eps: &[f32]) -> (Vec<f32>, Vec<f32>) {
     let rows = mu.len() / 4;
     let (mut a, mut logp, mut std) = (vec![0.0; rows * 4], vec![0.0; rows], vec![0.0; rows * 4]);
-    squash(mu, ls, eps, &mut a, &mut logp, &mut std);
+    squash(ACT_DIM, mu, ls, eps, &mut a, &mut logp, &mut std);
     (a, logp)
 }
 
@@ -461,7 +465,7 @@ fn log_std_is_clamped_like_stable_baselines3() {
 }
 
 fn filled_replay(n: usize) -> Replay {
-    let mut replay = Replay::plain(n);
+    let mut replay = Replay::plain(n, D);
     let mut rng = Rng::seed_from_u64(3);
     for _ in 0..n {
         let o: Vec<f32> = (0..39).map(|_| rng.next_f64() as f32).collect();
@@ -484,12 +488,12 @@ fn small(cfg: SacConfig) -> SacConfig {
 #[test]
 fn polyak_update_of_the_targets_is_exact() {
     let cfg = small(SacConfig { tau: 0.1, ..SacConfig::default() });
-    let mut l = Learner::new(cfg, 1);
+    let mut l = Learner::new(cfg, D, 1);
     // make targets differ from the critics first
     let t0: Vec<f32> = l.targets[0].iter().map(|x| x + 0.5).collect();
     l.targets[0].copy_from_slice(&t0);
     let replay = filled_replay(200);
-    let mut b = Batch::with_capacity(32);
+    let mut b = Batch::with_capacity(32, D);
     replay.sample(&mut Rng::seed_from_u64(0), 32, &mut b);
     l.gradient_step(&b, None).unwrap();
     let critic = l.critics[0].clone();
@@ -503,10 +507,10 @@ fn polyak_update_of_the_targets_is_exact() {
 #[test]
 fn target_update_interval_skips_steps() {
     let cfg = small(SacConfig { target_update_interval: 2, ..SacConfig::default() });
-    let mut l = Learner::new(cfg, 1);
+    let mut l = Learner::new(cfg, D, 1);
     let before = l.targets[1].clone();
     let replay = filled_replay(100);
-    let mut b = Batch::with_capacity(32);
+    let mut b = Batch::with_capacity(32, D);
     replay.sample(&mut Rng::seed_from_u64(0), 32, &mut b);
     l.gradient_step(&b, None).unwrap();
     assert_eq!(l.targets[1].clone(), before, "step 1 of interval 2 must not move the targets");
@@ -517,12 +521,12 @@ fn target_update_interval_skips_steps() {
 #[test]
 fn entropy_coefficient_moves_toward_the_target_entropy() {
     let replay = filled_replay(100);
-    let mut b = Batch::with_capacity(32);
+    let mut b = Batch::with_capacity(32, D);
     replay.sample(&mut Rng::seed_from_u64(0), 32, &mut b);
     // policy entropy far below the target (target_entropy huge): α must grow, and vice versa
     for (target, grows) in [(100.0, true), (-100.0, false)] {
         let cfg = small(SacConfig { target_entropy: Some(target), ..SacConfig::default() });
-        let mut l = Learner::new(cfg, 2);
+        let mut l = Learner::new(cfg, D, 2);
         let a0 = l.alpha();
         l.gradient_step(&b, None).unwrap();
         // Adam's first step has size lr exactly (bias-corrected m/√v = ±1), in log α
@@ -533,7 +537,7 @@ fn entropy_coefficient_moves_toward_the_target_entropy() {
         assert_eq!(l.alpha() > a0, grows, "target {target}: α {a0} -> {}", l.alpha());
     }
     let cfg = small(SacConfig { auto_entropy: false, ent_coef_init: 0.2, ..SacConfig::default() });
-    let mut l = Learner::new(cfg, 2);
+    let mut l = Learner::new(cfg, D, 2);
     l.gradient_step(&b, None).unwrap();
     assert!((l.alpha() - 0.2).abs() < 1e-12, "a fixed α must not move");
 }
@@ -556,9 +560,9 @@ fn parallel_and_serial_critics_give_identical_updates() {
     let mut out = vec![];
     for parallel in [true, false] {
         let cfg = small(SacConfig { parallel_critics: parallel, ..SacConfig::default() });
-        let mut l = Learner::new(cfg, 9);
+        let mut l = Learner::new(cfg, D, 9);
         let mut rng = Rng::seed_from_u64(4);
-        let mut b = Batch::with_capacity(32);
+        let mut b = Batch::with_capacity(32, D);
         for _ in 0..5 {
             replay.sample(&mut rng, 32, &mut b);
             l.gradient_step(&b, None).unwrap();
@@ -570,11 +574,11 @@ fn parallel_and_serial_critics_give_identical_updates() {
 
 #[test]
 fn critic_warmup_steps_update_the_critics_alone() {
-    let mut l = Learner::new(small(SacConfig::default()), 1);
-    let mut hyper = HyperActor::from_actor(&[64, 64], l.actor.clone(), 3e-4, 9);
+    let mut l = Learner::new(small(SacConfig::default()), D, 1);
+    let mut hyper = HyperActor::from_actor(D, &[64, 64], l.actor.clone(), 3e-4, 9);
     l.critic_warmup_left = 2;
     let replay = filled_replay(200);
-    let mut b = Batch::with_capacity(32);
+    let mut b = Batch::with_capacity(32, D);
     replay.sample(&mut Rng::seed_from_u64(0), 32, &mut b);
     let (actor0, critic0, alpha0, hyper0) = (l.actor.clone(), l.critics[0].clone(), l.log_alpha, hyper.actor.clone());
     for k in 1..=2 {

@@ -144,3 +144,181 @@ class Policy:
 
 def load_policy(path: str | os.PathLike, seed: int = 0) -> Policy:
     return Policy(path, seed)
+
+
+class SAC:
+    """Rust SAC on any Gymnasium env with Box spaces, in stable-baselines3's shape::
+
+        from rapierworld.agents import SAC
+        model = SAC("Pendulum-v1", net_arch=[64, 64], learning_rate=1e-3, seed=0)
+        model.learn(20_000, progress_bar=True)
+        action, _ = model.predict(obs, deterministic=True)
+        model.save("pendulum.safetensors")
+        model = SAC.load("pendulum.safetensors")
+
+    ``env``: a Gymnasium env id (made twice: one env to train on, one to evaluate on) or an env (evaluated on
+    ``eval_env``, or on a second env made from its ``spec``). The hyperparameters are stable-baselines3's, with its
+    defaults; ``ent_coef`` is ``"auto"``, ``"auto_<init>"`` or a fixed number, ``target_entropy`` ``"auto"`` (−|A|) or
+    a number; ``net_arch`` (or ``policy_kwargs={"net_arch": ...}``) the hidden widths of actor and critics.
+
+    Training runs in Rust with the GIL released except while the Python env steps. It writes what
+    ``rapierworld train`` writes into ``out`` (a new temporary directory when None): metrics.csv with an evaluation
+    every ``eval_freq`` env steps (``n_eval_episodes`` deterministic episodes from the evaluation seeds), summary.json,
+    config.json, checkpoint.safetensors every ``checkpoint_every`` steps and policy.safetensors. Actions are rescaled
+    to the env's bounds, truncated episodes are bootstrapped and terminated ones not, as stable-baselines3 does
+    (``rapierworld.external_env``). A second ``learn`` continues from the last checkpoint (weights, optimisers, α
+    and step count; the replay buffer starts empty, it is not saved). An exception the env raises reaches the caller
+    as it was raised; the last checkpoint stays intact and ``learn`` continues from it.
+    """
+
+    def __init__(self, env: Any, *, net_arch: list[int] | None = None, learning_rate: float = 3e-4,
+                 buffer_size: int = 1_000_000, learning_starts: int = 100, batch_size: int = 256, tau: float = 0.005,
+                 gamma: float = 0.99, train_freq: int = 1, gradient_steps: int = 1, ent_coef: str | float = "auto",
+                 target_update_interval: int = 1, target_entropy: str | float = "auto", seed: int = 0,
+                 eval_env: Any = None, eval_freq: int = _DEFAULTS["eval_every"],
+                 n_eval_episodes: int = _DEFAULTS["eval_episodes"],
+                 checkpoint_every: int = _DEFAULTS["checkpoint_every"], out: str | os.PathLike | None = None,
+                 policy_kwargs: dict | None = None) -> None:
+        from .external_env import BoxEnvAdapter
+
+        kwargs = dict(policy_kwargs or {})
+        unknown = sorted(set(kwargs) - {"net_arch"})
+        if unknown:
+            raise InvalidArgument(f"policy_kwargs {unknown} are not supported: only net_arch")
+        if net_arch is None:
+            net_arch = kwargs.get("net_arch", sac_config()["net_arch"])
+        auto, init = _ent_coef(ent_coef)
+        if not (target_entropy == "auto" or isinstance(target_entropy, (int, float))):
+            raise InvalidArgument(f"target_entropy must be 'auto' or a number, got {target_entropy!r}")
+        self.sac = sac_config(
+            learning_rate=float(learning_rate), buffer_size=int(buffer_size), learning_starts=int(learning_starts),
+            batch_size=int(batch_size), tau=float(tau), gamma=float(gamma), train_freq=int(train_freq),
+            gradient_steps=int(gradient_steps), ent_coef_init=init, auto_entropy=auto,
+            target_update_interval=int(target_update_interval),
+            target_entropy=None if target_entropy == "auto" else float(target_entropy))
+        train_env, eval_env = _envs(env, eval_env)
+        self.env, self.eval_env = BoxEnvAdapter(train_env), BoxEnvAdapter(eval_env)
+        if (self.eval_env.obs_dim, self.eval_env.act_dim) != (self.env.obs_dim, self.env.act_dim):
+            raise InvalidArgument("eval_env's spaces differ from env's")
+        self.seed, self.eval_freq, self.n_eval_episodes = seed, eval_freq, n_eval_episodes
+        self.checkpoint_every = checkpoint_every
+        self.net_arch = net_arch
+        if out is None:
+            import tempfile
+
+            out = tempfile.mkdtemp(prefix="rapierworld-sac-")
+        self.out = os.fspath(out)
+        self.num_timesteps = 0
+        self._policy: Policy | None = None
+        _spec(**self._spec_args(1, resume=False))  # checks every argument now, not at learn()
+
+    def _spec_args(self, steps: int, resume: bool, progress: bool = False) -> dict:
+        return dict(agent="sac", task=self.env.name, steps=steps, seed=self.seed, out=self.out, sac=self.sac,
+                    net_arch=self.net_arch, eval_every=self.eval_freq, eval_episodes=self.n_eval_episodes,
+                    checkpoint_every=self.checkpoint_every, resume=resume, progress=progress)
+
+    def learn(self, total_timesteps: int, progress_bar: bool = False) -> SAC:
+        """Trains ``total_timesteps`` env steps more (rate and ETA on stderr with ``progress_bar``); returns self."""
+        if not isinstance(total_timesteps, (int, np.integer)) or total_timesteps < 1:
+            raise InvalidArgument(f"total_timesteps must be a positive integer, got {total_timesteps!r}")
+        resume = os.path.exists(os.path.join(self.out, "checkpoint.safetensors"))
+        spec = _spec(**self._spec_args(self.num_timesteps + int(total_timesteps), resume, progress_bar))
+        self.summary = json.loads(_native.train_external_json(json.dumps(spec), self.env, self.eval_env))
+        self.num_timesteps = self.summary["env_steps"]
+        self._policy = Policy(os.path.join(self.out, "policy.safetensors"), self.seed)
+        return self
+
+    def predict(self, observation, deterministic: bool = True) -> tuple[np.ndarray, None]:
+        """The action for one observation, or for a batch (first axis), in the env's bounds; (action, None) as
+        stable-baselines3 returns it."""
+        if self._policy is None:
+            raise InvalidArgument("predict() before learn(): train the model or SAC.load() one")
+        obs = np.asarray(observation, dtype=np.float32)
+        dim = self._policy.header.get("dims", {"obs": _native.OBS_DIM})["obs"]
+        if obs.size == dim:
+            return self._scale(self._policy.act(obs.reshape(dim), deterministic)), None
+        if obs.ndim >= 2 and obs[0].size == dim:
+            acts = [self._policy.act(o.reshape(dim), deterministic) for o in obs]
+            return np.stack([self._scale(a) for a in acts]), None
+        raise InvalidArgument(f"observation of shape {obs.shape}: the policy takes {dim} numbers (or a batch of them)")
+
+    def _scale(self, a: np.ndarray) -> np.ndarray:
+        bounds = self._policy.header.get("action_bounds")
+        if not bounds:
+            return a
+        low, high = np.asarray(bounds["low"]), np.asarray(bounds["high"])
+        return (low + 0.5 * (a.astype(np.float64) + 1.0) * (high - low)).astype(np.float32)
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Writes the whole agent (networks, optimisers, α, the env's action bounds) to ``path``, one safetensors
+        file; ``SAC.load`` reads it."""
+        import shutil
+
+        src = os.path.join(self.out, "checkpoint.safetensors")
+        if not os.path.exists(src):
+            raise InvalidArgument("save() before learn(): nothing trained to save")
+        shutil.copyfile(src, os.fspath(path))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, env: Any = None, **kwargs: Any) -> SAC:
+        """A model from a file ``save`` wrote: it predicts at once; with ``env`` it also learns on, from the file's
+        weights and optimiser state (into ``out``, a new temporary directory when None)."""
+        policy = Policy(path)
+        h = policy.header
+        if h.get("kind") != "sac":
+            raise InvalidArgument(f"{os.fspath(path)} holds a {h.get('kind')} file, not a whole agent saved by SAC.save")
+        model = cls.__new__(cls)
+        model._policy, model.num_timesteps, model.seed = policy, int(h["num_timesteps"]), int(h["seed"])
+        if env is not None:
+            cfg = dict(h["config"])
+            args = dict(net_arch=cfg.pop("net_arch"), seed=model.seed, **kwargs)
+            init, auto = cfg.pop("ent_coef_init"), cfg.pop("auto_entropy")
+            args["ent_coef"] = f"auto_{init}" if auto else init
+            te = cfg.pop("target_entropy")
+            args["target_entropy"] = "auto" if te is None else te
+            cfg.pop("parallel_critics", None)
+            model.__init__(env, **cfg, **args)
+            _continue_from(path, h, model)
+            model._policy, model.num_timesteps = policy, int(h["num_timesteps"])
+        return model
+
+
+def _ent_coef(ent_coef: str | float) -> tuple[bool, float]:
+    """stable-baselines3's ``ent_coef``: "auto" (learned, from 1.0), "auto_<init>" or a fixed number."""
+    if isinstance(ent_coef, str) and (ent_coef == "auto" or ent_coef.startswith("auto_")):
+        try:
+            return True, 1.0 if ent_coef == "auto" else float(ent_coef[5:])
+        except ValueError:
+            pass
+    elif isinstance(ent_coef, (int, float)) and not isinstance(ent_coef, bool):
+        return False, float(ent_coef)
+    raise InvalidArgument(f"ent_coef must be 'auto', 'auto_<init>' or a number, got {ent_coef!r}")
+
+
+def _envs(env: Any, eval_env: Any) -> tuple[Any, Any]:
+    """The env to train on and the one to evaluate on (never the same object: evaluation would cut training episodes)."""
+    import gymnasium
+
+    if isinstance(env, str):
+        return gymnasium.make(env), eval_env if eval_env is not None else gymnasium.make(env)
+    if eval_env is None:
+        spec = getattr(env, "spec", None)
+        if spec is None:
+            raise InvalidArgument("this env has no spec to make an evaluation env from: pass eval_env=")
+        eval_env = gymnasium.make(spec)
+    if eval_env is env:
+        raise InvalidArgument("eval_env must be another env than env (evaluation episodes would cut training ones)")
+    return env, eval_env
+
+
+def _continue_from(path: str | os.PathLike, header: dict, model: SAC) -> None:
+    """Sets up ``model.out`` so that its next ``learn`` resumes from the agent file ``path``: the file as the run's
+    checkpoint, and a metrics.csv with no rows (the loaded run's rows stay with it)."""
+    import shutil
+
+    if header["task"] != model.env.name:
+        raise InvalidArgument(f"{os.fspath(path)} was trained on {header['task']}, not on {model.env.name}")
+    os.makedirs(model.out, exist_ok=True)
+    shutil.copyfile(os.fspath(path), os.path.join(model.out, "checkpoint.safetensors"))
+    with open(os.path.join(model.out, "metrics.csv"), "w") as f:
+        f.write(_native.CSV_HEADER + "\n")

@@ -1,0 +1,182 @@
+"""Rust SAC on any Gymnasium env (``rapierworld.agents.SAC``): learning on Gymnasium's own Pendulum, Meta-World's MT1
+end to end, save/load, and every bad input with its error (issue 19, item 1)."""
+
+from __future__ import annotations
+
+import csv
+import os
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from conftest import requirement
+from gymnasium import spaces
+
+import rapierworld
+from rapierworld.agents import SAC
+from rapierworld.errors import InvalidArgument
+
+
+class Toy(gym.Env):
+    """A 1-D point pushed by a force in [-2, 2] toward 0 over 50-step episodes, with faults on request: raise at an
+    env step (once), return NaN or a wrong-shaped observation, return a NaN reward."""
+
+    def __init__(self, raise_at=None, nan_obs_at=None, wrong_shape_at=None, nan_reward_at=None):
+        self.observation_space = spaces.Box(-10.0, 10.0, (3,), np.float32)
+        self.action_space = spaces.Box(-2.0, 2.0, (1,), np.float32)
+        self.faults = dict(raise_at=raise_at, nan_obs_at=nan_obs_at, wrong_shape_at=wrong_shape_at,
+                           nan_reward_at=nan_reward_at)
+        self.steps = 0
+        self.actions = []
+
+    def reset(self, seed=None, options=None):
+        super().reset(seed=seed)
+        self.x, self.v, self.t = float(self.np_random.uniform(-1, 1)), 0.0, 0
+        return self._obs(), {}
+
+    def _obs(self):
+        return np.array([self.x, self.v, self.t / 50], dtype=np.float32)
+
+    def step(self, action):
+        self.steps += 1
+        self.actions.append(np.array(action))
+        f = self.faults
+        if f["raise_at"] == self.steps:
+            f["raise_at"] = None  # fails once: a retry goes on
+            raise RuntimeError(f"the toy env broke at step {self.steps}")
+        self.v = 0.9 * self.v + 0.05 * float(action[0])
+        self.x = float(np.clip(self.x + self.v, -10, 10))
+        self.t += 1
+        obs, reward = self._obs(), -self.x**2
+        if f["nan_obs_at"] == self.steps:
+            obs[1] = np.nan
+        if f["wrong_shape_at"] == self.steps:
+            obs = obs[:2]
+        if f["nan_reward_at"] == self.steps:
+            reward = float("nan")
+        return obs, reward, False, self.t >= 50, {"is_success": float(abs(self.x) < 0.05)}
+
+
+def small(env, tmp_path, name="run", **kw):
+    args = dict(net_arch=[16, 16], batch_size=16, learning_starts=50, eval_freq=100, n_eval_episodes=2,
+                checkpoint_every=100, seed=3, out=tmp_path / name)
+    args.update(kw)
+    return SAC(env, **args)
+
+
+def rows(out):
+    with open(os.path.join(out, "metrics.csv")) as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_sac_learns_pendulum_with_the_zoo_settings(tmp_path, seed):
+    # rl-baselines3-zoo's hyperparams/sac.yml for Pendulum-v1: 20 000 steps, learning rate 1e-3, the rest
+    # stable-baselines3's defaults (net_arch [256, 256], batch 256, learning_starts 100)
+    model = SAC("Pendulum-v1", learning_rate=1e-3, seed=seed, eval_freq=20_000, out=tmp_path / "p")
+    model.learn(20_000)
+    env = gym.make("Pendulum-v1")
+    returns = []
+    for k in range(10):
+        obs, _ = env.reset(seed=10_000 + k)
+        done, ret = False, 0.0
+        while not done:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, r, term, trunc, _ = env.step(action)
+            ret, done = ret + r, term or trunc
+        returns.append(ret)
+    print(f"Pendulum-v1 seed {seed}: mean return {np.mean(returns):.1f} over 10 deterministic episodes")
+    assert np.mean(returns) > -300, f"seed {seed}: mean return {np.mean(returns):.0f} over 10 episodes: {returns}"
+
+
+def test_actions_are_rescaled_to_the_env_bounds_and_truncation_is_a_time_limit(tmp_path):
+    env = Toy()
+    model = small(env, tmp_path, eval_env=Toy()).learn(300)
+    acts = np.concatenate(env.actions)
+    # SAC acts in [-1, 1]; the env sees [-2, 2] (uniform warm-up actions span it)
+    assert acts.min() < -1.5 and acts.max() > 1.5 and np.all(np.abs(acts) <= 2.0)
+    action, _ = model.predict(np.zeros(3, np.float32))
+    assert action.shape == (1,) and -2.0 <= action[0] <= 2.0
+    batch, _ = model.predict(np.zeros((5, 3), np.float32))
+    assert batch.shape == (5, 1)
+    s = model.summary
+    assert s["env_steps"] == 300 and s["phases"][0]["episodes"] == 6  # 50-step episodes, truncated each
+
+
+def test_mt1_trains_and_evaluates_end_to_end_into_the_common_schema(tmp_path):
+    requirement("metaworld")  # registers Meta-World/MT1
+    env = gym.make("Meta-World/MT1", env_name="drawer-close-v3", seed=5)
+    model = small(env, tmp_path, eval_freq=200).learn(400)
+    got = rows(model.out)
+    with open(os.path.join(model.out, "metrics.csv")) as f:
+        assert f.readline().strip() == rapierworld._native.CSV_HEADER
+    assert [int(r["step"]) for r in got] == [0, 200, 400]
+    assert {r["agent"] for r in got} == {"sac"} and {r["task"] for r in got} == {"Meta-World/MT1:drawer-close-v3"}
+    assert all(0.0 <= float(r["eval_success_rate"]) <= 1.0 for r in got)
+    for name in ("summary.json", "config.json", "checkpoint.safetensors", "policy.safetensors"):
+        assert os.path.exists(os.path.join(model.out, name)), name
+
+
+def test_save_and_load_round_trip_the_same_actions(tmp_path):
+    model = small(Toy(), tmp_path, eval_env=Toy()).learn(200)
+    model.save(tmp_path / "toy.safetensors")
+    back = SAC.load(tmp_path / "toy.safetensors")
+    for obs in np.random.default_rng(0).uniform(-1, 1, (20, 3)).astype(np.float32):
+        np.testing.assert_array_equal(model.predict(obs)[0], back.predict(obs)[0])
+    # with an env it learns on from the file's weights, into a new run directory
+    more = SAC.load(tmp_path / "toy.safetensors", env=Toy(), eval_env=Toy(), out=tmp_path / "more")
+    more.learn(100)
+    assert more.num_timesteps == 300 and [int(r["step"]) for r in rows(more.out)] == [300]
+
+
+@pytest.mark.parametrize(("make_env", "words"), [
+    (lambda: gym.make("CartPole-v1"), "action space is Discrete"),
+    (lambda: gym.wrappers.TransformObservation(
+        Toy(), lambda o: {"o": o}, spaces.Dict({"o": spaces.Box(-10, 10, (3,))})), "observation space is Dict"),
+])
+def test_spaces_that_are_not_boxes_are_refused_by_name(make_env, words):
+    with pytest.raises(InvalidArgument, match=words):
+        SAC(make_env(), eval_env=make_env())
+
+
+@pytest.mark.parametrize(("fault", "words"), [
+    (dict(nan_obs_at=120), "non-finite observation from step\\(\\) \\(env step 120\\): component 1 is nan"),
+    (dict(wrong_shape_at=130), "observation of shape \\(2,\\) from step\\(\\) \\(env step 130\\)"),
+    (dict(nan_reward_at=140), "non-finite reward \\(nan\\) from step\\(\\) \\(env step 140\\)"),
+])
+def test_bad_values_from_the_env_stop_the_run_with_their_step(tmp_path, fault, words):
+    model = small(Toy(**fault), tmp_path, eval_env=Toy())
+    with pytest.raises(InvalidArgument, match=words):
+        model.learn(300)
+    assert os.path.exists(tmp_path / "run" / "checkpoint.safetensors"), "the step-100 checkpoint is kept"
+
+
+def test_an_env_exception_reaches_the_caller_and_the_run_resumes_to_the_same_rows(tmp_path):
+    whole = small(Toy(), tmp_path, "whole", eval_env=Toy()).learn(600)
+    broken = small(Toy(raise_at=450), tmp_path, "broken", eval_env=Toy())
+    with pytest.raises(RuntimeError, match="the toy env broke at step 450"):
+        broken.learn(600)
+    ck = tmp_path / "broken" / "checkpoint.safetensors"
+    assert rapierworld.agents.load_policy(ck).header["run_step"] == 400, "the last checkpoint is intact"
+    broken.learn(600)  # the same call again: continues from the step-400 checkpoint
+    a, b = rows(whole.out), rows(broken.out)
+    key = ("step", "agent", "task", "phase", "policy")
+    assert [tuple(r[k] for k in key) for r in a] == [tuple(r[k] for k in key) for r in b]
+    # up to the checkpoint the runs are the same run; after it the resumed one refills its replay buffer
+    same = [k for k in rapierworld._native.CSV_HEADER.split(",") if k != "wall_s"]
+    assert [[r[k] for k in same] for r in a if int(r["step"]) <= 400] == \
+        [[r[k] for k in same] for r in b if int(r["step"]) <= 400]
+
+
+def test_bad_arguments_are_refused_at_construction(tmp_path):
+    with pytest.raises(InvalidArgument, match="ent_coef"):
+        SAC(Toy(), eval_env=Toy(), ent_coef="sometimes")
+    with pytest.raises(InvalidArgument, match="no spec"):
+        SAC(Toy())
+    env = Toy()
+    with pytest.raises(InvalidArgument, match="another env"):
+        SAC(env, eval_env=env)
+    with pytest.raises(InvalidArgument, match="before learn"):
+        small(Toy(), tmp_path, eval_env=Toy()).predict(np.zeros(3))
+    with pytest.raises(InvalidArgument, match="total_timesteps"):
+        small(Toy(), tmp_path, eval_env=Toy()).learn(0)
