@@ -30,12 +30,12 @@ def read(path):
         return list(csv.DictReader(f))
 
 
-def test_sb3_mujoco_arm_runs_end_to_end_and_writes_the_common_schema(tmp_path):
+def test_the_mujoco_arms_run_end_to_end_and_write_the_common_schema(tmp_path):
     out = tmp_path / "fidelity"
     r = run_cli("run", "--preset", "fidelity-smoke", "--out", str(out), "--jobs", "2")
     assert r.returncode == 0, r.stdout + r.stderr
     grids = {}
-    for agent, simulator in (("sb3", "rapier"), ("sb3-mujoco", "mujoco")):
+    for agent, simulator in (("sb3", "rapier"), ("sb3-mujoco", "mujoco"), ("sac", "rapier"), ("sac-mujoco", "mujoco")):
         d = out / "drawer-close" / agent / "seed0"
         with open(d / "metrics.csv", newline="") as f:
             assert next(csv.reader(f)) == CSV_COLUMNS
@@ -46,12 +46,27 @@ def test_sb3_mujoco_arm_runs_end_to_end_and_writes_the_common_schema(tmp_path):
         rec = json.loads((d / "run.json").read_text())
         assert rec["complete"] and rec["simulator"] == simulator and rec["entry"] == "mt1"
         assert rec["sac"]["net_arch"] == [64, 64] and rec["sac"]["learning_starts"] == 100  # the same hyperparameters
-    assert grids["sb3"] == grids["sb3-mujoco"] == [0, 300, 600]
+        assert {x["task"] for x in rows} == {"drawer-close"}
+    assert grids["sb3"] == grids["sb3-mujoco"] == grids["sac"] == grids["sac-mujoco"] == [0, 300, 600]
     rep = run_cli("report", str(out), timeout=300)
     assert rep.returncode == 0, rep.stdout + rep.stderr
     text = (out / "report.md").read_text()
     assert "## Fidelity" in text and "entry point mt1" in text
-    assert (out / "plots" / "drawer-close_fidelity.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "RapierWorld (`sac`) vs MuJoCo Meta-World (`sac-mujoco`)" in text
+    for name in ("drawer-close_fidelity.png", "drawer-close_fidelity_sac.png"):
+        assert (out / "plots" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_rust_arm_evaluates_on_the_sb3_arms_mt1_episodes():
+    # evaluation episode k of a Rust run resets with seed EVAL_SEED + k: on the mt1 entry that is task vector k
+    for simulator in ("rapier", "mujoco"):
+        _, env, reset = baseline.make_envs(simulator, "mt1", "drawer-close", 4, 3)
+        wrapped = baseline.eval_by_index(env, reset)
+        for k in range(3):
+            a, _ = wrapped.reset(seed=baseline.EVAL_SEED + k)
+            np.testing.assert_array_equal(a, reset(k))
+        with pytest.raises(ValueError, match="EVAL_SEED"):
+            wrapped.reset(seed=7)
 
 
 def test_both_simulators_evaluate_on_the_same_mt1_task_vectors():
@@ -70,7 +85,7 @@ def test_both_simulators_evaluate_on_the_same_mt1_task_vectors():
 def test_setups_the_arms_cannot_run_are_refused(tmp_path):
     r = run_cli("run", "--preset", "fidelity-smoke", "--entry", "task", "--out", str(tmp_path / "a"), timeout=60)
     assert r.returncode == 2 and "sb3-mujoco runs on Meta-World's MT1 only" in r.stderr
-    r = run_cli("run", "--preset", "fidelity-smoke", "--agents", "sac", "--out", str(tmp_path / "b"), timeout=60)
+    r = run_cli("run", "--preset", "fidelity-smoke", "--agents", "hasac", "--out", str(tmp_path / "b"), timeout=60)
     assert r.returncode == 2 and "trains on RapierWorld's task entry only" in r.stderr
 
 
@@ -104,7 +119,7 @@ def test_fidelity_section_matches_hand_computed_values(tmp_path):
                                                     tasks=["drawer-close"], seeds=3, steps=100, eval_every=50,
                                                     eval_episodes=10, sac={}, hasac={})))
     path, files = report.write(out)
-    f = json.loads((out / "report.json").read_text())["fidelity"]["drawer-close"]
+    f = json.loads((out / "report.json").read_text())["fidelity"]["drawer-close"]["sb3"]
     arms, gaps = f["arms"], f["gaps"]
     assert arms["sb3"]["final_success"] == [1.0, 1.0, 0.9] and arms["sb3-mujoco"]["final_success"] == [0.8, 1.0, 0.6]
     assert gaps["final_success"]["value"] == pytest.approx(np.mean([1.0, 1.0, 0.9]) - np.mean([0.8, 1.0, 0.6]))

@@ -84,7 +84,7 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
         agent: Algorithm::Hasac,
         envs: Envs::rapierworld(),
         dims: Dims::RAPIERWORLD,
-        label: if b.hyper { "hasac" } else { "curriculum" }.into(),
+        label: spec.label.clone().unwrap_or_else(|| if b.hyper { "hasac" } else { "curriculum" }.into()),
         sac: hc.sac.clone(),
         transfer: hc.transfer.clone(),
         elite: Some(hc.elite.clone()),

@@ -41,6 +41,10 @@ pub struct TrainSpec {
     pub elite: Option<EliteConfig>,
     /// Success rate at which `time_to_threshold` is measured.
     pub success_threshold: f64,
+    /// metrics.csv's `agent` column where it is not the algorithm's own name (the comparison's arm, e.g.
+    /// `sac-mujoco`); None: `sac`, `sac-elite`, `hasac` or `curriculum`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
 }
 
 impl TrainSpec {
@@ -72,6 +76,7 @@ impl TrainSpec {
             hasac: None,
             elite: None,
             success_threshold: Self::SUCCESS_THRESHOLD,
+            label: None,
         }
     }
 

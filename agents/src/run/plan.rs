@@ -236,7 +236,7 @@ impl RunPlan {
             agent: Algorithm::Sac,
             envs,
             dims,
-            label: if spec.elite.is_some() { "sac-elite" } else { "sac" }.into(),
+            label: spec.label.clone().unwrap_or_else(|| if spec.elite.is_some() { "sac-elite" } else { "sac" }.into()),
             config: serde_json::to_value(&sac).map_err(|e| AgentError::Config(e.to_string()))?,
             sac,
             transfer: TransferConfig::none(),

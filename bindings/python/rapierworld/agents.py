@@ -63,7 +63,7 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None) -> dict:
+          net_arch: list[int] | None = None, label: str | None = None) -> dict:
     """Trains a Rust agent and returns its summary (summary.json) as a dict.
 
     ``agent``: "sac" or "hasac". ``task``: a task name (HASAC also "all": the paper's task sequence).
@@ -71,6 +71,7 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     config dict (see :func:`sac_config`); ``preset`` picks its base. ``hasac``: curriculum overrides (see
     :func:`hasac_config`). ``elite``: SAC only, replay with HASAC's elite buffer (``hasac_config()["elite"]``).
     ``net_arch``: hidden-layer widths of actor and critics (e.g. ``[400, 300]``), shorthand for ``sac["net_arch"]``.
+    ``label``: metrics.csv's ``agent`` column, where it is not the algorithm's name (a comparison's arm).
     ``out`` that already holds a run is refused (``InvalidArgument``, nothing changed) unless ``resume`` continues it
     or ``overwrite`` replaces it.
     """
@@ -82,7 +83,7 @@ def check(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None) -> None:
+          net_arch: list[int] | None = None, label: str | None = None) -> None:
     """Checks what :func:`train` with these arguments would refuse before its first step (names, configs, budgets
     on the evaluation grid, with the nearest valid budgets named), without training: raises the same
     ``InvalidArgument``. A study checks every run with it before it starts any."""
@@ -94,7 +95,7 @@ def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None) -> dict:
+          net_arch: list[int] | None = None, label: str | None = None) -> dict:
     """The TrainSpec (agents/src/spec.rs) of :func:`train`'s arguments, as a dict; bad arguments raise."""
 
     if agent not in AGENTS:
@@ -119,6 +120,8 @@ def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
         "progress": bool(progress),
         "sac": sac_cfg, "hasac": hasac_cfg, "elite": elite, "success_threshold": float(success_threshold),
     }
+    if label is not None:
+        spec["label"] = str(label)
     return spec
 
 
@@ -157,7 +160,9 @@ class SAC:
         model = SAC.load("pendulum.safetensors")
 
     ``env``: a Gymnasium env id (made twice: one env to train on, one to evaluate on) or an env (evaluated on
-    ``eval_env``, or on a second env made from its ``spec``). The hyperparameters are stable-baselines3's, with its
+    ``eval_env``, or on a second env made from its ``spec``). ``name``: metrics.csv's ``task`` (default: the env's
+    id), ``label`` its ``agent`` (default ``sac``); ``overwrite`` replaces a run that ``out`` holds (else ``learn``
+    continues it). The hyperparameters are stable-baselines3's, with its
     defaults; ``ent_coef`` is ``"auto"``, ``"auto_<init>"`` or a fixed number, ``target_entropy`` ``"auto"`` (−|A|) or
     a number; ``net_arch`` (or ``policy_kwargs={"net_arch": ...}``) the hidden widths of actor and critics.
 
@@ -178,7 +183,8 @@ class SAC:
                  eval_env: Any = None, eval_freq: int = _DEFAULTS["eval_every"],
                  n_eval_episodes: int = _DEFAULTS["eval_episodes"],
                  checkpoint_every: int = _DEFAULTS["checkpoint_every"], out: str | os.PathLike | None = None,
-                 policy_kwargs: dict | None = None) -> None:
+                 policy_kwargs: dict | None = None, name: str | None = None, label: str | None = None,
+                 overwrite: bool = False) -> None:
         from .external_env import BoxEnvAdapter
 
         kwargs = dict(policy_kwargs or {})
@@ -197,7 +203,8 @@ class SAC:
             target_update_interval=int(target_update_interval),
             target_entropy=None if target_entropy == "auto" else float(target_entropy))
         train_env, eval_env = _envs(env, eval_env)
-        self.env, self.eval_env = BoxEnvAdapter(train_env), BoxEnvAdapter(eval_env)
+        self.env, self.eval_env = BoxEnvAdapter(train_env, name), BoxEnvAdapter(eval_env, name)
+        self.label, self._overwrite = label, bool(overwrite)
         if (self.eval_env.obs_dim, self.eval_env.act_dim) != (self.env.obs_dim, self.env.act_dim):
             raise InvalidArgument("eval_env's spaces differ from env's")
         self.seed, self.eval_freq, self.n_eval_episodes = seed, eval_freq, n_eval_episodes
@@ -215,7 +222,8 @@ class SAC:
     def _spec_args(self, steps: int, resume: bool, progress: bool = False) -> dict:
         return dict(agent="sac", task=self.env.name, steps=steps, seed=self.seed, out=self.out, sac=self.sac,
                     net_arch=self.net_arch, eval_every=self.eval_freq, eval_episodes=self.n_eval_episodes,
-                    checkpoint_every=self.checkpoint_every, resume=resume, progress=progress)
+                    checkpoint_every=self.checkpoint_every, resume=resume and not self._overwrite,
+                    overwrite=self._overwrite, progress=progress, label=self.label)
 
     def learn(self, total_timesteps: int, progress_bar: bool = False) -> SAC:
         """Trains ``total_timesteps`` env steps more (rate and ETA on stderr with ``progress_bar``); returns self."""
@@ -224,7 +232,7 @@ class SAC:
         resume = os.path.exists(os.path.join(self.out, "checkpoint.safetensors"))
         spec = _spec(**self._spec_args(self.num_timesteps + int(total_timesteps), resume, progress_bar))
         self.summary = json.loads(_native.train_external_json(json.dumps(spec), self.env, self.eval_env))
-        self.num_timesteps = self.summary["env_steps"]
+        self.num_timesteps, self._overwrite = self.summary["env_steps"], False  # a next learn() continues this run
         self._policy = Policy(os.path.join(self.out, "policy.safetensors"), self.seed)
         return self
 
@@ -270,17 +278,18 @@ class SAC:
         model = cls.__new__(cls)
         model._policy, model.num_timesteps, model.seed = policy, int(h["num_timesteps"]), int(h["seed"])
         if env is not None:
-            cfg = dict(h["config"])
-            args = dict(net_arch=cfg.pop("net_arch"), seed=model.seed, **kwargs)
-            init, auto = cfg.pop("ent_coef_init"), cfg.pop("auto_entropy")
-            args["ent_coef"] = f"auto_{init}" if auto else init
-            te = cfg.pop("target_entropy")
-            args["target_entropy"] = "auto" if te is None else te
-            cfg.pop("parallel_critics", None)
-            model.__init__(env, **cfg, **args)
+            model.__init__(env, **sac_kwargs(h["config"]), **dict(dict(seed=model.seed), **kwargs))
             _continue_from(path, h, model)
             model._policy, model.num_timesteps = policy, int(h["num_timesteps"])
         return model
+
+
+def sac_kwargs(config: dict) -> dict:
+    """:class:`SAC`'s keyword arguments for a SAC config dict (:func:`sac_config`'s, or a checkpoint header's)."""
+    cfg = dict(config)
+    init, auto, te = cfg.pop("ent_coef_init"), cfg.pop("auto_entropy"), cfg.pop("target_entropy")
+    cfg.pop("parallel_critics", None)
+    return dict(cfg, ent_coef=f"auto_{init}" if auto else init, target_entropy="auto" if te is None else te)
 
 
 def _ent_coef(ent_coef: str | float) -> tuple[bool, float]:

@@ -56,7 +56,7 @@ def _box(space: Any, what: str):
 class BoxEnvAdapter:
     """A Gymnasium env with Box spaces, flattened and rescaled for the Rust agents (see the module's docs)."""
 
-    def __init__(self, env: Any) -> None:
+    def __init__(self, env: Any, name: str | None = None) -> None:
         obs_space = _box(getattr(env, "observation_space", None), "observation")
         act_space = _box(getattr(env, "action_space", None), "action")
         if len(act_space.shape) != 1:
@@ -68,7 +68,7 @@ class BoxEnvAdapter:
                 f"low {act_space.low}, high {act_space.high}"
             )
         self.env = env
-        self.name = env_name(env)
+        self.name = name or env_name(env)
         self._obs_shape = tuple(obs_space.shape)
         self.obs_dim = int(np.prod(self._obs_shape, dtype=np.int64))
         self.act_dim = int(act_space.shape[0])

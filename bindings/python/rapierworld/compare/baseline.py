@@ -87,6 +87,21 @@ def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: i
     return make(), eval_env, reset_eval
 
 
+def eval_by_index(eval_env, reset_eval):
+    """``eval_env`` as the Rust agents evaluate on it: their evaluation episode k resets with seed EVAL_SEED + k,
+    which this env maps to ``reset_eval(k)`` (on an mt1 entry point: task vector k), the episode the sb3 arms'
+    :func:`evaluate` runs."""
+    import gymnasium as gym
+
+    class EvalByIndex(gym.Wrapper):
+        def reset(self, *, seed=None, options=None):
+            if seed is None or not 0 <= seed - EVAL_SEED < MT1_TASKS:
+                raise ValueError(f"evaluation resets take seeds EVAL_SEED + k, k < {MT1_TASKS}; got {seed}")
+            return reset_eval(seed - EVAL_SEED), {}
+
+    return EvalByIndex(eval_env)
+
+
 def evaluate(model, env, reset, episodes: int) -> tuple[float, float, float]:
     """Deterministic episodes ``reset(0..episodes-1)``: (mean return, success rate, mean first-success step)."""
     rets, firsts = [], []

@@ -90,6 +90,8 @@ def one_run(job: dict) -> dict:
         result = sb3_train(job["task"], job["seed"], job["steps"], sac, job["eval_every"], job["eval_episodes"], d,
                            agent=job["agent"], simulator=job["simulator"], entry=job["entry"],
                            checkpoint_every=checkpoint_every(job), resume=resume)
+    elif job["entry"] == "mt1":
+        result = rust_mt1_train(job, d, resume)
     else:
         # the study owns its run directories: a run that is not resumed starts again from scratch (overwrite)
         args, kwargs = rust_run(job, d)
@@ -117,6 +119,21 @@ def rust_run(job: dict, d: pathlib.Path) -> tuple[tuple, dict]:
     args = (job["engine"], job["task"] or "all", job["steps"], job["seed"], d)
     return args, dict(eval_every=job["eval_every"], eval_episodes=job["eval_episodes"],
                       checkpoint_every=checkpoint_every(job), progress=False, **agent_configs(job))
+
+
+def rust_mt1_train(job: dict, d: pathlib.Path, resume: bool) -> dict:
+    """Rust SAC on an MT1 entry point (``rapierworld.agents.SAC`` over the Gymnasium env): the sb3 arms' training env
+    and evaluation episodes (baseline.make_envs), the Rust runs' files; returns the summary."""
+    from rapierworld import agents
+
+    from .baseline import eval_by_index, make_envs
+
+    env, eval_env, reset_eval = make_envs(job["simulator"], "mt1", job["task"], job["seed"], job["eval_episodes"])
+    model = agents.SAC(env, eval_env=eval_by_index(eval_env, reset_eval), **agents.sac_kwargs(agent_configs(job)["sac"]),
+                       seed=job["seed"], eval_freq=job["eval_every"], n_eval_episodes=job["eval_episodes"],
+                       checkpoint_every=checkpoint_every(job), out=d, name=job["task"], label=job["agent"],
+                       overwrite=not resume)
+    return model.learn(job["steps"]).summary
 
 
 def check(job: dict) -> str | None:

@@ -46,13 +46,19 @@ def learning_curves(runs: list[Run], out: pathlib.Path) -> list[pathlib.Path]:
     return files
 
 
-def fidelity_curves(by_agent: dict[str, list[Run]], task: str, out: pathlib.Path) -> pathlib.Path:
-    """The fidelity arms on one task: success and return curves of stable-baselines3 SAC on RapierWorld and on MuJoCo
-    Meta-World (mean and 95 % bootstrap band over seeds)."""
+def fidelity_plot(task: str, rapier_arm: str) -> str:
+    """The file name of a fidelity pair's plot (the stable-baselines3 pair keeps the name it had alone)."""
+    return f"{task}_fidelity.png" if rapier_arm == "sb3" else f"{task}_fidelity_{rapier_arm}.png"
+
+
+def fidelity_curves(by_agent: dict[str, list[Run]], task: str, pair: tuple[str, str], agent_name: str,
+                    out: pathlib.Path) -> pathlib.Path:
+    """One fidelity pair on one task: success and return curves of the agent on RapierWorld and on MuJoCo Meta-World
+    (mean and 95 % bootstrap band over seeds)."""
     plt = _setup()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4))
     for ax, (key, label) in zip(axes, (("success", "evaluation success rate"), ("ret", "evaluation return"))):
-        for agent, name in (("sb3", "RapierWorld"), ("sb3-mujoco", "MuJoCo Meta-World")):
+        for agent, name in zip(pair, ("RapierWorld", "MuJoCo Meta-World")):
             rs = by_agent[agent]
             x, ys = stack([curve(r, task, "task-local") for r in rs], f"{task} {agent}", key)
             m, lo, hi = stats.band(ys)
@@ -62,11 +68,11 @@ def fidelity_curves(by_agent: dict[str, list[Run]], task: str, out: pathlib.Path
         ax.set_ylabel(f"{label} (mean, 95% bootstrap band)")
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-0.02, 1.02)
-    axes[0].set_title(f"{task}: stable-baselines3 SAC, success")
-    axes[1].set_title(f"{task}: stable-baselines3 SAC, return")
+    axes[0].set_title(f"{task}: {agent_name}, success")
+    axes[1].set_title(f"{task}: {agent_name}, return")
     axes[1].legend(fontsize=8)
     fig.tight_layout()
-    path = out / f"{task}_fidelity.png"
+    path = out / fidelity_plot(task, pair[0])
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path

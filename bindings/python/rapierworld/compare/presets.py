@@ -44,8 +44,9 @@ PRESETS: dict[str, dict] = {
     "fidelity": dict(protocol="single", entry="mt1", tasks=["drawer-close", "window-open"], agents=["sb3", "sb3-mujoco"],
                      seeds=3, steps=max(FIDELITY_TASK_STEPS.values()), task_steps=FIDELITY_TASK_STEPS,
                      eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
-    # the fidelity protocol end to end on a tiny budget (tests)
-    "fidelity-smoke": dict(protocol="single", entry="mt1", tasks=["drawer-close"], agents=["sb3", "sb3-mujoco"],
+    # the fidelity protocol end to end on a tiny budget, both pairs (tests)
+    "fidelity-smoke": dict(protocol="single", entry="mt1", tasks=["drawer-close"],
+                           agents=["sb3", "sb3-mujoco", "sac", "sac-mujoco"],
                            seeds=1, steps=600, eval_every=300, eval_episodes=2,
                            sac=dict(SMALL, learning_starts=100, batch_size=64)),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
@@ -92,7 +93,8 @@ def budget_text(cfg: dict) -> str:
 
 def validate(cfg: dict) -> list[str]:
     """What is wrong with a study's setup (empty when nothing): unknown names, and agents on an entry point they do
-    not support (the MuJoCo arm needs mt1; the Rust agents train on RapierWorld's task entry)."""
+    not support (the MuJoCo arms need mt1; HASAC and the elite ablation train on RapierWorld's task entry; SAC on
+    either)."""
     bad = [f"unknown agent {a!r} (agents: {', '.join(AGENTS)})" for a in cfg["agents"] if a not in AGENT_KINDS]
     bad += [f"unknown task {t!r} (tasks: {', '.join(TASKS)})" for t in cfg["tasks"] if t not in TASKS]
     if cfg["entry"] not in ENTRIES:
@@ -101,8 +103,10 @@ def validate(cfg: dict) -> list[str]:
         kind = AGENT_KINDS.get(a)
         if kind and kind.simulator == "mujoco" and cfg["entry"] != "mt1":
             bad.append(f"agent {a} runs on Meta-World's MT1 only: use entry mt1")
-        if kind and kind.engine != "sb3" and cfg["entry"] != "task":
-            bad.append(f"agent {a} (Rust) trains on RapierWorld's task entry only, not {cfg['entry']}")
+        if kind and kind.engine == "hasac" and cfg["entry"] != "task":
+            bad.append(f"agent {a} (HASAC's curriculum) trains on RapierWorld's task entry only, not {cfg['entry']}")
+        if a == "sac-elite" and cfg["entry"] != "task":
+            bad.append(f"agent {a} (the elite buffer) trains on RapierWorld's task entry only, not {cfg['entry']}")
     if cfg["entry"] == "mt1" and cfg["eval_episodes"] > MT1_TASKS:
         bad.append(f"the mt1 entry evaluates on its {MT1_TASKS} task vectors: eval_episodes must be <= {MT1_TASKS}")
     return bad

@@ -12,10 +12,13 @@ import numpy as np
 
 from . import plots, stats
 from .curves import by_task_agent
-from .results import FIDELITY_ARMS, StudyResult, study_result, task_metrics
+from .results import StudyResult, study_result, task_metrics
 from .schema import AGENT_KINDS, PRIMARY_TASK, net_arch, shape_label
 
 __all__ = ["render", "task_metrics", "write"]
+
+# The agent a fidelity pair runs on both simulators, by its RapierWorld arm.
+ENGINE_NAMES = {"sb3": "stable-baselines3 SAC", "sac": "Rust SAC"}
 
 
 def _f(x: float | None, digits: int = 2) -> str:
@@ -46,7 +49,8 @@ def render(r: StudyResult, plot_files: list[pathlib.Path]) -> str:
     """report.md's text."""
     final_agents = sorted({a for t in r.finals.values() for a in t})
     return _template().render(r=r, plots=plot_files, final_agents=final_agents, primary_task=PRIMARY_TASK,
-                              fidelity_arms=FIDELITY_ARMS, estimate=stats.estimate, shape_label=shape_label,
+                              fidelity_plot=plots.fidelity_plot, engine_names=ENGINE_NAMES, estimate=stats.estimate,
+                              shape_label=shape_label,
                               net_arch=net_arch, describe=lambda a: AGENT_KINDS[a].description)
 
 
@@ -64,7 +68,9 @@ def write(out: pathlib.Path) -> tuple[pathlib.Path, list[pathlib.Path]]:
     files = plots.learning_curves(r.runs, pdir)
     files.append(plots.success_bars(r.runs, r.finals, pdir))
     for task in r.fidelity_tasks:
-        files.append(plots.fidelity_curves(by_task_agent(r.runs)[task], task, pdir))
+        for fid in r.by_task[task].fidelity:
+            runs = by_task_agent(r.runs)[task]
+            files.append(plots.fidelity_curves(runs, task, fid.pair, ENGINE_NAMES[fid.pair[0]], pdir))
     (out / "report.md").write_text(render(r, files))
     (out / "report.json").write_text(json.dumps(r.to_json(), indent=1, default=_json))
     return out / "report.md", files

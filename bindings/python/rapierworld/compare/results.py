@@ -17,8 +17,9 @@ from .presets import budget_text
 from .schema import AGENT_KINDS, PRIMARY_TASK
 
 BASELINE = "sac"  # transfer metrics and differences are against Rust SAC trained from scratch
-# The fidelity comparison: the same stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World (docs/studies/fidelity.md)
-FIDELITY_ARMS = ("sb3", "sb3-mujoco")
+# The fidelity comparison: the same SAC on RapierWorld and on MuJoCo Meta-World (docs/studies/fidelity.md), as pairs
+# (RapierWorld arm, MuJoCo arm) of one agent: stable-baselines3's and the Rust one
+FIDELITY_PAIRS = (("sb3", "sb3-mujoco"), ("sac", "sac-mujoco"))
 # The numbers the fidelity section compares, with the name each row has.
 FIDELITY_ROWS = dict(final_success="final success", final_return="final return",
                      auc_success="mean success over the curve (AUC / span)", auc_return="mean return over the curve",
@@ -184,30 +185,31 @@ class FidelityRow:
 
 @dataclass
 class Fidelity:
+    pair: tuple[str, str]  # (RapierWorld arm, MuJoCo arm)
     rows: list[FidelityRow]
     n: tuple[int, int]
     smallest_p: float
 
     def to_json(self) -> dict:
-        return dict(arms={a: {r.key: r.arms[a] for r in self.rows} for a in FIDELITY_ARMS},
+        return dict(arms={a: {r.key: r.arms[a] for r in self.rows} for a in self.pair},
                     gaps={r.key: (asdict(r.gap) if r.gap else None) for r in self.rows}, n=self.n)
 
 
-def fidelity(tm: dict[str, list[RunMetrics]]) -> Fidelity | None:
-    """stable-baselines3 SAC on RapierWorld against the same agent on MuJoCo Meta-World, when both arms ran."""
-    if not all(a in tm for a in FIDELITY_ARMS):
+def fidelity(tm: dict[str, list[RunMetrics]], pair: tuple[str, str]) -> Fidelity | None:
+    """An agent on RapierWorld against the same agent on MuJoCo Meta-World (``pair``), when both arms ran."""
+    if not all(a in tm for a in pair):
         return None
     rows = []
     for key, name in FIDELITY_ROWS.items():
-        arms = {a: [getattr(m["task-local"], key) for m in tm[a]] for a in FIDELITY_ARMS}
-        a, b = arms["sb3"], arms["sb3-mujoco"]
+        arms = {a: [getattr(m["task-local"], key) for m in tm[a]] for a in pair}
+        a, b = arms[pair[0]], arms[pair[1]]
         steps = key.startswith("time_to")
         # a gap in steps to a threshold is only defined when every run of both arms reached it
         gap = None if steps and not all(math.isfinite(v) for v in a + b) else stats.difference(a, b)
         digits = 0 if key in ("final_return", "auc_return") or steps else 2
         rows.append(FidelityRow(key, name, digits, arms, gap))
-    n = (len(tm["sb3"]), len(tm["sb3-mujoco"]))
-    return Fidelity(rows, n, stats.smallest_p(*n))
+    n = (len(tm[pair[0]]), len(tm[pair[1]]))
+    return Fidelity(pair, rows, n, stats.smallest_p(*n))
 
 
 @dataclass
@@ -218,7 +220,7 @@ class TaskResult:
     rows: list[TaskRow]
     transfer: list[TransferRow]
     outputs: list[OutputRow]
-    fidelity: Fidelity | None
+    fidelity: list[Fidelity]  # one per pair of FIDELITY_PAIRS that ran
 
 
 def task_result(task: str, by_agent: dict[str, list[Run]]) -> TaskResult:
@@ -255,7 +257,8 @@ def task_result(task: str, by_agent: dict[str, list[Run]]) -> TaskResult:
         vals = [r.outputs[key] for r in hasac if key in r.outputs]
         outputs.append(OutputRow(key, float(np.mean([v["success_rate"] for v in vals])),
                                  float(np.mean([v["mean_return"] for v in vals]))))
-    return TaskResult(task, tm, average, rows, transfer, outputs, fidelity(tm))
+    pairs = [f for f in (fidelity(tm, pair) for pair in FIDELITY_PAIRS) if f is not None]
+    return TaskResult(task, tm, average, rows, transfer, outputs, pairs)
 
 
 @dataclass
@@ -284,7 +287,7 @@ class StudyResult:
 
     @property
     def fidelity_tasks(self) -> list[str]:
-        return [t for t in self.tasks if self.by_task[t].fidelity is not None]
+        return [t for t in self.tasks if self.by_task[t].fidelity]
 
     @property
     def budget(self) -> str:
@@ -299,7 +302,7 @@ class StudyResult:
     def to_json(self) -> dict:
         out: dict = {t: {a: [m.to_json() for m in ms] for a, ms in r.metrics.items()} for t, r in self.by_task.items()}
         if self.fidelity_tasks:
-            out["fidelity"] = {t: self.by_task[t].fidelity.to_json() for t in self.fidelity_tasks}
+            out["fidelity"] = {t: {f.pair[0]: f.to_json() for f in self.by_task[t].fidelity} for t in self.fidelity_tasks}
         return out
 
 

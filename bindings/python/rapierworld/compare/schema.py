@@ -19,8 +19,8 @@ CSV_COLUMNS: list[str] = _native.CSV_HEADER.split(",")
 TASKS: tuple[str, ...] = tuple(_native.HASAC_TASKS)
 PRIMARY_TASK = "drawer-close"  # the paper's claim is strongest on the last task of the sequence
 PROTOCOLS = ("single", "sequence")
-# How the sb3 arms meet a task (baseline.py): "task" = RapierWorld/<task>-v0; "mt1" = the MT1 entry point of each
-# simulator (RapierWorld/MT1, Meta-World/MT1), whose MT1_TASKS task vectors per seed are the same on both.
+# How the SAC arms (sb3 and Rust) meet a task (baseline.py): "task" = RapierWorld/<task>-v0; "mt1" = the MT1 entry
+# point of each simulator (RapierWorld/MT1, Meta-World/MT1), whose MT1_TASKS task vectors per seed are the same on both.
 ENTRIES = ("task", "mt1")
 MT1_TASKS = 50
 
@@ -29,7 +29,8 @@ MT1_TASKS = 50
 class AgentKind:
     """How an agent of the comparison is trained."""
     name: str
-    engine: str        # "sb3" (Python), "sac" or "hasac" (Rust, rapierworld.agents.train)
+    engine: str        # "sb3" (Python), "sac" or "hasac" (Rust: rapierworld.agents.train; SAC on an MT1 entry
+                       # point rapierworld.agents.SAC, over the Gymnasium env)
     sequential: bool   # trains once over the task sequence in the "sequence" protocol
     description: str
     simulator: str = "rapier"  # "mujoco": MuJoCo Meta-World v3 (the fidelity arm; the mt1 entry point only)
@@ -40,6 +41,8 @@ AGENT_KINDS = {a.name: a for a in (
     AgentKind("sb3-mujoco", "sb3", False, "stable-baselines3 SAC on MuJoCo Meta-World v3 (the fidelity arm), each "
               "task from scratch", simulator="mujoco"),
     AgentKind("sac", "sac", False, "Rust SAC (stable-baselines3's algorithm), each task from scratch"),
+    AgentKind("sac-mujoco", "sac", False, "Rust SAC on MuJoCo Meta-World v3 (the fidelity arm, through "
+              "rapierworld.agents.SAC), each task from scratch", simulator="mujoco"),
     AgentKind("sac-elite", "sac", False, "ablation: Rust SAC with HASAC's elite replay only, each task from scratch"),
     AgentKind("curriculum", "hasac", True, "ablation: HASAC's module curriculum and transfer, no hyper-actors"),
     AgentKind("hasac", "hasac", True, "HASAC: modules, transfer, hyper-actors, elite replay"),
