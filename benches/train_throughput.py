@@ -18,6 +18,7 @@ import argparse
 import statistics
 import tempfile
 import time
+import warnings
 
 import gymnasium as gym
 import torch
@@ -43,6 +44,8 @@ def make_env(env, task):
     if env == "mt1":
         import metaworld  # noqa: F401  (registers Meta-World/MT1)
 
+        # Meta-World's observations leave its own declared bounds (docs/design/differences.md): not a fault of the run
+        warnings.filterwarnings("ignore", message=r".*(not within the observation space|maximum and minimum)")
         return gym.make("Meta-World/MT1", env_name=f"{task}-v3")
     return gym.make(rapierworld.env_id(task))
 

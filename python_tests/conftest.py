@@ -5,6 +5,8 @@ from __future__ import annotations
 import importlib
 import os
 import pathlib
+import threading
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -73,3 +75,34 @@ def smoke_results(tmp_path_factory):
     assert r.returncode == 0, r.stdout + r.stderr
     assert "10 runs (0 already complete)" in r.stdout and "estimated" in r.stdout and "ETA" in r.stdout
     return out
+
+
+def longest_main_thread_stall(call) -> tuple[float, float]:
+    """Runs ``call`` on a worker thread while this thread spins; returns (the call's duration, the longest
+    stretch in which this thread did not run). A call that holds the GIL stalls this thread for its whole
+    duration; one that releases it leaves only scheduling hiccups."""
+    done = threading.Event()
+    span = {}
+
+    def work():
+        span["t0"] = time.perf_counter()
+        call()
+        span["t1"] = time.perf_counter()
+        done.set()
+
+    last = time.perf_counter()
+    stall = 0.0
+    t = threading.Thread(target=work)
+    t.start()
+    while True:
+        now = time.perf_counter()
+        stall, last = max(stall, now - last), now
+        if done.is_set():
+            break
+    t.join()
+    return span["t1"] - span["t0"], stall
+
+
+# A stall longer than this while a call runs means the call held the GIL (scheduling noise on the 2-core
+# CI machine, with training on both cores, stays below ~50 ms).
+GIL_STALL_S = 0.25

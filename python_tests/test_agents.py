@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import csv
 import json
-import threading
-import time
 
 import numpy as np
 import pytest
 
 import rapierworld
+from conftest import GIL_STALL_S, longest_main_thread_stall
 from rapierworld import agents
 
 SMALL = dict(net_arch=[64, 64], batch_size=32, learning_starts=100)
@@ -42,37 +41,6 @@ def test_train_sac_writes_outputs_and_the_policy_acts(tmp_path):
     r = p.evaluate(episodes=2)
     assert set(r) >= {"success_rate", "mean_return", "returns"} and len(r["returns"]) == 2
     assert p.header["algorithm"] == "sac" and p.header["config"]["net_arch"] == [64, 64]
-
-
-def longest_main_thread_stall(call) -> tuple[float, float]:
-    """Runs ``call`` on a worker thread while this thread spins; returns (the call's duration, the longest
-    stretch in which this thread did not run). A call that holds the GIL stalls this thread for its whole
-    duration; one that releases it leaves only scheduling hiccups."""
-    done = threading.Event()
-    span = {}
-
-    def work():
-        span["t0"] = time.perf_counter()
-        call()
-        span["t1"] = time.perf_counter()
-        done.set()
-
-    last = time.perf_counter()
-    stall = 0.0
-    t = threading.Thread(target=work)
-    t.start()
-    while True:
-        now = time.perf_counter()
-        stall, last = max(stall, now - last), now
-        if done.is_set():
-            break
-    t.join()
-    return span["t1"] - span["t0"], stall
-
-
-# A stall longer than this while a call runs means the call held the GIL (scheduling noise on the 2-core
-# CI machine, with training on both cores, stays below ~50 ms).
-GIL_STALL_S = 0.25
 
 
 def test_the_gil_measurement_fails_on_a_gil_holding_call():

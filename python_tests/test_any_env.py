@@ -9,7 +9,7 @@ import os
 import gymnasium as gym
 import numpy as np
 import pytest
-from conftest import requirement
+from conftest import GIL_STALL_S, longest_main_thread_stall, requirement
 from gymnasium import spaces
 
 import rapierworld
@@ -166,6 +166,18 @@ def test_an_env_exception_reaches_the_caller_and_the_run_resumes_to_the_same_row
     same = [k for k in rapierworld._native.CSV_HEADER.split(",") if k != "wall_s"]
     assert [[r[k] for k in same] for r in a if int(r["step"]) <= 400] == \
         [[r[k] for k in same] for r in b if int(r["step"]) <= 400]
+
+
+def test_training_takes_the_gil_only_while_the_python_env_steps(tmp_path):
+    # learning with the GIL held would stall this thread for the whole call; taking it for each env step only
+    # leaves it running (the negative control is test_agents.py's). This spinning thread gives the GIL up only at
+    # Python's switch interval (5 ms), so each env step waits for it: 1 000 steps take seconds here, not a second
+    # as without a spinner
+    model = small(Toy(), tmp_path, eval_env=Toy(), net_arch=[64, 64], batch_size=256, eval_freq=1_000)
+    duration, stall = longest_main_thread_stall(lambda: model.learn(1_000))
+    assert model.num_timesteps == 1_000
+    assert duration > 4 * GIL_STALL_S, f"the call ({duration:.2f} s) is too short to tell"
+    assert stall < GIL_STALL_S, f"the main thread stalled {stall:.3f} s during a {duration:.2f} s training call"
 
 
 def test_bad_arguments_are_refused_at_construction(tmp_path):
