@@ -53,7 +53,7 @@ pub use train::{plan, train, train_on};
 #[doc(hidden)]
 pub use metrics::MetricsLog;
 #[doc(hidden)]
-pub use nn::{Adam, Layout, ScalarAdam};
+pub use nn::{bf16, matmul, Adam, Layout, ScalarAdam, View};
 #[doc(hidden)]
 pub use phase::{run_phase, Evaluations, PhaseConfig};
 #[doc(hidden)]

@@ -2,6 +2,7 @@
 //! passes, Adam, and the squashed Gaussian. Nothing here knows about SAC.
 
 mod adam;
+pub mod bf16;
 mod gaussian;
 mod kernels;
 mod layout;
@@ -9,7 +10,7 @@ mod mlp;
 
 pub use adam::{Adam, ScalarAdam};
 pub use gaussian::{act, fill_normal, squash, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS};
-pub use kernels::{add_assign, pair, polyak};
+pub use kernels::{add_assign, matmul, pair, polyak, View};
 #[cfg(test)]
 pub use layout::Dense;
 pub use layout::{Dims, Layout};

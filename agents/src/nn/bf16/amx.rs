@@ -1,0 +1,163 @@
+//! The AMX part of the bf16 products: finding AMX-BF16, asking Linux for the tile state, and the
+//! tile loop. All of the crate's inline assembly is here (stable `asm!`: the AMX intrinsics are not
+//! stable Rust).
+//!
+//! Tiles: tmm0–tmm3 accumulate a 2 × 2 block of 16 × 16 fp32 result tiles, tmm4–tmm5 hold two tiles
+//! of 16 rows × 32 bf16 of the left operand, tmm6–tmm7 two of 16 k-pairs × 16 columns of the right one
+//! (VNNI order), packed by the parent module; `TDPBF16PS` adds each A·B product in fp32, four per
+//! four tile loads. Where the blocks do not pair up (an odd number of row or column blocks) a block is
+//! computed alone in tmm0 from tmm4 and tmm6.
+
+use super::Bf16Kernel;
+
+/// 16 rows × 16 fp32 of one result tile.
+pub(super) type ResultTile = [f32; 256];
+
+/// Finds AMX-BF16 and AMX-TILE (CPUID leaf 7) and asks Linux for the tile data state
+/// (`arch_prctl(ARCH_REQ_XCOMP_PERM, XFEATURE_XTILEDATA)`), once per process.
+pub(super) fn enable() -> Result<Bf16Kernel, String> {
+    #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
+    {
+        use std::arch::x86_64::__cpuid_count;
+        // CPUID leaf 7 subleaf 0 is defined when leaf 0 reports a maximum leaf of at least 7 (checked below)
+        let (max_leaf, leaf7) = (__cpuid_count(0, 0).eax, __cpuid_count(7, 0));
+        let (bf16, tile) = (max_leaf >= 7 && leaf7.edx & (1 << 22) != 0, max_leaf >= 7 && leaf7.edx & (1 << 24) != 0);
+        if !(bf16 && tile) {
+            return Err(format!(
+                "this CPU lacks AMX ({}{}): bf16 training needs AMX-BF16 and AMX-TILE (Intel Sapphire Rapids or later)",
+                if bf16 { "" } else { "no AMX-BF16 " },
+                if tile { "" } else { "no AMX-TILE" }
+            ));
+        }
+        const ARCH_REQ_XCOMP_PERM: u64 = 0x1023;
+        const XFEATURE_XTILEDATA: u64 = 18;
+        let ret: i64;
+        // SAFETY: the arch_prctl system call (158 on x86-64 Linux) with two integer arguments; it reads
+        // and writes no memory of ours, and the registers the syscall instruction clobbers (rcx, r11)
+        // are declared.
+        unsafe {
+            std::arch::asm!(
+                "syscall",
+                inlateout("rax") 158i64 => ret,
+                in("rdi") ARCH_REQ_XCOMP_PERM,
+                in("rsi") XFEATURE_XTILEDATA,
+                lateout("rcx") _,
+                lateout("r11") _,
+                options(nostack),
+            );
+        }
+        if ret != 0 {
+            return Err(format!("Linux refused the AMX tile state (arch_prctl ARCH_REQ_XCOMP_PERM returned {ret})"));
+        }
+        Ok(Bf16Kernel::Amx)
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_os = "linux")))]
+    {
+        Err("bf16 training needs AMX on x86-64 Linux".into())
+    }
+}
+
+/// The 64-byte tile configuration: palette 1, tmm0–tmm7 of 16 rows × 64 bytes.
+#[repr(C, align(64))]
+struct TileConfig([u8; 64]);
+
+impl TileConfig {
+    fn new() -> Self {
+        let mut c = [0u8; 64];
+        c[0] = 1; // palette 1
+        for t in 0..8 {
+            c[16 + 2 * t] = 64; // bytes per row (u16, little-endian)
+            c[48 + t] = 16; // rows
+        }
+        Self(c)
+    }
+}
+
+/// For every block (bi, bj) of `mb × nb` 16 × 16 result tiles: the sum over the `kb` k-blocks of
+/// A tile (bi, k) · B tile (bj, k), handed to `sink` as 16 × 16 fp32. `a` and `b` are the packed
+/// operands (`mb·kb` and `nb·kb` tiles of 512 bf16).
+pub(super) fn product(a: &[u16], b: &[u16], mb: usize, nb: usize, kb: usize, mut sink: impl FnMut(usize, usize, &ResultTile)) {
+    const TILE: usize = 512; // bf16 per A or B tile
+    assert!(a.len() >= mb * kb * TILE && b.len() >= nb * kb * TILE, "packed operands too small");
+    let cfg = TileConfig::new();
+    let mut out: [ResultTile; 4] = [[0.0; 256]; 4];
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `enable` found AMX and was granted the tile state (a Bf16Kernel::Amx exists only then);
+    // every tile load reads 16 rows of 64 bytes at stride 64 from a tile index below mb·kb (A) or nb·kb
+    // (B), inside `a` or `b` (asserted above); every store writes 16 × 64 bytes into one of the four
+    // 1 024-byte tiles of `out`; the tile state is released at the end.
+    unsafe {
+        use std::arch::asm;
+        asm!("ldtilecfg [{}]", in(reg) cfg.0.as_ptr(), options(nostack, readonly));
+        let (pa, pb) = (a.as_ptr(), b.as_ptr());
+        let at = |bi: usize, bk: usize| pa.add((bi * kb + bk) * TILE);
+        let bt = |bj: usize, bk: usize| pb.add((bj * kb + bk) * TILE);
+        let s = 64usize;
+        for bi in (0..mb).step_by(2) {
+            for bj in (0..nb).step_by(2) {
+                if bi + 1 < mb && bj + 1 < nb {
+                    asm!("tilezero tmm0", "tilezero tmm1", "tilezero tmm2", "tilezero tmm3", options(nostack, nomem));
+                    for bk in 0..kb {
+                        asm!(
+                            "tileloadd tmm4, [{a0} + {s}*1]",
+                            "tileloadd tmm6, [{b0} + {s}*1]",
+                            "tdpbf16ps tmm0, tmm4, tmm6",
+                            "tileloadd tmm7, [{b1} + {s}*1]",
+                            "tdpbf16ps tmm1, tmm4, tmm7",
+                            "tileloadd tmm5, [{a1} + {s}*1]",
+                            "tdpbf16ps tmm2, tmm5, tmm6",
+                            "tdpbf16ps tmm3, tmm5, tmm7",
+                            a0 = in(reg) at(bi, bk),
+                            a1 = in(reg) at(bi + 1, bk),
+                            b0 = in(reg) bt(bj, bk),
+                            b1 = in(reg) bt(bj + 1, bk),
+                            s = in(reg) s,
+                            options(nostack, readonly),
+                        );
+                    }
+                    asm!(
+                        "tilestored [{o0} + {s}*1], tmm0",
+                        "tilestored [{o1} + {s}*1], tmm1",
+                        "tilestored [{o2} + {s}*1], tmm2",
+                        "tilestored [{o3} + {s}*1], tmm3",
+                        o0 = in(reg) out[0].as_mut_ptr(),
+                        o1 = in(reg) out[1].as_mut_ptr(),
+                        o2 = in(reg) out[2].as_mut_ptr(),
+                        o3 = in(reg) out[3].as_mut_ptr(),
+                        s = in(reg) s,
+                        options(nostack),
+                    );
+                    sink(bi, bj, &out[0]);
+                    sink(bi, bj + 1, &out[1]);
+                    sink(bi + 1, bj, &out[2]);
+                    sink(bi + 1, bj + 1, &out[3]);
+                    continue;
+                }
+                for i in bi..(bi + 2).min(mb) {
+                    for j in bj..(bj + 2).min(nb) {
+                        asm!("tilezero tmm0", options(nostack, nomem));
+                        for bk in 0..kb {
+                            asm!(
+                                "tileloadd tmm4, [{a0} + {s}*1]",
+                                "tileloadd tmm6, [{b0} + {s}*1]",
+                                "tdpbf16ps tmm0, tmm4, tmm6",
+                                a0 = in(reg) at(i, bk),
+                                b0 = in(reg) bt(j, bk),
+                                s = in(reg) s,
+                                options(nostack, readonly),
+                            );
+                        }
+                        asm!("tilestored [{o} + {s}*1], tmm0", o = in(reg) out[0].as_mut_ptr(), s = in(reg) s, options(nostack));
+                        sink(i, j, &out[0]);
+                    }
+                }
+            }
+        }
+        asm!("tilerelease", options(nostack, nomem));
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (cfg, &mut out, &mut sink, mb, nb, kb);
+        unreachable!("no Bf16Kernel exists off x86-64");
+    }
+}

@@ -1,0 +1,300 @@
+//! bf16 matrix products with fp32 accumulation (issue 20's opt-in precision): the operands are
+//! rounded to bf16 (round to nearest, ties to even), the products summed in fp32, on this CPU's AMX
+//! tiles (`TDPBF16PS`, the `amx` submodule). The same contract as [`super::matmul`]: dst (`m×n`,
+//! row-major) = lhs (`m×k`) · rhs (`k×n`), added to dst if `acc`, operands as [`View`]s.
+//!
+//! Exactness of the edges: the operands are packed into zero-padded tiles (16 rows × 32 k of A, 16
+//! k-pairs × 16 columns of B in AMX's VNNI order), so a padded row, column or k contributes exact
+//! zeros; the valid part of each 16 × 16 result tile is then written to dst. Every shape works: 39
+//! inputs, 1, 4 or 8 outputs, batch remainders.
+//!
+//! A weight matrix used by many products is packed once ([`PackedB`]) and reused, which is what the
+//! training integration does once per optimizer step.
+//!
+//! Not wired into training yet: the agents' `precision` option and the learning-parity study are
+//! issue 20's next steps (docs/reference/agents.md, "bf16").
+
+mod amx;
+
+use std::sync::OnceLock;
+
+use super::kernels::{simd_fn, View};
+
+/// K elements of one A tile row (64 bytes of bf16), and of one B tile's k-pairs × 2.
+const TK: usize = 32;
+/// Rows of an A tile and columns of a B tile (and of a C tile: 16 × 16 fp32).
+const T: usize = 16;
+
+/// The bf16 kernels this CPU and kernel can run, found once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bf16Kernel {
+    /// AMX-BF16 tiles (`TDPBF16PS`), with the tile state granted by Linux.
+    Amx,
+}
+
+/// The bf16 kernel of this machine, or why there is none (which CPUID bits or OS permission are
+/// missing), in words a user can act on.
+pub fn kernel() -> Result<Bf16Kernel, String> {
+    static FOUND: OnceLock<Result<Bf16Kernel, String>> = OnceLock::new();
+    FOUND.get_or_init(amx::enable).clone()
+}
+
+/// f32 → bf16, rounded to nearest with ties to even (NaN stays a quiet NaN).
+pub fn to_bf16(x: f32) -> u16 {
+    let b = x.to_bits();
+    if x.is_nan() {
+        return ((b >> 16) | 0x40) as u16;
+    }
+    ((b + 0x7FFF + ((b >> 16) & 1)) >> 16) as u16
+}
+
+simd_fn! {
+    /// `to_bf16` over a contiguous run (vectorised: branch-free, the same bits as the scalar function).
+    fn to_bf16_run(src: &[f32], dst: &mut [u16]) {
+        for (d, x) in dst.iter_mut().zip(src) {
+            let b = x.to_bits();
+            let rounded = (b.wrapping_add(0x7FFF + ((b >> 16) & 1)) >> 16) as u16;
+            let nan = (b & 0x7FFF_FFFF) > 0x7F80_0000;
+            *d = if nan { ((b >> 16) | 0x40) as u16 } else { rounded };
+        }
+    }
+}
+
+/// bf16 → f32 (exact).
+pub fn from_bf16(h: u16) -> f32 {
+    f32::from_bits(u32::from(h) << 16)
+}
+
+fn blocks(n: usize, b: usize) -> usize {
+    n.div_ceil(b)
+}
+
+/// The left operand in A tiles: for each 16-row block, each 32-k block, 16 rows of 32 bf16.
+fn pack_a(m: usize, k: usize, a: View<'_>, out: &mut Vec<u16>) {
+    let (mb, kb) = (blocks(m, T), blocks(k, TK));
+    out.clear();
+    out.resize(mb * kb * T * TK, 0);
+    for bi in 0..mb {
+        for bk in 0..kb {
+            let tile = &mut out[(bi * kb + bk) * T * TK..][..T * TK];
+            let cols = TK.min(k - bk * TK);
+            for r in 0..T.min(m - bi * T) {
+                let i = bi * T + r;
+                if a.cs == 1 {
+                    let start = i * a.rs + bk * TK;
+                    to_bf16_run(&a.data[start..start + cols], &mut tile[r * TK..r * TK + cols]);
+                } else {
+                    for c in 0..cols {
+                        tile[r * TK + c] = to_bf16(a.data[i * a.rs + (bk * TK + c) * a.cs]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A right operand (`k×n`) packed into B tiles once, for any number of products.
+#[derive(Debug, Clone, Default)]
+pub struct PackedB {
+    k: usize,
+    n: usize,
+    /// For each 16-column block, each 32-k block: 16 k-pairs × 16 columns × 2 bf16 (VNNI order).
+    data: Vec<u16>,
+}
+
+impl PackedB {
+    /// Packs `b` (`k×n`); `self` keeps its buffer, so repacking a matrix of the same shape allocates nothing.
+    pub fn pack(&mut self, k: usize, n: usize, b: View<'_>) {
+        let (nb, kb) = (blocks(n, T), blocks(k, TK));
+        self.k = k;
+        self.n = n;
+        self.data.clear();
+        self.data.resize(nb * kb * T * TK, 0);
+        for bj in 0..nb {
+            for bk in 0..kb {
+                let tile = &mut self.data[(bj * kb + bk) * T * TK..][..T * TK];
+                for kk in 0..TK.min(k - bk * TK) {
+                    let t = bk * TK + kk;
+                    for c in 0..T.min(n - bj * T) {
+                        tile[(kk / 2) * TK + 2 * c + kk % 2] = to_bf16(b.data[t * b.rs + (bj * T + c) * b.cs]);
+                    }
+                }
+            }
+        }
+    }
+
+    pub fn new(k: usize, n: usize, b: View<'_>) -> Self {
+        let mut p = Self::default();
+        p.pack(k, n, b);
+        p
+    }
+}
+
+/// Buffers of the bf16 products, reused from call to call.
+#[derive(Debug, Clone, Default)]
+pub struct Bf16Work {
+    a: Vec<u16>,
+    b: PackedB,
+}
+
+/// dst (`m×n`) = lhs (`m×k`) · rhs (`k×n`) (+ dst if `acc`) with bf16 operands and fp32 sums. Both
+/// operands are packed by this call; [`matmul_packed`] takes a right operand packed before.
+#[allow(clippy::too_many_arguments)]
+pub fn matmul(
+    kernel: Bf16Kernel,
+    m: usize,
+    n: usize,
+    k: usize,
+    dst: &mut [f32],
+    acc: bool,
+    lhs: View<'_>,
+    rhs: View<'_>,
+    work: &mut Bf16Work,
+) {
+    check(m, k, &lhs);
+    check(k, n, &rhs);
+    work.b.pack(k, n, rhs);
+    let Bf16Work { a, b } = work;
+    matmul_packed(kernel, m, dst, acc, lhs, b, a);
+}
+
+/// dst (`m×n`) = lhs (`m×k`) · rhs (+ dst if `acc`), `rhs` packed by [`PackedB`]; `a` is the left
+/// operand's packing buffer.
+pub fn matmul_packed(kernel: Bf16Kernel, m: usize, dst: &mut [f32], acc: bool, lhs: View<'_>, rhs: &PackedB, a: &mut Vec<u16>) {
+    let (n, k) = (rhs.n, rhs.k);
+    if m == 0 || n == 0 {
+        return;
+    }
+    assert!(dst.len() >= m * n, "matmul destination too small");
+    check(m, k, &lhs);
+    if !acc {
+        dst[..m * n].fill(0.0);
+    }
+    if k == 0 {
+        return;
+    }
+    pack_a(m, k, lhs, a);
+    let (mb, nb, kb) = (blocks(m, T), blocks(n, T), blocks(k, TK));
+    match kernel {
+        Bf16Kernel::Amx => amx::product(a, &rhs.data, mb, nb, kb, |bi, bj, tile| {
+            // the valid part of a 16 × 16 result tile, added to dst (zeroed above unless accumulating)
+            for r in 0..T.min(m - bi * T) {
+                let row = &mut dst[(bi * T + r) * n + bj * T..][..T.min(n - bj * T)];
+                for (d, v) in row.iter_mut().zip(&tile[r * T..]) {
+                    *d += v;
+                }
+            }
+        }),
+    }
+}
+
+fn check(r: usize, c: usize, v: &View<'_>) {
+    assert!(r == 0 || c == 0 || (r - 1) * v.rs + (c - 1) * v.cs < v.data.len(), "matrix view out of bounds");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rapierworld_env::Rng;
+
+    #[test]
+    fn the_vectorised_conversion_gives_the_scalar_bits() {
+        let mut rng = Rng::seed_from_u64(9);
+        let mut xs: Vec<f32> = (0..4096).map(|_| f32::from_bits(rng.next_u64() as u32)).collect();
+        xs.extend([f32::NAN, f32::INFINITY, -f32::INFINITY, f32::MIN_POSITIVE / 3.0, 0.0, -0.0, f32::MAX]);
+        let mut got = vec![0u16; xs.len()];
+        to_bf16_run(&xs, &mut got);
+        for (x, g) in xs.iter().zip(&got) {
+            assert_eq!(*g, to_bf16(*x), "{x:e} ({:#010x})", x.to_bits());
+        }
+    }
+
+    #[test]
+    fn bf16_rounding_is_to_nearest_even() {
+        assert_eq!(to_bf16(1.0), 0x3F80);
+        // 1 + 2^-8 is halfway between 1 and 1 + 2^-7: ties to even (1.0); just above rounds up
+        assert_eq!(to_bf16(1.0 + 2f32.powi(-8)), 0x3F80);
+        assert_eq!(to_bf16(f32::from_bits(0x3F80_8001)), 0x3F81);
+        // 1 + 3 · 2^-8 is halfway between 1 + 2^-7 (odd) and 1 + 2^-6: up to even
+        assert_eq!(to_bf16(1.0 + 3.0 * 2f32.powi(-8)), 0x3F82);
+        assert!(from_bf16(to_bf16(f32::NAN)).is_nan());
+        assert_eq!(from_bf16(to_bf16(-0.0)).to_bits(), (-0.0f32).to_bits());
+        for x in [0.1f32, -3.7, 1e-20, 6.5e4, 1e30] {
+            assert!(((from_bf16(to_bf16(x)) - x) / x).abs() <= 2f32.powi(-8), "{x}");
+        }
+    }
+
+    /// The product of every GEMM of a SAC step of these networks (forward, ∂x and ∂W of each dense
+    /// layer, batch 256 and the one-row act), against the f64 product of the unrounded operands,
+    /// within bf16's bound: |Σ a b − Σ ã b̃| ≤ (2u + u²) Σ |a b| with u = 2⁻⁸ (each operand's rounding),
+    /// plus fp32 summation, ≤ k 2⁻²³ Σ |a b|.
+    #[test]
+    fn every_gemm_shape_of_a_step_is_within_bf16s_bound() {
+        let Ok(kernel) = kernel() else {
+            eprintln!("no bf16 kernel on this machine: {}", kernel().unwrap_err());
+            return;
+        };
+        let mut rng = Rng::seed_from_u64(3);
+        let mut work = Bf16Work::default();
+        let mut shapes = vec![];
+        for arch in [vec![64, 64], vec![256, 256, 256], vec![400, 300]] {
+            for (input, out) in [(39, 4 * 2), (43, 1)] {
+                let widths: Vec<usize> = std::iter::once(input).chain(arch.iter().copied()).chain([out]).collect();
+                for w in widths.windows(2) {
+                    for rows in [256, 1, 37] {
+                        shapes.push((rows, w[1], w[0], false, false)); // forward: x · Wᵀ
+                        shapes.push((rows, w[0], w[1], false, false)); // ∂x = ∂y · W
+                        shapes.push((w[1], w[0], rows, true, false)); // ∂W = ∂yᵀ · x
+                    }
+                }
+            }
+        }
+        for (m, n, k, lhs_t, _) in shapes {
+            let a: Vec<f32> = (0..m * k).map(|_| (rng.next_f64() * 2.0 - 1.0) as f32).collect();
+            let b: Vec<f32> = (0..k * n).map(|_| (rng.next_f64() * 2.0 - 1.0) as f32).collect();
+            let lhs = if lhs_t { View::t(&a, m) } else { View::rows(&a, k) };
+            let (ai, bi) =
+                (|i: usize, t: usize| if lhs_t { a[t * m + i] } else { a[i * k + t] }, |t: usize, j: usize| b[t * n + j]);
+            let start: Vec<f32> = (0..m * n).map(|_| rng.next_f64() as f32).collect();
+            for acc in [false, true] {
+                let mut c = start.clone();
+                matmul(kernel, m, n, k, &mut c, acc, lhs, View::rows(&b, n), &mut work);
+                for i in 0..m {
+                    for j in 0..n {
+                        let exact: f64 = (0..k).map(|t| f64::from(ai(i, t)) * f64::from(bi(t, j))).sum();
+                        let mag: f64 = (0..k).map(|t| (f64::from(ai(i, t)) * f64::from(bi(t, j))).abs()).sum();
+                        let u = 2f64.powi(-8);
+                        let bound = (2.0 * u + u * u + k as f64 * 2f64.powi(-23)) * mag + 1e-30;
+                        let base = if acc { f64::from(start[i * n + j]) } else { 0.0 };
+                        let err = (f64::from(c[i * n + j]) - base - exact).abs();
+                        assert!(err <= bound + 2f64.powi(-23) * base.abs(), "{m}×{k}·{k}×{n} at ({i}, {j}): {err} > {bound}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_prepacked_operand_gives_the_same_product_and_edges_are_exact() {
+        let Ok(kernel) = kernel() else { return };
+        // operands exactly representable in bf16 with exact fp32 sums: the product is exact
+        let (m, n, k) = (33, 17, 41);
+        let a: Vec<f32> = (0..m * k).map(|i| ((i % 7) as f32 - 3.0) * 0.25).collect();
+        let b: Vec<f32> = (0..k * n).map(|i| ((i % 5) as f32 - 2.0) * 0.5).collect();
+        let mut want = vec![0.0f32; m * n];
+        for i in 0..m {
+            for j in 0..n {
+                want[i * n + j] = (0..k).map(|t| a[i * k + t] * b[t * n + j]).sum();
+            }
+        }
+        let packed = PackedB::new(k, n, View::rows(&b, n));
+        let (mut c, mut buf) = (vec![f32::NAN; m * n], vec![]);
+        matmul_packed(kernel, m, &mut c, false, View::rows(&a, k), &packed, &mut buf);
+        assert_eq!(c, want);
+        // a transposed right operand (the forward pass's Wᵀ) packs to the same tiles
+        let bt: Vec<f32> = (0..n * k).map(|i| b[(i % k) * n + i / k]).collect();
+        let mut c2 = vec![0.0f32; m * n];
+        matmul(kernel, m, n, k, &mut c2, false, View::rows(&a, k), View::t(&bt, k), &mut Bf16Work::default());
+        assert_eq!(c2, want);
+    }
+}
