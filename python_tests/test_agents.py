@@ -7,9 +7,9 @@ import json
 
 import numpy as np
 import pytest
+from conftest import GIL_STALL_S, longest_main_thread_stall
 
 import rapierworld
-from conftest import GIL_STALL_S, longest_main_thread_stall
 from rapierworld import agents
 
 SMALL = dict(net_arch=[64, 64], batch_size=32, learning_starts=100)
@@ -63,6 +63,37 @@ def test_training_releases_the_gil(tmp_path):
     assert duration > 4 * GIL_STALL_S, f"the call ({duration:.2f} s) is too short to tell"
     # with the GIL held for the whole call this thread would have stalled for all of it
     assert stall < GIL_STALL_S, f"the main thread stalled {stall:.3f} s during a {duration:.2f} s training call"
+
+
+def test_bf16_precision_trains_and_keeps_fp32_checkpoints(tmp_path):
+    sac = dict(SMALL, precision="bf16")
+    run = lambda out: agents.train("sac", "drawer-close", 600, 0, out, sac=sac, eval_every=300,  # noqa: E731
+                                   eval_episodes=1, progress=False)
+    if not _bf16_available(tmp_path / "probe"):
+        # a machine without AMX: refused before the first step, with the reason
+        with pytest.raises(ValueError, match="precision bf16 is not available here.*fp32"):
+            run(tmp_path)
+        return
+    s = run(tmp_path)
+    assert s["config"]["precision"] == "bf16" and s["env_steps"] == 600
+    p = agents.load_policy(tmp_path / "checkpoint.safetensors")  # fp32 tensors: loads like any checkpoint
+    assert p.header["config"]["precision"] == "bf16"
+    a = p.act(np.zeros(39, np.float32))
+    assert a.dtype == np.float32 and np.all(np.isfinite(a))
+    # an fp32 config says nothing about precision in its files (they read as before bf16 existed)
+    agents.train("sac", "drawer-close", 300, 0, tmp_path / "fp32", sac=SMALL, eval_every=300, eval_episodes=1,
+                 progress=False)
+    assert "precision" not in json.loads((tmp_path / "fp32" / "config.json").read_text())["sac"]
+    with pytest.raises(ValueError, match="fp16"):
+        agents.train("sac", "drawer-close", 300, 0, tmp_path / "x", sac=dict(precision="fp16"), progress=False)
+
+
+def _bf16_available(out) -> bool:
+    try:
+        agents.check("sac", "drawer-close", 100, 0, out, sac=dict(SMALL, precision="bf16"))
+    except ValueError:
+        return False
+    return True
 
 
 def test_presets_and_configs():

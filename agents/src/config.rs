@@ -6,6 +6,7 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::error::AgentError;
+use crate::nn::{bf16, Precision};
 use crate::replay::EliteThreshold;
 
 /// Which algorithm trains (or wrote a checkpoint).
@@ -64,6 +65,11 @@ pub struct SacConfig {
     pub target_update_interval: usize,
     /// Step the two critics' updates on two threads (results are identical either way).
     pub parallel_critics: bool,
+    /// The matrix products of the training passes: fp32 (the default, and the only precision a study
+    /// runs in until bf16's learning parity is shown), or bf16 operands with fp32 sums on AMX
+    /// (docs/reference/agents.md, "bf16"). Written only when bf16, so fp32 configs read as before.
+    #[serde(default, skip_serializing_if = "Precision::is_fp32")]
+    pub precision: Precision,
 }
 
 impl Default for SacConfig {
@@ -86,6 +92,7 @@ impl Default for SacConfig {
             target_entropy: None,
             target_update_interval: 1,
             parallel_critics: true,
+            precision: Precision::Fp32,
         }
     }
 }
@@ -137,6 +144,11 @@ impl SacConfig {
         }
         if !(self.ent_coef_init > 0.0 && self.ent_coef_init.is_finite()) {
             return err(format!("ent_coef_init must be positive, got {}", self.ent_coef_init));
+        }
+        if self.precision == Precision::Bf16 {
+            if let Err(why) = bf16::kernel() {
+                return err(format!("precision bf16 is not available here: {why}; use precision fp32"));
+            }
         }
         Ok(())
     }

@@ -37,7 +37,7 @@ pub use config::{Algorithm, EliteConfig, HasacConfig, SacConfig, TransferConfig,
 pub use error::AgentError;
 pub use hasac::{curriculum, curve_policy, split_budget};
 pub use metrics::{read_rows, CurveMetrics, Point, Row, SuccessMetrics, CSV_HEADER};
-pub use nn::Dims;
+pub use nn::{Dims, Precision};
 pub use phase::{evaluate, EvalPolicy, EvalResult, Phase, PhaseReport, EVAL_SEED};
 pub use policy::{act_checked, load_policy, ActorPolicy, Agent, Policy, UpdateStats};
 pub use replay::{EliteThreshold, Transition};

@@ -34,7 +34,10 @@ pub(crate) fn agent_err(e: rapierworld_agents::AgentError) -> PyErr {
 pub(crate) fn sac_config_json(preset: &str) -> PyResult<String> {
     guarded(|| {
         let c = rapierworld_agents::SacConfig::preset(preset).map_err(agent_err)?;
-        to_json(&c)
+        // every option by name for Python, `precision` too (which config files write only when bf16)
+        let mut v = serde_json::to_value(&c).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        v["precision"] = serde_json::to_value(c.precision).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        to_json(&v)
     })
 }
 

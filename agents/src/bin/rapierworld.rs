@@ -7,7 +7,7 @@ use clap::builder::PossibleValuesParser;
 use clap::{Parser, Subcommand};
 
 use rapierworld_agents::{
-    evaluate, load_policy, AgentError, Algorithm, EliteConfig, HasacConfig, SacConfig, TrainSpec, EVAL_SEED,
+    evaluate, load_policy, AgentError, Algorithm, EliteConfig, HasacConfig, Precision, SacConfig, TrainSpec, EVAL_SEED,
 };
 use rapierworld_env::{Env, EnvConfig, Module, Task};
 
@@ -111,6 +111,10 @@ struct TrainArgs {
     /// Override: the entropy target H̄ of the automatic entropy coefficient (default −|A| = −4).
     #[arg(long, allow_hyphen_values = true)]
     target_entropy: Option<f64>,
+    /// The matrix products of training: fp32, or bf16 operands with fp32 sums on AMX (opt-in; refused where the
+    /// CPU or Linux lacks AMX; docs/reference/agents.md, "bf16").
+    #[arg(long, value_enum, default_value_t = Precision::Fp32)]
+    precision: Precision,
     /// Success rate at which "time to threshold" is measured.
     #[arg(long, default_value_t = TrainSpec::SUCCESS_THRESHOLD)]
     success_threshold: f64,
@@ -175,6 +179,7 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     if let Some(h) = a.target_entropy {
         cfg.target_entropy = Some(h);
     }
+    cfg.precision = a.precision;
     spec.sac = Some(cfg);
     if a.elite {
         spec.elite = Some(EliteConfig::default());

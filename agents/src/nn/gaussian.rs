@@ -4,7 +4,8 @@
 use rapierworld_env::Rng;
 
 use super::layout::Layout;
-use super::mlp::{forward, Acts};
+use super::layout::Precision;
+use super::mlp::{forward_with, Acts};
 
 /// stable-baselines3's clamp of the actor's log σ (`LOG_STD_MIN`, `LOG_STD_MAX` in its sac/policies.py).
 pub const LOG_STD_MIN: f32 = -20.0;
@@ -58,7 +59,8 @@ pub fn squash(act: usize, mu: &[f32], log_std: &[f32], eps: &[f32], a: &mut [f32
 
 /// The action of an actor for one observation: tanh(μ) if `deterministic`, else a sample.
 pub fn act(l: &Layout, p: &[f32], obs: &[f32], deterministic: bool, rng: &mut Rng, acts: &mut Acts) -> Vec<f32> {
-    forward(l, p, obs, 1, acts);
+    // one row: fp32 whatever the training precision (a bf16 product of one row buys nothing)
+    forward_with(Precision::Fp32, l, p, obs, 1, acts);
     let n = l.head_width();
     let (mu, ls) = (&acts.heads[0][..n], &acts.heads[1][..n]);
     if deterministic {

@@ -40,6 +40,24 @@ pub struct Dense {
     pub out: usize,
 }
 
+/// The precision of a network's training passes: every matrix product in fp32, or with bf16 operands
+/// and fp32 sums (`super::bf16`). Parameters, gradients, optimiser states and every other number stay
+/// fp32 either way.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    #[default]
+    Fp32,
+    Bf16,
+}
+
+impl Precision {
+    pub fn is_fp32(&self) -> bool {
+        *self == Precision::Fp32
+    }
+}
+
 /// An MLP: ReLU trunk layers of the widths of `net_arch`, then linear heads that all read the last
 /// trunk layer.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -49,6 +67,8 @@ pub struct Layout {
     pub heads: Vec<Dense>,
     /// Number of parameters.
     pub len: usize,
+    /// The precision of its training passes (`forward`, `backward`); acting is always fp32.
+    pub precision: Precision,
 }
 
 impl Layout {
@@ -71,7 +91,7 @@ impl Layout {
             })
             .collect();
         let heads = heads.iter().map(|&o| dense(inp, o)).collect();
-        Self { input, trunk, heads, len: off }
+        Self { input, trunk, heads, len: off, precision: Precision::Fp32 }
     }
 
     /// The actor: observation in, heads μ and log σ (each `dims.act` wide).
@@ -82,6 +102,12 @@ impl Layout {
     /// The critic: (a, s) in, one value out.
     pub fn critic(dims: Dims, net_arch: &[usize]) -> Self {
         Self::new(dims.critic_in(), net_arch, &[1])
+    }
+
+    /// This layout with its training passes in `precision`.
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
     }
 
     /// Width of the first head (an actor's action size).

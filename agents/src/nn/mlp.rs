@@ -9,8 +9,33 @@
 //! gradients only, for the four action columns). dfdx stays as the independent reference the tests
 //! check these passes against (`sac::reference_tests`).
 
+use super::bf16::{self, Bf16Work};
 use super::kernels::{add_bias, col_sum, matmul, relu_mask, View};
-use super::layout::{Dense, Layout};
+use super::layout::{Dense, Layout, Precision};
+
+/// dst = lhs · rhs (+ dst if `acc`) in `precision`: `kernels::matmul`, or the bf16 product with its
+/// buffers in `work`.
+#[allow(clippy::too_many_arguments)]
+fn product(
+    precision: Precision,
+    m: usize,
+    n: usize,
+    k: usize,
+    dst: &mut [f32],
+    acc: bool,
+    lhs: View<'_>,
+    rhs: View<'_>,
+    work: &mut Bf16Work,
+) {
+    match precision {
+        Precision::Fp32 => matmul(m, n, k, dst, acc, lhs, rhs),
+        Precision::Bf16 => {
+            // a bf16 learner is built only where the kernel exists (SacConfig::validate)
+            let kernel = bf16::kernel().expect("a bf16 network on a machine without a bf16 kernel");
+            bf16::matmul(kernel, m, n, k, dst, acc, lhs, rhs, work);
+        }
+    }
+}
 
 /// Activations of one forward pass, kept for the backward pass. Buffers grow, never shrink.
 #[derive(Debug, Clone, Default)]
@@ -20,6 +45,8 @@ pub struct Acts {
     pub hidden: Vec<Vec<f32>>,
     /// Output of every head, `rows × out`.
     pub heads: Vec<Vec<f32>>,
+    /// The bf16 products' packing buffers (bf16 layouts only).
+    bf16: Bf16Work,
 }
 
 impl Acts {
@@ -37,24 +64,31 @@ impl Acts {
 }
 
 /// y = x Wᵀ + b (and ReLU) for `rows` rows.
-fn dense_forward(d: &Dense, p: &[f32], x: &[f32], rows: usize, y: &mut [f32], relu: bool) {
-    matmul(rows, d.out, d.inp, y, false, View::rows(x, d.inp), View::t(&p[d.w..d.b], d.inp));
+#[allow(clippy::too_many_arguments)]
+fn dense_forward(prec: Precision, d: &Dense, p: &[f32], x: &[f32], rows: usize, y: &mut [f32], relu: bool, w: &mut Bf16Work) {
+    product(prec, rows, d.out, d.inp, y, false, View::rows(x, d.inp), View::t(&p[d.w..d.b], d.inp), w);
     add_bias(&mut y[..rows * d.out], &p[d.b..d.b + d.out], relu);
 }
 
-/// The forward pass of `rows` input rows `x` (`rows × l.input`) into `acts`.
+/// The forward pass of `rows` input rows `x` (`rows × l.input`) into `acts`, in the layout's precision.
 pub fn forward(l: &Layout, p: &[f32], x: &[f32], rows: usize, acts: &mut Acts) {
+    forward_with(l.precision, l, p, x, rows, acts);
+}
+
+/// The forward pass in `prec` (acting passes fp32 whatever the layout's training precision).
+pub fn forward_with(prec: Precision, l: &Layout, p: &[f32], x: &[f32], rows: usize, acts: &mut Acts) {
     assert_eq!(p.len(), l.len, "parameter vector does not match the layout");
     assert!(x.len() >= rows * l.input, "input too short");
     acts.ensure(l, rows);
+    let Acts { hidden, heads, bf16, .. } = acts;
     for (i, d) in l.trunk.iter().enumerate() {
-        let (done, rest) = acts.hidden.split_at_mut(i);
+        let (done, rest) = hidden.split_at_mut(i);
         let input = if i == 0 { x } else { &done[i - 1][..] };
-        dense_forward(d, p, input, rows, &mut rest[0], true);
+        dense_forward(prec, d, p, input, rows, &mut rest[0], true, bf16);
     }
-    let last = &acts.hidden[l.trunk.len() - 1];
-    for (d, out) in l.heads.iter().zip(acts.heads.iter_mut()) {
-        dense_forward(d, p, last, rows, out, false);
+    let last = &hidden[l.trunk.len() - 1];
+    for (d, out) in l.heads.iter().zip(heads.iter_mut()) {
+        dense_forward(prec, d, p, last, rows, out, false, bf16);
     }
 }
 
@@ -63,6 +97,7 @@ pub fn forward(l: &Layout, p: &[f32], x: &[f32], rows: usize, acts: &mut Acts) {
 pub struct Scratch {
     a: Vec<f32>,
     b: Vec<f32>,
+    bf16: Bf16Work,
 }
 
 /// The backward pass over rows `r0..r1` of a forward pass.
@@ -88,7 +123,7 @@ pub fn backward(
     if let Some(g) = &grad {
         assert_eq!(g.len(), l.len, "gradient buffer does not match the layout");
     }
-    let n = r1 - r0;
+    let (n, prec) = (r1 - r0, l.precision);
     let widest = l.max_width();
     s.a.resize(n * widest, 0.0);
     s.b.resize(n * widest, 0.0);
@@ -105,33 +140,35 @@ pub fn backward(
     let h = l.last_width();
     let last = &acts.hidden[last_i][r0 * h..r1 * h];
     // heads: ∂L/∂(last hidden) = Σ_h dhead_h W_h; their weight gradients dhead_hᵀ · last
-    let (mut d, mut prev) = (&mut s.a, &mut s.b);
+    let Scratch { a, b, bf16: w } = s;
+    let (mut d, mut prev) = (a, b);
     for (k, (hd, dy)) in l.heads.iter().zip(dheads).enumerate() {
         assert!(dy.len() >= n * hd.out, "head gradient too short");
-        matmul(n, h, hd.out, d, k > 0, View::rows(dy, hd.out), View::rows(&p[hd.w..hd.b], h));
+        product(prec, n, h, hd.out, d, k > 0, View::rows(dy, hd.out), View::rows(&p[hd.w..hd.b], h), w);
         if let Some(g) = grad.as_deref_mut() {
-            matmul(hd.out, h, n, &mut g[hd.w..hd.b], false, View::t(dy, hd.out), View::rows(last, h));
+            product(prec, hd.out, h, n, &mut g[hd.w..hd.b], false, View::t(dy, hd.out), View::rows(last, h), w);
             col_sum(&dy[..n * hd.out], &mut g[hd.b..hd.b + hd.out]);
         }
     }
     let mut dx = dx;
     for i in (0..=last_i).rev() {
         let dl = &l.trunk[i];
-        let w = dl.out;
+        let width = dl.out;
         // through the ReLU: its output is positive exactly where its input was
-        relu_mask(&mut d[..n * w], &acts.hidden[i][r0 * w..r1 * w]);
+        relu_mask(&mut d[..n * width], &acts.hidden[i][r0 * width..r1 * width]);
         let input = layer_in(i);
         if let Some(g) = grad.as_deref_mut() {
-            matmul(dl.out, dl.inp, n, &mut g[dl.w..dl.b], false, View::t(d, w), View::rows(input, dl.inp));
-            col_sum(&d[..n * w], &mut g[dl.b..dl.b + dl.out]);
+            product(prec, dl.out, dl.inp, n, &mut g[dl.w..dl.b], false, View::t(d, width), View::rows(input, dl.inp), w);
+            col_sum(&d[..n * width], &mut g[dl.b..dl.b + dl.out]);
         }
         if i > 0 {
-            matmul(n, dl.inp, w, prev, false, View::rows(d, w), View::rows(&p[dl.w..dl.b], dl.inp));
+            product(prec, n, dl.inp, width, prev, false, View::rows(d, width), View::rows(&p[dl.w..dl.b], dl.inp), w);
             std::mem::swap(&mut d, &mut prev);
         } else if let Some((buf, cols)) = dx.take() {
             assert!(cols <= dl.inp && buf.len() >= n * cols, "input gradient buffer too small");
             // W restricted to its first `cols` columns: element (o, j) at o·inp + j
-            matmul(n, cols, w, buf, false, View::rows(d, w), View { data: &p[dl.w..dl.b], rs: dl.inp, cs: 1 });
+            let rhs = View { data: &p[dl.w..dl.b], rs: dl.inp, cs: 1 };
+            product(prec, n, cols, width, buf, false, View::rows(d, width), rhs, w);
         }
     }
 }
@@ -207,6 +244,40 @@ mod tests {
         backward(&l, &p, &x, &acts, 2, 4, &[&d0[6..], &d1[4..]], Some(&mut g2), None, &mut Scratch::default());
         for k in 0..l.len {
             assert!((g1[k] + g2[k] - g[k]).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn bf16_passes_track_the_fp32_ones_within_bf16s_precision() {
+        if bf16::kernel().is_err() {
+            return; // no AMX here: SacConfig::validate refuses bf16, nothing to compare
+        }
+        let mut rng = Rng::seed_from_u64(8);
+        let l32 = Layout::new(39, &[64, 48], &[4, 4]);
+        let l16 = l32.clone().with_precision(Precision::Bf16);
+        let mut p: Vec<f32> = (0..l32.len).map(|_| rng.next_f64() as f32 - 0.5).collect();
+        // trunk biases of 3: every ReLU stays active, so no unit's mask flips between the two precisions
+        // (a pre-activation within bf16's rounding of 0 would flip, a whole term, not a rounding error)
+        for d in &l32.trunk {
+            p[d.b..d.b + d.out].fill(3.0);
+        }
+        let rows = 37;
+        let x: Vec<f32> = (0..rows * 39).map(|_| rng.next_f64() as f32 * 2.0 - 1.0).collect();
+        let dy: Vec<f32> = (0..rows * 4).map(|_| rng.next_f64() as f32 - 0.5).collect();
+        let run = |l: &Layout| {
+            let mut acts = Acts::default();
+            forward(l, &p, &x, rows, &mut acts);
+            let (mut g, mut dx) = (vec![0.0; l.len], vec![0.0; rows * 4]);
+            backward(l, &p, &x, &acts, 0, rows, &[&dy, &dy], Some(&mut g), Some((&mut dx, 4)), &mut Scratch::default());
+            (acts.heads[0].clone(), g, dx)
+        };
+        let (a, b) = (run(&l32), run(&l16));
+        // relative to each quantity's scale: bf16 rounds every operand to 8 significant bits (2^-8 = 0.4 %),
+        // through two layers of products
+        for (name, x32, x16) in [("head", &a.0, &b.0), ("gradient", &a.1, &b.1), ("input gradient", &a.2, &b.2)] {
+            let scale = x32.iter().map(|v| v.abs()).fold(0.0f32, f32::max);
+            let err = x32.iter().zip(x16).map(|(u, v)| (u - v).abs()).fold(0.0f32, f32::max);
+            assert!(err <= 0.02 * scale && err > 0.0, "{name}: max error {err} against scale {scale}");
         }
     }
 }

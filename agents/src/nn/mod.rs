@@ -13,5 +13,5 @@ pub use gaussian::{act, fill_normal, squash, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS}
 pub use kernels::{add_assign, matmul, pair, polyak, View};
 #[cfg(test)]
 pub use layout::Dense;
-pub use layout::{Dims, Layout};
+pub use layout::{Dims, Layout, Precision};
 pub use mlp::{backward, forward, Acts, Scratch};

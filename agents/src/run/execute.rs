@@ -68,8 +68,9 @@ impl Handover {
                 last_use[from] = Some(j);
             }
         }
-        let (dims, arch, lr) = (plan.dims, &plan.sac.net_arch, plan.sac.learning_rate);
-        let hypers = plan.hypers.iter().map(|&(id, seed)| (id, HyperActor::new(dims, arch, lr, seed))).collect();
+        let (dims, arch, lr, prec) = (plan.dims, &plan.sac.net_arch, plan.sac.learning_rate, plan.sac.precision);
+        let hyper = |seed| HyperActor::new(dims, arch, lr, seed).with_precision(prec);
+        let hypers = plan.hypers.iter().map(|&(id, seed)| (id, hyper(seed))).collect();
         Self { learners: vec![None; plan.phases.len()], hypers, last_use }
     }
 

@@ -25,7 +25,7 @@ use rapierworld_env::Rng;
 use crate::checkpoint::Header;
 use crate::config::SacConfig;
 use crate::error::AgentError;
-use crate::nn::{self, pair, Acts, Adam, Dims, Layout, ScalarAdam};
+use crate::nn::{self, pair, Acts, Adam, Dims, Layout, Precision, ScalarAdam};
 use crate::policy::{Agent, Policy, UpdateStats};
 use crate::replay::{Batch, Replay, Transition};
 
@@ -102,6 +102,12 @@ impl HyperActor {
             pass: PolicyPass::default(),
             acts: Acts::default(),
         }
+    }
+
+    /// This hyper-actor with its training passes in `precision` (its learner's).
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        self.layout.precision = precision;
+        self
     }
 
     /// One step on mean[α log π_h(a|s) − min_i Q_i(s, a)], a ~ π_h(·|s), against `critics`.
@@ -190,7 +196,9 @@ impl Learner {
 
     /// A learner around given networks (targets start equal to the critics); `seed` seeds the noise.
     pub fn from_parts(seed: u64, cfg: SacConfig, dims: Dims, actor: Vec<f32>, critics: [Vec<f32>; 2]) -> Self {
-        let (al, cl) = (Layout::actor(dims, &cfg.net_arch), Layout::critic(dims, &cfg.net_arch));
+        let prec = cfg.precision;
+        let (al, cl) =
+            (Layout::actor(dims, &cfg.net_arch).with_precision(prec), Layout::critic(dims, &cfg.net_arch).with_precision(prec));
         assert!(actor.len() == al.len && critics.iter().all(|c| c.len() == cl.len), "networks do not match net_arch");
         let lr = cfg.learning_rate;
         Self {

@@ -31,7 +31,8 @@ _DEFAULTS = _native.TRAIN_DEFAULTS
 def sac_config(preset: str = "sb3", **overrides: Any) -> dict:
     """SAC hyperparameters of a preset ("sb3": stable-baselines3's defaults; "paper": HASAC Table 1),
     with overrides (e.g. ``net_arch=[400, 300]``: the hidden-layer widths of actor and critics, as
-    stable-baselines3's ``net_arch``). Unknown keys raise InvalidArgument."""
+    stable-baselines3's ``net_arch``; ``precision="bf16"``: the training passes' products with bf16 operands on AMX,
+    docs/reference/agents.md). Unknown keys raise InvalidArgument."""
     cfg = json.loads(_native.sac_config_json(preset))
     unknown = sorted(set(overrides) - set(cfg))
     if unknown:
@@ -164,7 +165,8 @@ class SAC:
     id), ``label`` its ``agent`` (default ``sac``); ``overwrite`` replaces a run that ``out`` holds (else ``learn``
     continues it). The hyperparameters are stable-baselines3's, with its
     defaults; ``ent_coef`` is ``"auto"``, ``"auto_<init>"`` or a fixed number, ``target_entropy`` ``"auto"`` (−|A|) or
-    a number; ``net_arch`` (or ``policy_kwargs={"net_arch": ...}``) the hidden widths of actor and critics.
+    a number; ``net_arch`` (or ``policy_kwargs={"net_arch": ...}``) the hidden widths of actor and critics;
+    ``precision`` ``"fp32"`` or ``"bf16"`` (opt-in, AMX; docs/reference/agents.md).
 
     Training runs in Rust with the GIL released except while the Python env steps. It writes what
     ``rapierworld train`` writes into ``out`` (a new temporary directory when None): metrics.csv with an evaluation
@@ -184,7 +186,7 @@ class SAC:
                  n_eval_episodes: int = _DEFAULTS["eval_episodes"],
                  checkpoint_every: int = _DEFAULTS["checkpoint_every"], out: str | os.PathLike | None = None,
                  policy_kwargs: dict | None = None, name: str | None = None, label: str | None = None,
-                 overwrite: bool = False) -> None:
+                 overwrite: bool = False, precision: str = "fp32") -> None:
         from .external_env import BoxEnvAdapter
 
         kwargs = dict(policy_kwargs or {})
@@ -201,7 +203,7 @@ class SAC:
             batch_size=int(batch_size), tau=float(tau), gamma=float(gamma), train_freq=int(train_freq),
             gradient_steps=int(gradient_steps), ent_coef_init=init, auto_entropy=auto,
             target_update_interval=int(target_update_interval),
-            target_entropy=None if target_entropy == "auto" else float(target_entropy))
+            target_entropy=None if target_entropy == "auto" else float(target_entropy), precision=precision)
         train_env, eval_env = _envs(env, eval_env)
         self.env, self.eval_env = BoxEnvAdapter(train_env, name), BoxEnvAdapter(eval_env, name)
         self.label, self._overwrite = label, bool(overwrite)
