@@ -1,9 +1,9 @@
 //! Gradient steps per second of the SAC learner alone (no env), for a network shape.
-//! `cargo run --release -p rapierworld-agents --example update_speed -- [net_arch] [steps] [serial]`,
+//! `cargo run --release -p rapierworld-agents --example update_speed -- [net_arch] [steps] [serial] [bf16]`,
 //! e.g. `-- 256,256,256 200`.
 use std::time::Instant;
 
-use rapierworld_agents::{Batch, Learner, Replay, SacConfig, Transition};
+use rapierworld_agents::{Batch, Learner, Precision, Replay, SacConfig, Transition};
 use rapierworld_env::Rng;
 
 const D: rapierworld_agents::Dims = rapierworld_agents::Dims::RAPIERWORLD;
@@ -13,8 +13,10 @@ fn main() {
     let net_arch: Vec<usize> =
         args.get(1).map_or("256,256,256", |s| s).split(',').map(|w| w.parse().expect("net_arch: widths like 256,256")).collect();
     let steps: usize = args.get(2).map_or(200, |s| s.parse().expect("steps"));
-    let serial = args.get(3).is_some_and(|s| s == "serial");
-    let cfg = SacConfig { net_arch, parallel_critics: !serial, ..SacConfig::default() };
+    let serial = args.iter().any(|s| s == "serial");
+    let precision = if args.iter().any(|s| s == "bf16") { Precision::Bf16 } else { Precision::Fp32 };
+    let cfg = SacConfig { net_arch, parallel_critics: !serial, precision, ..SacConfig::default() };
+    cfg.validate().expect("a usable config");
     let mut learner = Learner::new(cfg.clone(), D, 0);
     let mut replay = Replay::plain(10_000, D);
     let mut rng = Rng::seed_from_u64(1);

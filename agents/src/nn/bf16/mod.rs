@@ -77,15 +77,27 @@ fn pack_a(m: usize, k: usize, a: View<'_>, out: &mut Vec<u16>) {
     for bi in 0..mb {
         for bk in 0..kb {
             let tile = &mut out[(bi * kb + bk) * T * TK..][..T * TK];
-            let cols = TK.min(k - bk * TK);
-            for r in 0..T.min(m - bi * T) {
-                let i = bi * T + r;
-                if a.cs == 1 {
-                    let start = i * a.rs + bk * TK;
+            let (cols, rows) = (TK.min(k - bk * TK), T.min(m - bi * T));
+            if a.cs == 1 {
+                // row-major: each tile row is a contiguous run of the source row
+                for r in 0..rows {
+                    let start = (bi * T + r) * a.rs + bk * TK;
                     to_bf16_run(&a.data[start..start + cols], &mut tile[r * TK..r * TK + cols]);
-                } else {
+                }
+            } else if a.rs == 1 {
+                // transposed (∂yᵀ): each k of the block is a contiguous run over the tile's rows
+                let mut run = [0u16; T];
+                for c in 0..cols {
+                    let start = (bk * TK + c) * a.cs + bi * T;
+                    to_bf16_run(&a.data[start..start + rows], &mut run[..rows]);
+                    for (r, v) in run[..rows].iter().enumerate() {
+                        tile[r * TK + c] = *v;
+                    }
+                }
+            } else {
+                for r in 0..rows {
                     for c in 0..cols {
-                        tile[r * TK + c] = to_bf16(a.data[i * a.rs + (bk * TK + c) * a.cs]);
+                        tile[r * TK + c] = to_bf16(a.data[(bi * T + r) * a.rs + (bk * TK + c) * a.cs]);
                     }
                 }
             }
@@ -113,10 +125,31 @@ impl PackedB {
         for bj in 0..nb {
             for bk in 0..kb {
                 let tile = &mut self.data[(bj * kb + bk) * T * TK..][..T * TK];
-                for kk in 0..TK.min(k - bk * TK) {
-                    let t = bk * TK + kk;
-                    for c in 0..T.min(n - bj * T) {
-                        tile[(kk / 2) * TK + 2 * c + kk % 2] = to_bf16(b.data[t * b.rs + (bj * T + c) * b.cs]);
+                let (ks, cols) = (TK.min(k - bk * TK), T.min(n - bj * T));
+                let mut run = [0u16; TK];
+                if b.cs == 1 {
+                    // row-major (activations, ∂x's W): each k is a contiguous run over the tile's columns
+                    for kk in 0..ks {
+                        let start = (bk * TK + kk) * b.rs + bj * T;
+                        to_bf16_run(&b.data[start..start + cols], &mut run[..cols]);
+                        for (c, v) in run[..cols].iter().enumerate() {
+                            tile[(kk / 2) * TK + 2 * c + kk % 2] = *v;
+                        }
+                    }
+                } else if b.rs == 1 {
+                    // transposed (the forward pass's Wᵀ): each column is a contiguous run over the block's k
+                    for c in 0..cols {
+                        let start = (bj * T + c) * b.cs + bk * TK;
+                        to_bf16_run(&b.data[start..start + ks], &mut run[..ks]);
+                        for (kk, v) in run[..ks].iter().enumerate() {
+                            tile[(kk / 2) * TK + 2 * c + kk % 2] = *v;
+                        }
+                    }
+                } else {
+                    for kk in 0..ks {
+                        for c in 0..cols {
+                            tile[(kk / 2) * TK + 2 * c + kk % 2] = to_bf16(b.data[(bk * TK + kk) * b.rs + (bj * T + c) * b.cs]);
+                        }
                     }
                 }
             }
