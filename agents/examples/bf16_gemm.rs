@@ -24,8 +24,8 @@ fn main() {
             std::process::exit(1);
         }
     };
-    println!("| m × k · k × n | fp32 (gemm) GFLOP/s | bf16 ({kernel:?}) GFLOP/s | bf16 / fp32 |");
-    println!("|---|---|---|---|");
+    println!("| m × k · k × n | fp32 (gemm) GFLOP/s | bf16 ({kernel:?}), B packed once | bf16 / fp32 | bf16, both packed per product | bf16 / fp32 |");
+    println!("|---|---|---|---|---|---|");
     for (m, k, n) in
         [(256, 39, 64), (256, 64, 64), (256, 43, 256), (256, 256, 256), (256, 256, 8), (256, 1024, 256), (1024, 256, 256)]
     {
@@ -37,6 +37,8 @@ fn main() {
         let packed = PackedB::new(k, n, View::rows(&b, n));
         let mut buf = vec![];
         let bf = rate(flop, || bf16::matmul_packed(kernel, m, &mut c, false, View::rows(&a, k), &packed, &mut buf));
-        println!("| {m} × {k} · {k} × {n} | {fp32:.1} | {bf:.1} | {:.2}x |", bf / fp32);
+        let mut work = bf16::Bf16Work::default();
+        let both = rate(flop, || bf16::matmul(kernel, m, n, k, &mut c, false, View::rows(&a, k), View::rows(&b, n), &mut work));
+        println!("| {m} × {k} · {k} × {n} | {fp32:.1} | {bf:.1} | {:.2}x | {both:.1} | {:.2}x |", bf / fp32, both / fp32);
     }
 }

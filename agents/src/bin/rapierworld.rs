@@ -111,6 +111,10 @@ struct TrainArgs {
     /// Override: the entropy target H̄ of the automatic entropy coefficient (default −|A| = −4).
     #[arg(long, allow_hyphen_values = true)]
     target_entropy: Option<f64>,
+    /// Override: the entropy coefficient α as stable-baselines3's ent_coef: "auto" (learned from 1.0, the default),
+    /// "auto_<init>" (learned from init) or a fixed number.
+    #[arg(long, value_parser = parse_ent_coef)]
+    ent_coef: Option<(bool, f64)>,
     /// The matrix products of training: fp32, or bf16 operands with fp32 sums on AMX (opt-in; refused where the
     /// CPU or Linux lacks AMX; docs/reference/agents.md, "bf16").
     #[arg(long, value_enum, default_value_t = Precision::Fp32)]
@@ -128,6 +132,19 @@ struct TrainArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+/// stable-baselines3's `ent_coef`: (learned, initial or fixed value).
+fn parse_ent_coef(s: &str) -> Result<(bool, f64), String> {
+    let (auto, value) = match s.strip_prefix("auto") {
+        Some("") => (true, "1.0"),
+        Some(rest) => (true, rest.strip_prefix('_').ok_or("expected auto, auto_<init> or a number")?),
+        None => (false, s),
+    };
+    match value.parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok((auto, v)),
+        _ => Err(format!("'{s}': expected auto, auto_<init> or a positive number")),
+    }
 }
 
 #[derive(Parser)]
@@ -178,6 +195,9 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     }
     if let Some(h) = a.target_entropy {
         cfg.target_entropy = Some(h);
+    }
+    if let Some((auto, init)) = a.ent_coef {
+        (cfg.auto_entropy, cfg.ent_coef_init) = (auto, init);
     }
     cfg.precision = a.precision;
     spec.sac = Some(cfg);

@@ -48,14 +48,26 @@ pub fn to_bf16(x: f32) -> u16 {
     ((b + 0x7FFF + ((b >> 16) & 1)) >> 16) as u16
 }
 
+/// `to_bf16`, branch-free, inlined into the packing loops (which are compiled per instruction set).
+#[inline(always)]
+fn bf16_bits(x: f32) -> u16 {
+    let b = x.to_bits();
+    let rounded = (b.wrapping_add(0x7FFF + ((b >> 16) & 1)) >> 16) as u16;
+    let nan = (b & 0x7FFF_FFFF) > 0x7F80_0000;
+    if nan {
+        ((b >> 16) | 0x40) as u16
+    } else {
+        rounded
+    }
+}
+
 simd_fn! {
-    /// `to_bf16` over a contiguous run (vectorised: branch-free, the same bits as the scalar function).
+    /// `to_bf16` over a contiguous run, vectorised as the packing loops are (the tests compare its bits with
+    /// the scalar function's).
+    #[cfg(test)]
     fn to_bf16_run(src: &[f32], dst: &mut [u16]) {
         for (d, x) in dst.iter_mut().zip(src) {
-            let b = x.to_bits();
-            let rounded = (b.wrapping_add(0x7FFF + ((b >> 16) & 1)) >> 16) as u16;
-            let nan = (b & 0x7FFF_FFFF) > 0x7F80_0000;
-            *d = if nan { ((b >> 16) | 0x40) as u16 } else { rounded };
+            *d = bf16_bits(*x);
         }
     }
 }
@@ -74,30 +86,31 @@ fn pack_a(m: usize, k: usize, a: View<'_>, out: &mut Vec<u16>) {
     let (mb, kb) = (blocks(m, T), blocks(k, TK));
     out.clear();
     out.resize(mb * kb * T * TK, 0);
-    for bi in 0..mb {
-        for bk in 0..kb {
-            let tile = &mut out[(bi * kb + bk) * T * TK..][..T * TK];
-            let (cols, rows) = (TK.min(k - bk * TK), T.min(m - bi * T));
-            if a.cs == 1 {
-                // row-major: each tile row is a contiguous run of the source row
-                for r in 0..rows {
-                    let start = (bi * T + r) * a.rs + bk * TK;
-                    to_bf16_run(&a.data[start..start + cols], &mut tile[r * TK..r * TK + cols]);
-                }
-            } else if a.rs == 1 {
-                // transposed (∂yᵀ): each k of the block is a contiguous run over the tile's rows
-                let mut run = [0u16; T];
-                for c in 0..cols {
-                    let start = (bk * TK + c) * a.cs + bi * T;
-                    to_bf16_run(&a.data[start..start + rows], &mut run[..rows]);
-                    for (r, v) in run[..rows].iter().enumerate() {
-                        tile[r * TK + c] = *v;
+    pack_a_tiles(m, k, a.data, a.rs, a.cs, out);
+}
+
+simd_fn! {
+    /// `pack_a`'s loop, compiled per instruction set so that the conversions inline and vectorise.
+    fn pack_a_tiles(m: usize, k: usize, data: &[f32], rs: usize, cs: usize, out: &mut [u16]) {
+        let (mb, kb) = (m.div_ceil(T), k.div_ceil(TK));
+        for bi in 0..mb {
+            for bk in 0..kb {
+                let tile = &mut out[(bi * kb + bk) * T * TK..][..T * TK];
+                let (cols, rows) = (TK.min(k - bk * TK), T.min(m - bi * T));
+                if cs == 1 {
+                    // row-major: each tile row is a contiguous run of the source row
+                    for r in 0..rows {
+                        let src = &data[(bi * T + r) * rs + bk * TK..][..cols];
+                        for (d, x) in tile[r * TK..r * TK + cols].iter_mut().zip(src) {
+                            *d = bf16_bits(*x);
+                        }
                     }
-                }
-            } else {
-                for r in 0..rows {
+                } else {
+                    // transposed (∂yᵀ) or strided: walk the source's contiguous direction where it has one
                     for c in 0..cols {
-                        tile[r * TK + c] = to_bf16(a.data[(bi * T + r) * a.rs + (bk * TK + c) * a.cs]);
+                        for r in 0..rows {
+                            tile[r * TK + c] = bf16_bits(data[(bi * T + r) * rs + (bk * TK + c) * cs]);
+                        }
                     }
                 }
             }
@@ -122,44 +135,60 @@ impl PackedB {
         self.n = n;
         self.data.clear();
         self.data.resize(nb * kb * T * TK, 0);
-        for bj in 0..nb {
-            for bk in 0..kb {
-                let tile = &mut self.data[(bj * kb + bk) * T * TK..][..T * TK];
-                let (ks, cols) = (TK.min(k - bk * TK), T.min(n - bj * T));
-                let mut run = [0u16; TK];
-                if b.cs == 1 {
-                    // row-major (activations, ∂x's W): each k is a contiguous run over the tile's columns
-                    for kk in 0..ks {
-                        let start = (bk * TK + kk) * b.rs + bj * T;
-                        to_bf16_run(&b.data[start..start + cols], &mut run[..cols]);
-                        for (c, v) in run[..cols].iter().enumerate() {
-                            tile[(kk / 2) * TK + 2 * c + kk % 2] = *v;
-                        }
-                    }
-                } else if b.rs == 1 {
-                    // transposed (the forward pass's Wᵀ): each column is a contiguous run over the block's k
-                    for c in 0..cols {
-                        let start = (bj * T + c) * b.cs + bk * TK;
-                        to_bf16_run(&b.data[start..start + ks], &mut run[..ks]);
-                        for (kk, v) in run[..ks].iter().enumerate() {
-                            tile[(kk / 2) * TK + 2 * c + kk % 2] = *v;
-                        }
-                    }
-                } else {
-                    for kk in 0..ks {
-                        for c in 0..cols {
-                            tile[(kk / 2) * TK + 2 * c + kk % 2] = to_bf16(b.data[(bk * TK + kk) * b.rs + (bj * T + c) * b.cs]);
-                        }
-                    }
-                }
-            }
-        }
+        pack_b_tiles(k, n, b.data, b.rs, b.cs, &mut self.data);
     }
 
     pub fn new(k: usize, n: usize, b: View<'_>) -> Self {
         let mut p = Self::default();
         p.pack(k, n, b);
         p
+    }
+}
+
+simd_fn! {
+    /// `PackedB::pack`'s loop (VNNI order: tile row kk/2 holds the column pairs (B[kk][c], B[kk + 1][c])),
+    /// compiled per instruction set.
+    fn pack_b_tiles(k: usize, n: usize, data: &[f32], rs: usize, cs: usize, out: &mut [u16]) {
+        let (nb, kb) = (n.div_ceil(T), k.div_ceil(TK));
+        for bj in 0..nb {
+            for bk in 0..kb {
+                let tile = &mut out[(bj * kb + bk) * T * TK..][..T * TK];
+                let (ks, cols) = (TK.min(k - bk * TK), T.min(n - bj * T));
+                if rs == 1 {
+                    // transposed (the forward pass's Wᵀ): each column is a contiguous run over k
+                    for c in 0..cols {
+                        let src = &data[(bj * T + c) * cs + bk * TK..][..ks];
+                        for (kk, x) in src.iter().enumerate() {
+                            tile[(kk / 2) * TK + 2 * c + kk % 2] = bf16_bits(*x);
+                        }
+                    }
+                } else if cs == 1 {
+                    // row-major (activations, ∂x's W): two source rows at a time make one tile row of pairs
+                    for kk in (0..ks).step_by(2) {
+                        let r0 = &data[(bk * TK + kk) * rs + bj * T..][..cols];
+                        let dst = &mut tile[(kk / 2) * TK..][..2 * cols];
+                        if kk + 1 < ks {
+                            let r1 = &data[(bk * TK + kk + 1) * rs + bj * T..][..cols];
+                            for ((d, x0), x1) in dst.chunks_exact_mut(2).zip(r0).zip(r1) {
+                                d[0] = bf16_bits(*x0);
+                                d[1] = bf16_bits(*x1);
+                            }
+                        } else {
+                            for (d, x0) in dst.chunks_exact_mut(2).zip(r0) {
+                                d[0] = bf16_bits(*x0);
+                            }
+                        }
+                    }
+                } else {
+                    for kk in 0..ks {
+                        let row = (bk * TK + kk) * rs + bj * T * cs;
+                        for c in 0..cols {
+                            tile[(kk / 2) * TK + 2 * c + kk % 2] = bf16_bits(data[row + c * cs]);
+                        }
+                    }
+                }
+            }
+        }
     }
 }
 
