@@ -111,8 +111,8 @@ struct TrainArgs {
     /// Override: the entropy target H̄ of the automatic entropy coefficient (default −|A| = −4).
     #[arg(long, allow_hyphen_values = true)]
     target_entropy: Option<f64>,
-    /// Override: the entropy coefficient α as stable-baselines3's ent_coef: "auto" (learned from 1.0, the default),
-    /// "auto_<init>" (learned from init) or a fixed number.
+    /// Override: the entropy coefficient α as stable-baselines3's ent_coef: `auto` (learned from 1.0, the default),
+    /// `auto_<init>` (learned from init) or a fixed number.
     #[arg(long, value_parser = parse_ent_coef)]
     ent_coef: Option<(bool, f64)>,
     /// The matrix products of training: fp32, or bf16 operands with fp32 sums on AMX (opt-in; refused where the
