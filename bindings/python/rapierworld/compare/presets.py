@@ -65,6 +65,9 @@ RATES = {
     ("sac", (256, 256)): 179.0, ("hasac", (256, 256)): 128.0, ("sb3", (256, 256)): 73.0,
     ("sac", (256, 256, 256)): 100.0, ("hasac", (256, 256, 256)): 70.0, ("sb3", (256, 256, 256)): 45.0,
     ("sb3-mujoco", (64, 64)): SB3_MUJOCO_RATE,
+    # Rust SAC on MuJoCo Meta-World (sac-mujoco): the fidelity-full pilot's window-close seed 100 (one niced thread beside
+    # two other runs; evaluations excluded, 50 episodes every 10 000 steps)
+    ("sac-mujoco", (64, 64)): 405.0,
 }
 
 
