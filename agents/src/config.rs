@@ -60,6 +60,11 @@ pub struct SacConfig {
     /// Initial entropy coefficient α (learned when `auto_entropy`).
     pub ent_coef_init: f64,
     pub auto_entropy: bool,
+    /// A floor under the learned α (not in stable-baselines3, None there): the automatic coefficient is clamped to
+    /// at least this value after each of its updates (docs/design/rewards.md: on the reach module α otherwise falls
+    /// to 0.004 and the policy collapses). Written only when set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ent_coef_min: Option<f64>,
     /// Target entropy; None = −|A| (−4 on RapierWorld's tasks).
     pub target_entropy: Option<f64>,
     pub target_update_interval: usize,
@@ -89,6 +94,7 @@ impl Default for SacConfig {
             gradient_steps: 1,
             ent_coef_init: 1.0,
             auto_entropy: true,
+            ent_coef_min: None,
             target_entropy: None,
             target_update_interval: 1,
             parallel_critics: true,
@@ -144,6 +150,11 @@ impl SacConfig {
         }
         if !(self.ent_coef_init > 0.0 && self.ent_coef_init.is_finite()) {
             return err(format!("ent_coef_init must be positive, got {}", self.ent_coef_init));
+        }
+        if let Some(m) = self.ent_coef_min {
+            if !(m > 0.0 && m.is_finite() && self.auto_entropy) {
+                return err(format!("ent_coef_min must be positive and needs a learned α (auto_entropy), got {m}"));
+            }
         }
         if self.precision == Precision::Bf16 {
             if let Err(why) = bf16::kernel() {

@@ -115,6 +115,9 @@ struct TrainArgs {
     /// `auto_<init>` (learned from init) or a fixed number.
     #[arg(long, value_parser = parse_ent_coef)]
     ent_coef: Option<(bool, f64)>,
+    /// Override: a floor under the learned α (not in stable-baselines3; default none).
+    #[arg(long)]
+    ent_coef_min: Option<f64>,
     /// The matrix products of training: fp32, or bf16 operands with fp32 sums on AMX (opt-in; refused where the
     /// CPU or Linux lacks AMX; docs/reference/agents.md, "bf16").
     #[arg(long, value_enum, default_value_t = Precision::Fp32)]
@@ -198,6 +201,9 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     }
     if let Some((auto, init)) = a.ent_coef {
         (cfg.auto_entropy, cfg.ent_coef_init) = (auto, init);
+    }
+    if a.ent_coef_min.is_some() {
+        cfg.ent_coef_min = a.ent_coef_min;
     }
     cfg.precision = a.precision;
     spec.sac = Some(cfg);

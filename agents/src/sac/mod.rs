@@ -2,7 +2,8 @@
 //! state-value network), readable top to bottom. One gradient step ([`Learner::gradient_step`]):
 //!
 //! 1. a_π, log π(a_π|s) ← actor(s), its forward pass kept for step 5 (reparameterised, tanh-squashed).
-//! 2. α = exp(log α); if automatic: log α ← Adam(−mean(log π + H̄)) (H̄ = target entropy = −|A|).
+//! 2. α = exp(log α); if automatic: log α ← Adam(−mean(log π + H̄)) (H̄ = target entropy = −|A|), then
+//!    log α ← max(log α, log α_min) where a floor is configured (not stable-baselines3's; off by default).
 //! 3. y = r + γ (1 − d) [ min_i Q'_i(s', a') − α log π(a'|s') ], a' ~ π(·|s') (no gradients).
 //! 4. For each critic i (in parallel): minimise ½ mean (Q_i(s, a) − y)².
 //! 5. Actor: minimise mean [ α log π(a_π|s) − min_i Q_i(s, a_π) ] with the updated critics.
@@ -256,6 +257,9 @@ impl Learner {
                 return Err(format!("entropy-coefficient gradient ({g})"));
             }
             self.log_alpha += self.alpha_opt.step(g);
+            if let Some(floor) = self.cfg.ent_coef_min {
+                self.log_alpha = self.log_alpha.max(floor.ln());
+            }
         }
 
         // 3. soft Bellman target y = r + γ (1 − d) [min_i Q'_i(s', a') − α log π(a'|s')]

@@ -540,6 +540,15 @@ fn entropy_coefficient_moves_toward_the_target_entropy() {
     let mut l = Learner::new(cfg, D, 2);
     l.gradient_step(&b, None).unwrap();
     assert!((l.alpha() - 0.2).abs() < 1e-12, "a fixed α must not move");
+    // a floor under the learned α: pushed down (target far below the entropy) it stops at the floor, exactly
+    let floor = 0.9995;
+    let cfg = small(SacConfig { target_entropy: Some(-100.0), ent_coef_min: Some(floor), ..SacConfig::default() });
+    let mut l = Learner::new(cfg, D, 2);
+    for _ in 0..5 {
+        l.gradient_step(&b, None).unwrap();
+    }
+    assert!((l.alpha() - floor).abs() < 1e-12, "α {} must rest on the floor {floor}", l.alpha());
+    assert!(small(SacConfig { auto_entropy: false, ent_coef_min: Some(0.1), ..SacConfig::default() }).validate().is_err());
 }
 
 #[test]
