@@ -69,7 +69,7 @@ def main(labels: list[str]) -> None:
           "after it | α at 250k | α at 500k |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for label in labels:
-        runs = sorted((p for p in (ROOT / label).iterdir() if p.is_dir() and not p.name.endswith(".tmp")),
+        runs = sorted((p for p in (ROOT / label).iterdir() if (p / "summary.json").exists()),
                       key=lambda p: (p.name.rsplit("-s", 1)[1], TASKS.index(p.name.rsplit("-s", 1)[0])))
         for run in runs:
             print(row(label, run))
