@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use rapierworld_agents::bf16::{self, PackedB};
-use rapierworld_agents::{matmul, View};
+use rapierworld_agents::{matmul, Precision, View};
 
 fn rate(flop: f64, mut f: impl FnMut()) -> f64 {
     f();
@@ -38,7 +38,8 @@ fn main() {
         let mut buf = vec![];
         let bf = rate(flop, || bf16::matmul_packed(kernel, m, &mut c, false, View::rows(&a, k), &packed, &mut buf));
         let mut work = bf16::Bf16Work::default();
-        let both = rate(flop, || bf16::matmul(kernel, m, n, k, &mut c, false, View::rows(&a, k), View::rows(&b, n), &mut work));
+        let both =
+            rate(flop, || bf16::matmul(Precision::Bf16, m, n, k, &mut c, false, View::rows(&a, k), View::rows(&b, n), &mut work));
         println!("| {m} × {k} · {k} × {n} | {fp32:.1} | {bf:.1} | {:.2}x | {both:.1} | {:.2}x |", bf / fp32, both / fp32);
     }
 }

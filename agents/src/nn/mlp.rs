@@ -9,33 +9,9 @@
 //! gradients only, for the four action columns). dfdx stays as the independent reference the tests
 //! check these passes against (`sac::reference_tests`).
 
-use super::bf16::{self, Bf16Work};
-use super::kernels::{add_bias, col_sum, matmul, relu_mask, View};
+use super::bf16::{matmul as product, Bf16Work};
+use super::kernels::{add_bias, col_sum, relu_mask, View};
 use super::layout::{Dense, Layout, Precision};
-
-/// dst = lhs · rhs (+ dst if `acc`) in `precision`: `kernels::matmul`, or the bf16 product with its
-/// buffers in `work`.
-#[allow(clippy::too_many_arguments)]
-fn product(
-    precision: Precision,
-    m: usize,
-    n: usize,
-    k: usize,
-    dst: &mut [f32],
-    acc: bool,
-    lhs: View<'_>,
-    rhs: View<'_>,
-    work: &mut Bf16Work,
-) {
-    match precision {
-        Precision::Fp32 => matmul(m, n, k, dst, acc, lhs, rhs),
-        Precision::Bf16 => {
-            // a bf16 learner is built only where the kernel exists (SacConfig::validate)
-            let kernel = bf16::kernel().expect("a bf16 network on a machine without a bf16 kernel");
-            bf16::matmul(kernel, m, n, k, dst, acc, lhs, rhs, work);
-        }
-    }
-}
 
 /// Activations of one forward pass, kept for the backward pass. Buffers grow, never shrink.
 #[derive(Debug, Clone, Default)]
@@ -249,7 +225,7 @@ mod tests {
 
     #[test]
     fn bf16_passes_track_the_fp32_ones_within_bf16s_precision() {
-        if bf16::kernel().is_err() {
+        if crate::nn::bf16::kernel().is_err() {
             return; // no AMX here: SacConfig::validate refuses bf16, nothing to compare
         }
         let mut rng = Rng::seed_from_u64(8);

@@ -255,11 +255,10 @@ class SAC:
         raise InvalidArgument(f"observation of shape {obs.shape}: the policy takes {dim} numbers (or a batch of them)")
 
     def _scale(self, a: np.ndarray) -> np.ndarray:
+        from .external_env import scale_to_bounds
+
         bounds = self._policy.header.get("action_bounds")
-        if not bounds:
-            return a
-        low, high = np.asarray(bounds["low"]), np.asarray(bounds["high"])
-        return (low + 0.5 * (a.astype(np.float64) + 1.0) * (high - low)).astype(np.float32)
+        return scale_to_bounds(a, bounds["low"], bounds["high"]).astype(np.float32) if bounds else a
 
     def save(self, path: str | os.PathLike) -> None:
         """Writes the whole agent (networks, optimisers, α, the env's action bounds) to ``path``, one safetensors

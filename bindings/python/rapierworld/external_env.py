@@ -40,6 +40,13 @@ def env_name(env: Any) -> str:
     return type(getattr(env, "unwrapped", env)).__name__
 
 
+def scale_to_bounds(action, low, high) -> np.ndarray:
+    """An action in [-1, 1] per component rescaled to the bounds [low, high] (stable-baselines3's ``unscale_action``):
+    ``low + (a + 1) / 2 * (high - low)``."""
+    a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+    return np.asarray(low, dtype=np.float64) + 0.5 * (a + 1.0) * (np.asarray(high, dtype=np.float64) - low)
+
+
 def _box(space: Any, what: str):
     from gymnasium import spaces
 
@@ -83,15 +90,8 @@ class BoxEnvAdapter:
         self.steps = 0  # env steps since construction, to say where a bad value came from
 
     def scale_action(self, action: np.ndarray) -> np.ndarray:
-        """[-1, 1] per component to the env's bounds (stable-baselines3's ``unscale_action``)."""
-        a = np.asarray(action, dtype=np.float64)
-        out = self.action_low + 0.5 * (np.clip(a, -1.0, 1.0) + 1.0) * (self.action_high - self.action_low)
-        return out.astype(self.env.action_space.dtype, copy=False)
-
-    def unscale_action(self, action: np.ndarray) -> np.ndarray:
-        """The env's bounds to [-1, 1] (stable-baselines3's ``scale_action``)."""
-        a = np.asarray(action, dtype=np.float64)
-        return (2.0 * (a - self.action_low) / (self.action_high - self.action_low) - 1.0).astype(np.float32)
+        """[-1, 1] per component to the env's bounds, in the action space's dtype."""
+        return scale_to_bounds(action, self.action_low, self.action_high).astype(self.env.action_space.dtype, copy=False)
 
     def observation(self, obs: Any, where: str) -> np.ndarray:
         """``obs`` as a flat float32 vector, checked: the observation space's size, every value finite."""

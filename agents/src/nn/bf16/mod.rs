@@ -18,7 +18,8 @@ mod amx;
 
 use std::sync::OnceLock;
 
-use super::kernels::{simd_fn, View};
+use super::kernels::{self, simd_fn, View};
+use super::layout::Precision;
 
 /// K elements of one A tile row (64 bytes of bf16), and of one B tile's k-pairs × 2.
 const TK: usize = 32;
@@ -39,18 +40,10 @@ pub fn kernel() -> Result<Bf16Kernel, String> {
     FOUND.get_or_init(amx::enable).clone()
 }
 
-/// f32 → bf16, rounded to nearest with ties to even (NaN stays a quiet NaN).
-pub fn to_bf16(x: f32) -> u16 {
-    let b = x.to_bits();
-    if x.is_nan() {
-        return ((b >> 16) | 0x40) as u16;
-    }
-    ((b + 0x7FFF + ((b >> 16) & 1)) >> 16) as u16
-}
-
-/// `to_bf16`, branch-free, inlined into the packing loops (which are compiled per instruction set).
+/// f32 → bf16, rounded to nearest with ties to even (NaN stays a quiet NaN). Branch-free and inlined, so that the
+/// packing loops (compiled per instruction set) vectorise it.
 #[inline(always)]
-fn bf16_bits(x: f32) -> u16 {
+pub fn to_bf16(x: f32) -> u16 {
     let b = x.to_bits();
     let rounded = (b.wrapping_add(0x7FFF + ((b >> 16) & 1)) >> 16) as u16;
     let nan = (b & 0x7FFF_FFFF) > 0x7F80_0000;
@@ -62,12 +55,12 @@ fn bf16_bits(x: f32) -> u16 {
 }
 
 simd_fn! {
-    /// `to_bf16` over a contiguous run, vectorised as the packing loops are (the tests compare its bits with
-    /// the scalar function's).
+    /// `to_bf16` over a contiguous run, compiled as the packing loops are (the tests compare its vectorised bits
+    /// with the scalar calls').
     #[cfg(test)]
     fn to_bf16_run(src: &[f32], dst: &mut [u16]) {
         for (d, x) in dst.iter_mut().zip(src) {
-            *d = bf16_bits(*x);
+            *d = to_bf16(*x);
         }
     }
 }
@@ -102,14 +95,14 @@ simd_fn! {
                     for r in 0..rows {
                         let src = &data[(bi * T + r) * rs + bk * TK..][..cols];
                         for (d, x) in tile[r * TK..r * TK + cols].iter_mut().zip(src) {
-                            *d = bf16_bits(*x);
+                            *d = to_bf16(*x);
                         }
                     }
                 } else {
                     // transposed (∂yᵀ) or strided: walk the source's contiguous direction where it has one
                     for c in 0..cols {
                         for r in 0..rows {
-                            tile[r * TK + c] = bf16_bits(data[(bi * T + r) * rs + (bk * TK + c) * cs]);
+                            tile[r * TK + c] = to_bf16(data[(bi * T + r) * rs + (bk * TK + c) * cs]);
                         }
                     }
                 }
@@ -159,7 +152,7 @@ simd_fn! {
                     for c in 0..cols {
                         let src = &data[(bj * T + c) * cs + bk * TK..][..ks];
                         for (kk, x) in src.iter().enumerate() {
-                            tile[(kk / 2) * TK + 2 * c + kk % 2] = bf16_bits(*x);
+                            tile[(kk / 2) * TK + 2 * c + kk % 2] = to_bf16(*x);
                         }
                     }
                 } else if cs == 1 {
@@ -170,12 +163,12 @@ simd_fn! {
                         if kk + 1 < ks {
                             let r1 = &data[(bk * TK + kk + 1) * rs + bj * T..][..cols];
                             for ((d, x0), x1) in dst.chunks_exact_mut(2).zip(r0).zip(r1) {
-                                d[0] = bf16_bits(*x0);
-                                d[1] = bf16_bits(*x1);
+                                d[0] = to_bf16(*x0);
+                                d[1] = to_bf16(*x1);
                             }
                         } else {
                             for (d, x0) in dst.chunks_exact_mut(2).zip(r0) {
-                                d[0] = bf16_bits(*x0);
+                                d[0] = to_bf16(*x0);
                             }
                         }
                     }
@@ -183,7 +176,7 @@ simd_fn! {
                     for kk in 0..ks {
                         let row = (bk * TK + kk) * rs + bj * T * cs;
                         for c in 0..cols {
-                            tile[(kk / 2) * TK + 2 * c + kk % 2] = bf16_bits(data[row + c * cs]);
+                            tile[(kk / 2) * TK + 2 * c + kk % 2] = to_bf16(data[row + c * cs]);
                         }
                     }
                 }
@@ -199,11 +192,12 @@ pub struct Bf16Work {
     b: PackedB,
 }
 
-/// dst (`m×n`) = lhs (`m×k`) · rhs (`k×n`) (+ dst if `acc`) with bf16 operands and fp32 sums. Both
-/// operands are packed by this call; [`matmul_packed`] takes a right operand packed before.
+/// dst (`m×n`) = lhs (`m×k`) · rhs (`k×n`) (+ dst if `acc`) in `precision`: gemm's fp32 product, or bf16
+/// operands with fp32 sums, both operands packed by this call ([`matmul_packed`] takes a right operand packed
+/// before). The one entry of the MLP passes' products.
 #[allow(clippy::too_many_arguments)]
 pub fn matmul(
-    kernel: Bf16Kernel,
+    precision: Precision,
     m: usize,
     n: usize,
     k: usize,
@@ -213,6 +207,11 @@ pub fn matmul(
     rhs: View<'_>,
     work: &mut Bf16Work,
 ) {
+    let Precision::Bf16 = precision else {
+        return kernels::matmul(m, n, k, dst, acc, lhs, rhs);
+    };
+    // a bf16 network is built only where the kernel exists (SacConfig::validate)
+    let kernel = kernel().expect("a bf16 network on a machine without a bf16 kernel");
     check(m, k, &lhs);
     check(k, n, &rhs);
     work.b.pack(k, n, rhs);
@@ -292,10 +291,10 @@ mod tests {
     /// plus fp32 summation, ≤ k 2⁻²³ Σ |a b|.
     #[test]
     fn every_gemm_shape_of_a_step_is_within_bf16s_bound() {
-        let Ok(kernel) = kernel() else {
-            eprintln!("no bf16 kernel on this machine: {}", kernel().unwrap_err());
+        if let Err(why) = kernel() {
+            eprintln!("no bf16 kernel on this machine: {why}");
             return;
-        };
+        }
         let mut rng = Rng::seed_from_u64(3);
         let mut work = Bf16Work::default();
         let mut shapes = vec![];
@@ -320,7 +319,7 @@ mod tests {
             let start: Vec<f32> = (0..m * n).map(|_| rng.next_f64() as f32).collect();
             for acc in [false, true] {
                 let mut c = start.clone();
-                matmul(kernel, m, n, k, &mut c, acc, lhs, View::rows(&b, n), &mut work);
+                matmul(Precision::Bf16, m, n, k, &mut c, acc, lhs, View::rows(&b, n), &mut work);
                 for i in 0..m {
                     for j in 0..n {
                         let exact: f64 = (0..k).map(|t| f64::from(ai(i, t)) * f64::from(bi(t, j))).sum();
@@ -356,7 +355,7 @@ mod tests {
         // a transposed right operand (the forward pass's Wᵀ) packs to the same tiles
         let bt: Vec<f32> = (0..n * k).map(|i| b[(i % k) * n + i / k]).collect();
         let mut c2 = vec![0.0f32; m * n];
-        matmul(kernel, m, n, k, &mut c2, false, View::rows(&a, k), View::t(&bt, k), &mut Bf16Work::default());
+        matmul(Precision::Bf16, m, n, k, &mut c2, false, View::rows(&a, k), View::t(&bt, k), &mut Bf16Work::default());
         assert_eq!(c2, want);
     }
 }
