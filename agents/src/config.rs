@@ -65,6 +65,12 @@ pub struct SacConfig {
     /// to 0.004 and the policy collapses). Written only when set.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ent_coef_min: Option<f64>,
+    /// Gradient steps during which the learned α is held at `ent_coef_init` before it is tuned (not in
+    /// stable-baselines3, None there): with `learning_starts` 1 000 and one gradient step per env step, 24 000 holds
+    /// α until env step 25 000 (docs/design/rewards.md: the reach runs need α near 0.05 while they first find the
+    /// target). Written only when set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ent_coef_hold: Option<u64>,
     /// Target entropy; None = −|A| (−4 on RapierWorld's tasks).
     pub target_entropy: Option<f64>,
     pub target_update_interval: usize,
@@ -95,6 +101,7 @@ impl Default for SacConfig {
             ent_coef_init: 1.0,
             auto_entropy: true,
             ent_coef_min: None,
+            ent_coef_hold: None,
             target_entropy: None,
             target_update_interval: 1,
             parallel_critics: true,
@@ -155,6 +162,9 @@ impl SacConfig {
             if !(m > 0.0 && m.is_finite() && self.auto_entropy) {
                 return err(format!("ent_coef_min must be positive and needs a learned α (auto_entropy), got {m}"));
             }
+        }
+        if self.ent_coef_hold.is_some() && !self.auto_entropy {
+            return err("ent_coef_hold needs a learned α (auto_entropy): a fixed α is held throughout anyway".into());
         }
         if self.precision == Precision::Bf16 {
             if let Err(why) = bf16::kernel() {

@@ -118,6 +118,10 @@ struct TrainArgs {
     /// Override: a floor under the learned α (not in stable-baselines3; default none).
     #[arg(long)]
     ent_coef_min: Option<f64>,
+    /// Override: gradient steps during which the learned α stays at its initial value (`--ent-coef auto_<init>`)
+    /// before it is tuned (not in stable-baselines3; default none).
+    #[arg(long)]
+    ent_coef_hold: Option<u64>,
     /// The matrix products of training: fp32, or bf16 operands with fp32 sums on AMX (opt-in; refused where the
     /// CPU or Linux lacks AMX; docs/reference/agents.md, "bf16").
     #[arg(long, value_enum, default_value_t = Precision::Fp32)]
@@ -204,6 +208,9 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     }
     if a.ent_coef_min.is_some() {
         cfg.ent_coef_min = a.ent_coef_min;
+    }
+    if a.ent_coef_hold.is_some() {
+        cfg.ent_coef_hold = a.ent_coef_hold;
     }
     cfg.precision = a.precision;
     spec.sac = Some(cfg);

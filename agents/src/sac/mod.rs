@@ -250,7 +250,8 @@ impl Learner {
 
         // 2. entropy coefficient (the value before its update is used below, as stable-baselines3)
         let alpha = self.log_alpha.exp();
-        if self.cfg.auto_entropy && !critics_only {
+        let held = self.cfg.ent_coef_hold.is_some_and(|hold| self.updates < hold);
+        if self.cfg.auto_entropy && !critics_only && !held {
             // d/d log α of −log α · mean(log π + H̄)
             let g = entropy_gradient(w.pi.logp_mean(), self.cfg.target_entropy(dims.act));
             if !g.is_finite() {

@@ -549,6 +549,17 @@ fn entropy_coefficient_moves_toward_the_target_entropy() {
     }
     assert!((l.alpha() - floor).abs() < 1e-12, "α {} must rest on the floor {floor}", l.alpha());
     assert!(small(SacConfig { auto_entropy: false, ent_coef_min: Some(0.1), ..SacConfig::default() }).validate().is_err());
+    // a hold: α stays at its initial value for exactly `hold` gradient steps, then is tuned from there
+    let cfg = small(SacConfig { ent_coef_init: 0.05, ent_coef_hold: Some(3), ..SacConfig::default() });
+    let mut l = Learner::new(cfg, D, 2);
+    for step in 0..3 {
+        l.gradient_step(&b, None).unwrap();
+        assert_eq!(l.alpha().to_bits(), 0.05f64.ln().exp().to_bits(), "α moved during the hold (step {step})");
+    }
+    l.gradient_step(&b, None).unwrap();
+    assert_ne!(l.alpha().to_bits(), 0.05f64.ln().exp().to_bits(), "α must be tuned after the hold");
+    let fixed_and_held = SacConfig { auto_entropy: false, ent_coef_hold: Some(3), ..SacConfig::default() };
+    assert!(small(fixed_and_held).validate().is_err());
 }
 
 #[test]

@@ -167,7 +167,8 @@ class SAC:
     defaults; ``ent_coef`` is ``"auto"``, ``"auto_<init>"`` or a fixed number, ``target_entropy`` ``"auto"`` (−|A|) or
     a number; ``net_arch`` (or ``policy_kwargs={"net_arch": ...}``) the hidden widths of actor and critics;
     ``precision`` ``"fp32"`` or ``"bf16"`` (opt-in, AMX; docs/reference/agents.md); ``ent_coef_min`` a floor under the
-    learned α (not in stable-baselines3; None).
+    learned α and ``ent_coef_hold`` the gradient steps during which a learned α stays at its initial value (neither
+    in stable-baselines3; None).
 
     Training runs in Rust with the GIL released except while the Python env steps. It writes what
     ``rapierworld train`` writes into ``out`` (a new temporary directory when None): metrics.csv with an evaluation
@@ -187,7 +188,8 @@ class SAC:
                  n_eval_episodes: int = _DEFAULTS["eval_episodes"],
                  checkpoint_every: int = _DEFAULTS["checkpoint_every"], out: str | os.PathLike | None = None,
                  policy_kwargs: dict | None = None, name: str | None = None, label: str | None = None,
-                 overwrite: bool = False, precision: str = "fp32", ent_coef_min: float | None = None) -> None:
+                 overwrite: bool = False, precision: str = "fp32", ent_coef_min: float | None = None,
+                 ent_coef_hold: int | None = None) -> None:
         from .external_env import BoxEnvAdapter
 
         kwargs = dict(policy_kwargs or {})
@@ -205,7 +207,8 @@ class SAC:
             gradient_steps=int(gradient_steps), ent_coef_init=init, auto_entropy=auto,
             target_update_interval=int(target_update_interval),
             target_entropy=None if target_entropy == "auto" else float(target_entropy), precision=precision,
-            ent_coef_min=None if ent_coef_min is None else float(ent_coef_min))
+            ent_coef_min=None if ent_coef_min is None else float(ent_coef_min),
+            ent_coef_hold=None if ent_coef_hold is None else int(ent_coef_hold))
         train_env, eval_env = _envs(env, eval_env)
         self.env, self.eval_env = BoxEnvAdapter(train_env, name), BoxEnvAdapter(eval_env, name)
         self.label, self._overwrite = label, bool(overwrite)
