@@ -1,4 +1,4 @@
-//! The bf16 products (AMX tiles, fp32 sums) against the fp32 ones (gemm) on the GEMM shapes of a SAC step:
+//! The bf16 products (AMX tiles or AVX-512-BF16, fp32 sums; `RAPIERWORLD_BF16_KERNEL=avx512bf16` picks the latter) against the fp32 ones (gemm) on the GEMM shapes of a SAC step:
 //! GFLOP/s of each, one thread, the right operand packed once (as a weight is once per optimizer step).
 //! `cargo run --release -p rapierworld-agents --example bf16_gemm`
 use std::time::Instant;

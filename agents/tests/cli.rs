@@ -69,3 +69,37 @@ fn bad_eval_and_budget_arguments_name_the_fix() {
     assert!(stderr(&unknown).contains("expected one of drawer-open"), "{}", stderr(&unknown));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--precision bf16` with the bf16 instructions switched off (`RAPIERWORLD_BF16_KERNEL=none`, as on a CPU
+/// without AMX or AVX-512-BF16) is refused before anything is written, naming what is missing; with AMX
+/// switched off it trains and checkpoints on AVX-512-BF16 where the CPU has it.
+#[test]
+fn bf16_names_what_the_cpu_lacks_and_falls_back_to_avx512_bf16() {
+    let with_kernel = |choice: &str, dir: &Path| {
+        let d = dir.to_str().unwrap();
+        let mut args = vec!["train", "--agent", "sac", "--task", "drawer-close", "--steps", "200", "--out", d];
+        args.extend(["--eval-every", "200", "--eval-episodes", "1", "--net-arch", "16,16", "--learning-starts", "100"]);
+        args.extend(["--quiet", "--precision", "bf16"]);
+        Command::new(env!("CARGO_BIN_EXE_rapierworld")).args(&args).env("RAPIERWORLD_BF16_KERNEL", choice).output().unwrap()
+    };
+    let off = out("bf16-off");
+    let o = with_kernel("none", &off);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("AMX-BF16") && e.contains("AVX-512-BF16") && e.contains("precision fp32"), "{e}");
+    assert!(!off.exists(), "a refused run leaves no directory behind");
+    #[cfg(target_arch = "x86_64")]
+    let detected = std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bf16");
+    #[cfg(not(target_arch = "x86_64"))]
+    let detected = false;
+    if !detected {
+        eprintln!("no AVX-512-BF16 here: the fallback is not exercised");
+        return;
+    }
+    let dir = out("bf16-avx512");
+    let o = with_kernel("avx512bf16", &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let config = std::fs::read_to_string(dir.join("config.json")).unwrap();
+    assert!(config.contains("\"precision\": \"bf16\"") && dir.join("checkpoint.safetensors").exists(), "{config}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

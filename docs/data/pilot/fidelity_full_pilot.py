@@ -8,10 +8,12 @@ needs the resolution), one thread. Runs that finished are skipped; an interrupte
     nice -n 19 python docs/data/pilot/fidelity_full_pilot.py [STEPS] [TASKS...]   # default 300000, all four tasks
 
 Raw metrics land in docs/data/pilot/fidelity-full/<task>-s<seed>/ (metrics.csv, summary.json, config.json; no
-checkpoints). `python docs/data/pilot/fidelity_full_pilot.py --table` prints the table of docs/studies/fidelity.md.
+checkpoints); runs at another budget than 300 000 in docs/data/pilot/fidelity-full/<budget/1000>k/<task>-s<seed>/.
+`python docs/data/pilot/fidelity_full_pilot.py --table` prints the table of docs/studies/fidelity.md.
 """
 
 import csv
+import itertools
 import json
 import os
 import pathlib
@@ -24,10 +26,18 @@ SEEDS = (100, 101)
 TASKS = ("window-close", "window-open", "drawer-close", "drawer-open")
 
 
+DEFAULT_STEPS = 300_000
+
+
+def run_dir(task: str, seed: int, steps: int) -> pathlib.Path:
+    return (HERE if steps == DEFAULT_STEPS else HERE / f"{steps // 1000}k") / f"{task}-s{seed}"
+
+
 def run(task: str, seed: int, steps: int) -> None:
     from rapierworld.compare.jobs import rust_mt1_train
 
-    final = HERE / f"{task}-s{seed}"
+    final = run_dir(task, seed, steps)
+    final.parent.mkdir(parents=True, exist_ok=True)
     if (final / "summary.json").exists():
         return
     tmp = final.with_name(final.name + ".tmp")
@@ -45,23 +55,24 @@ def run(task: str, seed: int, steps: int) -> None:
 
 
 def table() -> None:
-    print("| task | seed | success at 100k | 200k | 300k (final) | first >= 0.9 | evaluations >= 0.9 after it | train steps/s |")
-    print("|---|---|---|---|---|---|---|---|")
-    for task in TASKS:
-        for seed in SEEDS:
-            d = HERE / f"{task}-s{seed}"
-            if not (d / "summary.json").exists():
-                continue
-            with open(d / "metrics.csv", newline="") as f:
-                rows = [(int(r["step"]), float(r["eval_success_rate"])) for r in csv.DictReader(f)]
-            at = dict(rows)
-            first = next((s for s, v in rows if v >= 0.9), None)
-            after = [v for s, v in rows if first is not None and s >= first]
-            rate = json.loads((d / "summary.json").read_text())["train_steps_per_s"]
-            cells = [f"{at.get(k, float('nan')):.2f}" for k in (100_000, 200_000)] + [f"**{rows[-1][1]:.2f}**"]
-            held = f"{sum(v >= 0.9 for v in after)}/{len(after)}" if after else "-"
-            print(f"| {task} | {seed} | {' | '.join(cells)} | {first if first is not None else 'never'} | {held} | "
-                  f"{rate:.0f} |")
+    print("| task | seed | budget | success at 100k | 200k | 300k | final | first >= 0.9 | evaluations >= 0.9 after it "
+          "| train steps/s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    budgets = [DEFAULT_STEPS] + sorted(int(d.name[:-1]) * 1000 for d in HERE.glob("*k") if d.is_dir())
+    for task, seed, steps in itertools.product(TASKS, SEEDS, budgets):
+        d = run_dir(task, seed, steps)
+        if not (d / "summary.json").exists():
+            continue
+        with open(d / "metrics.csv", newline="") as f:
+            rows = [(int(r["step"]), float(r["eval_success_rate"])) for r in csv.DictReader(f)]
+        at = dict(rows)
+        first = next((s for s, v in rows if v >= 0.9), None)
+        after = [v for s, v in rows if first is not None and s >= first]
+        rate = json.loads((d / "summary.json").read_text())["train_steps_per_s"]
+        cells = [f"{at[k]:.2f}" if k in at else "-" for k in (100_000, 200_000, 300_000)] + [f"**{rows[-1][1]:.2f}**"]
+        held = f"{sum(v >= 0.9 for v in after)}/{len(after)}" if after else "-"
+        print(f"| {task} | {seed} | {steps} | {' | '.join(cells)} | {first if first is not None else 'never'} | "
+              f"{held} | {rate:.0f} |")
 
 
 if __name__ == "__main__":
@@ -69,7 +80,7 @@ if __name__ == "__main__":
         table()
         sys.exit(0)
     os.environ["RAYON_NUM_THREADS"] = "1"  # one core per pilot run, as one job of the study
-    steps = int(sys.argv[1]) if len(sys.argv) > 1 else 300_000
+    steps = int(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT_STEPS
     tasks = sys.argv[2:] or TASKS
     for seed in SEEDS:
         for task in tasks:

@@ -8,10 +8,7 @@
 //! four tile loads. Where the blocks do not pair up (an odd number of row or column blocks) a block is
 //! computed alone in tmm0 from tmm4 and tmm6.
 
-use super::Bf16Kernel;
-
-/// 16 rows × 16 fp32 of one result tile.
-pub(super) type ResultTile = [f32; 256];
+use super::{Bf16Kernel, ResultTile};
 
 /// Finds AMX-BF16 and AMX-TILE (CPUID leaf 7) and asks Linux for the tile data state
 /// (`arch_prctl(ARCH_REQ_XCOMP_PERM, XFEATURE_XTILEDATA)`), once per process.
@@ -23,11 +20,8 @@ pub(super) fn enable() -> Result<Bf16Kernel, String> {
         let (max_leaf, leaf7) = (__cpuid_count(0, 0).eax, __cpuid_count(7, 0));
         let (bf16, tile) = (max_leaf >= 7 && leaf7.edx & (1 << 22) != 0, max_leaf >= 7 && leaf7.edx & (1 << 24) != 0);
         if !(bf16 && tile) {
-            return Err(format!(
-                "this CPU lacks AMX ({}{}): bf16 training needs AMX-BF16 and AMX-TILE (Intel Sapphire Rapids or later)",
-                if bf16 { "" } else { "no AMX-BF16 " },
-                if tile { "" } else { "no AMX-TILE" }
-            ));
+            let missing = [(!bf16).then_some("AMX-BF16"), (!tile).then_some("AMX-TILE")];
+            return Err(format!("this CPU lacks {}", missing.into_iter().flatten().collect::<Vec<_>>().join(" and ")));
         }
         const ARCH_REQ_XCOMP_PERM: u64 = 0x1023;
         const XFEATURE_XTILEDATA: u64 = 18;

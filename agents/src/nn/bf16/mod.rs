@@ -1,20 +1,22 @@
 //! bf16 matrix products with fp32 accumulation (issue 20's opt-in precision): the operands are
 //! rounded to bf16 (round to nearest, ties to even), the products summed in fp32, on this CPU's AMX
-//! tiles (`TDPBF16PS`, the `amx` submodule). The same contract as [`super::matmul`]: dst (`m×n`,
-//! row-major) = lhs (`m×k`) · rhs (`k×n`), added to dst if `acc`, operands as [`View`]s.
+//! tiles (`TDPBF16PS`, the `amx` submodule) or, where AMX is missing, AVX-512-BF16 (`VDPBF16PS`, the
+//! `avx512` submodule). The same contract as [`super::matmul`]: dst (`m×n`, row-major) = lhs (`m×k`) ·
+//! rhs (`k×n`), added to dst if `acc`, operands as [`View`]s.
 //!
 //! Exactness of the edges: the operands are packed into zero-padded tiles (16 rows × 32 k of A, 16
-//! k-pairs × 16 columns of B in AMX's VNNI order), so a padded row, column or k contributes exact
-//! zeros; the valid part of each 16 × 16 result tile is then written to dst. Every shape works: 39
-//! inputs, 1, 4 or 8 outputs, batch remainders.
+//! k-pairs × 16 columns of B in AMX's VNNI order; both kernels read the same tiles), so a padded row,
+//! column or k contributes exact zeros; the valid part of each 16 × 16 result tile is then written to
+//! dst. Every shape works: 39 inputs, 1, 4 or 8 outputs, batch remainders.
 //!
-//! A weight matrix used by many products is packed once ([`PackedB`]) and reused, which is what the
-//! training integration does once per optimizer step.
+//! A weight matrix used by many products can be packed once ([`PackedB`]) and reused.
 //!
-//! Not wired into training yet: the agents' `precision` option and the learning-parity study are
-//! issue 20's next steps (docs/reference/agents.md, "bf16").
+//! The kernel is found once per process ([`kernel`]); `RAPIERWORLD_BF16_KERNEL` (`amx`, `avx512bf16` or
+//! `none`; unset: the best there is) restricts the choice, to test the fallback or the refusal on a CPU
+//! that has both.
 
 mod amx;
+mod avx512;
 
 use std::sync::OnceLock;
 
@@ -26,18 +28,60 @@ const TK: usize = 32;
 /// Rows of an A tile and columns of a B tile (and of a C tile: 16 × 16 fp32).
 const T: usize = 16;
 
+/// 16 rows × 16 fp32 of one result tile, as both kernels hand them over.
+type ResultTile = [f32; T * T];
+
 /// The bf16 kernels this CPU and kernel can run, found once.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Bf16Kernel {
     /// AMX-BF16 tiles (`TDPBF16PS`), with the tile state granted by Linux.
     Amx,
+    /// AVX-512-BF16 (`VDPBF16PS` on zmm registers), where AMX is missing.
+    Avx512Bf16,
 }
+
+/// The environment variable that restricts the kernel choice (module docs).
+pub const KERNEL_VAR: &str = "RAPIERWORLD_BF16_KERNEL";
 
 /// The bf16 kernel of this machine, or why there is none (which CPUID bits or OS permission are
 /// missing), in words a user can act on.
 pub fn kernel() -> Result<Bf16Kernel, String> {
     static FOUND: OnceLock<Result<Bf16Kernel, String>> = OnceLock::new();
-    FOUND.get_or_init(amx::enable).clone()
+    FOUND
+        .get_or_init(|| {
+            let choice = std::env::var(KERNEL_VAR).unwrap_or_default();
+            let off = |name: &str| format!("{name} switched off by {KERNEL_VAR}={choice}");
+            match choice.as_str() {
+                "" | "auto" => select(amx::enable, avx512::available()),
+                "amx" => select(amx::enable, false),
+                "avx512bf16" => select(|| Err(off("AMX")), avx512::available()),
+                "none" => select(|| Err(off("AMX")), false),
+                other => Err(format!("{KERNEL_VAR}={other} is not a bf16 kernel: expected amx, avx512bf16 or none")),
+            }
+        })
+        .clone()
+}
+
+/// AMX where it is there and granted (`amx` says), else AVX-512-BF16 if `avx512bf16`, else why neither.
+fn select(amx: impl FnOnce() -> Result<Bf16Kernel, String>, avx512bf16: bool) -> Result<Bf16Kernel, String> {
+    match amx() {
+        Ok(k) => Ok(k),
+        Err(_) if avx512bf16 => Ok(Bf16Kernel::Avx512Bf16),
+        Err(why) => Err(format!(
+            "bf16 training needs AMX-BF16 (Intel Sapphire Rapids or later) or AVX-512-BF16 (Intel Cooper Lake, AMD Zen 4 \
+             or later), and this machine has neither: {why}; no AVX-512-BF16"
+        )),
+    }
+}
+
+/// The kernels this machine can run (the tests run every product on each).
+#[cfg(test)]
+fn available_kernels() -> Vec<Bf16Kernel> {
+    let mut k: Vec<Bf16Kernel> = kernel().into_iter().collect();
+    if avx512::available() && !k.contains(&Bf16Kernel::Avx512Bf16) {
+        k.push(Bf16Kernel::Avx512Bf16);
+    }
+    k
 }
 
 /// f32 → bf16, rounded to nearest with ties to even (NaN stays a quiet NaN). Branch-free and inlined, so that the
@@ -212,6 +256,22 @@ pub fn matmul(
     };
     // a bf16 network is built only where the kernel exists (SacConfig::validate)
     let kernel = kernel().expect("a bf16 network on a machine without a bf16 kernel");
+    matmul_on(kernel, m, n, k, dst, acc, lhs, rhs, work);
+}
+
+/// [`matmul`]'s bf16 product on a given kernel.
+#[allow(clippy::too_many_arguments)]
+fn matmul_on(
+    kernel: Bf16Kernel,
+    m: usize,
+    n: usize,
+    k: usize,
+    dst: &mut [f32],
+    acc: bool,
+    lhs: View<'_>,
+    rhs: View<'_>,
+    work: &mut Bf16Work,
+) {
     check(m, k, &lhs);
     check(k, n, &rhs);
     work.b.pack(k, n, rhs);
@@ -236,16 +296,18 @@ pub fn matmul_packed(kernel: Bf16Kernel, m: usize, dst: &mut [f32], acc: bool, l
     }
     pack_a(m, k, lhs, a);
     let (mb, nb, kb) = (blocks(m, T), blocks(n, T), blocks(k, TK));
-    match kernel {
-        Bf16Kernel::Amx => amx::product(a, &rhs.data, mb, nb, kb, |bi, bj, tile| {
-            // the valid part of a 16 × 16 result tile, added to dst (zeroed above unless accumulating)
-            for r in 0..T.min(m - bi * T) {
-                let row = &mut dst[(bi * T + r) * n + bj * T..][..T.min(n - bj * T)];
-                for (d, v) in row.iter_mut().zip(&tile[r * T..]) {
-                    *d += v;
-                }
+    // the valid part of a 16 × 16 result tile, added to dst (zeroed above unless accumulating)
+    let sink = |bi: usize, bj: usize, tile: &ResultTile| {
+        for r in 0..T.min(m - bi * T) {
+            let row = &mut dst[(bi * T + r) * n + bj * T..][..T.min(n - bj * T)];
+            for (d, v) in row.iter_mut().zip(&tile[r * T..]) {
+                *d += v;
             }
-        }),
+        }
+    };
+    match kernel {
+        Bf16Kernel::Amx => amx::product(a, &rhs.data, mb, nb, kb, sink),
+        Bf16Kernel::Avx512Bf16 => avx512::product(a, &rhs.data, mb, nb, kb, sink),
     }
 }
 
@@ -291,8 +353,9 @@ mod tests {
     /// plus fp32 summation, ≤ k 2⁻²³ Σ |a b|.
     #[test]
     fn every_gemm_shape_of_a_step_is_within_bf16s_bound() {
-        if let Err(why) = kernel() {
-            eprintln!("no bf16 kernel on this machine: {why}");
+        let kernels = available_kernels();
+        if kernels.is_empty() {
+            eprintln!("no bf16 kernel on this machine: {}", kernel().unwrap_err());
             return;
         }
         let mut rng = Rng::seed_from_u64(3);
@@ -317,9 +380,9 @@ mod tests {
             let (ai, bi) =
                 (|i: usize, t: usize| if lhs_t { a[t * m + i] } else { a[i * k + t] }, |t: usize, j: usize| b[t * n + j]);
             let start: Vec<f32> = (0..m * n).map(|_| rng.next_f64() as f32).collect();
-            for acc in [false, true] {
+            for (acc, &kernel) in [false, true].into_iter().flat_map(|acc| kernels.iter().map(move |k| (acc, k))) {
                 let mut c = start.clone();
-                matmul(Precision::Bf16, m, n, k, &mut c, acc, lhs, View::rows(&b, n), &mut work);
+                matmul_on(kernel, m, n, k, &mut c, acc, lhs, View::rows(&b, n), &mut work);
                 for i in 0..m {
                     for j in 0..n {
                         let exact: f64 = (0..k).map(|t| f64::from(ai(i, t)) * f64::from(bi(t, j))).sum();
@@ -328,7 +391,8 @@ mod tests {
                         let bound = (2.0 * u + u * u + k as f64 * 2f64.powi(-23)) * mag + 1e-30;
                         let base = if acc { f64::from(start[i * n + j]) } else { 0.0 };
                         let err = (f64::from(c[i * n + j]) - base - exact).abs();
-                        assert!(err <= bound + 2f64.powi(-23) * base.abs(), "{m}×{k}·{k}×{n} at ({i}, {j}): {err} > {bound}");
+                        let at = format!("{kernel:?} {m}×{k}·{k}×{n} at ({i}, {j})");
+                        assert!(err <= bound + 2f64.powi(-23) * base.abs(), "{at}: {err} > {bound}");
                     }
                 }
             }
@@ -337,7 +401,12 @@ mod tests {
 
     #[test]
     fn a_prepacked_operand_gives_the_same_product_and_edges_are_exact() {
-        let Ok(kernel) = kernel() else { return };
+        for kernel in available_kernels() {
+            prepacked_and_edges(kernel);
+        }
+    }
+
+    fn prepacked_and_edges(kernel: Bf16Kernel) {
         // operands exactly representable in bf16 with exact fp32 sums: the product is exact
         let (m, n, k) = (33, 17, 41);
         let a: Vec<f32> = (0..m * k).map(|i| ((i % 7) as f32 - 3.0) * 0.25).collect();
@@ -355,7 +424,18 @@ mod tests {
         // a transposed right operand (the forward pass's Wᵀ) packs to the same tiles
         let bt: Vec<f32> = (0..n * k).map(|i| b[(i % k) * n + i / k]).collect();
         let mut c2 = vec![0.0f32; m * n];
-        matmul(Precision::Bf16, m, n, k, &mut c2, false, View::rows(&a, k), View::t(&bt, k), &mut Bf16Work::default());
-        assert_eq!(c2, want);
+        matmul_on(kernel, m, n, k, &mut c2, false, View::rows(&a, k), View::t(&bt, k), &mut Bf16Work::default());
+        assert_eq!(c2, want, "{kernel:?}");
+    }
+
+    #[test]
+    fn the_kernel_choice_falls_back_to_avx512_bf16_and_names_what_is_missing() {
+        let no_amx = || Err("this CPU lacks AMX-BF16 and AMX-TILE".to_string());
+        assert_eq!(select(|| Ok(Bf16Kernel::Amx), true), Ok(Bf16Kernel::Amx));
+        assert_eq!(select(no_amx, true), Ok(Bf16Kernel::Avx512Bf16));
+        let why = select(no_amx, false).unwrap_err();
+        for part in ["AMX-BF16", "AVX-512-BF16", "lacks AMX-BF16 and AMX-TILE", "neither"] {
+            assert!(why.contains(part), "{why:?} should name {part}");
+        }
     }
 }
