@@ -445,3 +445,30 @@ fn sac_with_elite_replay_fills_the_elite_buffer() {
     train(&s2).unwrap();
     assert_eq!(actor(&d1), actor(&d2), "before the threshold is set, nothing is elite");
 }
+
+/// bf16 runs are as deterministic as fp32 ones: the same seed gives the same weights, bit for bit, and the same
+/// evaluations; a bf16 run's checkpoints hold fp32 tensors that load as any other (the kernel's summation order is
+/// fixed, so nothing depends on timing). Skipped where there is no bf16 kernel.
+#[test]
+fn bf16_runs_with_the_same_seed_are_identical() {
+    if rapierworld_agents::bf16::kernel().is_err() {
+        eprintln!("no bf16 kernel here: nothing to check");
+        return;
+    }
+    let run = |name: &str| {
+        let dir = out(name);
+        let mut s = spec(Algorithm::Sac, "drawer-close", 800, &dir);
+        s.sac = Some(SacConfig { precision: rapierworld_agents::Precision::Bf16, ..small() });
+        train(&s).unwrap();
+        let evals: Vec<(f64, f64)> =
+            read_rows(&dir.join("metrics.csv")).unwrap().iter().map(|r| (r.eval_return, r.eval_success_rate)).collect();
+        let files = ["checkpoint.safetensors", "policy.safetensors"].map(|f| std::fs::read(dir.join(f)).unwrap());
+        let loaded = Loaded::read(&dir.join("checkpoint.safetensors")).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        (evals, files, loaded.header.updates)
+    };
+    let (a, b) = (run("bf16-a"), run("bf16-b"));
+    assert_eq!(a.0, b.0, "evaluations differ between two bf16 runs with one seed");
+    assert!(a.1 == b.1, "checkpoints differ between two bf16 runs with one seed");
+    assert!(a.2 > 0, "no gradient step was taken: the check would prove nothing");
+}

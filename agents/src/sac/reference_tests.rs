@@ -21,7 +21,7 @@ const D: Dims = Dims::RAPIERWORLD;
 use super::loss::{critic_rows, CriticWork, PolicyPass};
 use super::{entropy_gradient, hyper_noise_rng, HyperActor, Learner};
 use crate::config::SacConfig;
-use crate::nn::{fill_normal, forward, squash, Acts, Layout, ScalarAdam, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS};
+use crate::nn::{fill_normal, forward, squash, Acts, Layout, Precision, ScalarAdam, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS};
 use crate::replay::{Batch, Replay, Transition};
 
 type Dev = Cpu;
@@ -128,34 +128,66 @@ fn forward_passes_match_dfdx_for_every_shape() {
 
 #[test]
 fn critic_loss_gradient_matches_dfdx_for_every_shape() {
-    let dev = Dev::default();
     for arch in SHAPES {
-        let mut rng = Rng::seed_from_u64(4);
-        let n = 40;
-        let cl = Layout::critic(D, arch);
-        let critic = cl.init(&mut rng);
-        let x = uniform(&mut rng, n * cl.input, -1.0, 1.0);
-        let y = uniform(&mut rng, n, -2.0, 2.0);
-        let net = DfdxNet::new(&dev, &cl, &critic);
-        let q = net.forward(dev.tensor_from_vec(x.clone(), (n, cl.input)).leaky_traced()).remove(0).reshape_like(&(n,));
-        let loss = mse_loss(q, dev.tensor_from_vec(y.clone(), (n,))) * 0.5;
-        let want_loss = loss.array();
-        let want = net.grad(&loss.backward());
-        let mut w = CriticWork::default();
-        let got_loss = w.loss_grad(&cl, &critic, &x, &y);
-        assert!((got_loss - f64::from(want_loss)).abs() < 1e-5 * (1.0 + got_loss.abs()), "{arch:?}: {got_loss} vs {want_loss}");
-        assert_close(&format!("{arch:?} critic gradient"), &w.grad, &want, 1e-4);
+        critic_loss_check(arch, Precision::Fp32, 1e-5, 1e-4);
     }
+}
+
+/// The relative tolerance of a bf16 pass against dfdx's fp32 one, from bf16's 8-bit significand: each product
+/// rounds both operands (at most 2u + u² relative, u = 2⁻⁸), and a gradient runs through `layers` dense layers
+/// forward and back before its weight product, each adding its rounding: (2·layers + 1)(2u + u²), relative to the
+/// largest element (the scale of `assert_close`). Measured errors are below half of it (2 × 64: 1.8 % on the
+/// critic gradient against 5.5 %).
+fn bf16_tolerance(layers: usize) -> f32 {
+    let u = 2f32.powi(-8);
+    (2 * layers + 1) as f32 * (2.0 * u + u * u)
+}
+
+/// The shapes of the bf16 checks: the studies' two layers, three layers, and uneven widths.
+const BF16_SHAPES: [&[usize]; 3] = [&[64, 64], &[256, 256, 256], &[48, 96, 24]];
+
+#[test]
+fn critic_and_actor_gradients_in_bf16_match_dfdx_within_bf16s_precision() {
+    if crate::nn::bf16::kernel().is_err() {
+        return; // no bf16 kernel: SacConfig::validate refuses bf16 here, nothing to check
+    }
+    for (k, arch) in BF16_SHAPES.iter().enumerate() {
+        let tol = bf16_tolerance(arch.len() + 1);
+        critic_loss_check(arch, Precision::Bf16, f64::from(tol), tol);
+        actor_loss_check(arch, [0.0; ACT_DIM], 6 + k as u64, Precision::Bf16, tol);
+    }
+}
+
+/// The critic loss ½ mean (Q(x) − y)² and its gradient in `precision` against dfdx's (fp32), within `tol_loss`
+/// and `tol_grad` (relative).
+fn critic_loss_check(arch: &[usize], precision: Precision, tol_loss: f64, tol_grad: f32) {
+    let dev = Dev::default();
+    let mut rng = Rng::seed_from_u64(4);
+    let n = 40;
+    let cl = Layout::critic(D, arch).with_precision(precision);
+    let critic = cl.init(&mut rng);
+    let x = uniform(&mut rng, n * cl.input, -1.0, 1.0);
+    let y = uniform(&mut rng, n, -2.0, 2.0);
+    let net = DfdxNet::new(&dev, &cl, &critic);
+    let q = net.forward(dev.tensor_from_vec(x.clone(), (n, cl.input)).leaky_traced()).remove(0).reshape_like(&(n,));
+    let loss = mse_loss(q, dev.tensor_from_vec(y.clone(), (n,))) * 0.5;
+    let want_loss = loss.array();
+    let want = net.grad(&loss.backward());
+    let mut w = CriticWork::default();
+    let got_loss = w.loss_grad(&cl, &critic, &x, &y);
+    let what = format!("{arch:?} {precision:?}");
+    assert!((got_loss - f64::from(want_loss)).abs() < tol_loss * (1.0 + got_loss.abs()), "{what}: {got_loss} vs {want_loss}");
+    assert_close(&format!("{what} critic gradient"), &w.grad, &want, tol_grad);
 }
 
 /// The actor loss mean_b [α log π(a_b|s_b) − min_i Q_i(s_b, a_b)] and its gradient, by dfdx, with
 /// the log σ head's bias shifted by `log_std_shift` per action dimension (to push it past the clamp).
-fn actor_loss_check(arch: &[usize], log_std_shift: [f32; ACT_DIM], seed: u64) {
+fn actor_loss_check(arch: &[usize], log_std_shift: [f32; ACT_DIM], seed: u64, precision: Precision, tol: f32) {
     let dev = Dev::default();
     let mut rng = Rng::seed_from_u64(seed);
     let n = 48;
     let alpha = 0.37f32;
-    let (al, cl) = (Layout::actor(D, arch), Layout::critic(D, arch));
+    let (al, cl) = (Layout::actor(D, arch).with_precision(precision), Layout::critic(D, arch).with_precision(precision));
     let mut actor = al.init(&mut rng);
     let ls_bias = al.heads[1].b;
     for (j, s) in log_std_shift.iter().enumerate() {
@@ -188,11 +220,14 @@ fn actor_loss_check(arch: &[usize], log_std_shift: [f32; ACT_DIM], seed: u64) {
     pass.rows = n;
     pass.eps = eps;
     pass.sample(&al, &actor, &obs);
-    assert_close("sampled actions", &pass.a, &a_vals, 1e-5);
+    let (tol_act, tol_loss, tol_grad) = if precision == Precision::Fp32 { (1e-5, 1e-4, 2e-4) } else { (tol, tol, tol) };
+    let what = format!("{arch:?} {precision:?}");
+    assert_close(&format!("{what} sampled actions"), &pass.a, &a_vals, tol_act);
     for parallel in [false, true] {
         let (got_loss, g) = pass.loss_grad(&al, &actor, &obs, &cl, [&critics[0], &critics[1]], alpha, parallel);
-        assert!((got_loss - f64::from(want_loss)).abs() < 1e-4 * (1.0 + got_loss.abs()), "{arch:?}: {got_loss} vs {want_loss}");
-        assert_close(&format!("{arch:?} actor gradient"), g, &want, 2e-4);
+        let loss_err = (got_loss - f64::from(want_loss)).abs();
+        assert!(loss_err < f64::from(tol_loss) * (1.0 + got_loss.abs()), "{what}: {got_loss} vs {want_loss}");
+        assert_close(&format!("{what} actor gradient"), g, &want, tol_grad);
         // a clamped log σ passes no gradient: its head bias's gradient is exactly 0 where every
         // row is past the clamp
         for (j, s) in log_std_shift.iter().enumerate() {
@@ -207,7 +242,7 @@ fn actor_loss_check(arch: &[usize], log_std_shift: [f32; ACT_DIM], seed: u64) {
 #[test]
 fn actor_loss_gradient_matches_dfdx_through_both_critics_for_every_shape() {
     for (k, arch) in SHAPES.iter().enumerate() {
-        actor_loss_check(arch, [0.0; ACT_DIM], 6 + k as u64);
+        actor_loss_check(arch, [0.0; ACT_DIM], 6 + k as u64, Precision::Fp32, 0.0);
     }
 }
 
@@ -215,7 +250,7 @@ fn actor_loss_gradient_matches_dfdx_through_both_critics_for_every_shape() {
 fn the_clamp_branch_of_the_log_std_gradient_matches_dfdx() {
     // log σ far above LOG_STD_MAX, far below LOG_STD_MIN, and two dimensions inside the clamp
     for arch in [&[64, 64][..], &[48, 96, 24]] {
-        actor_loss_check(arch, [500.0, -500.0, 0.0, 1.0], 11);
+        actor_loss_check(arch, [500.0, -500.0, 0.0, 1.0], 11, Precision::Fp32, 0.0);
     }
 }
 
