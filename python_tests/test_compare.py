@@ -321,6 +321,32 @@ def test_a_stopped_local_run_resumes_from_its_checkpoint(tmp_path):
     assert record["complete"] and record["resumed_from"] == 1000
 
 
+def test_with_one_checkpoint_per_run_a_stopped_run_starts_again_and_matches_one_trained_in_one_go(tmp_path):
+    # checkpoints=1 (sequence-solved's setting): a run's only checkpoint is its last step, so a run stopped part-way
+    # has none and trains again from step 0, with the rows of a run that was never stopped
+    from rapierworld.compare import jobs, runner
+
+    cfg, d = stopped_smoke_run(tmp_path / "stopped", 1000)
+    for ck in d.glob("*.safetensors"):
+        ck.unlink()  # stopped before its first checkpoint
+    cfg["checkpoints"] = 1
+    assert jobs.checkpoint_every(dict(steps=2000, checkpoints=1)) == 2000
+    lines = []
+    assert runner.run_all(cfg, tmp_path / "stopped", 1, log=lines.append) == 0
+    assert "drawer-open/sac/seed0: stopped before its first checkpoint, starts again from step 0" in lines, lines
+    assert runner.run_all(cfg, tmp_path / "one-go", 1, log=lambda s: None) == 0
+    one_go = runner.run_dir(tmp_path / "one-go", "sac", 0, "drawer-open")
+
+    def evaluations(run):
+        with open(run / "metrics.csv", newline="") as f:
+            return [(r["step"], r["eval_return"], r["eval_success_rate"]) for r in csv.DictReader(f)]
+
+    assert [s for s, _, _ in evaluations(d)] == ["0", "500", "1000", "1500", "2000"]  # each evaluation once
+    assert evaluations(d) == evaluations(one_go)
+    assert (d / "policy.safetensors").read_bytes() == (one_go / "policy.safetensors").read_bytes()
+    assert json.loads((d / "run.json").read_text())["resumed_from"] is None
+
+
 def test_the_ray_store_refuses_files_from_a_superseded_attempt(tmp_path):
     # a worker cut off from Ray but alive goes on shipping after its retry started: its writes are refused
     from rapierworld.compare.distributed import RunStore

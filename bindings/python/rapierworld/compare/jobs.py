@@ -51,8 +51,11 @@ def progress_fraction(job: dict, d: pathlib.Path) -> float:
 
 
 def checkpoint_every(job: dict) -> int:
-    """Every run checkpoints four times (a resume redoes at most a quarter of a run, or of a HASAC phase)."""
-    return max(job["steps"] // 4, 1)
+    """A run checkpoints ``checkpoints`` times (the preset's; default four: a resume redoes at most a quarter of a run,
+    or of a HASAC phase). With one, a run's only checkpoint is its last step: an interrupted Rust SAC or
+    stable-baselines3 run then starts again from step 0 and is what it would have been in one go (a mid-run resume
+    starts a new replay buffer), and HASAC resumes at its phase boundaries as always."""
+    return max(job["steps"] // job.get("checkpoints", 4), 1)
 
 
 def complete_record(d: pathlib.Path, record: dict) -> None:

@@ -38,7 +38,7 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
                                  backend=cfg.get("backend", "local"),
                                  steps=task_steps(cfg, task), eval_every=cfg["eval_every"],
                                  eval_episodes=cfg["eval_episodes"], sac=cfg["sac"], hasac=cfg.get("hasac", {}),
-                                 dir=str(d), done=is_complete(d)))
+                                 checkpoints=cfg.get("checkpoints", 4), dir=str(d), done=is_complete(d)))
     # longest first, so that the pool is not left waiting for one long sequence run at the end
     jobs.sort(key=lambda j: -len(j["tasks"]))
     return jobs
@@ -156,6 +156,8 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
             if step is not None:
                 unit = "phases done" if j["engine"] == "hasac" else "env steps"
                 log(f"{j['run']}: resuming from its checkpoint at {step} {unit}")
+            elif (pathlib.Path(j["dir"]) / "metrics.csv").exists():
+                log(f"{j['run']}: stopped before its first checkpoint, starts again from step 0")
         log(f"{head}, {jobs_in_parallel} parallel jobs; estimated "
             f"{estimate_hours(cfg, jobs_in_parallel, todo):.2f} h on this machine")
         runner = LocalBackend(jobs_in_parallel)
