@@ -35,7 +35,7 @@ fn main() {
         let flop = 2.0 * (m * n * k) as f64;
         let fp32 = rate(flop, || matmul(m, n, k, &mut c, false, View::rows(&a, k), View::rows(&b, n)));
         let packed = PackedB::new(k, n, View::rows(&b, n));
-        let mut buf = vec![];
+        let mut buf = bf16::PackedA::default();
         let bf = rate(flop, || bf16::matmul_packed(kernel, m, &mut c, false, View::rows(&a, k), &packed, &mut buf));
         let mut work = bf16::Bf16Work::default();
         let both =

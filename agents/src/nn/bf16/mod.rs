@@ -118,12 +118,19 @@ fn blocks(n: usize, b: usize) -> usize {
     n.div_ceil(b)
 }
 
-/// The left operand in A tiles: for each 16-row block, each 32-k block, 16 rows of 32 bf16.
-fn pack_a(m: usize, k: usize, a: View<'_>, out: &mut Vec<u16>) {
-    let (mb, kb) = (blocks(m, T), blocks(k, TK));
-    out.clear();
-    out.resize(mb * kb * T * TK, 0);
-    pack_a_tiles(m, k, a.data, a.rs, a.cs, out);
+/// A left operand (`m×k`) in A tiles: for each 16-row block, each 32-k block, 16 rows of 32 bf16. The buffer is
+/// kept from product to product (allocated once at the largest shape).
+#[derive(Debug, Clone, Default)]
+pub struct PackedA {
+    data: Vec<u16>,
+}
+
+impl PackedA {
+    fn pack(&mut self, m: usize, k: usize, a: View<'_>) {
+        // no zeroing here: the loop writes every position of every tile it packs (padding included)
+        self.data.resize(blocks(m, T) * blocks(k, TK) * T * TK, 0);
+        pack_a_tiles(m, k, a.data, a.rs, a.cs, &mut self.data);
+    }
 }
 
 simd_fn! {
@@ -134,6 +141,9 @@ simd_fn! {
             for bk in 0..kb {
                 let tile = &mut out[(bi * kb + bk) * T * TK..][..T * TK];
                 let (cols, rows) = (TK.min(k - bk * TK), T.min(m - bi * T));
+                if rows < T || cols < TK {
+                    tile.fill(0); // an edge tile: its padding must be exact zeros; the others are overwritten whole
+                }
                 if cs == 1 {
                     // row-major: each tile row is a contiguous run of the source row
                     for r in 0..rows {
@@ -142,8 +152,23 @@ simd_fn! {
                             *d = to_bf16(*x);
                         }
                     }
+                } else if rs == 1 {
+                    // transposed (∂yᵀ): each tile column is a contiguous run of the source, converted into
+                    // `cols_first` (so it vectorises), then moved to the tile rows, a 32 × 16 transpose
+                    let mut cols_first = [[0u16; T]; TK];
+                    for (c, col) in cols_first.iter_mut().enumerate().take(cols) {
+                        let src = &data[bi * T + (bk * TK + c) * cs..][..rows];
+                        for (d, x) in col.iter_mut().zip(src) {
+                            *d = to_bf16(*x);
+                        }
+                    }
+                    for r in 0..rows {
+                        for (c, d) in tile[r * TK..r * TK + cols].iter_mut().enumerate() {
+                            *d = cols_first[c][r];
+                        }
+                    }
                 } else {
-                    // transposed (∂yᵀ) or strided: walk the source's contiguous direction where it has one
+                    // strided both ways
                     for c in 0..cols {
                         for r in 0..rows {
                             tile[r * TK + c] = to_bf16(data[(bi * T + r) * rs + (bk * TK + c) * cs]);
@@ -167,11 +192,10 @@ pub struct PackedB {
 impl PackedB {
     /// Packs `b` (`k×n`); `self` keeps its buffer, so repacking a matrix of the same shape allocates nothing.
     pub fn pack(&mut self, k: usize, n: usize, b: View<'_>) {
-        let (nb, kb) = (blocks(n, T), blocks(k, TK));
         self.k = k;
         self.n = n;
-        self.data.clear();
-        self.data.resize(nb * kb * T * TK, 0);
+        // no zeroing here: the loop writes every position of every tile it packs (padding included)
+        self.data.resize(blocks(n, T) * blocks(k, TK) * T * TK, 0);
         pack_b_tiles(k, n, b.data, b.rs, b.cs, &mut self.data);
     }
 
@@ -191,12 +215,24 @@ simd_fn! {
             for bk in 0..kb {
                 let tile = &mut out[(bj * kb + bk) * T * TK..][..T * TK];
                 let (ks, cols) = (TK.min(k - bk * TK), T.min(n - bj * T));
+                if ks < TK || cols < T {
+                    tile.fill(0); // an edge tile: its padding must be exact zeros; the others are overwritten whole
+                }
                 if rs == 1 {
-                    // transposed (the forward pass's Wᵀ): each column is a contiguous run over k
-                    for c in 0..cols {
+                    // transposed (the forward pass's Wᵀ): each column is a contiguous run over k, whose pairs
+                    // (k = 2p, 2p + 1) go to tile row p. Converted a column at a time into `pairs` (contiguous, so
+                    // it vectorises), then moved to the tile row by row, a 16 × 16 transpose of bf16 pairs.
+                    let mut pairs = [[0u16; TK]; T];
+                    for (c, col) in pairs.iter_mut().enumerate().take(cols) {
                         let src = &data[(bj * T + c) * cs + bk * TK..][..ks];
-                        for (kk, x) in src.iter().enumerate() {
-                            tile[(kk / 2) * TK + 2 * c + kk % 2] = to_bf16(*x);
+                        for (d, x) in col.iter_mut().zip(src) {
+                            *d = to_bf16(*x);
+                        }
+                    }
+                    for p in 0..ks.div_ceil(2) {
+                        let row = &mut tile[p * TK..][..2 * cols];
+                        for (c, d) in row.chunks_exact_mut(2).enumerate() {
+                            (d[0], d[1]) = (pairs[c][2 * p], pairs[c][2 * p + 1]); // (a 2-element slice copy calls memmove)
                         }
                     }
                 } else if cs == 1 {
@@ -232,7 +268,7 @@ simd_fn! {
 /// Buffers of the bf16 products, reused from call to call.
 #[derive(Debug, Clone, Default)]
 pub struct Bf16Work {
-    a: Vec<u16>,
+    a: PackedA,
     b: PackedB,
 }
 
@@ -281,33 +317,39 @@ fn matmul_on(
 
 /// dst (`m×n`) = lhs (`m×k`) · rhs (+ dst if `acc`), `rhs` packed by [`PackedB`]; `a` is the left
 /// operand's packing buffer.
-pub fn matmul_packed(kernel: Bf16Kernel, m: usize, dst: &mut [f32], acc: bool, lhs: View<'_>, rhs: &PackedB, a: &mut Vec<u16>) {
+pub fn matmul_packed(kernel: Bf16Kernel, m: usize, dst: &mut [f32], acc: bool, lhs: View<'_>, rhs: &PackedB, a: &mut PackedA) {
     let (n, k) = (rhs.n, rhs.k);
     if m == 0 || n == 0 {
         return;
     }
     assert!(dst.len() >= m * n, "matmul destination too small");
     check(m, k, &lhs);
-    if !acc {
-        dst[..m * n].fill(0.0);
-    }
     if k == 0 {
+        if !acc {
+            dst[..m * n].fill(0.0);
+        }
         return;
     }
-    pack_a(m, k, lhs, a);
+    a.pack(m, k, lhs);
     let (mb, nb, kb) = (blocks(m, T), blocks(n, T), blocks(k, TK));
-    // the valid part of a 16 × 16 result tile, added to dst (zeroed above unless accumulating)
+    // the valid part of a 16 × 16 result tile into dst: every element of dst lies in exactly one result tile, so
+    // it is written (or, accumulating, added to) once
     let sink = |bi: usize, bj: usize, tile: &ResultTile| {
         for r in 0..T.min(m - bi * T) {
             let row = &mut dst[(bi * T + r) * n + bj * T..][..T.min(n - bj * T)];
-            for (d, v) in row.iter_mut().zip(&tile[r * T..]) {
-                *d += v;
+            let src = &tile[r * T..][..row.len()];
+            if acc {
+                row.iter_mut().zip(src).for_each(|(d, v)| *d += v);
+            } else if let (Ok(d), Ok(v)) = (<&mut [f32; T]>::try_from(&mut *row), <&[f32; T]>::try_from(src)) {
+                *d = *v; // a whole tile row: a fixed-size copy the compiler inlines (a slice copy calls memmove)
+            } else {
+                row.copy_from_slice(src);
             }
         }
     };
     match kernel {
-        Bf16Kernel::Amx => amx::product(a, &rhs.data, mb, nb, kb, sink),
-        Bf16Kernel::Avx512Bf16 => avx512::product(a, &rhs.data, mb, nb, kb, sink),
+        Bf16Kernel::Amx => amx::product(&a.data, &rhs.data, mb, nb, kb, sink),
+        Bf16Kernel::Avx512Bf16 => avx512::product(&a.data, &rhs.data, mb, nb, kb, sink),
     }
 }
 
@@ -418,7 +460,7 @@ mod tests {
             }
         }
         let packed = PackedB::new(k, n, View::rows(&b, n));
-        let (mut c, mut buf) = (vec![f32::NAN; m * n], vec![]);
+        let (mut c, mut buf) = (vec![f32::NAN; m * n], PackedA::default());
         matmul_packed(kernel, m, &mut c, false, View::rows(&a, k), &packed, &mut buf);
         assert_eq!(c, want);
         // a transposed right operand (the forward pass's Wᵀ) packs to the same tiles
