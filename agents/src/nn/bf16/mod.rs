@@ -64,6 +64,11 @@ pub fn kernel() -> Result<Bf16Kernel, String> {
 
 /// AMX where it is there and granted (`amx` says), else AVX-512-BF16 if `avx512bf16`, else why neither.
 fn select(amx: impl FnOnce() -> Result<Bf16Kernel, String>, avx512bf16: bool) -> Result<Bf16Kernel, String> {
+    // both kernels write their result tiles with AVX-512F (`store_tile`): every CPU with AMX or AVX-512-BF16 has it
+    #[cfg(target_arch = "x86_64")]
+    if !std::arch::is_x86_feature_detected!("avx512f") {
+        return Err("bf16 training needs AVX-512F, which this CPU lacks".into());
+    }
     match amx() {
         Ok(k) => Ok(k),
         Err(_) if avx512bf16 => Ok(Bf16Kernel::Avx512Bf16),
@@ -335,22 +340,50 @@ pub fn matmul_packed(kernel: Bf16Kernel, m: usize, dst: &mut [f32], acc: bool, l
     // the valid part of a 16 × 16 result tile into dst: every element of dst lies in exactly one result tile, so
     // it is written (or, accumulating, added to) once
     let sink = |bi: usize, bj: usize, tile: &ResultTile| {
-        for r in 0..T.min(m - bi * T) {
-            let row = &mut dst[(bi * T + r) * n + bj * T..][..T.min(n - bj * T)];
-            let src = &tile[r * T..][..row.len()];
-            if acc {
-                row.iter_mut().zip(src).for_each(|(d, v)| *d += v);
-            } else if let (Ok(d), Ok(v)) = (<&mut [f32; T]>::try_from(&mut *row), <&[f32; T]>::try_from(src)) {
-                *d = *v; // a whole tile row: a fixed-size copy the compiler inlines (a slice copy calls memmove)
-            } else {
-                row.copy_from_slice(src);
-            }
-        }
+        let (rows, cols) = (T.min(m - bi * T), T.min(n - bj * T));
+        let start = (bi * T) * n + bj * T;
+        let end = start + (rows - 1) * n + cols;
+        // SAFETY: both kernels exist only on CPUs with AVX-512F (`select`); the tile's rows × cols lie in
+        // dst[start..end] at stride n (cols ≤ 16).
+        unsafe { store_tile(&mut dst[start..end], n, rows, tile, acc) };
     };
     match kernel {
         Bf16Kernel::Amx => amx::product(&a.data, &rhs.data, mb, nb, kb, sink),
         Bf16Kernel::Avx512Bf16 => avx512::product(&a.data, &rhs.data, mb, nb, kb, sink),
     }
+}
+
+/// The first `rows` rows of a result tile into `dst` (its rows `stride` apart, the last `dst.len() − (rows − 1) ·
+/// stride` ≤ 16 wide: every row is that wide), = or += if `acc`, a masked load and store per row: a slice copy of a
+/// partial row calls memmove, which cost a tenth of a bf16 step, and one call per tile (not per row) keeps the
+/// calls across the target-feature boundary few.
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn store_tile(dst: &mut [f32], stride: usize, rows: usize, tile: &ResultTile, acc: bool) {
+    use std::arch::x86_64::*;
+    let cols = dst.len() - (rows - 1) * stride;
+    assert!((1..=T).contains(&cols) && (1..=T).contains(&rows));
+    let mask: __mmask16 = ((1u32 << cols) - 1) as __mmask16;
+    for r in 0..rows {
+        // SAFETY: a full 16-float load of tile row r (r < 16); the masked load and store touch only the first
+        // `cols` floats of row r of dst, which end at most at dst.len() (checked above).
+        unsafe {
+            let p = dst.as_mut_ptr().add(r * stride);
+            let mut v = _mm512_loadu_ps(tile.as_ptr().add(r * T));
+            if acc {
+                v = _mm512_add_ps(v, _mm512_maskz_loadu_ps(mask, p));
+            }
+            _mm512_mask_storeu_ps(p, mask, v);
+        }
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+unsafe fn store_tile(_: &mut [f32], _: usize, _: usize, _: &ResultTile, _: bool) {
+    unreachable!("no Bf16Kernel exists off x86-64");
 }
 
 fn check(r: usize, c: usize, v: &View<'_>) {
