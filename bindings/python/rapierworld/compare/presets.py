@@ -49,6 +49,15 @@ PRESETS: dict[str, dict] = {
                            agents=["sb3", "sb3-mujoco", "sac", "sac-mujoco"],
                            seeds=1, steps=600, eval_every=300, eval_episodes=2,
                            sac=dict(SMALL, learning_starts=100, batch_size=64)),
+    # the paper's protocol where SAC from scratch solves the tasks (docs/studies/results.md; budget, networks and module
+    # fractions from the budget pilot of docs/reference/compare.md, seeds 200-201 and 100-104, which this study does not
+    # use): 500 000 env steps per task, 2 x 64, HASAC's modules 50 000 each; stable-baselines3 is left out (its
+    # learning parity with Rust SAC: docs/reference/agents.md); one checkpoint per run, so that a run a session's end
+    # stops starts again and every run is as if trained in one go (HASAC resumes at its phases, exactly)
+    "sequence-solved": dict(protocol="sequence", tasks=list(TASKS), agents=["sac", "sac-elite", "hasac", "curriculum"],
+                            seeds=5, steps=500_000, eval_every=10_000, eval_episodes=10,
+                            sac=dict(SMALL, learning_starts=1000), hasac=dict(reach_fraction=0.1, pull_fraction=0.1),
+                            checkpoints=1),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
     "paper": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=5, steps=500_000,
                   eval_every=10_000, eval_episodes=10, sac=dict(net_arch=[256, 256, 256], learning_starts=10_000),
