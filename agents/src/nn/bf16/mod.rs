@@ -270,11 +270,20 @@ simd_fn! {
     }
 }
 
-/// Buffers of the bf16 products, reused from call to call.
+/// Buffers of the bf16 products, reused from call to call, and the kernel they run on.
 #[derive(Debug, Clone, Default)]
 pub struct Bf16Work {
     a: PackedA,
     b: PackedB,
+    /// The kernel to use instead of this machine's best ([`kernel`]); the tests run every kernel there is.
+    kernel: Option<Bf16Kernel>,
+}
+
+impl Bf16Work {
+    /// Buffers whose products run on `kernel`.
+    pub fn on(kernel: Bf16Kernel) -> Self {
+        Self { kernel: Some(kernel), ..Self::default() }
+    }
 }
 
 /// dst (`m×n`) = lhs (`m×k`) · rhs (`k×n`) (+ dst if `acc`) in `precision`: gemm's fp32 product, or bf16
@@ -296,27 +305,11 @@ pub fn matmul(
         return kernels::matmul(m, n, k, dst, acc, lhs, rhs);
     };
     // a bf16 network is built only where the kernel exists (SacConfig::validate)
-    let kernel = kernel().expect("a bf16 network on a machine without a bf16 kernel");
-    matmul_on(kernel, m, n, k, dst, acc, lhs, rhs, work);
-}
-
-/// [`matmul`]'s bf16 product on a given kernel.
-#[allow(clippy::too_many_arguments)]
-fn matmul_on(
-    kernel: Bf16Kernel,
-    m: usize,
-    n: usize,
-    k: usize,
-    dst: &mut [f32],
-    acc: bool,
-    lhs: View<'_>,
-    rhs: View<'_>,
-    work: &mut Bf16Work,
-) {
+    let kernel = work.kernel.unwrap_or_else(|| kernel().expect("a bf16 network on a machine without a bf16 kernel"));
     check(m, k, &lhs);
     check(k, n, &rhs);
     work.b.pack(k, n, rhs);
-    let Bf16Work { a, b } = work;
+    let Bf16Work { a, b, .. } = work;
     matmul_packed(kernel, m, dst, acc, lhs, b, a);
 }
 
@@ -434,7 +427,9 @@ mod tests {
             return;
         }
         let mut rng = Rng::seed_from_u64(3);
-        let mut work = Bf16Work::default();
+        // one set of buffers per kernel for every shape: a buffer packed at one shape and reused at another must not
+        // leak the old values into the new padding
+        let mut works: Vec<Bf16Work> = kernels.iter().map(|&k| Bf16Work::on(k)).collect();
         let mut shapes = vec![];
         for arch in [vec![64, 64], vec![256, 256, 256], vec![400, 300]] {
             for (input, out) in [(39, 4 * 2), (43, 1)] {
@@ -455,19 +450,21 @@ mod tests {
             let (ai, bi) =
                 (|i: usize, t: usize| if lhs_t { a[t * m + i] } else { a[i * k + t] }, |t: usize, j: usize| b[t * n + j]);
             let start: Vec<f32> = (0..m * n).map(|_| rng.next_f64() as f32).collect();
-            for (acc, &kernel) in [false, true].into_iter().flat_map(|acc| kernels.iter().map(move |k| (acc, k))) {
-                let mut c = start.clone();
-                matmul_on(kernel, m, n, k, &mut c, acc, lhs, View::rows(&b, n), &mut work);
-                for i in 0..m {
-                    for j in 0..n {
-                        let exact: f64 = (0..k).map(|t| f64::from(ai(i, t)) * f64::from(bi(t, j))).sum();
-                        let mag: f64 = (0..k).map(|t| (f64::from(ai(i, t)) * f64::from(bi(t, j))).abs()).sum();
-                        let u = 2f64.powi(-8);
-                        let bound = (2.0 * u + u * u + k as f64 * 2f64.powi(-23)) * mag + 1e-30;
-                        let base = if acc { f64::from(start[i * n + j]) } else { 0.0 };
-                        let err = (f64::from(c[i * n + j]) - base - exact).abs();
-                        let at = format!("{kernel:?} {m}×{k}·{k}×{n} at ({i}, {j})");
-                        assert!(err <= bound + 2f64.powi(-23) * base.abs(), "{at}: {err} > {bound}");
+            for acc in [false, true] {
+                for (&kernel, work) in kernels.iter().zip(works.iter_mut()) {
+                    let mut c = start.clone();
+                    matmul(Precision::Bf16, m, n, k, &mut c, acc, lhs, View::rows(&b, n), work);
+                    for i in 0..m {
+                        for j in 0..n {
+                            let exact: f64 = (0..k).map(|t| f64::from(ai(i, t)) * f64::from(bi(t, j))).sum();
+                            let mag: f64 = (0..k).map(|t| (f64::from(ai(i, t)) * f64::from(bi(t, j))).abs()).sum();
+                            let u = 2f64.powi(-8);
+                            let bound = (2.0 * u + u * u + k as f64 * 2f64.powi(-23)) * mag + 1e-30;
+                            let base = if acc { f64::from(start[i * n + j]) } else { 0.0 };
+                            let err = (f64::from(c[i * n + j]) - base - exact).abs();
+                            let at = format!("{kernel:?} {m}×{k}·{k}×{n} at ({i}, {j})");
+                            assert!(err <= bound + 2f64.powi(-23) * base.abs(), "{at}: {err} > {bound}");
+                        }
                     }
                 }
             }
@@ -499,8 +496,32 @@ mod tests {
         // a transposed right operand (the forward pass's Wᵀ) packs to the same tiles
         let bt: Vec<f32> = (0..n * k).map(|i| b[(i % k) * n + i / k]).collect();
         let mut c2 = vec![0.0f32; m * n];
-        matmul_on(kernel, m, n, k, &mut c2, false, View::rows(&a, k), View::t(&bt, k), &mut Bf16Work::default());
+        matmul(Precision::Bf16, m, n, k, &mut c2, false, View::rows(&a, k), View::t(&bt, k), &mut Bf16Work::on(kernel));
         assert_eq!(c2, want, "{kernel:?}");
+    }
+
+    /// Reused buffers: a product at a smaller k after one with non-finite operands in the same buffers is exact. Both
+    /// operands' padding must be zero, not stale: 0 · ∞ and 0 · NaN are NaN, so a stale value on either side would
+    /// reach the valid results.
+    #[test]
+    fn stale_values_in_reused_buffers_never_reach_a_product() {
+        for kernel in available_kernels() {
+            let mut work = Bf16Work::on(kernel);
+            let (m, n) = (16, 16);
+            let (inf, nan) = (vec![f32::INFINITY; m * 64], vec![f32::NAN; 64 * n]);
+            let mut c = vec![0.0f32; m * n];
+            matmul(Precision::Bf16, m, n, 64, &mut c, false, View::rows(&inf, 64), View::rows(&nan, n), &mut work);
+            let k = 39;
+            let a: Vec<f32> = (0..m * k).map(|i| ((i % 7) as f32 - 3.0) * 0.25).collect();
+            let b: Vec<f32> = (0..k * n).map(|i| ((i % 5) as f32 - 2.0) * 0.5).collect();
+            matmul(Precision::Bf16, m, n, k, &mut c, false, View::rows(&a, k), View::rows(&b, n), &mut work);
+            for i in 0..m {
+                for j in 0..n {
+                    let want: f32 = (0..k).map(|t| a[i * k + t] * b[t * n + j]).sum();
+                    assert_eq!(c[i * n + j], want, "{kernel:?} ({i}, {j})");
+                }
+            }
+        }
     }
 
     #[test]
