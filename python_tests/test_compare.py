@@ -285,9 +285,11 @@ def test_the_local_backend_prints_progress_while_runs_are_in_flight(tmp_path, mo
     lines = []
     assert runner.run_all(cfg, tmp_path, 2, log=lines.append) == 0
     finished = [line for line in lines if line.startswith(("[1/", "[2/")) and "done (" in line]
-    between = [line for line in lines if "running]" in line]
+    between = [line for line in lines if "waiting]" in line]
     assert len(finished) == 2, lines
     assert between and all("env steps/s" in line and "ETA" in line for line in between), lines
+    # runs that wait for a free job are not counted as running
+    assert all(int(line.split(" running")[0].split(", ")[-1]) <= 2 for line in between), lines
 
 
 def stopped_smoke_run(tmp_path, steps_done: int):

@@ -119,9 +119,12 @@ class StudyProgress:
         self.log(f"[{self.done + self.failed}/{self.total}] {job['run']}: {status} ({self._rate_and_eta(in_flight)})")
         self.last_line = time.perf_counter()
 
-    def tick(self, in_flight: list[tuple[dict, float]]) -> None:
+    def tick(self, in_flight: list[tuple[dict, float]], running: int) -> None:
+        """A progress line every PROGRESS_EVERY_S: ``in_flight`` are the runs not finished (with the fraction done),
+        ``running`` how many of them have started (the others wait for a free job)."""
         if in_flight and time.perf_counter() - self.last_line >= PROGRESS_EVERY_S:
-            self.log(f"[{self.done + self.failed}/{self.total} done, {len(in_flight)} running] "
+            waiting = len(in_flight) - running
+            self.log(f"[{self.done + self.failed}/{self.total} done, {running} running, {waiting} waiting] "
                      f"{self._rate_and_eta(in_flight)}")
             self.last_line = time.perf_counter()
 
@@ -168,7 +171,7 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
         futures = {runner.submit(j): j for j in todo}
         pending = set(futures)
 
-        def in_flight(fs: set) -> list[tuple[dict, float]]:
+        def in_flight(fs) -> list[tuple[dict, float]]:
             running = [futures[f] for f in fs]
             return list(zip(running, runner.fractions(running)))
 
@@ -182,7 +185,9 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
                 except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
                     status, ok = f"FAILED: {e}", False
                 progress.finished(j, status, ok, in_flight(pending))
-            progress.tick(in_flight(pending))
+            waiting_on = list(pending)
+            flight = in_flight(waiting_on)
+            progress.tick(flight, sum(1 for f, (_, x) in zip(waiting_on, flight) if f.running() or x > 0))
     finally:
         runner.close()
     progress.close()
