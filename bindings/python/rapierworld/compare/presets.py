@@ -4,7 +4,10 @@ Every preset names its protocol ("single": every agent trains each task on its o
 curriculum ablation train once over the tasks in the paper's order, the others each task from scratch), its tasks,
 agents, seeds, the env-step budget per run and task, the evaluation grid, the SAC hyperparameters shared by every
 agent (stable-baselines3's defaults plus these overrides) and HASAC's curriculum overrides (module fractions: every
-module budget must be a multiple of eval_every). docs/reference/compare.md lists them with their measured cost."""
+module budget must be a multiple of eval_every). Optional: ``task_steps`` (a budget per task), ``agent_tasks`` (an arm
+that runs on some of the tasks only) and ``checkpoints`` (per run, default 4; 1 makes a stopped run start again, so
+that a study over several sittings is as if run in one go). docs/reference/compare.md lists them with their measured
+cost."""
 
 from __future__ import annotations
 
@@ -19,6 +22,12 @@ SMALL = dict(net_arch=[64, 64])
 # on window-open at 95 000 env steps (learning rate 3e-4; 1e-3 is no faster: 90 % at 90 000), and drawer-close at
 # 5 000. Its rate (env steps/s of one run beside another, evaluations included) is the pilot's.
 FIDELITY_TASK_STEPS = {"drawer-close": 20_000, "window-open": 100_000}
+# The fidelity-full preset's budgets, from its pilot (docs/studies/fidelity.md, "Pilot"; raw data in
+# docs/data/pilot/fidelity-full, seeds 100-101): Rust SAC 2 x 64 on MuJoCo's MT1 first reaches 0.9 on window-open at
+# 130 000-150 000 (0.98 at 300 000 in both seeds) and on drawer-close at 10 000-30 000 (1.00 to the end); window-close
+# swings (0.66 at most within 300 000, seed 100), so it gets the most, as drawer-open (0.04 at most), which no budget
+# here solves.
+FIDELITY_FULL_STEPS = {"window-open": 300_000, "window-close": 500_000, "drawer-open": 300_000, "drawer-close": 100_000}
 SB3_MUJOCO_RATE = 113.0
 
 PRESETS: dict[str, dict] = {
@@ -58,6 +67,15 @@ PRESETS: dict[str, dict] = {
                             seeds=5, steps=500_000, eval_every=10_000, eval_episodes=10,
                             sac=dict(SMALL, learning_starts=1000), hasac=dict(reach_fraction=0.1, pull_fraction=0.1),
                             checkpoints=1),
+    # fidelity where it can decide (docs/studies/fidelity.md): Rust SAC on RapierWorld and on MuJoCo Meta-World v3, both
+    # through their MT1 entry points (the same 50 task vectors per seed), all four tasks at the pilot's budgets, 5
+    # seeds; the stable-baselines3 pair on drawer-close alone, the bridge to the earlier fidelity results. One
+    # checkpoint per run, as sequence-solved.
+    "fidelity-full": dict(protocol="single", entry="mt1", tasks=list(FIDELITY_FULL_STEPS),
+                          agents=["sac", "sac-mujoco", "sb3", "sb3-mujoco"],
+                          agent_tasks={"sb3": ["drawer-close"], "sb3-mujoco": ["drawer-close"]},
+                          seeds=5, steps=max(FIDELITY_FULL_STEPS.values()), task_steps=FIDELITY_FULL_STEPS,
+                          eval_every=10_000, eval_episodes=20, sac=dict(SMALL, learning_starts=1000), checkpoints=1),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
     "paper": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=5, steps=500_000,
                   eval_every=10_000, eval_episodes=10, sac=dict(net_arch=[256, 256, 256], learning_starts=10_000),
@@ -96,6 +114,13 @@ def task_steps(cfg: dict, task: str | None) -> int:
     return (cfg.get("task_steps") or {}).get(task, cfg["steps"])
 
 
+def agent_tasks(cfg: dict, agent: str) -> list[str]:
+    """The tasks ``agent`` trains on in a study: the preset's ``agent_tasks`` entry for it (an arm run on some tasks
+    only, such as the fidelity study's stable-baselines3 bridge on drawer-close), else every task, in order."""
+    only = (cfg.get("agent_tasks") or {}).get(agent)
+    return [t for t in cfg["tasks"] if only is None or t in only]
+
+
 def budget_text(cfg: dict) -> str:
     """A study's budget in words (the cost line before a run, the report's setup line)."""
     if not cfg.get("task_steps"):
@@ -119,6 +144,13 @@ def validate(cfg: dict) -> list[str]:
             bad.append(f"agent {a} (HASAC's curriculum) trains on RapierWorld's task entry only, not {cfg['entry']}")
         if a == "sac-elite" and cfg["entry"] != "task":
             bad.append(f"agent {a} (the elite buffer) trains on RapierWorld's task entry only, not {cfg['entry']}")
+    for a in cfg.get("agent_tasks") or {}:
+        if a not in cfg["agents"]:
+            bad.append(f"agent_tasks names {a!r}, which is not one of the study's agents ({', '.join(cfg['agents'])})")
+        elif AGENT_KINDS.get(a) and AGENT_KINDS[a].sequential and cfg["protocol"] == "sequence":
+            bad.append(f"agent {a} trains once over the whole sequence: agent_tasks cannot restrict it")
+        elif not agent_tasks(cfg, a):
+            bad.append(f"agent_tasks leaves {a} no task of the study's ({', '.join(cfg['tasks'])})")
     if cfg["entry"] == "mt1" and cfg["eval_episodes"] > MT1_TASKS:
         bad.append(f"the mt1 entry evaluates on its {MT1_TASKS} task vectors: eval_episodes must be <= {MT1_TASKS}")
     return bad
@@ -150,7 +182,7 @@ def run_hours(cfg: dict) -> list[tuple[str, float]]:
     for agent in cfg["agents"]:
         sequence = cfg["protocol"] == "sequence" and AGENT_KINDS[agent].sequential
         per_seed = [sum(task_steps(cfg, t) for t in cfg["tasks"])] if sequence else \
-            [task_steps(cfg, t) for t in cfg["tasks"]]
+            [task_steps(cfg, t) for t in agent_tasks(cfg, agent)]
         out += [(agent, steps / rate(agent, cfg["sac"]) / 3600) for steps in per_seed] * cfg["seeds"]
     return out
 

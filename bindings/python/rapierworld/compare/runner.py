@@ -13,7 +13,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 
 from .curves import is_complete
 from .jobs import check, one_run, progress_fraction, resume_step
-from .presets import budget_text, estimate_hours, rate, task_steps
+from .presets import agent_tasks, budget_text, estimate_hours, rate, task_steps
 from .schema import AGENT_KINDS, SEQUENCE_DIR
 
 
@@ -31,7 +31,7 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
         kind = AGENT_KINDS[agent]
         sequence = cfg["protocol"] == "sequence" and kind.sequential
         for seed in range(cfg["seeds"]):
-            for task in ([None] if sequence else cfg["tasks"]):
+            for task in ([None] if sequence else agent_tasks(cfg, agent)):
                 d = run_dir(out, agent, seed, task)
                 jobs.append(dict(agent=agent, engine=kind.engine, simulator=kind.simulator, entry=cfg["entry"],
                                  task=task, tasks=cfg["tasks"] if task is None else [task], seed=seed,
