@@ -1,4 +1,5 @@
-//! Prints where a trained policy's hand goes relative to the object point, for diagnosis.
+//! Prints where a trained policy's hand goes relative to the object point, and what the gripper touches (static
+//! geometry: table, case, frame; the moving object), for diagnosis.
 //! `cargo run --release -p rapierworld-agents --example trace_policy -- CHECKPOINT [task] [module] [episodes]`
 use rapierworld_agents::load_policy;
 use rapierworld_env::{Env, EnvConfig, Module};
@@ -18,14 +19,17 @@ fn main() {
             let s = env.step(&act).unwrap();
             if t % 50 == 0 || t == 499 {
                 let d: Vec<f32> = (0..3).map(|i| s.obs[i] - s.obs[4 + i]).collect();
+                let c = env.scene().map(|sc| sc.gripper_contacts()).unwrap_or_default();
                 println!(
-                    "t {t:3} hand {:?} hand-obj {:?} grip {:.2} act {:?} r {:.3} reach_succ {}",
+                    "t {t:3} hand {:?} hand-obj {:?} grip {:.2} act {:?} r {:.3} reach_succ {} touches static {} object {}",
                     &s.obs[..3],
                     d,
                     s.obs[3],
                     act,
                     s.reward,
-                    s.info.reach_success
+                    s.info.reach_success,
+                    c.static_geometry,
+                    c.object
                 );
             }
             obs = s.obs;

@@ -1,0 +1,58 @@
+"""One trained policy on both simulators at the same start states (issue 19, docs/studies/fidelity.md, "What remains"):
+each policy acts deterministically on task vectors 0..K-1 of RapierWorld/MT1 and of Meta-World/MT1 (the same 50
+vectors per seed on both), and the table says where it succeeds on each and how far the object got.
+
+    python docs/data/pilot/cross_replay.py TASK SEED POLICY [POLICY ...] [--episodes K]
+
+A policy that succeeds on one simulator and not the other from the same start state, acting on the same
+observations' layout, meets different dynamics there; one that fails on both fails by itself.
+"""
+
+import argparse
+
+import numpy as np
+
+
+def episode(env, reset, policy, k: int) -> tuple[bool, np.ndarray, np.ndarray]:
+    """(success at any step, the object point at the start, at the end) of evaluation episode k."""
+    obs = reset(k)
+    start, success = np.array(obs[4:7]), False
+    for _ in range(500):
+        obs, _, terminated, truncated, info = env.step(np.asarray(policy.act(obs, deterministic=True), np.float32))
+        success = success or bool(info.get("success"))
+        if terminated or truncated:
+            break
+    return success, start, np.array(obs[4:7])
+
+
+def main() -> None:
+    from rapierworld.agents import load_policy
+    from rapierworld.compare.baseline import make_envs
+
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("task")
+    ap.add_argument("seed", type=int, help="the MT1 seed whose task vectors both simulators use")
+    ap.add_argument("policies", nargs="+")
+    ap.add_argument("--episodes", type=int, default=50)
+    a = ap.parse_args()
+    envs = {sim: make_envs(sim, "mt1", a.task, a.seed, a.episodes)[1:] for sim in ("rapier", "mujoco")}
+    print("| policy | vector | object at start | RapierWorld: success, object moved (m) | MuJoCo: success, object "
+          "moved (m) |")
+    print("|---|---|---|---|---|")
+    totals = {}
+    for path in a.policies:
+        policy = load_policy(path)
+        for k in range(a.episodes):
+            cells = []
+            for sim, (env, reset) in envs.items():
+                ok, start, end = episode(env, reset, policy, k)
+                totals.setdefault((path, sim), []).append(ok)
+                cells.append(f"{'yes' if ok else 'no'}, {np.linalg.norm(end - start):.3f}")
+            print(f"| {path} | {k} | ({start[0]:+.3f}, {start[1]:.3f}, {start[2]:.3f}) | {cells[0]} | {cells[1]} |")
+    print()
+    for (path, sim), oks in totals.items():
+        print(f"{path} on {sim}: {sum(oks)}/{len(oks)} successes")
+
+
+if __name__ == "__main__":
+    main()
