@@ -1,6 +1,7 @@
 //! Prints where a trained policy's hand goes relative to the object point, and what the gripper touches (static
 //! geometry: table, case, frame; the moving object), for diagnosis.
-//! `cargo run --release -p rapierworld-agents --example trace_policy -- CHECKPOINT [task] [module] [episodes]`
+//! `cargo run --release -p rapierworld-agents --example trace_policy -- CHECKPOINT [task] [module] [episodes] [every]`
+//! (a line every `every` steps, default 50, and at the last)
 use rapierworld_agents::load_policy;
 use rapierworld_env::{Env, EnvConfig, Module};
 
@@ -11,13 +12,14 @@ fn main() {
     let module = a.get(3).cloned().or(h.module.clone()).filter(|m| m != "none").map(|m| m.parse::<Module>().unwrap());
     let mut env = EnvConfig::new(&task).unwrap().module(module).build().unwrap();
     let episodes: u64 = a.get(4).map_or(1, |e| e.parse().unwrap());
+    let every: usize = a.get(5).map_or(50, |e| e.parse().unwrap());
     for e in 0..episodes {
         println!("episode {e}");
         let mut obs = env.reset(Some(1_000_000 + e)).unwrap();
         for t in 0..500 {
             let act = p.act(&obs, true);
             let s = env.step(&act).unwrap();
-            if t % 50 == 0 || t == 499 {
+            if t % every == 0 || t == 499 {
                 let d: Vec<f32> = (0..3).map(|i| s.obs[i] - s.obs[4 + i]).collect();
                 let c = env.scene().map(|sc| sc.gripper_contacts()).unwrap_or_default();
                 println!(

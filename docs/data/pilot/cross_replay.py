@@ -3,6 +3,7 @@ each policy acts deterministically on task vectors 0..K-1 of RapierWorld/MT1 and
 vectors per seed on both), and the table says where it succeeds on each and how far the object got.
 
     python docs/data/pilot/cross_replay.py TASK SEED POLICY [POLICY ...] [--episodes K]
+    python docs/data/pilot/cross_replay.py TASK SEED POLICY --trace K     # hand and object, steps 0-60 of vector K
 
 A policy that succeeds on one simulator and not the other from the same start state, acting on the same
 observations' layout, meets different dynamics there; one that fails on both fails by itself.
@@ -25,6 +26,17 @@ def episode(env, reset, policy, k: int) -> tuple[bool, np.ndarray, np.ndarray]:
     return success, start, np.array(obs[4:7])
 
 
+def trace(envs: dict, policy, k: int, steps: int = 60) -> None:
+    """The hand and the object point every 2 steps of vector k's episode, on each simulator."""
+    for sim, (env, reset) in envs.items():
+        obs = reset(k)
+        print(f"{sim}, vector {k}: step, hand (x, y, z), object (x, y, z)")
+        for t in range(steps + 1):
+            if t % 2 == 0:
+                print(f"  {t:3d} ({obs[0]:+.3f}, {obs[1]:.3f}, {obs[2]:.3f}) ({obs[4]:+.3f}, {obs[5]:.3f}, {obs[6]:.3f})")
+            obs = env.step(np.asarray(policy.act(obs, deterministic=True), np.float32))[0]
+
+
 def main() -> None:
     from rapierworld.agents import load_policy
     from rapierworld.compare.baseline import make_envs
@@ -34,8 +46,11 @@ def main() -> None:
     ap.add_argument("seed", type=int, help="the MT1 seed whose task vectors both simulators use")
     ap.add_argument("policies", nargs="+")
     ap.add_argument("--episodes", type=int, default=50)
+    ap.add_argument("--trace", type=int, metavar="K", help="print the first 60 steps of vector K instead")
     a = ap.parse_args()
     envs = {sim: make_envs(sim, "mt1", a.task, a.seed, a.episodes)[1:] for sim in ("rapier", "mujoco")}
+    if a.trace is not None:
+        return trace(envs, load_policy(a.policies[0]), a.trace)
     print("| policy | vector | object at start | RapierWorld: success, object moved (m) | MuJoCo: success, object "
           "moved (m) |")
     print("|---|---|---|---|---|")
