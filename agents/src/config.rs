@@ -130,6 +130,17 @@ impl SacConfig {
         }
     }
 
+    /// Every option by name, the ones config files write only when they depart from stable-baselines3's
+    /// (`ent_coef_min`, `ent_coef_hold`, `precision`) too: what a caller that lists the options reads (Python's
+    /// `agents.sac_config`). Kept next to the struct, so that a new optional field is added here with it.
+    pub fn to_json_every_field(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self).expect("a SacConfig serialises");
+        v["ent_coef_min"] = serde_json::json!(self.ent_coef_min);
+        v["ent_coef_hold"] = serde_json::json!(self.ent_coef_hold);
+        v["precision"] = serde_json::to_value(self.precision).expect("a Precision serialises");
+        v
+    }
+
     /// The target entropy for actions of `act_dim` components: the configured one, or −|A|.
     pub fn target_entropy(&self, act_dim: usize) -> f64 {
         self.target_entropy.unwrap_or(-(act_dim as f64))
@@ -295,5 +306,39 @@ impl HasacConfig {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_option_is_listed_even_the_ones_written_only_when_set() {
+        // every field named (no `..Default::default()`), each optional one set: a new field fails to compile here
+        // until it is added, and a new optional one then fails the key comparison until to_json_every_field lists it
+        let all_set = SacConfig {
+            net_arch: vec![64, 64],
+            learning_rate: 3e-4,
+            gamma: 0.99,
+            tau: 0.005,
+            batch_size: 256,
+            buffer_size: 1000,
+            learning_starts: 100,
+            train_freq: 1,
+            gradient_steps: 1,
+            ent_coef_init: 1.0,
+            auto_entropy: true,
+            ent_coef_min: Some(0.01),
+            ent_coef_hold: Some(10),
+            target_entropy: Some(-2.0),
+            target_update_interval: 1,
+            parallel_critics: true,
+            precision: Precision::Bf16,
+        };
+        let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+        let listed = SacConfig::default().to_json_every_field();
+        assert_eq!(keys(&listed), keys(&serde_json::to_value(&all_set).unwrap()));
+        assert_eq!(serde_json::from_value::<SacConfig>(listed).unwrap(), SacConfig::default(), "it reads back as it was");
     }
 }

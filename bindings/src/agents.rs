@@ -32,17 +32,7 @@ pub(crate) fn agent_err(e: rapierworld_agents::AgentError) -> PyErr {
 /// The SAC configuration of a preset ("sb3" or "paper"), as JSON.
 #[pyfunction]
 pub(crate) fn sac_config_json(preset: &str) -> PyResult<String> {
-    guarded(|| {
-        let c = rapierworld_agents::SacConfig::preset(preset).map_err(agent_err)?;
-        // every option by name for Python, `precision`, `ent_coef_min` and `ent_coef_hold` too (which config files
-        // write only when they depart from stable-baselines3's)
-        let json = |e: serde_json::Error| PyRuntimeError::new_err(e.to_string());
-        let mut v = serde_json::to_value(&c).map_err(json)?;
-        v["precision"] = serde_json::to_value(c.precision).map_err(json)?;
-        v["ent_coef_min"] = serde_json::to_value(c.ent_coef_min).map_err(json)?;
-        v["ent_coef_hold"] = serde_json::to_value(c.ent_coef_hold).map_err(json)?;
-        to_json(&v)
-    })
+    guarded(|| to_json(&rapierworld_agents::SacConfig::preset(preset).map_err(agent_err)?.to_json_every_field()))
 }
 
 /// HASAC's default curriculum configuration, as JSON.
