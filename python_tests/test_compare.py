@@ -367,6 +367,16 @@ def test_agent_tasks_restricts_an_arm_to_some_tasks_and_bad_ones_are_refused(tmp
     assert "cannot restrict" in " ".join(presets.validate(dict(seq, agent_tasks={"hasac": ["drawer-close"]})))
 
 
+def test_the_cost_estimate_knows_bf16s_speed():
+    from rapierworld.compare import presets
+
+    fp32 = dict(net_arch=[256, 256, 256])
+    bf16 = dict(fp32, precision="bf16")
+    assert presets.rate("sac", bf16) == pytest.approx(presets.rate("sac", fp32) * 1.67)
+    assert presets.rate("hasac", bf16) > presets.rate("hasac", fp32)
+    assert presets.rate("sb3", bf16) == presets.rate("sb3", fp32)  # stable-baselines3 trains in fp32 whatever is asked
+
+
 def test_the_ray_store_refuses_files_from_a_superseded_attempt(tmp_path):
     # a worker cut off from Ray but alive goes on shipping after its retry started: its writes are refused
     from rapierworld.compare.distributed import RunStore

@@ -164,10 +164,21 @@ def hasac_overrides(agent: str, hasac: dict) -> dict:
     return out
 
 
+# bf16's speed against fp32 per network shape: gradient steps per second of the Rust learner, one thread
+# (docs/reference/agents.md, "bf16": `--example update_speed`, medians of 3, 2026-12-15). A run's env steps/s in bf16
+# is estimated as its fp32 rate times this (the env's own step does not speed up, so at small shapes it is a little
+# optimistic); a shape not measured counts as fp32's.
+BF16_SPEEDUP = {(64, 64): 0.94, (256, 256): 1.56, (256, 256, 256): 1.67}
+
+
 def rate(agent: str, sac: dict) -> float:
-    """Measured env steps/s of one run of ``agent`` (its own entry, else its engine's) with ``sac``'s networks."""
+    """Measured env steps/s of one run of ``agent`` (its own entry, else its engine's) with ``sac``'s networks, in
+    its precision (the Rust engines' bf16 estimated from fp32's, BF16_SPEEDUP; stable-baselines3 has no bf16)."""
     shape = net_arch(sac)
-    return RATES.get((agent, shape)) or RATES.get((AGENT_KINDS[agent].engine, shape), 50.0)
+    fp32 = RATES.get((agent, shape)) or RATES.get((AGENT_KINDS[agent].engine, shape), 50.0)
+    if sac.get("precision") == "bf16" and AGENT_KINDS[agent].engine != "sb3":
+        return fp32 * BF16_SPEEDUP.get(shape, 1.0)
+    return fp32
 
 
 def estimate_hours(cfg: dict, jobs: int, todo: list[dict]) -> float:
