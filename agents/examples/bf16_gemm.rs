@@ -24,7 +24,7 @@ fn main() {
             std::process::exit(1);
         }
     };
-    println!("| m × k · k × n | fp32 (gemm) GFLOP/s | bf16 ({kernel:?}), B packed once | bf16 / fp32 | bf16, both packed per product | bf16 / fp32 |");
+    println!("| m × k · k × n | fp32 (gemm) GFLOP/s | bf16 ({}), B packed once | bf16 / fp32 | bf16, both packed per product | bf16 / fp32 |", kernel.name());
     println!("|---|---|---|---|---|---|");
     for (m, k, n) in
         [(256, 39, 64), (256, 64, 64), (256, 43, 256), (256, 256, 256), (256, 256, 8), (256, 1024, 256), (1024, 256, 256)]

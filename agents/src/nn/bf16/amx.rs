@@ -43,7 +43,7 @@ pub(super) fn enable() -> Result<Bf16Kernel, String> {
         if ret != 0 {
             return Err(format!("Linux refused the AMX tile state (arch_prctl ARCH_REQ_XCOMP_PERM returned {ret})"));
         }
-        Ok(Bf16Kernel::Amx)
+        Ok(Bf16Kernel::AMX)
     }
     #[cfg(not(all(target_arch = "x86_64", target_os = "linux")))]
     {
@@ -76,7 +76,7 @@ pub(super) fn product(a: &[u16], b: &[u16], mb: usize, nb: usize, kb: usize, mut
     let cfg = TileConfig::new();
     let mut out: [ResultTile; 4] = [[0.0; 256]; 4];
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: `enable` found AMX and was granted the tile state (a Bf16Kernel::Amx exists only then);
+    // SAFETY: `enable` found AMX and was granted the tile state (an AMX Bf16Kernel exists only then);
     // every tile load reads 16 rows of 64 bytes at stride 64 from a tile index below mb·kb (A) or nb·kb
     // (B), inside `a` or `b` (asserted above); every store writes 16 × 64 bytes into one of the four
     // 1 024-byte tiles of `out`; the tile state is released at the end.

@@ -31,13 +31,30 @@ const T: usize = 16;
 /// 16 rows × 16 fp32 of one result tile, as both kernels hand them over.
 type ResultTile = [f32; T * T];
 
-/// The bf16 kernels this CPU and kernel can run, found once.
+/// A bf16 kernel this machine runs. Only [`kernel`] (and this module) makes one, after checking the CPU and the OS,
+/// so holding one proves its instructions are there: the products' unsafe code relies on it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Bf16Kernel {
+pub struct Bf16Kernel(Kind);
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
     /// AMX-BF16 tiles (`TDPBF16PS`), with the tile state granted by Linux.
     Amx,
     /// AVX-512-BF16 (`VDPBF16PS` on zmm registers), where AMX is missing.
     Avx512Bf16,
+}
+
+impl Bf16Kernel {
+    const AMX: Self = Self(Kind::Amx);
+    const AVX512_BF16: Self = Self(Kind::Avx512Bf16);
+
+    /// The kernel's name, as `RAPIERWORLD_BF16_KERNEL` spells it.
+    pub fn name(self) -> &'static str {
+        match self.0 {
+            Kind::Amx => "amx",
+            Kind::Avx512Bf16 => "avx512bf16",
+        }
+    }
 }
 
 /// The environment variable that restricts the kernel choice (module docs).
@@ -71,7 +88,7 @@ fn select(amx: impl FnOnce() -> Result<Bf16Kernel, String>, avx512bf16: bool) ->
     }
     match amx() {
         Ok(k) => Ok(k),
-        Err(_) if avx512bf16 => Ok(Bf16Kernel::Avx512Bf16),
+        Err(_) if avx512bf16 => Ok(Bf16Kernel::AVX512_BF16),
         Err(why) => Err(format!(
             "bf16 training needs AMX-BF16 (Intel Sapphire Rapids or later) or AVX-512-BF16 (Intel Cooper Lake, AMD Zen 4 \
              or later), and this machine has neither: {why}; no AVX-512-BF16"
@@ -83,8 +100,8 @@ fn select(amx: impl FnOnce() -> Result<Bf16Kernel, String>, avx512bf16: bool) ->
 #[cfg(test)]
 fn available_kernels() -> Vec<Bf16Kernel> {
     let mut k: Vec<Bf16Kernel> = kernel().into_iter().collect();
-    if avx512::available() && !k.contains(&Bf16Kernel::Avx512Bf16) {
-        k.push(Bf16Kernel::Avx512Bf16);
+    if avx512::available() && !k.contains(&Bf16Kernel::AVX512_BF16) {
+        k.push(Bf16Kernel::AVX512_BF16);
     }
     k
 }
@@ -340,9 +357,9 @@ pub fn matmul_packed(kernel: Bf16Kernel, m: usize, dst: &mut [f32], acc: bool, l
         // dst[start..end] at stride n (cols ≤ 16).
         unsafe { store_tile(&mut dst[start..end], n, rows, tile, acc) };
     };
-    match kernel {
-        Bf16Kernel::Amx => amx::product(&a.data, &rhs.data, mb, nb, kb, sink),
-        Bf16Kernel::Avx512Bf16 => avx512::product(&a.data, &rhs.data, mb, nb, kb, sink),
+    match kernel.0 {
+        Kind::Amx => amx::product(&a.data, &rhs.data, mb, nb, kb, sink),
+        Kind::Avx512Bf16 => avx512::product(&a.data, &rhs.data, mb, nb, kb, sink),
     }
 }
 
@@ -527,8 +544,8 @@ mod tests {
     #[test]
     fn the_kernel_choice_falls_back_to_avx512_bf16_and_names_what_is_missing() {
         let no_amx = || Err("this CPU lacks AMX-BF16 and AMX-TILE".to_string());
-        assert_eq!(select(|| Ok(Bf16Kernel::Amx), true), Ok(Bf16Kernel::Amx));
-        assert_eq!(select(no_amx, true), Ok(Bf16Kernel::Avx512Bf16));
+        assert_eq!(select(|| Ok(Bf16Kernel::AMX), true), Ok(Bf16Kernel::AMX));
+        assert_eq!(select(no_amx, true), Ok(Bf16Kernel::AVX512_BF16));
         let why = select(no_amx, false).unwrap_err();
         for part in ["AMX-BF16", "AVX-512-BF16", "lacks AMX-BF16 and AMX-TILE", "neither"] {
             assert!(why.contains(part), "{why:?} should name {part}");
