@@ -25,8 +25,8 @@ FIDELITY_TASK_STEPS = {"drawer-close": 20_000, "window-open": 100_000}
 # The fidelity-full preset's budgets, from its pilot (docs/studies/fidelity.md, "Pilot"; raw data in
 # docs/data/pilot/fidelity-full, seeds 100-101): Rust SAC 2 x 64 on MuJoCo's MT1 first reaches 0.9 on window-open at
 # 130 000-150 000 (0.98 at 300 000 in both seeds) and on drawer-close at 10 000-30 000 (1.00 to the end); window-close
-# swings (0.66 at most within 300 000, seed 100), so it gets the most, as drawer-open (0.04 at most), which no budget
-# here solves.
+# swings (at 500 000: seed 100 holds >= 0.98 from 390 000, seed 101 swings to the end), so it gets the most the preset
+# affords, and drawer-open (0.04 at most in 300 000), which no budget here solves, as much as window-open.
 FIDELITY_FULL_STEPS = {"window-open": 300_000, "window-close": 500_000, "drawer-open": 300_000, "drawer-close": 100_000}
 SB3_MUJOCO_RATE = 113.0
 
