@@ -283,13 +283,15 @@ def test_the_local_backend_prints_progress_while_runs_are_in_flight(tmp_path, mo
     cfg.update(agents=["sac"], seeds=2)
     monkeypatch.setattr(runner, "PROGRESS_EVERY_S", 0.2)
     lines = []
-    assert runner.run_all(cfg, tmp_path, 2, log=lines.append) == 0
+    # one job for two runs: the second waits for the first
+    assert runner.run_all(cfg, tmp_path, 1, log=lines.append) == 0
     finished = [line for line in lines if line.startswith(("[1/", "[2/")) and "done (" in line]
     between = [line for line in lines if "waiting]" in line]
     assert len(finished) == 2, lines
     assert between and all("env steps/s" in line and "ETA" in line for line in between), lines
-    # runs that wait for a free job are not counted as running
-    assert all(int(line.split(" running")[0].split(", ")[-1]) <= 2 for line in between), lines
+    # a run waiting for the free job is not counted as running (the pool's futures say running when only queued)
+    assert any(line.startswith("[0/2 done, 1 running, 1 waiting]") for line in between), lines
+    assert not any(" 2 running" in line for line in between), lines
 
 
 def stopped_smoke_run(tmp_path, steps_done: int):

@@ -70,6 +70,8 @@ class LocalBackend:
         # threads (rayon's global pool exists once per process) and would block on its first join when the caller
         # has trained in-process before (python_tests do)
         self.pool = ProcessPoolExecutor(max_workers=jobs_in_parallel, mp_context=multiprocessing.get_context("spawn"))
+        # the pool keeps this many runs going while any is left (its futures' running() also counts queued ones)
+        self.slots = jobs_in_parallel
 
     def submit(self, job: dict) -> Future:
         return self.pool.submit(one_run, job)
@@ -187,7 +189,10 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
                 progress.finished(j, status, ok, in_flight(pending))
             waiting_on = list(pending)
             flight = in_flight(waiting_on)
-            progress.tick(flight, sum(1 for f, (_, x) in zip(waiting_on, flight) if f.running() or x > 0))
+            slots = getattr(runner, "slots", None)
+            started = (min(len(waiting_on), slots) if slots else
+                       sum(1 for f, (_, x) in zip(waiting_on, flight) if f.running() or x > 0))
+            progress.tick(flight, started)
     finally:
         runner.close()
     progress.close()
