@@ -226,6 +226,11 @@ class RayBackend:
         progress, _ = self.ray.get(self.store.status.remote())
         return [progress.get(j["run"], 0.0) for j in jobs]
 
+    def started(self, fractions: list[float]) -> int:
+        """How many of the unfinished runs (their fractions done, from the run store) have started: those a worker
+        has shipped progress for."""
+        return sum(1 for x in fractions if x > 0)
+
     def finished(self, job: dict, record: dict) -> str:
         """Writes the run's run.json (every other file of it has arrived) and says how many attempts it took."""
         complete_record(pathlib.Path(job["dir"]), record)

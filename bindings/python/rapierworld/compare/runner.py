@@ -70,7 +70,6 @@ class LocalBackend:
         # threads (rayon's global pool exists once per process) and would block on its first join when the caller
         # has trained in-process before (python_tests do)
         self.pool = ProcessPoolExecutor(max_workers=jobs_in_parallel, mp_context=multiprocessing.get_context("spawn"))
-        # the pool keeps this many runs going while any is left (its futures' running() also counts queued ones)
         self.slots = jobs_in_parallel
 
     def submit(self, job: dict) -> Future:
@@ -79,6 +78,11 @@ class LocalBackend:
     def fractions(self, jobs: list[dict]) -> list[float]:
         """How far each of these runs in flight has got (its metrics.csv)."""
         return [progress_fraction(j, pathlib.Path(j["dir"])) for j in jobs]
+
+    def started(self, fractions: list[float]) -> int:
+        """How many of the unfinished runs (their fractions done) have started: the pool keeps its slots busy while
+        any run is left (its futures' running() would also count the queued ones)."""
+        return min(len(fractions), self.slots)
 
     def finished(self, job: dict, record: dict | None) -> str:
         """What the loop reports of a finished run (its worker wrote run.json already)."""
@@ -173,7 +177,7 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
         futures = {runner.submit(j): j for j in todo}
         pending = set(futures)
 
-        def in_flight(fs) -> list[tuple[dict, float]]:
+        def in_flight(fs: set) -> list[tuple[dict, float]]:
             running = [futures[f] for f in fs]
             return list(zip(running, runner.fractions(running)))
 
@@ -187,12 +191,8 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
                 except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
                     status, ok = f"FAILED: {e}", False
                 progress.finished(j, status, ok, in_flight(pending))
-            waiting_on = list(pending)
-            flight = in_flight(waiting_on)
-            slots = getattr(runner, "slots", None)
-            started = (min(len(waiting_on), slots) if slots else
-                       sum(1 for f, (_, x) in zip(waiting_on, flight) if f.running() or x > 0))
-            progress.tick(flight, started)
+            flight = in_flight(pending)
+            progress.tick(flight, runner.started([x for _, x in flight]))
     finally:
         runner.close()
     progress.close()
