@@ -206,12 +206,8 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     if let Some((auto, init)) = a.ent_coef {
         (cfg.auto_entropy, cfg.ent_coef_init) = (auto, init);
     }
-    if a.ent_coef_min.is_some() {
-        cfg.ent_coef_min = a.ent_coef_min;
-    }
-    if a.ent_coef_hold.is_some() {
-        cfg.ent_coef_hold = a.ent_coef_hold;
-    }
+    cfg.ent_coef_min = a.ent_coef_min.or(cfg.ent_coef_min);
+    cfg.ent_coef_hold = a.ent_coef_hold.or(cfg.ent_coef_hold);
     cfg.precision = a.precision;
     spec.sac = Some(cfg);
     if a.elite {

@@ -24,12 +24,12 @@ pub(super) fn available() -> bool {
 pub(super) fn product(a: &[u16], b: &[u16], mb: usize, nb: usize, kb: usize, mut sink: impl FnMut(usize, usize, &ResultTile)) {
     const TILE: usize = T * TK; // bf16 per A or B tile
     assert!(a.len() >= mb * kb * TILE && b.len() >= nb * kb * TILE, "packed operands too small");
-    assert!(available(), "the AVX-512-BF16 kernel on a CPU without AVX-512-BF16");
     let mut out: ResultTile = [0.0; T * T];
     for bi in 0..mb {
         for bj in 0..nb {
-            // SAFETY: the CPU has AVX-512F and AVX-512-BF16 (asserted above); the tiles read are inside
-            // `a` and `b` (asserted above, tile indices below mb·kb and nb·kb).
+            // SAFETY: the CPU has AVX-512F and AVX-512-BF16: the caller holds an AVX-512-BF16 Bf16Kernel, which only
+            // the kernel search makes, after `available`; the tiles read are inside `a` and `b` (asserted above, tile
+            // indices below mb·kb and nb·kb).
             #[cfg(target_arch = "x86_64")]
             unsafe {
                 tile_product(&a[bi * kb * TILE..][..kb * TILE], &b[bj * kb * TILE..][..kb * TILE], kb, &mut out);
