@@ -123,6 +123,13 @@ def test_save_and_load_round_trip_the_same_actions(tmp_path):
     back = SAC.load(tmp_path / "toy.safetensors")
     for obs in np.random.default_rng(0).uniform(-1, 1, (20, 3)).astype(np.float32):
         np.testing.assert_array_equal(model.predict(obs)[0], back.predict(obs)[0])
+    # without an env it predicts and saves (the same file) but refuses to train, by name
+    back.save(tmp_path / "again.safetensors")
+    assert (tmp_path / "again.safetensors").read_bytes() == (tmp_path / "toy.safetensors").read_bytes()
+    with pytest.raises(InvalidArgument, match="loaded without an env"):
+        back.learn(10)
+    with pytest.raises(InvalidArgument, match="takes no training arguments"):
+        SAC.load(tmp_path / "toy.safetensors", out=tmp_path / "x")
     # with an env it learns on from the file's weights, into a new run directory
     more = SAC.load(tmp_path / "toy.safetensors", env=Toy(), eval_env=Toy(), out=tmp_path / "more")
     more.learn(100)

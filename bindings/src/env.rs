@@ -4,10 +4,29 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use rapierworld_env::{Env as _, Module, RapierWorldEnv, ACT_DIM};
+use rapierworld_env::{Env as _, EnvConfig, Module, RapierWorldEnv, ACT_DIM};
 
 use crate::convert::{image, info_dict, make_config, read_f32, Bounds};
 use crate::errors::{env_err, guarded, ResetNeeded};
+
+/// A checked env configuration: the one argument list of `Env` and `VecEnv` (the Python classes hold its defaults).
+#[pyclass(module = "rapierworld._native", name = "EnvConfig", frozen)]
+pub(crate) struct PyEnvConfig(pub(crate) EnvConfig);
+
+#[pymethods]
+impl PyEnvConfig {
+    #[new]
+    fn new(
+        task: &str,
+        module: Option<&str>,
+        reward_mode: &str,
+        terminate_on_success: bool,
+        horizon: u32,
+        goal_observable: bool,
+    ) -> PyResult<Self> {
+        guarded(|| make_config(task, module, reward_mode, terminate_on_success, horizon, goal_observable).map(Self))
+    }
+}
 
 /// One RapierWorld environment (Rust). Use `rapierworld.RapierWorldEnv` (a `gymnasium.Env`) instead.
 #[pyclass(module = "rapierworld._native", name = "Env")]
@@ -19,19 +38,8 @@ pub(crate) struct PyEnv {
 #[pymethods]
 impl PyEnv {
     #[new]
-    #[pyo3(signature = (task, module=None, reward_mode="metaworld", terminate_on_success=false, horizon=500, goal_observable=true))]
-    fn new(
-        task: &str,
-        module: Option<&str>,
-        reward_mode: &str,
-        terminate_on_success: bool,
-        horizon: u32,
-        goal_observable: bool,
-    ) -> PyResult<Self> {
-        guarded(|| {
-            let config = make_config(task, module, reward_mode, terminate_on_success, horizon, goal_observable)?;
-            Ok(Self { env: config.build().map_err(env_err)?, action: Vec::with_capacity(ACT_DIM) })
-        })
+    fn new(config: &PyEnvConfig) -> PyResult<Self> {
+        guarded(|| Ok(Self { env: config.0.clone().build().map_err(env_err)?, action: Vec::with_capacity(ACT_DIM) }))
     }
 
     /// Starts an episode; `seed` reseeds the env's generator, None continues it. Returns the observation.

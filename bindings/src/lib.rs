@@ -20,7 +20,7 @@ use pyo3::prelude::*;
 use rapierworld_env::{Module, RewardMode, Task, ACT_DIM, OBS_DIM};
 
 use agents::{check_train_json, curve_metrics_json, curve_policy, hasac_config_json, sac_config_json, train_json, PyPolicy};
-use env::PyEnv;
+use env::{PyEnv, PyEnvConfig};
 use errors::{_hold_gil_for_test, _panic_for_test};
 use external::train_external_json;
 use functions::{mt1_task_vectors_for, rollout, scripted_action};
@@ -45,6 +45,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CSV_HEADER", rapierworld_agents::CSV_HEADER)?;
     m.add("EVAL_SEED", rapierworld_agents::EVAL_SEED)?;
     m.add("HASAC_TASKS", rapierworld_agents::HasacConfig::default().tasks)?;
+    m.add_class::<PyEnvConfig>()?;
     m.add_class::<PyEnv>()?;
     m.add_class::<PyVecEnv>()?;
     m.add_function(wrap_pyfunction!(mt1_task_vectors_for, m)?)?;

@@ -7,7 +7,8 @@ use pyo3::types::PyDict;
 
 use rapierworld_env::{Env as _, EnvConfig, EnvError, Module, VecEnv, ACT_DIM, OBS_DIM};
 
-use crate::convert::{f32_rows, image, info_fields, make_config, read_f32, Bounds};
+use crate::convert::{f32_rows, image, info_fields, read_f32, Bounds};
+use crate::env::PyEnvConfig;
 use crate::errors::{env_err, guarded};
 
 /// N RapierWorld environments stepped on Rust threads with the GIL released.
@@ -22,20 +23,10 @@ pub(crate) struct PyVecEnv {
 #[pymethods]
 impl PyVecEnv {
     #[new]
-    #[pyo3(signature = (num_envs, task, module=None, reward_mode="metaworld", terminate_on_success=false, horizon=500, goal_observable=true, num_threads=0))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        num_envs: usize,
-        task: &str,
-        module: Option<&str>,
-        reward_mode: &str,
-        terminate_on_success: bool,
-        horizon: u32,
-        goal_observable: bool,
-        num_threads: usize,
-    ) -> PyResult<Self> {
+    #[pyo3(signature = (config, num_envs, num_threads=0))]
+    fn new(config: &PyEnvConfig, num_envs: usize, num_threads: usize) -> PyResult<Self> {
         guarded(|| {
-            let config = make_config(task, module, reward_mode, terminate_on_success, horizon, goal_observable)?;
+            let config = config.0.clone();
             let venv = VecEnv::new(config.clone(), num_envs, num_threads).map_err(env_err)?;
             Ok(Self { venv, config, actions: Vec::with_capacity(num_envs * ACT_DIM) })
         })

@@ -66,10 +66,11 @@ pub fn act(l: &Layout, p: &[f32], obs: &[f32], deterministic: bool, rng: &mut Rn
     if deterministic {
         mu.iter().map(|m| m.tanh()).collect()
     } else {
-        let mut eps = vec![0.0f32; n];
-        fill_normal(rng, &mut eps);
-        let (mut out, mut logp, mut std) = (vec![0.0f32; n], [0.0f32], vec![0.0f32; n]);
-        squash(n, mu, ls, &eps, &mut out, &mut logp, &mut std);
+        acts.draw.resize(2 * n, 0.0);
+        let (eps, std) = acts.draw.split_at_mut(n);
+        fill_normal(rng, eps);
+        let mut out = vec![0.0f32; n];
+        squash(n, mu, ls, eps, &mut out, &mut [0.0f32], std);
         out
     }
 }

@@ -23,6 +23,8 @@ pub struct Acts {
     pub heads: Vec<Vec<f32>>,
     /// The bf16 products' packing buffers (bf16 layouts only).
     bf16: Bf16Work,
+    /// A one-row sample's noise and σ (`act`'s scratch, so acting allocates only the action it returns).
+    pub(super) draw: Vec<f32>,
 }
 
 impl Acts {

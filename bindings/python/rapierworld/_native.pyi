@@ -19,11 +19,17 @@ HASAC_TASKS: list[str]            # HASAC's default task sequence (the paper's o
 
 Info = dict[str, float | str | None]
 
+class EnvConfig:
+    """A checked env configuration, the one argument list of ``Env`` and ``VecEnv`` (unknown names raise
+    ``InvalidArgument``)."""
+
+    def __init__(self, task: str, module: str | None, reward_mode: str, terminate_on_success: bool, horizon: int,
+                 goal_observable: bool) -> None: ...
+
 class Env:
     """One RapierWorld environment (Rust). Use ``rapierworld.RapierWorldEnv`` (a ``gymnasium.Env``) instead."""
 
-    def __init__(self, task: str, module: str | None = None, reward_mode: str = "metaworld",
-                 terminate_on_success: bool = False, horizon: int = 500, goal_observable: bool = True) -> None: ...
+    def __init__(self, config: EnvConfig) -> None: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
     def step(self, action: npt.ArrayLike) -> tuple[npt.NDArray[np.float32], float, bool, bool, Info]: ...
     def observation_bounds(self) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]: ...
@@ -46,9 +52,7 @@ class Env:
 class VecEnv:
     """N environments stepped on Rust threads with the GIL released. Use ``rapierworld.RapierWorldVectorEnv``."""
 
-    def __init__(self, num_envs: int, task: str, module: str | None = None, reward_mode: str = "metaworld",
-                 terminate_on_success: bool = False, horizon: int = 500, goal_observable: bool = True,
-                 num_threads: int = 0) -> None: ...
+    def __init__(self, config: EnvConfig, num_envs: int, num_threads: int = 0) -> None: ...
     @property
     def num_envs(self) -> int: ...
     @property

@@ -224,6 +224,7 @@ class SAC:
         self.out = os.fspath(out)
         self.num_timesteps = 0
         self._policy: Policy | None = None
+        self._loaded_from: str | None = None  # the file SAC.load read when no env was given (save copies it)
         _spec(**self._spec_args(1, resume=False))  # checks every argument now, not at learn()
 
     def _spec_args(self, steps: int, resume: bool, progress: bool = False) -> dict:
@@ -234,6 +235,8 @@ class SAC:
 
     def learn(self, total_timesteps: int, progress_bar: bool = False) -> SAC:
         """Trains ``total_timesteps`` env steps more (rate and ETA on stderr with ``progress_bar``); returns self."""
+        if self.env is None:
+            raise InvalidArgument("this model was loaded without an env: SAC.load(path, env=...) to train it on")
         if not isinstance(total_timesteps, (int, np.integer)) or total_timesteps < 1:
             raise InvalidArgument(f"total_timesteps must be a positive integer, got {total_timesteps!r}")
         resume = os.path.exists(os.path.join(self.out, "checkpoint.safetensors"))
@@ -268,7 +271,7 @@ class SAC:
         file; ``SAC.load`` reads it."""
         import shutil
 
-        src = os.path.join(self.out, "checkpoint.safetensors")
+        src = self._loaded_from or os.path.join(self.out, "checkpoint.safetensors")
         if not os.path.exists(src):
             raise InvalidArgument("save() before learn(): nothing trained to save")
         shutil.copyfile(src, os.fspath(path))
@@ -281,12 +284,16 @@ class SAC:
         h = policy.header
         if h.get("kind") != "sac":
             raise InvalidArgument(f"{os.fspath(path)} holds a {h.get('kind')} file, not a whole agent saved by SAC.save")
-        model = cls.__new__(cls)
-        model._policy, model.num_timesteps, model.seed = policy, int(h["num_timesteps"]), int(h["seed"])
-        if env is not None:
-            model.__init__(env, **sac_kwargs(h["config"]), **dict(dict(seed=model.seed), **kwargs))
+        if env is None:
+            if kwargs:
+                raise InvalidArgument(f"SAC.load without env takes no training arguments, got {sorted(kwargs)}")
+            model = cls.__new__(cls)  # predicts only: no env to build the training side from
+            model.env = model.eval_env = model.out = None
+            model.seed, model._loaded_from = int(h["seed"]), os.fspath(path)
+        else:
+            model = cls(env, **sac_kwargs(h["config"]), **{"seed": int(h["seed"]), **kwargs})
             _continue_from(path, h, model)
-            model._policy, model.num_timesteps = policy, int(h["num_timesteps"])
+        model._policy, model.num_timesteps = policy, int(h["num_timesteps"])
         return model
 
 

@@ -179,14 +179,14 @@ class RapierWorldEnv(gym.Env):
         # the registered ids pass horizon=None: under gymnasium.make the episode length is max_episode_steps alone
         # (Gymnasium's TimeLimit truncates), the Rust env keeps no limit of its own
         self._horizon_kwarg = horizon
-        self._env = _native.Env(
+        self._env = _native.Env(_native.EnvConfig(
             str(task),
             None if module is None else str(module),
             str(reward_mode),
             bool(terminate_on_success),
             UNBOUNDED if horizon is None else int(horizon),
             bool(goal_observable),
-        )
+        ))
         self.task = self._env.task
         self.module = self._env.module
         self.reward_mode = reward_mode

@@ -75,16 +75,9 @@ class RapierWorldVectorEnv(VectorEnv):
             raise InvalidArgument(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
         if num_threads is not None and (not isinstance(num_threads, (int, np.integer)) or num_threads < 1):
             raise InvalidArgument(f"num_threads must be a positive integer or None, got {num_threads!r}")
-        self._venv = _native.VecEnv(
-            int(num_envs),
-            str(task),
-            None if module is None else str(module),
-            str(reward_mode),
-            bool(terminate_on_success),
-            int(max_episode_steps),
-            bool(goal_observable),
-            0 if num_threads is None else int(num_threads),
-        )
+        config = _native.EnvConfig(str(task), None if module is None else str(module), str(reward_mode),
+                                   bool(terminate_on_success), int(max_episode_steps), bool(goal_observable))
+        self._venv = _native.VecEnv(config, int(num_envs), 0 if num_threads is None else int(num_threads))
         self.task = self._venv.task
         self.module = self._venv.module
         self.num_envs = int(num_envs)
