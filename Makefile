@@ -25,7 +25,7 @@ help:
 	@echo "make bench          criterion benchmarks of step/reset (env crate)"
 	@echo "make bench-anchors  Rust env throughput vs Meta-World (MuJoCo) and envpool, same machine, same run"
 	@echo "make bench-python   Gymnasium env / vector env throughput vs Meta-World and envpool, same run"
-	@echo "make bench-train    Rust SAC vs stable-baselines3 SAC training throughput, same run"
+	@echo "make bench-train    training throughput: stable-baselines3, sbx, Rust fp32 and bf16, same run"
 
 test: lint test-rust test-python
 
@@ -108,7 +108,7 @@ bench-anchors: $(VENV)/.bench
 bench-python: $(VENV)/.bench python
 	$(PY) benches/python_anchors.py
 
-bench-train: python
+bench-train: $(VENV)/.bench python
 	$(PY) benches/train_throughput.py
 
 clean:

@@ -1,18 +1,21 @@
-"""Training throughput, side by side in one run: Rust SAC (fused kernels) against stable-baselines3 SAC (PyTorch)
-on the same env, env steps per second with one gradient step per env step.
+"""Training throughput, side by side in one run: stable-baselines3 SAC (PyTorch), sbx SAC (JAX), Rust SAC in fp32
+and Rust SAC in bf16 on the same env, env steps per second with one gradient step per env step.
 
-    make bench-train            # or: python benches/train_throughput.py [--net-arch 256,256,256 --steps 1500]
-    python benches/train_throughput.py --env mt1 --net-arch 64,64   # both on MuJoCo Meta-World (MT1) via Gymnasium
+    make bench-train            # or: python benches/train_throughput.py [--net-arch 256,256,256 --agents sb3,rust]
+    python benches/train_throughput.py --env mt1 --net-arch 64,64 --agents sb3,rust   # on MuJoCo Meta-World (MT1)
 
 --env rapierworld (the default): the RapierWorld task, Rust SAC through `rapierworld.agents.train`. --env mt1:
 Meta-World's own MuJoCo task through Gymnasium (`Meta-World/MT1`, the metaworld package), Rust SAC through
 `rapierworld.agents.SAC` (the Rust side steps the Python env, holding the GIL only for its steps).
 
-Both: batch 256, networks of --net-arch (default 256,256,256, the paper's), Adam, automatic entropy, RapierWorld drawer-open
-(the same Rust dynamics), 2 threads (torch.set_num_threads(2); Rust: rayon's pool of 2 plus the critic threads).
-The rate is measured after the warm-up: stable-baselines3 between env steps W and W + N with a callback; Rust as
-N / (T(W + N) - T(W)) from two runs with the same seed (the warm-up and the evaluation at step 0 cancel). Median of
---runs repetitions.
+All: batch 256, networks of --net-arch (default: 64,64, 256,256 and 256,256,256, each a table), Adam, automatic
+entropy, RapierWorld drawer-open (the same Rust dynamics), one gradient step per env step, 2 threads
+(torch.set_num_threads(2); JAX's CPU client uses the machine's cores; Rust: rayon's pool of 2 plus the critic
+threads). sbx runs with its own defaults but the same net_arch and batch. The rate is measured after W random steps
+(learning_starts) and S learning ones (sbx compiles its update at the first): stable-baselines3 and sbx between env
+steps W + S and W + S + N with a callback; Rust as N / (T(W + S + N) - T(W + S)) from two runs with the same seed (the
+start-up and the evaluation at step 0 cancel).
+Median of --runs repetitions, the agents interleaved within each.
 """
 import argparse
 import statistics
@@ -50,32 +53,62 @@ def make_env(env, task):
     return gym.make(rapierworld.env_id(task))
 
 
-def sb3_rate(env, task, warmup, n, net_arch, seed):
+def sb3_rate(env, task, warmup, settle, n, net_arch, seed, sbx=False):
     env = make_env(env, task)
-    model = SAC("MlpPolicy", env, batch_size=256, learning_starts=warmup, seed=seed, device="cpu", verbose=0,
-                policy_kwargs=dict(net_arch=list(net_arch)))
-    clock = Clock(warmup, warmup + n)
-    model.learn(total_timesteps=warmup + n, callback=clock)
-    return n / (clock.t[warmup + n] - clock.t[warmup])
+    if sbx:  # its own defaults otherwise; its update is one jit-compiled function (compiled at the first update)
+        from sbx import SAC as SbxSAC
+
+        algo, kwargs = SbxSAC, {}
+    else:
+        algo, kwargs = SAC, dict(device="cpu")
+    model = algo("MlpPolicy", env, batch_size=256, learning_starts=warmup, seed=seed, verbose=0,
+                 policy_kwargs=dict(net_arch=list(net_arch)), **kwargs)
+    start = warmup + settle
+    clock = Clock(start, start + n)
+    model.learn(total_timesteps=start + n, callback=clock)
+    return n / (clock.t[start + n] - clock.t[start])
 
 
-def rust_time(env, task, steps, warmup, net_arch, seed):
+def rust_time(env, task, steps, warmup, net_arch, seed, precision):
     with tempfile.TemporaryDirectory() as out:
         if env == "mt1":
             model = agents.SAC(make_env(env, task), eval_env=make_env(env, task), net_arch=list(net_arch),
-                               learning_starts=warmup, seed=seed, eval_freq=10**9, n_eval_episodes=1,
-                               checkpoint_every=10**9, out=out)
+                               learning_starts=warmup, seed=seed, precision=precision, eval_freq=10**9,
+                               n_eval_episodes=1, checkpoint_every=10**9, out=out)
             t = time.perf_counter()
             model.learn(steps)
             return time.perf_counter() - t
         t = time.perf_counter()
-        agents.train("sac", task, steps, seed, out, sac=dict(net_arch=list(net_arch), learning_starts=warmup),
-                     eval_every=10**9, eval_episodes=1, checkpoint_every=10**9, progress=False)
+        sac = dict(net_arch=list(net_arch), learning_starts=warmup, precision=precision)
+        agents.train("sac", task, steps, seed, out, sac=sac, eval_every=10**9, eval_episodes=1,
+                     checkpoint_every=10**9, progress=False)
         return time.perf_counter() - t
 
 
-def rust_rate(env, task, warmup, n, net_arch, seed):
-    return n / (rust_time(env, task, warmup + n, warmup, net_arch, seed) - rust_time(env, task, warmup, warmup, net_arch, seed))
+def rust_rate(env, task, warmup, settle, n, net_arch, seed, precision="fp32"):
+    def t(steps):
+        return rust_time(env, task, steps, warmup, net_arch, seed, precision)
+
+    return n / (t(warmup + settle + n) - t(warmup + settle))
+
+
+AGENTS = {  # name: (label, rate(env, task, warmup, settle, n, net_arch, seed))
+    "sb3": ("stable-baselines3 SAC (PyTorch)", sb3_rate),
+    "sbx": ("sbx SAC (JAX)", lambda *a: sb3_rate(*a, sbx=True)),
+    "rust": ("RapierWorld SAC (Rust, fp32)", rust_rate),
+    "rust-bf16": ("RapierWorld SAC (Rust, bf16)", lambda *a: rust_rate(*a, precision="bf16")),
+}
+
+
+def table(rates, arch):
+    """One net_arch's markdown table: medians, the runs, and the ratios to stable-baselines3 and to Rust fp32."""
+    med = {a: statistics.median(r) for a, r in rates.items()}
+    rows = ["| agent | env steps/s (median) | runs | vs stable-baselines3 | vs Rust fp32 |", "|---|---|---|---|---|"]
+    for a, r in rates.items():
+        vs_sb3 = f"{med[a] / med['sb3']:.2f}x" if "sb3" in med else "-"
+        vs_rust = f"{med[a] / med['rust']:.2f}x" if "rust" in med else "-"
+        rows.append(f"| {AGENTS[a][0]} | {med[a]:.1f} | {', '.join(f'{x:.1f}' for x in r)} | {vs_sb3} | {vs_rust} |")
+    return f"net_arch {arch}\n\n" + "\n".join(rows)
 
 
 def main():
@@ -83,26 +116,42 @@ def main():
     p.add_argument("--env", choices=("rapierworld", "mt1"), default="rapierworld",
                    help="RapierWorld's task, or Meta-World's MuJoCo task (Meta-World/MT1)")
     p.add_argument("--task", default="drawer-open")
-    p.add_argument("--net-arch", default="256,256,256", help="hidden-layer widths, e.g. 256,256 or 400,300")
+    p.add_argument("--net-arch", action="append",
+                   help="hidden-layer widths, e.g. 256,256 (repeatable; default: 64,64, 256,256 and 256,256,256)")
+    p.add_argument("--agents", default=",".join(AGENTS),
+                   help=f"comma-separated, of {', '.join(AGENTS)} (sbx needs `pip install sbx-rl`; rust-bf16 AMX or "
+                        "AVX-512-BF16)")
     p.add_argument("--warmup", type=int, default=500)
+    p.add_argument("--settle", type=int, default=200,
+                   help="env steps with updates before the clock starts (sbx's compile, the first steps' allocations)")
     p.add_argument("--steps", type=int, default=1500, help="measured env steps (each with one gradient step)")
     p.add_argument("--runs", type=int, default=3)
     p.add_argument("--threads", type=int, default=2)
     args = p.parse_args()
+    chosen = args.agents.split(",")
+    unknown = sorted(set(chosen) - set(AGENTS))
+    if unknown:
+        p.error(f"unknown agents {unknown}: choose from {', '.join(AGENTS)}")
     torch.set_num_threads(args.threads)
-    arch = [int(w) for w in args.net_arch.split(",")]
-    rs, sb = [], []
-    for r in range(args.runs):
-        rs.append(rust_rate(args.env, args.task, args.warmup, args.steps, arch, r))
-        sb.append(sb3_rate(args.env, args.task, args.warmup, args.steps, arch, r))
-    rust, sb3 = statistics.median(rs), statistics.median(sb)
-    print(f"env {args.env}, task {args.task}, net_arch {arch}, batch 256, 1 gradient step per env step, "
-          f"{args.steps} measured steps after {args.warmup} warm-up, torch {torch.__version__} on {args.threads} threads, "
-          f"median of {args.runs}\n")
-    print("| agent | env steps/s (median) | runs | vs stable-baselines3 |")
-    print("|---|---|---|---|")
-    print(f"| stable-baselines3 SAC (PyTorch) | {sb3:.1f} | {', '.join(f'{x:.1f}' for x in sb)} | 1.00x |")
-    print(f"| RapierWorld SAC (Rust) | {rust:.1f} | {', '.join(f'{x:.1f}' for x in rs)} | {rust / sb3:.2f}x |")
+    archs = [[int(w) for w in a.split(",")] for a in (args.net_arch or ["64,64", "256,256", "256,256,256"])]
+    print(f"env {args.env}, task {args.task}, batch 256, 1 gradient step per env step, {args.steps} measured steps "
+          f"after {args.warmup} random and {args.settle} learning ones, torch {torch.__version__} on {args.threads} "
+          f"threads{versions(chosen)}, median of {args.runs}; repetitions interleave the agents\n", flush=True)
+    for arch in archs:
+        rates = {a: [] for a in chosen}
+        for r in range(args.runs):
+            for a in chosen:
+                rates[a].append(AGENTS[a][1](args.env, args.task, args.warmup, args.settle, args.steps, arch, r))
+        print(table(rates, arch) + "\n", flush=True)
+
+
+def versions(chosen):
+    if "sbx" not in chosen:
+        return ""
+    import jax
+    import sbx
+
+    return f", sbx {sbx.__version__} on jax {jax.__version__} ({jax.device_count()} {jax.default_backend()} device)"
 
 
 if __name__ == "__main__":

@@ -164,11 +164,11 @@ def hasac_overrides(agent: str, hasac: dict) -> dict:
     return out
 
 
-# bf16's speed against fp32 per network shape: gradient steps per second of the Rust learner, one thread
-# (docs/reference/agents.md, "bf16": `--example update_speed`, medians of 3, 2026-12-15). A run's env steps/s in bf16
-# is estimated as its fp32 rate times this (the env's own step does not speed up, so at small shapes it is a little
-# optimistic); a shape not measured counts as fp32's.
-BF16_SPEEDUP = {(64, 64): 0.94, (256, 256): 1.56, (256, 256, 256): 1.67}
+# bf16's speed against fp32 per network shape: training env steps/s of Rust SAC, bf16 over fp32 in one run
+# (docs/studies/benchmarks.md, "Training throughput": `make bench-train`, medians of 3, 2026-12-15, RapierWorld
+# drawer-open, 2 threads). A run's env steps/s in bf16 is estimated as its fp32 rate times this; a shape not measured
+# counts as fp32's.
+BF16_SPEEDUP = {(64, 64): 1.01, (256, 256): 1.66, (256, 256, 256): 1.65}
 
 
 def rate(agent: str, sac: dict) -> float:
