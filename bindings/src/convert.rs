@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 
-use rapierworld_env::{EnvConfig, EnvError, Module, RewardMode, StepInfo, Task};
+use rapierworld_env::{EnvError, StepInfo};
 
 use crate::errors::{env_err, InvalidAction};
 
@@ -41,25 +41,6 @@ pub(crate) fn read_f32(obj: &Bound<'_, PyAny>, shape: &[usize], what: &str, out:
 
 pub(crate) fn parse<T: std::str::FromStr<Err = EnvError>>(s: &str) -> PyResult<T> {
     s.parse::<T>().map_err(env_err)
-}
-
-pub(crate) fn make_config(
-    task: &str,
-    module: Option<&str>,
-    reward_mode: &str,
-    terminate_on_success: bool,
-    horizon: u32,
-    goal_observable: bool,
-) -> PyResult<EnvConfig> {
-    let module = module.map(parse::<Module>).transpose()?;
-    let config = EnvConfig::for_task(parse::<Task>(task)?)
-        .module(module)
-        .reward_mode(parse::<RewardMode>(reward_mode)?)
-        .terminate_on_success(terminate_on_success)
-        .horizon(horizon)
-        .goal_observable(goal_observable);
-    config.validate().map_err(env_err)?;
-    Ok(config)
 }
 
 /// Meta-World's info fields and the module fields, as Python floats (and the active module's name).

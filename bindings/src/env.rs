@@ -4,9 +4,9 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use rapierworld_env::{Env as _, EnvConfig, Module, RapierWorldEnv, ACT_DIM};
+use rapierworld_env::{Env as _, EnvConfig, Module, RapierWorldEnv, RewardMode, Task, ACT_DIM};
 
-use crate::convert::{image, info_dict, make_config, read_f32, Bounds};
+use crate::convert::{image, info_dict, parse, read_f32, Bounds};
 use crate::errors::{env_err, guarded, ResetNeeded};
 
 /// A checked env configuration: the one argument list of `Env` and `VecEnv` (the Python classes hold its defaults).
@@ -16,7 +16,7 @@ pub(crate) struct PyEnvConfig(pub(crate) EnvConfig);
 #[pymethods]
 impl PyEnvConfig {
     #[new]
-    fn new(
+    pub(crate) fn new(
         task: &str,
         module: Option<&str>,
         reward_mode: &str,
@@ -24,7 +24,16 @@ impl PyEnvConfig {
         horizon: u32,
         goal_observable: bool,
     ) -> PyResult<Self> {
-        guarded(|| make_config(task, module, reward_mode, terminate_on_success, horizon, goal_observable).map(Self))
+        guarded(|| {
+            let config = EnvConfig::for_task(parse::<Task>(task)?)
+                .module(module.map(parse::<Module>).transpose()?)
+                .reward_mode(parse::<RewardMode>(reward_mode)?)
+                .terminate_on_success(terminate_on_success)
+                .horizon(horizon)
+                .goal_observable(goal_observable);
+            config.validate().map_err(env_err)?;
+            Ok(Self(config))
+        })
     }
 }
 

@@ -6,7 +6,8 @@ use pyo3::prelude::*;
 use rapierworld_env::mt1_task_vectors;
 use rapierworld_env::{scripted_policy, Module, Task, ACT_DIM, OBS_DIM};
 
-use crate::convert::{f32_rows, make_config, parse, read_f32};
+use crate::convert::{f32_rows, parse, read_f32};
+use crate::env::PyEnvConfig;
 use crate::errors::{env_err, guarded, InvalidAction};
 
 /// Meta-World's 50 MT1 task vectors for `task` and constructor seed `seed` (50 × 3, float64),
@@ -59,7 +60,8 @@ pub(crate) fn rollout<'py>(
             return Err(InvalidAction::new_err(format!("actions must have shape (T, 4), got {shape:?}")));
         }
         let acts: Vec<f32> = actions.as_array().iter().copied().collect();
-        let mut env = make_config(task, module, reward_mode, false, horizon, true)?.build().map_err(env_err)?;
+        let config = PyEnvConfig::new(task, module, reward_mode, false, horizon, true)?.0;
+        let mut env = config.build().map_err(env_err)?;
         let r = py.detach(|| rapierworld_env::rollout(&mut env, seed, &acts)).map_err(env_err)?;
         Ok((
             f32_rows(py, &r.obs, OBS_DIM)?,
