@@ -8,7 +8,7 @@
 //! four tile loads. Where the blocks do not pair up (an odd number of row or column blocks) a block is
 //! computed alone in tmm0 from tmm4 and tmm6.
 
-use super::{Bf16Kernel, ResultTile};
+use super::{Bf16Kernel, Dst, ResultTile, T};
 
 /// Finds AMX-BF16 and AMX-TILE (CPUID leaf 7) and asks Linux for the tile data state
 /// (`arch_prctl(ARCH_REQ_XCOMP_PERM, XFEATURE_XTILEDATA)`), once per process.
@@ -67,19 +67,52 @@ impl TileConfig {
     }
 }
 
-/// For every block (bi, bj) of `mb × nb` 16 × 16 result tiles: the sum over the `kb` k-blocks of
-/// A tile (bi, k) · B tile (bj, k), handed to `sink` as 16 × 16 fp32. `a` and `b` are the packed
-/// operands (`mb·kb` and `nb·kb` tiles of 512 bf16).
-pub(super) fn product(a: &[u16], b: &[u16], mb: usize, nb: usize, kb: usize, mut sink: impl FnMut(usize, usize, &ResultTile)) {
+/// Starts accumulator `$t` for result tile ($bi, $bj): loaded from the destination where the tile lies whole inside
+/// it and the product accumulates, zeroed otherwise.
+macro_rules! start_tile {
+    ($t:literal, $dst:expr, $bi:expr, $bj:expr) => {{
+        let (bi, bj) = ($bi, $bj);
+        if $dst.acc && $dst.full(bi, bj) {
+            let p = $dst.data[bi * T * $dst.n + bj * T..].as_ptr();
+            asm!(concat!("tileloadd ", $t, ", [{p} + {s}*1]"), p = in(reg) p, s = in(reg) $dst.n * 4, options(nostack, readonly));
+        } else {
+            asm!(concat!("tilezero ", $t), options(nostack, nomem));
+        }
+    }};
+}
+
+/// Ends accumulator `$t`: stored straight into the destination where the tile lies whole inside it, else through
+/// `$out` and `Dst::write` (which keeps the valid part and adds if accumulating).
+macro_rules! finish_tile {
+    ($t:literal, $dst:expr, $out:expr, $bi:expr, $bj:expr) => {{
+        let (bi, bj) = ($bi, $bj);
+        if $dst.full(bi, bj) {
+            let p = $dst.data[bi * T * $dst.n + bj * T..].as_mut_ptr();
+            asm!(concat!("tilestored [{p} + {s}*1], ", $t), p = in(reg) p, s = in(reg) $dst.n * 4, options(nostack));
+        } else {
+            asm!(concat!("tilestored [{o} + {s}*1], ", $t), o = in(reg) $out.as_mut_ptr(), s = in(reg) 64usize, options(nostack));
+            $dst.write(bi, bj, &$out);
+        }
+    }};
+}
+
+/// For every block (bi, bj) of `mb × nb` 16 × 16 result tiles: the sum over the `kb` k-blocks of A tile (bi, k) ·
+/// B tile (bj, k), into `dst` (added to it if `dst.acc`). `a` and `b` are the packed operands (`mb·kb` and `nb·kb`
+/// tiles of 512 bf16). A tile that lies whole inside `dst` is loaded from it (accumulating) and stored into it by
+/// the tile instructions themselves, at `dst`'s row stride; an edge tile goes through a 16 × 16 buffer.
+pub(super) fn product(a: &[u16], b: &[u16], mb: usize, nb: usize, kb: usize, dst: &mut Dst<'_>) {
     const TILE: usize = 512; // bf16 per A or B tile
     assert!(a.len() >= mb * kb * TILE && b.len() >= nb * kb * TILE, "packed operands too small");
+    assert!(mb == dst.m.div_ceil(T) && nb == dst.n.div_ceil(T) && dst.data.len() >= dst.m * dst.n);
     let cfg = TileConfig::new();
-    let mut out: [ResultTile; 4] = [[0.0; 256]; 4];
+    let mut out: ResultTile = [0.0; 256];
     #[cfg(target_arch = "x86_64")]
     // SAFETY: `enable` found AMX and was granted the tile state (an AMX Bf16Kernel exists only then);
     // every tile load reads 16 rows of 64 bytes at stride 64 from a tile index below mb·kb (A) or nb·kb
-    // (B), inside `a` or `b` (asserted above); every store writes 16 × 64 bytes into one of the four
-    // 1 024-byte tiles of `out`; the tile state is released at the end.
+    // (B), inside `a` or `b` (asserted above); a result tile is loaded from or stored into `dst` only where it lies
+    // whole inside it (`Dst::full`: 16 rows of 64 bytes at the row stride n·4 from element (16 bi, 16 bj), the last
+    // ending at (16 bi + 15) n + 16 bj + 16 ≤ m n), else stored into `out` (16 rows of 64 bytes); the tile state is
+    // released at the end.
     unsafe {
         use std::arch::asm;
         asm!("ldtilecfg [{}]", in(reg) cfg.0.as_ptr(), options(nostack, readonly));
@@ -90,7 +123,10 @@ pub(super) fn product(a: &[u16], b: &[u16], mb: usize, nb: usize, kb: usize, mut
         for bi in (0..mb).step_by(2) {
             for bj in (0..nb).step_by(2) {
                 if bi + 1 < mb && bj + 1 < nb {
-                    asm!("tilezero tmm0", "tilezero tmm1", "tilezero tmm2", "tilezero tmm3", options(nostack, nomem));
+                    start_tile!("tmm0", dst, bi, bj);
+                    start_tile!("tmm1", dst, bi, bj + 1);
+                    start_tile!("tmm2", dst, bi + 1, bj);
+                    start_tile!("tmm3", dst, bi + 1, bj + 1);
                     for bk in 0..kb {
                         asm!(
                             "tileloadd tmm4, [{a0} + {s}*1]",
@@ -109,27 +145,15 @@ pub(super) fn product(a: &[u16], b: &[u16], mb: usize, nb: usize, kb: usize, mut
                             options(nostack, readonly),
                         );
                     }
-                    asm!(
-                        "tilestored [{o0} + {s}*1], tmm0",
-                        "tilestored [{o1} + {s}*1], tmm1",
-                        "tilestored [{o2} + {s}*1], tmm2",
-                        "tilestored [{o3} + {s}*1], tmm3",
-                        o0 = in(reg) out[0].as_mut_ptr(),
-                        o1 = in(reg) out[1].as_mut_ptr(),
-                        o2 = in(reg) out[2].as_mut_ptr(),
-                        o3 = in(reg) out[3].as_mut_ptr(),
-                        s = in(reg) s,
-                        options(nostack),
-                    );
-                    sink(bi, bj, &out[0]);
-                    sink(bi, bj + 1, &out[1]);
-                    sink(bi + 1, bj, &out[2]);
-                    sink(bi + 1, bj + 1, &out[3]);
+                    finish_tile!("tmm0", dst, out, bi, bj);
+                    finish_tile!("tmm1", dst, out, bi, bj + 1);
+                    finish_tile!("tmm2", dst, out, bi + 1, bj);
+                    finish_tile!("tmm3", dst, out, bi + 1, bj + 1);
                     continue;
                 }
                 for i in bi..(bi + 2).min(mb) {
                     for j in bj..(bj + 2).min(nb) {
-                        asm!("tilezero tmm0", options(nostack, nomem));
+                        start_tile!("tmm0", dst, i, j);
                         for bk in 0..kb {
                             asm!(
                                 "tileloadd tmm4, [{a0} + {s}*1]",
@@ -141,8 +165,7 @@ pub(super) fn product(a: &[u16], b: &[u16], mb: usize, nb: usize, kb: usize, mut
                                 options(nostack, readonly),
                             );
                         }
-                        asm!("tilestored [{o} + {s}*1], tmm0", o = in(reg) out[0].as_mut_ptr(), s = in(reg) s, options(nostack));
-                        sink(i, j, &out[0]);
+                        finish_tile!("tmm0", dst, out, i, j);
                     }
                 }
             }
@@ -151,7 +174,7 @@ pub(super) fn product(a: &[u16], b: &[u16], mb: usize, nb: usize, kb: usize, mut
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (cfg, &mut out, &mut sink, mb, nb, kb);
+        let _ = (cfg, &mut out, dst, mb, nb, kb);
         unreachable!("no Bf16Kernel exists off x86-64");
     }
 }

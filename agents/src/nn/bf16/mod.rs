@@ -17,6 +17,8 @@
 
 mod amx;
 mod avx512;
+#[cfg(target_arch = "x86_64")]
+mod pack_hw;
 
 use std::sync::OnceLock;
 
@@ -106,15 +108,19 @@ fn available_kernels() -> Vec<Bf16Kernel> {
     k
 }
 
-/// f32 → bf16, rounded to nearest with ties to even (NaN stays a quiet NaN). Branch-free and inlined, so that the
-/// packing loops (compiled per instruction set) vectorise it.
+/// f32 → bf16, rounded to nearest with ties to even, NaN made quiet, denormals to a zero of their sign: the bits of
+/// `VCVTNE2PS2BF16`, which packs on the machines that have it (`pack_hw`; both products treat bf16 denormals as
+/// zero anyway). Branch-free and inlined, so that the portable packing loops (compiled per instruction set)
+/// vectorise it.
 #[inline(always)]
 pub fn to_bf16(x: f32) -> u16 {
     let b = x.to_bits();
     let rounded = (b.wrapping_add(0x7FFF + ((b >> 16) & 1)) >> 16) as u16;
-    let nan = (b & 0x7FFF_FFFF) > 0x7F80_0000;
+    let (nan, denormal) = ((b & 0x7FFF_FFFF) > 0x7F80_0000, b & 0x7F80_0000 == 0);
     if nan {
         ((b >> 16) | 0x40) as u16
+    } else if denormal {
+        ((b >> 16) & 0x8000) as u16
     } else {
         rounded
     }
@@ -136,6 +142,18 @@ pub fn from_bf16(h: u16) -> f32 {
     f32::from_bits(u32::from(h) << 16)
 }
 
+/// Whether packing rounds with the CPU's instruction (`pack_hw`), which every machine with a bf16 kernel has.
+fn hw_packing() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        pack_hw::available()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 fn blocks(n: usize, b: usize) -> usize {
     n.div_ceil(b)
 }
@@ -149,8 +167,21 @@ pub struct PackedA {
 
 impl PackedA {
     fn pack(&mut self, m: usize, k: usize, a: View<'_>) {
-        // no zeroing here: the loop writes every position of every tile it packs (padding included)
+        self.pack_by(m, k, a, hw_packing());
+    }
+
+    /// With the CPU's conversion (`pack_hw`) if `hw`, else the portable loop: the same tiles.
+    fn pack_by(&mut self, m: usize, k: usize, a: View<'_>, hw: bool) {
+        // no zeroing here: either loop writes every position of every tile it packs (padding included)
         self.data.resize(blocks(m, T) * blocks(k, TK) * T * TK, 0);
+        #[cfg(target_arch = "x86_64")]
+        if hw {
+            check(m, k, &a);
+            // SAFETY: `hw` only where `pack_hw::available` (hw_packing, or the tests' own check); the view is inside
+            // its data (checked).
+            return unsafe { pack_hw::pack_a(m, k, a.data, a.rs, a.cs, &mut self.data) };
+        }
+        let _ = hw;
         pack_a_tiles(m, k, a.data, a.rs, a.cs, &mut self.data);
     }
 }
@@ -214,10 +245,22 @@ pub struct PackedB {
 impl PackedB {
     /// Packs `b` (`k×n`); `self` keeps its buffer, so repacking a matrix of the same shape allocates nothing.
     pub fn pack(&mut self, k: usize, n: usize, b: View<'_>) {
+        self.pack_by(k, n, b, hw_packing());
+    }
+
+    /// With the CPU's conversion (`pack_hw`) if `hw`, else the portable loop: the same tiles.
+    fn pack_by(&mut self, k: usize, n: usize, b: View<'_>, hw: bool) {
         self.k = k;
         self.n = n;
-        // no zeroing here: the loop writes every position of every tile it packs (padding included)
+        // no zeroing here: either loop writes every position of every tile it packs (padding included)
         self.data.resize(blocks(n, T) * blocks(k, TK) * T * TK, 0);
+        #[cfg(target_arch = "x86_64")]
+        if hw {
+            check(k, n, &b);
+            // SAFETY: as in PackedA::pack_by.
+            return unsafe { pack_hw::pack_b(k, n, b.data, b.rs, b.cs, &mut self.data) };
+        }
+        let _ = hw;
         pack_b_tiles(k, n, b.data, b.rs, b.cs, &mut self.data);
     }
 
@@ -347,19 +390,37 @@ pub fn matmul_packed(kernel: Bf16Kernel, m: usize, dst: &mut [f32], acc: bool, l
     }
     a.pack(m, k, lhs);
     let (mb, nb, kb) = (blocks(m, T), blocks(n, T), blocks(k, TK));
-    // the valid part of a 16 × 16 result tile into dst: every element of dst lies in exactly one result tile, so
-    // it is written (or, accumulating, added to) once
-    let sink = |bi: usize, bj: usize, tile: &ResultTile| {
-        let (rows, cols) = (T.min(m - bi * T), T.min(n - bj * T));
+    let mut dst = Dst { data: &mut dst[..m * n], m, n, acc };
+    match kernel.0 {
+        Kind::Amx => amx::product(&a.data, &rhs.data, mb, nb, kb, &mut dst),
+        Kind::Avx512Bf16 => avx512::product(&a.data, &rhs.data, mb, nb, kb, |bi, bj, tile| dst.write(bi, bj, tile)),
+    }
+}
+
+/// A product's destination: `m × n` row-major, written or (`acc`) added to.
+struct Dst<'a> {
+    data: &'a mut [f32],
+    m: usize,
+    n: usize,
+    acc: bool,
+}
+
+impl Dst<'_> {
+    /// Whether result tile (bi, bj) lies whole inside the destination (the AMX loop then loads and stores it there
+    /// directly).
+    fn full(&self, bi: usize, bj: usize) -> bool {
+        (bi + 1) * T <= self.m && (bj + 1) * T <= self.n
+    }
+
+    /// The valid part of result tile (bi, bj) into the destination: every element lies in exactly one result tile,
+    /// so it is written (or, accumulating, added to) once.
+    fn write(&mut self, bi: usize, bj: usize, tile: &ResultTile) {
+        let (rows, cols, n) = (T.min(self.m - bi * T), T.min(self.n - bj * T), self.n);
         let start = (bi * T) * n + bj * T;
         let end = start + (rows - 1) * n + cols;
         // SAFETY: both kernels exist only on CPUs with AVX-512F (`select`); the tile's rows × cols lie in
-        // dst[start..end] at stride n (cols ≤ 16).
-        unsafe { store_tile(&mut dst[start..end], n, rows, tile, acc) };
-    };
-    match kernel.0 {
-        Kind::Amx => amx::product(&a.data, &rhs.data, mb, nb, kb, sink),
-        Kind::Avx512Bf16 => avx512::product(&a.data, &rhs.data, mb, nb, kb, sink),
+        // data[start..end] at stride n (cols ≤ 16).
+        unsafe { store_tile(&mut self.data[start..end], n, rows, tile, self.acc) };
     }
 }
 
@@ -417,6 +478,41 @@ mod tests {
         }
     }
 
+    /// The CPU's conversion (`pack_hw`) and the portable loops pack the same tiles, bit for bit, for every layout
+    /// (row-major, transposed, strided both ways), edge shapes and any bits (NaN, ±∞, denormals, ties), into
+    /// buffers left dirty by a larger product.
+    #[test]
+    fn the_cpus_packing_and_the_portable_one_write_the_same_tiles() {
+        #[cfg(target_arch = "x86_64")]
+        if !pack_hw::available() {
+            return;
+        }
+        let mut rng = Rng::seed_from_u64(11);
+        let mut bits = |len: usize| -> Vec<f32> {
+            let mut v: Vec<f32> = (0..len).map(|_| f32::from_bits(rng.next_u64() as u32)).collect();
+            let specials = [f32::NAN, -f32::NAN, f32::INFINITY, -f32::INFINITY, f32::MIN_POSITIVE / 3.0, -1e-40, 0.0, -0.0];
+            for (i, s) in specials.iter().enumerate() {
+                v[(i * 37) % len] = *s;
+            }
+            v[len / 2] = 1.0 + 2f32.powi(-8); // a tie
+            v
+        };
+        let (mut hw_a, mut sw_a, mut hw_b, mut sw_b) =
+            (PackedA::default(), PackedA::default(), PackedB::default(), PackedB::default());
+        for (r, c) in [(64, 96), (256, 39), (37, 64), (1, 8), (16, 32), (17, 33), (48, 1), (5, 300)] {
+            let data = bits(r * c * 2);
+            let views = [View::rows(&data, c), View::t(&data, r), View { data: &data, rs: 2 * c, cs: 2 }];
+            for v in views {
+                hw_a.pack_by(r, c, v, true);
+                sw_a.pack_by(r, c, v, false);
+                assert_eq!(hw_a.data, sw_a.data, "A {r}×{c} rs {} cs {}", v.rs, v.cs);
+                hw_b.pack_by(r, c, v, true);
+                sw_b.pack_by(r, c, v, false);
+                assert_eq!(hw_b.data, sw_b.data, "B {r}×{c} rs {} cs {}", v.rs, v.cs);
+            }
+        }
+    }
+
     #[test]
     fn bf16_rounding_is_to_nearest_even() {
         assert_eq!(to_bf16(1.0), 0x3F80);
@@ -427,6 +523,10 @@ mod tests {
         assert_eq!(to_bf16(1.0 + 3.0 * 2f32.powi(-8)), 0x3F82);
         assert!(from_bf16(to_bf16(f32::NAN)).is_nan());
         assert_eq!(from_bf16(to_bf16(-0.0)).to_bits(), (-0.0f32).to_bits());
+        // denormals go to a zero of their sign, as VCVTNE2PS2BF16 (and both products) treat them
+        assert_eq!(to_bf16(f32::from_bits(0x007F_FFFF)), 0x0000);
+        assert_eq!(to_bf16(-f32::MIN_POSITIVE / 2.0), 0x8000);
+        assert_eq!(to_bf16(f32::MIN_POSITIVE), 0x0080);
         for x in [0.1f32, -3.7, 1e-20, 6.5e4, 1e30] {
             assert!(((from_bf16(to_bf16(x)) - x) / x).abs() <= 2f32.powi(-8), "{x}");
         }
