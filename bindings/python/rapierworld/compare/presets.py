@@ -168,7 +168,7 @@ def hasac_overrides(agent: str, hasac: dict) -> dict:
 # (docs/studies/benchmarks.md, "Training throughput": `make bench-train`, medians of 3, 2026-12-15, RapierWorld
 # drawer-open, 2 threads). A run's env steps/s in bf16 is estimated as its fp32 rate times this; a shape not measured
 # counts as fp32's.
-BF16_SPEEDUP = {(64, 64): 1.01, (256, 256): 1.66, (256, 256, 256): 1.65}
+BF16_SPEEDUP = {(64, 64): 1.15, (256, 256): 1.88, (256, 256, 256): 1.95}
 
 
 def rate(agent: str, sac: dict) -> float:
