@@ -374,7 +374,9 @@ def test_the_cost_estimate_knows_bf16s_speed():
 
     fp32 = dict(net_arch=[256, 256, 256])
     bf16 = dict(fp32, precision="bf16")
-    assert presets.rate("sac", bf16) == pytest.approx(presets.rate("sac", fp32) * 1.67)
+    speedup = presets.BF16_SPEEDUP[(256, 256, 256)]  # measured by make bench-train (docs/studies/benchmarks.md)
+    assert speedup > 1.0
+    assert presets.rate("sac", bf16) == pytest.approx(presets.rate("sac", fp32) * speedup)
     assert presets.rate("hasac", bf16) > presets.rate("hasac", fp32)
     assert presets.rate("sb3", bf16) == presets.rate("sb3", fp32)  # stable-baselines3 trains in fp32 whatever is asked
 
