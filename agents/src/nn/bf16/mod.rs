@@ -595,6 +595,23 @@ mod tests {
         }
     }
 
+    /// What `to_bf16`'s flush of denormals relies on: both products read a bf16 denormal operand as zero (a normal
+    /// one as itself), so rounding an fp32 denormal to zero first changes no product.
+    #[test]
+    fn both_products_read_bf16_denormals_as_zero() {
+        for kernel in available_kernels() {
+            let (m, n, k) = (16, 16, 32);
+            let a = vec![1.0f32; m * k];
+            for (bits, want) in [(0x0001u16, 0.0f32), (0x0080, 32.0 * f32::MIN_POSITIVE)] {
+                let mut b = PackedB::new(k, n, View::rows(&vec![0.0f32; k * n], n));
+                b.data.fill(bits); // every element of the (unpadded) right operand is this bf16
+                let (mut c, mut buf) = (vec![f32::NAN; m * n], PackedA::default());
+                matmul_packed(kernel, m, &mut c, false, View::rows(&a, k), &b, &mut buf);
+                assert!(c.iter().all(|&x| x == want), "{kernel:?} bf16 {bits:#06x}: {} (want {want:e})", c[0]);
+            }
+        }
+    }
+
     fn prepacked_and_edges(kernel: Bf16Kernel) {
         // operands exactly representable in bf16 with exact fp32 sums: the product is exact
         let (m, n, k) = (33, 17, 41);
