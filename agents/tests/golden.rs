@@ -6,10 +6,13 @@
 //!   its wall-clock fields (`wall_s`, `train_steps_per_s`), with the output path written `<out>`;
 //! - every checkpoint as the FNV-1a hash of its bytes (weights, optimiser states, replay, header).
 //!
-//! The numbers are those of this machine's kernels (x86-64 with AVX-512: gemm picks its kernels at run
-//! time, and another instruction set rounds differently). A change of behaviour that is meant re-records
-//! the files: `RAPIERWORLD_BLESS=1 cargo test --release -p rapierworld-agents --test golden`, and the
-//! commit says why the numbers moved.
+//! The numbers depend on the instruction set that `gemm` picks at run time (another one sums in another
+//! order and rounds differently), so each has its own record, `tests/data/golden/<isa>/`: `x86-64-v4`
+//! (AVX-512, recorded on Intel Sapphire Rapids) and `x86-64-v3` (AVX2 + FMA, recorded on AMD Zen 3 at
+//! the same code). A machine of another instruction set fails with the command that records its set;
+//! comparing each set only with itself keeps the test exact. A change of behaviour that is meant
+//! re-records the files (on a machine of each set): `RAPIERWORLD_BLESS=1 cargo test --release -p
+//! rapierworld-agents --test golden`, and the commit says why the numbers moved.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -95,10 +98,33 @@ fn fingerprint(dir: &Path) -> BTreeMap<String, serde_json::Value> {
     files
 }
 
+/// The instruction set of `gemm`'s kernels on this machine, as pulp (gemm's dispatch) names its levels:
+/// x86-64-v4 needs AVX-512 F, BW, CD, DQ and VL; x86-64-v3 AVX2 and FMA.
+fn isa() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::is_x86_feature_detected as has;
+        if has!("avx512f") && has!("avx512bw") && has!("avx512cd") && has!("avx512dq") && has!("avx512vl") {
+            return "x86-64-v4";
+        }
+        if has!("avx2") && has!("fma") {
+            return "x86-64-v3";
+        }
+    }
+    std::env::consts::ARCH
+}
+
 /// Compares a run's files with its golden record (or records them under RAPIERWORLD_BLESS=1).
 fn check(name: &str, dir: &Path) {
     let got = fingerprint(dir);
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden").join(format!("{name}.json"));
+    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden").join(isa());
+    let path = set.join(format!("{name}.json"));
+    assert!(
+        set.is_dir() || std::env::var_os("RAPIERWORLD_BLESS").is_some(),
+        "no golden record for this machine's instruction set ({}): record one at a commit whose behaviour the \
+         existing sets pin, with RAPIERWORLD_BLESS=1 cargo test --release -p rapierworld-agents --test golden",
+        isa()
+    );
     if std::env::var_os("RAPIERWORLD_BLESS").is_some() {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(&path, serde_json::to_string_pretty(&got).unwrap() + "\n").unwrap();
@@ -121,7 +147,8 @@ fn check(name: &str, dir: &Path) {
         };
         let line = gs.lines().zip(ws.lines()).position(|(a, b)| a != b).unwrap_or(0);
         panic!(
-            "{name}: {file} differs from tests/data/golden/{name}.json, first at line {}:\n  got:  {}\n  want: {}",
+            "{name}: {file} differs from {}, first at line {}:\n  got:  {}\n  want: {}",
+            path.display(),
             line + 1,
             gs.lines().nth(line).unwrap_or("<end>"),
             ws.lines().nth(line).unwrap_or("<end>")

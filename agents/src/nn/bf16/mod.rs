@@ -71,30 +71,39 @@ pub fn kernel() -> Result<Bf16Kernel, String> {
             let choice = std::env::var(KERNEL_VAR).unwrap_or_default();
             let off = |name: &str| format!("{name} switched off by {KERNEL_VAR}={choice}");
             match choice.as_str() {
-                "" | "auto" => select(amx::enable, avx512::available()),
-                "amx" => select(amx::enable, false),
-                "avx512bf16" => select(|| Err(off("AMX")), avx512::available()),
-                "none" => select(|| Err(off("AMX")), false),
+                "" | "auto" => select(avx512f(), amx::enable, avx512::available()),
+                "amx" => select(avx512f(), amx::enable, false),
+                "avx512bf16" => select(avx512f(), || Err(off("AMX")), avx512::available()),
+                "none" => select(avx512f(), || Err(off("AMX")), false),
                 other => Err(format!("{KERNEL_VAR}={other} is not a bf16 kernel: expected amx, avx512bf16 or none")),
             }
         })
         .clone()
 }
 
-/// AMX where it is there and granted (`amx` says), else AVX-512-BF16 if `avx512bf16`, else why neither.
-fn select(amx: impl FnOnce() -> Result<Bf16Kernel, String>, avx512bf16: bool) -> Result<Bf16Kernel, String> {
-    // both kernels write their result tiles with AVX-512F (`store_tile`): every CPU with AMX or AVX-512-BF16 has it
+/// What both kernels need besides their own instructions: they write their result tiles with AVX-512F
+/// (`store_tile`), which every CPU with AMX or AVX-512-BF16 has.
+fn avx512f() -> bool {
     #[cfg(target_arch = "x86_64")]
-    if !std::arch::is_x86_feature_detected!("avx512f") {
-        return Err("bf16 training needs AVX-512F, which this CPU lacks".into());
+    return std::arch::is_x86_feature_detected!("avx512f");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// What a bf16 kernel needs, in the words of the errors.
+const NEEDS: &str = "bf16 training needs AMX-BF16 (Intel Sapphire Rapids or later) or AVX-512-BF16 (Intel Cooper \
+                     Lake, AMD Zen 4 or later)";
+
+/// AMX where it is there and granted (`amx` says), else AVX-512-BF16 if `avx512bf16`, else why neither; none
+/// without `avx512f`. The CPU's answers come in as arguments so that the test can switch each off.
+fn select(avx512f: bool, amx: impl FnOnce() -> Result<Bf16Kernel, String>, avx512bf16: bool) -> Result<Bf16Kernel, String> {
+    if !avx512f {
+        return Err(format!("{NEEDS}, both with AVX-512F, and this CPU lacks AVX-512F"));
     }
     match amx() {
         Ok(k) => Ok(k),
         Err(_) if avx512bf16 => Ok(Bf16Kernel::AVX512_BF16),
-        Err(why) => Err(format!(
-            "bf16 training needs AMX-BF16 (Intel Sapphire Rapids or later) or AVX-512-BF16 (Intel Cooper Lake, AMD Zen 4 \
-             or later), and this machine has neither: {why}; no AVX-512-BF16"
-        )),
+        Err(why) => Err(format!("{NEEDS}, and this machine has neither: {why}; no AVX-512-BF16")),
     }
 }
 
@@ -661,11 +670,18 @@ mod tests {
     #[test]
     fn the_kernel_choice_falls_back_to_avx512_bf16_and_names_what_is_missing() {
         let no_amx = || Err("this CPU lacks AMX-BF16 and AMX-TILE".to_string());
-        assert_eq!(select(|| Ok(Bf16Kernel::AMX), true), Ok(Bf16Kernel::AMX));
-        assert_eq!(select(no_amx, true), Ok(Bf16Kernel::AVX512_BF16));
-        let why = select(no_amx, false).unwrap_err();
+        assert_eq!(select(true, || Ok(Bf16Kernel::AMX), true), Ok(Bf16Kernel::AMX));
+        assert_eq!(select(true, no_amx, true), Ok(Bf16Kernel::AVX512_BF16));
+        let why = select(true, no_amx, false).unwrap_err();
         for part in ["AMX-BF16", "AVX-512-BF16", "lacks AMX-BF16 and AMX-TILE", "neither"] {
             assert!(why.contains(part), "{why:?} should name {part}");
+        }
+        // a CPU without AVX-512F (AMD Zen 3, say) gets neither kernel, whatever else it reports
+        for (amx, bf16) in [(true, true), (false, true), (false, false)] {
+            let why = select(false, || if amx { Ok(Bf16Kernel::AMX) } else { no_amx() }, bf16).unwrap_err();
+            for part in ["AMX-BF16", "AVX-512-BF16", "lacks AVX-512F"] {
+                assert!(why.contains(part), "{why:?} should name {part}");
+            }
         }
     }
 }

@@ -18,12 +18,24 @@ from .schema import atomic_write
 MARKERS = {"sac": "checkpoint.safetensors", "hasac": "hasac/progress.json", "sb3": "sb3_state.json"}
 
 
+def cpu_model() -> str:
+    """The CPU's model name (/proc/cpuinfo on Linux; ``platform.processor()``, empty on Linux, elsewhere): the
+    instruction set decides gemm's kernels and so the exact numbers of a run, and the model its speed."""
+    try:
+        for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
 def machine() -> dict:
     import gymnasium
 
     import rapierworld
 
-    info = dict(python=platform.python_version(), platform=platform.platform(), processor=platform.processor(),
+    info = dict(python=platform.python_version(), platform=platform.platform(), processor=cpu_model(),
                 cpus=os.cpu_count(), rapierworld=rapierworld.__version__, gymnasium=gymnasium.__version__,
                 numpy=np.__version__)
     try:
