@@ -136,17 +136,33 @@ impl FromStr for RewardMode {
 /// Simulated time of one env step, s (docs/reference/metaworld.md, Simulation: 5 × 0.0025 s).
 pub const ENV_DT: f64 = 0.0125;
 
-/// Physics resolution. The defaults are the documented, tested choice (docs/design/physics.md).
+/// Physics resolution and model choices. The defaults are the documented, tested choice (docs/design/physics.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhysicsConfig {
     /// rapier solver substeps per env step (one rapier step of 0.0125 s per env step).
     pub substeps: usize,
+    /// How the fingers respond to what they touch (docs/design/physics.md, "Fingers").
+    pub fingers: FingerModel,
 }
 
 impl Default for PhysicsConfig {
     fn default() -> Self {
-        Self { substeps: 4 }
+        Self { substeps: 4, fingers: FingerModel::Kinematic }
     }
+}
+
+/// The finger model. `Kinematic` is the model every study so far ran on; `ContactDriven` is the measured fix of
+/// drawer-close's fidelity gap (docs/studies/fidelity.md, "What remains" 3), opt-in until the running
+/// `sequence-solved` study is done, so that its dynamics do not change mid-study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FingerModel {
+    /// The fingers follow their servo whatever they touch.
+    #[default]
+    Kinematic,
+    /// The contact force on each finger from the last step enters its servo: its component along the slide as a
+    /// force, and Coulomb friction (the pads' coefficient times the normal force across the slide) that can stop
+    /// the slide or slow it, as MuJoCo's finger joints in its contact solve.
+    ContactDriven,
 }
 
 /// Everything that defines an environment. Build with [`EnvConfig::new`] and the setters,

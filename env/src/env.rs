@@ -1,7 +1,7 @@
 //! `RapierWorldEnv`: one task (or one module of a task) as an [`Env`].
 
 use crate::api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM};
-use crate::config::{EnvConfig, Module, RewardMode, Task};
+use crate::config::{EnvConfig, Module, PhysicsConfig, RewardMode, Task};
 use crate::error::EnvError;
 use crate::fingers::Fingers;
 use crate::modules::{reach_point, ModuleConstants, ModuleRewards, REACH_SUCCESS_RADIUS};
@@ -63,11 +63,11 @@ const START_DRAWS: usize = 64;
 /// anywhere in the reach success ball around r with the gripper clear of everything (uniform in
 /// the ball, rejection-sampled with the env's generator, so the start is fixed by the seed), fingers
 /// in the task's gripper state.
-fn pull_lever_start(task: Task, v: [f64; 3], rng: &mut Rng, substeps: usize) -> Scene {
+fn pull_lever_start(task: Task, v: [f64; 3], rng: &mut Rng, physics: PhysicsConfig) -> Scene {
     let q0 = task.initial_slide();
     let r = reach_point(task, task.object_point(v, q0));
     let fingers = if task.gripper_effort() > 0.0 { Fingers::closed() } else { Fingers::open() };
-    let build = |hand: [f64; 3]| Scene::new(task.articulation(v), q0, hand, fingers, substeps);
+    let build = |hand: [f64; 3]| Scene::new(task.articulation(v), q0, hand, fingers, physics);
     for _ in 0..START_DRAWS {
         let u = [0; 3].map(|_| 2.0 * rng.next_f64() - 1.0);
         if u.iter().map(|x| x * x).sum::<f64>() > 1.0 {
@@ -218,10 +218,10 @@ impl Env for RapierWorldEnv {
         let q0 = task.initial_slide();
         let obj0 = task.object_point(v, q0);
         let nominal_hand = nominal_start_hand(task);
-        let substeps = self.config.physics.substeps;
+        let physics = self.config.physics;
         let scene = match self.config.module {
-            Some(Module::PullLever) => pull_lever_start(task, v, rng, substeps),
-            _ => Scene::new(task.articulation(v), q0, nominal_hand, Fingers::open(), substeps),
+            Some(Module::PullLever) => pull_lever_start(task, v, rng, physics),
+            _ => Scene::new(task.articulation(v), q0, nominal_hand, Fingers::open(), physics),
         };
         let target = task.target(v);
         let reward_constants = RewardConstants {

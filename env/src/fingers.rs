@@ -19,6 +19,9 @@ const FINGER_LIMIT_K: f64 = 1.9e6;
 const FINGER_LIMIT_C: f64 = 27_600.0;
 /// Finger integration substeps per env step (implicit Euler, 2.5 ms each like MuJoCo's timestep).
 const FINGER_SUBSTEPS: usize = 5;
+/// Friction coefficient of the finger pads (docs/reference/metaworld.md, Robot: the pads' 2, the larger of any pair
+/// they form, so also the coefficient of every finger contact).
+pub const FINGER_FRICTION: f64 = 2.0;
 /// Height of the fingertips' midpoint below the hand body, m (docs/reference/metaworld.md, Observation).
 pub const TCP_BELOW_HAND: f64 = 0.045;
 
@@ -45,6 +48,13 @@ impl Fingers {
     /// Advances the fingers by one env step under gripper effort `a4` (clamped to [-1, 1] like
     /// MuJoCo's ctrlrange): f = kp (u − q) − c q̇ plus stiff limit springs, implicit Euler.
     pub fn advance(&mut self, a4: f64) {
+        self.advance_loaded(a4, [FingerLoad::default(); 2]);
+    }
+
+    /// [`Fingers::advance`] with what each finger touches ([`FingerLoad`]): the load's force joins the servo's, and
+    /// its friction limit resists the slide, per substep: it stops the finger where its impulse would (sticking),
+    /// else takes that impulse off its momentum (slipping).
+    pub fn advance_loaded(&mut self, a4: f64, loads: [FingerLoad; 2]) {
         let a4 = a4.clamp(-1.0, 1.0);
         let targets = [a4, -a4];
         let h = ENV_DT / FINGER_SUBSTEPS as f64;
@@ -70,7 +80,11 @@ impl Fingers {
                     lhs += h * h * FINGER_LIMIT_K + if deeper { h * FINGER_LIMIT_C } else { 0.0 };
                     rhs -= h * FINGER_LIMIT_K * (q0 - l);
                 }
-                let v1 = rhs / lhs;
+                rhs += h * loads[i].force;
+                let v_free = rhs / lhs;
+                // lhs is the substep's effective inertia, so lhs·|v| is the impulse that would stop the finger
+                let friction = h * loads[i].friction_limit;
+                let v1 = if lhs * v_free.abs() <= friction { 0.0 } else { v_free - v_free.signum() * friction / lhs };
                 self.v[i] = v1;
                 self.q[i] = q0 + h * v1;
             }
@@ -89,9 +103,46 @@ impl Fingers {
     }
 }
 
+/// What one finger touches, as the contact solve of the last rapier step saw it (`FingerModel::ContactDriven`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FingerLoad {
+    /// Contact force along the finger's slide (world y, + = +q), N.
+    pub force: f64,
+    /// Largest friction force against the slide, μ times the contact force across it, N.
+    pub friction_limit: f64,
+}
+
+impl FingerLoad {
+    /// The load of a total contact force `f` (world, N) on the finger.
+    pub fn from_contact_force(f: [f64; 3]) -> Self {
+        Self { force: f[1], friction_limit: FINGER_FRICTION * (f[0] * f[0] + f[2] * f[2]).sqrt() }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn friction_above_the_driving_force_holds_a_finger_and_below_it_slows_it() {
+        let run = |limit: f64| {
+            let mut f = Fingers::open();
+            for _ in 0..4 {
+                f.advance_loaded(1.0, [FingerLoad { force: 0.0, friction_limit: limit }; 2]);
+            }
+            f.q[0]
+        };
+        // at the open limit the servo (400 N) and the limit spring (400 N, the finger rests 0.2 mm in) both drive it
+        let (free, slowed, held) = (run(0.0), run(200.0), run(1000.0));
+        assert_eq!(held, Fingers::open().q[0], "1000 N of friction against an 800 N drive: the finger sticks");
+        assert!(slowed > held && slowed < free, "200 N of friction: {slowed} between {held} and {free}");
+        // a load along the slide adds to the servo's force
+        let mut pushed = Fingers::open();
+        for _ in 0..4 {
+            pushed.advance_loaded(1.0, [FingerLoad { force: 400.0, friction_limit: 0.0 }; 2]);
+        }
+        assert!(pushed.q[0] > free, "{} > {free}", pushed.q[0]);
+    }
 
     #[test]
     fn fingers_match_mujoco_timing() {

@@ -5,8 +5,8 @@
 
 use rapier3d::prelude::*;
 
-use crate::config::ENV_DT;
-use crate::fingers::Fingers;
+use crate::config::{FingerModel, PhysicsConfig, ENV_DT};
+use crate::fingers::{FingerLoad, Fingers, FINGER_FRICTION};
 use crate::geometry;
 
 /// Hand coupling: natural frequency ω (rad/s) of the hand following its mocap target. Chosen so that
@@ -102,6 +102,7 @@ pub struct Scene {
     hand: RigidBodyHandle,
     coupling: ImpulseJointHandle,
     finger_colliders: [ColliderHandle; 2],
+    finger_model: FingerModel,
     object: RigidBodyHandle,
     object_joint: ImpulseJointHandle,
     object_rest: [f64; 3],
@@ -140,10 +141,10 @@ fn finger_pose(i: usize, q: f64) -> Pose {
 impl Scene {
     /// Builds the scene with the hand at rest at `hand` (m), its mocap target `HAND_SAG` above it,
     /// the fingers in state `fingers`, and the articulation's slide at `q0`.
-    pub fn new(articulation: Articulation, q0: f64, hand: [f64; 3], fingers: Fingers, substeps: usize) -> Self {
+    pub fn new(articulation: Articulation, q0: f64, hand: [f64; 3], fingers: Fingers, physics: PhysicsConfig) -> Self {
         let params = IntegrationParameters {
             dt: ENV_DT as Real,
-            num_solver_iterations: substeps,
+            num_solver_iterations: physics.substeps,
             length_unit: 0.1,
             contact_softness: SpringCoefficients::new(CONTACT_SOFTNESS.0 as Real, CONTACT_SOFTNESS.1 as Real),
             static_contact_softness: SpringCoefficients::new(2.0 * CONTACT_SOFTNESS.0 as Real, CONTACT_SOFTNESS.1 as Real),
@@ -239,7 +240,7 @@ impl Scene {
         for (i, handle) in finger_colliders.iter_mut().enumerate() {
             let [hx, hy, hz] = geometry::FINGER_HALF;
             let b = ColliderBuilder::cuboid(hx as Real, hy as Real, hz as Real).position(finger_pose(i, fingers.q[i]));
-            *handle = colliders.insert_with_parent(gripper(b, 2.0), hand_body, &mut bodies);
+            *handle = colliders.insert_with_parent(gripper(b, FINGER_FRICTION as Real), hand_body, &mut bodies);
         }
         // Compliant coupling hand <- mocap target: three linear force-based PD motors on a free joint.
         let (k, c) = (HAND_STIFFNESS, HAND_DAMPING);
@@ -267,6 +268,7 @@ impl Scene {
             hand: hand_body,
             coupling,
             finger_colliders,
+            finger_model: physics.fingers,
             object,
             object_joint,
             object_rest: origin,
@@ -278,7 +280,14 @@ impl Scene {
 
     /// Advances one env step (0.0125 s) with the mocap target already moved and gripper effort `a4`.
     pub fn step(&mut self, a4: f64) {
-        self.fingers.advance(a4);
+        match self.finger_model {
+            FingerModel::Kinematic => self.fingers.advance(a4),
+            // the contacts of the last step (one step of delay: the fingers are integrated outside rapier's solve)
+            FingerModel::ContactDriven => {
+                let loads = self.finger_contact_forces().map(FingerLoad::from_contact_force);
+                self.fingers.advance_loaded(a4, loads)
+            }
+        }
         for i in 0..2 {
             if let Some(c) = self.colliders.get_mut(self.finger_colliders[i]) {
                 c.set_position_wrt_parent(finger_pose(i, self.fingers.q[i]));
@@ -393,6 +402,32 @@ impl Scene {
             if kinds.contains(&ColliderKind::Gripper) {
                 out.static_geometry |= kinds.contains(&ColliderKind::Static);
                 out.object |= kinds.contains(&ColliderKind::Object);
+            }
+        }
+        out
+    }
+
+    /// The total contact force (world, N) on each finger over the last step: the normal impulses of its active
+    /// contacts over the step's duration (rapier reports each contact's impulse on the pair's first collider
+    /// along the normal from the first to the second, so the finger gets −n·impulse as first, +n·impulse as
+    /// second). Friction impulses are left out: they act along the surfaces the finger touches, and the friction
+    /// that resists the finger's own slide is [`FingerLoad`]'s.
+    pub fn finger_contact_forces(&self) -> [[f64; 3]; 2] {
+        let mut out = [[0.0; 3]; 2];
+        for pair in self.narrow_phase.contact_pairs().filter(|p| p.has_any_active_contact()) {
+            for (i, &finger) in self.finger_colliders.iter().enumerate() {
+                let sign = match (pair.collider1 == finger, pair.collider2 == finger) {
+                    (true, _) => -1.0,
+                    (_, true) => 1.0,
+                    _ => continue,
+                };
+                for m in pair.manifolds() {
+                    let impulse: f64 = m.points.iter().map(|p| p.data.impulse as f64).sum();
+                    let n = m.data.normal;
+                    for (k, c) in [n.x, n.y, n.z].into_iter().enumerate() {
+                        out[i][k] += sign * c as f64 * impulse / ENV_DT;
+                    }
+                }
             }
         }
         out
