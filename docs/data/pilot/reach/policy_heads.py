@@ -21,11 +21,14 @@ import numpy as np
 import rapierworld  # noqa: F401  (registers the envs)
 
 
-def actor(path: str) -> np.ndarray:
+def read_policy(path: str) -> tuple[dict, np.ndarray]:
+    """The policy file's RapierWorld metadata and its actor's flat parameter vector (float64)."""
     raw = open(path, "rb").read()
     n = struct.unpack("<Q", raw[:8])[0]
-    start, end = json.loads(raw[8:8 + n])["actor"]["data_offsets"]
-    return np.frombuffer(raw[8 + n + start:8 + n + end], dtype=np.float32).astype(np.float64)
+    header = json.loads(raw[8:8 + n])
+    start, end = header["actor"]["data_offsets"]
+    params = np.frombuffer(raw[8 + n + start:8 + n + end], dtype=np.float32).astype(np.float64)
+    return json.loads(header["__metadata__"]["rapierworld"]), params
 
 
 # The reach point relative to the object point (obs 4-6), as env/src/task.rs `Task::reach_pose_offset` defines it.
@@ -36,11 +39,9 @@ REACH_OFFSET = {"drawer-open": (0.0, 0.0, 0.18), "drawer-close": (0.0, -0.075, -
 def main() -> None:
     path, task = sys.argv[1], sys.argv[2]
     first, count = (int(sys.argv[3]), int(sys.argv[4])) if len(sys.argv) > 4 else (1_000_000, 20)
-    raw = open(path, "rb").read()
-    n = struct.unpack("<Q", raw[:8])[0]
-    meta = json.loads(json.loads(raw[8:8 + n])["__metadata__"]["rapierworld"])
+    meta, p = read_policy(path)
     sizes = [39, *meta["config"]["net_arch"]]
-    p, at = actor(path), 0
+    at = 0
 
     def take(rows, cols=None):
         nonlocal at
