@@ -35,7 +35,8 @@ def test_the_mujoco_arms_run_end_to_end_and_write_the_common_schema(tmp_path):
     r = run_cli("run", "--preset", "fidelity-smoke", "--out", str(out), "--jobs", "2")
     assert r.returncode == 0, r.stdout + r.stderr
     grids = {}
-    for agent, simulator in (("sb3", "rapier"), ("sb3-mujoco", "mujoco"), ("sac", "rapier"), ("sac-mujoco", "mujoco")):
+    for agent, simulator in (("sb3", "rapier"), ("sb3-mujoco", "mujoco"), ("sac", "rapier"), ("sac-mujoco", "mujoco"),
+                             ("sac-contact", "rapier")):
         d = out / "drawer-close" / agent / "seed0"
         with open(d / "metrics.csv", newline="") as f:
             assert next(csv.reader(f)) == CSV_COLUMNS
@@ -47,13 +48,20 @@ def test_the_mujoco_arms_run_end_to_end_and_write_the_common_schema(tmp_path):
         assert rec["complete"] and rec["simulator"] == simulator and rec["entry"] == "mt1"
         assert rec["sac"]["net_arch"] == [64, 64] and rec["sac"]["learning_starts"] == 100  # the same hyperparameters
         assert {x["task"] for x in rows} == {"drawer-close"}
+        fingers = "contact-driven" if agent == "sac-contact" else None if simulator == "mujoco" else "kinematic"
+        assert rec.get("fingers") == fingers
     assert grids["sb3"] == grids["sb3-mujoco"] == grids["sac"] == grids["sac-mujoco"] == [0, 300, 600]
+    assert grids["sac-contact"] == grids["sac"]
+    # the finger model changes the dynamics: the two Rust arms on RapierWorld part
+    assert read(out / "drawer-close/sac-contact/seed0/metrics.csv") != read(out / "drawer-close/sac/seed0/metrics.csv")
     rep = run_cli("report", str(out), timeout=300)
     assert rep.returncode == 0, rep.stdout + rep.stderr
     text = (out / "report.md").read_text()
     assert "## Fidelity" in text and "entry point mt1" in text
     assert "RapierWorld (`sac`) vs MuJoCo Meta-World (`sac-mujoco`)" in text
-    for name in ("drawer-close_fidelity.png", "drawer-close_fidelity_sac.png"):
+    assert "RapierWorld (`sac-contact`) vs MuJoCo Meta-World (`sac-mujoco`)" in text
+    assert "RapierWorld's arm: Rust SAC on RapierWorld with contact-driven fingers" in text
+    for name in ("drawer-close_fidelity.png", "drawer-close_fidelity_sac.png", "drawer-close_fidelity_sac-contact.png"):
         assert (out / "plots" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -87,6 +95,13 @@ def test_setups_the_arms_cannot_run_are_refused(tmp_path):
     assert r.returncode == 2 and "sb3-mujoco runs on Meta-World's MT1 only" in r.stderr
     r = run_cli("run", "--preset", "fidelity-smoke", "--agents", "hasac", "--out", str(tmp_path / "b"), timeout=60)
     assert r.returncode == 2 and "trains on RapierWorld's task entry only" in r.stderr
+    # fidelity-full restricts some arms to drawer-close: --agents leaves the others out with their task lists, and
+    # the narrowed study is judged on its own (the contact-driven arm needs the mt1 entry)
+    r = run_cli("run", "--preset", "fidelity-full", "--agents", "sac-contact", "--entry", "task", "--out",
+                str(tmp_path / "c"), timeout=60)
+    assert r.returncode == 2 and "agent_tasks" not in r.stderr, r.stderr
+    assert "sac-contact (contact-driven fingers) meets its env through the mt1 entry point only" in r.stderr, r.stderr
+    assert not (tmp_path / "c").exists()
 
 
 def test_missing_metaworld_is_a_clear_error(monkeypatch):

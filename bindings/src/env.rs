@@ -4,7 +4,7 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use rapierworld_env::{Env as _, EnvConfig, Module, RapierWorldEnv, RewardMode, Task, ACT_DIM};
+use rapierworld_env::{Env as _, EnvConfig, FingerModel, Module, PhysicsConfig, RapierWorldEnv, RewardMode, Task, ACT_DIM};
 
 use crate::convert::{image, info_dict, parse, read_f32, Bounds};
 use crate::errors::{env_err, guarded, ResetNeeded};
@@ -23,14 +23,17 @@ impl PyEnvConfig {
         terminate_on_success: bool,
         horizon: u32,
         goal_observable: bool,
+        fingers: &str,
     ) -> PyResult<Self> {
         guarded(|| {
+            let physics = PhysicsConfig { fingers: parse::<FingerModel>(fingers)?, ..PhysicsConfig::default() };
             let config = EnvConfig::for_task(parse::<Task>(task)?)
                 .module(module.map(parse::<Module>).transpose()?)
                 .reward_mode(parse::<RewardMode>(reward_mode)?)
                 .terminate_on_success(terminate_on_success)
                 .horizon(horizon)
-                .goal_observable(goal_observable);
+                .goal_observable(goal_observable)
+                .physics(physics);
             config.validate().map_err(env_err)?;
             Ok(Self(config))
         })
@@ -134,5 +137,11 @@ impl PyEnv {
     #[getter]
     fn module(&self) -> Option<&'static str> {
         self.env.config().module.map(Module::name)
+    }
+
+    /// The finger model's name ("kinematic" or "contact-driven").
+    #[getter]
+    fn fingers(&self) -> &'static str {
+        self.env.config().physics.fingers.name()
     }
 }

@@ -4,7 +4,7 @@ use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedA
 use pyo3::prelude::*;
 
 use rapierworld_env::mt1_task_vectors;
-use rapierworld_env::{scripted_policy, Module, Task, ACT_DIM, OBS_DIM};
+use rapierworld_env::{scripted_policy, FingerModel, Module, Task, ACT_DIM, OBS_DIM};
 
 use crate::convert::{f32_rows, parse, read_f32};
 use crate::env::PyEnvConfig;
@@ -60,7 +60,7 @@ pub(crate) fn rollout<'py>(
             return Err(InvalidAction::new_err(format!("actions must have shape (T, 4), got {shape:?}")));
         }
         let acts: Vec<f32> = actions.as_array().iter().copied().collect();
-        let config = PyEnvConfig::new(task, module, reward_mode, false, horizon, true)?.0;
+        let config = PyEnvConfig::new(task, module, reward_mode, false, horizon, true, FingerModel::default().name())?.0;
         let mut env = config.build().map_err(env_err)?;
         let r = py.detach(|| rapierworld_env::rollout(&mut env, seed, &acts)).map_err(env_err)?;
         Ok((

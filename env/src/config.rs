@@ -165,6 +165,29 @@ pub enum FingerModel {
     ContactDriven,
 }
 
+impl FingerModel {
+    pub const ALL: [FingerModel; 2] = [FingerModel::Kinematic, FingerModel::ContactDriven];
+
+    /// `"kinematic"` or `"contact-driven"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FingerModel::Kinematic => "kinematic",
+            FingerModel::ContactDriven => "contact-driven",
+        }
+    }
+}
+
+impl FromStr for FingerModel {
+    type Err = EnvError;
+    fn from_str(s: &str) -> Result<Self, EnvError> {
+        match s.trim().to_ascii_lowercase().replace(['_', '-'], "").as_str() {
+            "kinematic" => Ok(FingerModel::Kinematic),
+            "contactdriven" => Ok(FingerModel::ContactDriven),
+            _ => Err(EnvError::UnknownFingerModel(s.to_string())),
+        }
+    }
+}
+
 /// Everything that defines an environment. Build with [`EnvConfig::new`] and the setters,
 /// then call [`EnvConfig::build`].
 ///
@@ -271,6 +294,12 @@ mod tests {
         assert!("grasp".parse::<Module>().is_err());
         assert_eq!("modular".parse::<RewardMode>().unwrap(), RewardMode::Modular);
         assert!("sparse".parse::<RewardMode>().is_err());
+        for f in FingerModel::ALL {
+            assert_eq!(f.name().parse::<FingerModel>().unwrap(), f);
+        }
+        assert_eq!("Contact_Driven".parse::<FingerModel>().unwrap(), FingerModel::ContactDriven);
+        let e = "soft".parse::<FingerModel>().unwrap_err();
+        assert!(e.to_string().contains("'soft'") && e.to_string().contains("contact-driven"), "{e}");
     }
 
     #[test]

@@ -33,6 +33,9 @@ pub enum EnvError {
     /// A reward mode that is not "metaworld" or "modular".
     #[error("unknown reward mode '{0}': expected 'metaworld' or 'modular'")]
     UnknownRewardMode(String),
+    /// A finger model that is not "kinematic" or "contact-driven".
+    #[error("unknown finger model '{0}': expected 'kinematic' or 'contact-driven'")]
+    UnknownFingerModel(String),
     /// An inconsistent or out-of-range configuration.
     #[error("invalid configuration: {0}")]
     InvalidConfig(String),

@@ -24,7 +24,7 @@ class EnvConfig:
     ``InvalidArgument``)."""
 
     def __init__(self, task: str, module: str | None, reward_mode: str, terminate_on_success: bool, horizon: int,
-                 goal_observable: bool) -> None: ...
+                 goal_observable: bool, fingers: str) -> None: ...
 
 class Env:
     """One RapierWorld environment (Rust). Use ``rapierworld.RapierWorldEnv`` (a ``gymnasium.Env``) instead."""
@@ -48,6 +48,8 @@ class Env:
     def task(self) -> str: ...
     @property
     def module(self) -> str | None: ...
+    @property
+    def fingers(self) -> str: ...
 
 class VecEnv:
     """N environments stepped on Rust threads with the GIL released. Use ``rapierworld.RapierWorldVectorEnv``."""

@@ -145,6 +145,7 @@ class RapierWorldEnv(gym.Env):
     | ``render_mode`` | None | None or ``"rgb_array"`` |
     | ``width``, ``height`` | 480 | render size in pixels |
     | ``goal_observable`` | True | put the goal in obs[36:39] (Meta-World's MT1 does) |
+    | ``fingers`` | ``"kinematic"`` | the finger model, ``"kinematic"`` or ``"contact-driven"`` (docs/design/physics.md) |
     | ``max_episode_steps`` | 500 | the episode length: truncation after this many env steps |
 
     ``max_episode_steps`` is the one setting of the episode length, for ``gymnasium.make`` (Gymnasium's TimeLimit
@@ -172,6 +173,7 @@ class RapierWorldEnv(gym.Env):
         width: int = DEFAULT_RENDER_SIZE,
         height: int = DEFAULT_RENDER_SIZE,
         goal_observable: bool = True,
+        fingers: str = "kinematic",
     ) -> None:
         _check_render(render_mode, width, height)
         if horizon is not None and (not isinstance(horizon, (int, np.integer)) or not 1 <= horizon < UNBOUNDED):
@@ -186,9 +188,11 @@ class RapierWorldEnv(gym.Env):
             bool(terminate_on_success),
             UNBOUNDED if horizon is None else int(horizon),
             bool(goal_observable),
+            str(fingers),
         ))
         self.task = self._env.task
         self.module = self._env.module
+        self.fingers = self._env.fingers
         self.reward_mode = reward_mode
         self.render_mode = render_mode
         self.width, self.height = int(width), int(height)

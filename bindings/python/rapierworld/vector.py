@@ -63,6 +63,7 @@ class RapierWorldVectorEnv(VectorEnv):
         height: int = DEFAULT_RENDER_SIZE,
         goal_observable: bool = True,
         horizon: int | None = None,
+        fingers: str = "kinematic",
     ) -> None:
         _check_render(render_mode, width, height)
         if horizon is not None:
@@ -76,7 +77,8 @@ class RapierWorldVectorEnv(VectorEnv):
         if num_threads is not None and (not isinstance(num_threads, (int, np.integer)) or num_threads < 1):
             raise InvalidArgument(f"num_threads must be a positive integer or None, got {num_threads!r}")
         config = _native.EnvConfig(str(task), None if module is None else str(module), str(reward_mode),
-                                   bool(terminate_on_success), int(max_episode_steps), bool(goal_observable))
+                                   bool(terminate_on_success), int(max_episode_steps), bool(goal_observable),
+                                   str(fingers))
         self._venv = _native.VecEnv(config, int(num_envs), 0 if num_threads is None else int(num_threads))
         self.task = self._venv.task
         self.module = self._venv.module

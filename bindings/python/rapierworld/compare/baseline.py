@@ -48,8 +48,9 @@ def _task_select_wrapper(env):
     return e
 
 
-def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: int):
-    """(training env, evaluation env, reset_eval(k) -> first observation of evaluation episode k)."""
+def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: int, fingers: str = "kinematic"):
+    """(training env, evaluation env, reset_eval(k) -> first observation of evaluation episode k); ``fingers`` is
+    RapierWorld's finger model (MuJoCo's fingers are MuJoCo's own)."""
     import gymnasium as gym
 
     import rapierworld
@@ -57,19 +58,21 @@ def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: i
     if entry == "task":
         if simulator != "rapier":
             raise ValueError(f"the {simulator} simulator is only available through the mt1 entry point")
-        eval_env = rapierworld.RapierWorldEnv(task)
-        return gym.make(rapierworld.env_id(task)), eval_env, lambda k: eval_env.reset(seed=EVAL_SEED + k)[0]
+        eval_env = rapierworld.RapierWorldEnv(task, fingers=fingers)
+        return gym.make(rapierworld.env_id(task), fingers=fingers), eval_env, lambda k: eval_env.reset(seed=EVAL_SEED + k)[0]
     if entry != "mt1":
         raise ValueError(f"unknown entry point {entry!r}: expected 'task' or 'mt1'")
     if eval_episodes > MT1_TASKS:
         raise ValueError(f"the mt1 entry point evaluates on its {MT1_TASKS} task vectors: eval_episodes "
                          f"{eval_episodes} > {MT1_TASKS}")
     if simulator == "rapier":
-        make = lambda: gym.make("RapierWorld/MT1", env_name=f"{task}-v3", seed=seed)  # noqa: E731
+        make = lambda: gym.make("RapierWorld/MT1", env_name=f"{task}-v3", seed=seed, fingers=fingers)  # noqa: E731
         eval_env = make()
         return make(), eval_env, lambda k: eval_env.reset(options={"task_index": k})[0]
     if simulator != "mujoco":
         raise ValueError(f"unknown simulator {simulator!r}: expected 'rapier' or 'mujoco'")
+    if fingers != "kinematic":
+        raise ValueError(f"the finger model {fingers!r} is RapierWorld's: MuJoCo Meta-World has its own fingers")
     require_metaworld()
     # Meta-World's observations leave its own declared bounds, and its goal bounds are degenerate (docs/design/differences.md,
     # the quirks RapierWorld fixes): Gymnasium's env checker says so once per env; not a fault of the run

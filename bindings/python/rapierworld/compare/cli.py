@@ -29,6 +29,9 @@ def cmd_run(args) -> int:
     for key, value in (("tasks", args.tasks), ("agents", args.agents)):
         if value:
             cfg[key] = value.split(",")
+    if args.agents and cfg.get("agent_tasks"):
+        # --agents narrows the study: the task lists of the arms it leaves out go with them
+        cfg["agent_tasks"] = {a: t for a, t in cfg["agent_tasks"].items() if a in cfg["agents"]}
     for key in ("seeds", "steps", "protocol", "entry", "eval_every"):
         if getattr(args, key):
             cfg[key] = getattr(args, key)

@@ -93,6 +93,9 @@ def one_run(job: dict) -> dict:
                   eval_episodes=job["eval_episodes"], sac=sac,
                   threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False,
                   backend=job.get("backend", "local"), resumed_from=job.get("resumed_from"))
+    if job["simulator"] == "rapier":
+        # jobs planned before the finger model was a choice carry no "fingers": they ran the default model
+        record["fingers"] = job.get("fingers", "kinematic")
     record.update({k: v for k, v in configs.items() if k != "sac" and v is not None})
     (d / "run.json").write_text(json.dumps(record, indent=2))
     t = time.perf_counter()
@@ -143,7 +146,8 @@ def rust_mt1_train(job: dict, d: pathlib.Path, resume: bool) -> dict:
 
     from .baseline import eval_by_index, make_envs
 
-    env, eval_env, reset_eval = make_envs(job["simulator"], "mt1", job["task"], job["seed"], job["eval_episodes"])
+    env, eval_env, reset_eval = make_envs(job["simulator"], "mt1", job["task"], job["seed"], job["eval_episodes"],
+                                          fingers=job.get("fingers", "kinematic"))
     model = agents.SAC(env, eval_env=eval_by_index(eval_env, reset_eval), **agents.sac_kwargs(agent_configs(job)["sac"]),
                        seed=job["seed"], eval_freq=job["eval_every"], n_eval_episodes=job["eval_episodes"],
                        checkpoint_every=checkpoint_every(job), out=d, name=job["task"], label=job["agent"],

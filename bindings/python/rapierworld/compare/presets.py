@@ -15,7 +15,8 @@ import json
 
 from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS, net_arch, shape_label
 
-ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier"]
+# the agents of the main studies: every one on RapierWorld's default physics
+ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier" and AGENT_KINDS[a].fingers == "kinematic"]
 SMALL = dict(net_arch=[64, 64])
 # The fidelity preset's budgets, from its pilot (docs/studies/fidelity.md, "Protocol"; raw data in
 # docs/data/pilot/fidelity-budget, seed 100): stable-baselines3 SAC 2 x 64 on MuJoCo's MT1 first reaches 100 % success
@@ -55,7 +56,7 @@ PRESETS: dict[str, dict] = {
                      eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
     # the fidelity protocol end to end on a tiny budget, both pairs (tests)
     "fidelity-smoke": dict(protocol="single", entry="mt1", tasks=["drawer-close"],
-                           agents=["sb3", "sb3-mujoco", "sac", "sac-mujoco"],
+                           agents=["sb3", "sb3-mujoco", "sac", "sac-mujoco", "sac-contact"],
                            seeds=1, steps=600, eval_every=300, eval_episodes=2,
                            sac=dict(SMALL, learning_starts=100, batch_size=64)),
     # the paper's protocol where SAC from scratch solves the tasks (docs/studies/results.md; budget, networks and module
@@ -69,11 +70,13 @@ PRESETS: dict[str, dict] = {
                             checkpoints=1),
     # fidelity where it can decide (docs/studies/fidelity.md): Rust SAC on RapierWorld and on MuJoCo Meta-World v3, both
     # through their MT1 entry points (the same 50 task vectors per seed), all four tasks at the pilot's budgets, 5
-    # seeds; the stable-baselines3 pair on drawer-close alone, the bridge to the earlier fidelity results. One
-    # checkpoint per run, as sequence-solved.
+    # seeds; the stable-baselines3 pair on drawer-close alone, the bridge to the earlier fidelity results; and, on
+    # drawer-close, Rust SAC with contact-driven fingers (sac-contact, added after 28 of the first 50 runs: the fix of
+    # the drawer-close gap those runs measure, docs/studies/fidelity.md). One checkpoint per run, as sequence-solved.
     "fidelity-full": dict(protocol="single", entry="mt1", tasks=list(FIDELITY_FULL_STEPS),
-                          agents=["sac", "sac-mujoco", "sb3", "sb3-mujoco"],
-                          agent_tasks={"sb3": ["drawer-close"], "sb3-mujoco": ["drawer-close"]},
+                          agents=["sac", "sac-mujoco", "sb3", "sb3-mujoco", "sac-contact"],
+                          agent_tasks={"sb3": ["drawer-close"], "sb3-mujoco": ["drawer-close"],
+                                       "sac-contact": ["drawer-close"]},
                           seeds=5, steps=max(FIDELITY_FULL_STEPS.values()), task_steps=FIDELITY_FULL_STEPS,
                           eval_every=10_000, eval_episodes=20, sac=dict(SMALL, learning_starts=1000), checkpoints=1),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
@@ -142,6 +145,9 @@ def validate(cfg: dict) -> list[str]:
             bad.append(f"agent {a} runs on Meta-World's MT1 only: use entry mt1")
         if kind and kind.engine == "hasac" and cfg["entry"] != "task":
             bad.append(f"agent {a} (HASAC's curriculum) trains on RapierWorld's task entry only, not {cfg['entry']}")
+        if kind and kind.fingers != "kinematic" and cfg["entry"] != "mt1":
+            bad.append(f"agent {a} ({kind.fingers} fingers) meets its env through the mt1 entry point only: use "
+                       f"entry mt1")
         if a == "sac-elite" and cfg["entry"] != "task":
             bad.append(f"agent {a} (the elite buffer) trains on RapierWorld's task entry only, not {cfg['entry']}")
     for a in cfg.get("agent_tasks") or {}:

@@ -18,7 +18,7 @@ from .schema import AGENT_KINDS, PRIMARY_TASK, net_arch, shape_label
 __all__ = ["render", "task_metrics", "write"]
 
 # The agent a fidelity pair runs on both simulators, by its RapierWorld arm.
-ENGINE_NAMES = {"sb3": "stable-baselines3 SAC", "sac": "Rust SAC"}
+ENGINE_NAMES = {"sb3": "stable-baselines3 SAC", "sac": "Rust SAC", "sac-contact": "Rust SAC"}
 
 
 def _f(x: float | None, digits: int = 2) -> str:

@@ -33,7 +33,8 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
         for seed in range(cfg["seeds"]):
             for task in ([None] if sequence else agent_tasks(cfg, agent)):
                 d = run_dir(out, agent, seed, task)
-                jobs.append(dict(agent=agent, engine=kind.engine, simulator=kind.simulator, entry=cfg["entry"],
+                jobs.append(dict(agent=agent, engine=kind.engine, simulator=kind.simulator, fingers=kind.fingers,
+                                 entry=cfg["entry"],
                                  task=task, tasks=cfg["tasks"] if task is None else [task], seed=seed,
                                  backend=cfg.get("backend", "local"),
                                  steps=task_steps(cfg, task), eval_every=cfg["eval_every"],

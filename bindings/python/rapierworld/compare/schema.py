@@ -34,6 +34,9 @@ class AgentKind:
     sequential: bool   # trains once over the task sequence in the "sequence" protocol
     description: str
     simulator: str = "rapier"  # "mujoco": MuJoCo Meta-World v3 (the fidelity arm; the mt1 entry point only)
+    # RapierWorld's finger model (the env's ``fingers``; docs/design/physics.md): "contact-driven" is the drawer-close
+    # fix, opt-in until the sequence-solved study is done; such an arm meets its env through the mt1 entry point
+    fingers: str = "kinematic"
 
 
 AGENT_KINDS = {a.name: a for a in (
@@ -43,6 +46,8 @@ AGENT_KINDS = {a.name: a for a in (
     AgentKind("sac", "sac", False, "Rust SAC (stable-baselines3's algorithm), each task from scratch"),
     AgentKind("sac-mujoco", "sac", False, "Rust SAC on MuJoCo Meta-World v3 (the fidelity arm, through "
               "rapierworld.agents.SAC), each task from scratch", simulator="mujoco"),
+    AgentKind("sac-contact", "sac", False, "Rust SAC on RapierWorld with contact-driven fingers (the drawer-close "
+              "fix, docs/design/physics.md), each task from scratch", fingers="contact-driven"),
     AgentKind("sac-elite", "sac", False, "ablation: Rust SAC with HASAC's elite replay only, each task from scratch"),
     AgentKind("curriculum", "hasac", True, "ablation: HASAC's module curriculum and transfer, no hyper-actors"),
     AgentKind("hasac", "hasac", True, "HASAC: modules, transfer, hyper-actors, elite replay"),
