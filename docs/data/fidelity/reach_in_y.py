@@ -2,7 +2,9 @@
 DX at height z, then moves +y at full speed for 60 env steps; the table is the y it ends at, minus the handle's y, on
 RapierWorld/MT1 and Meta-World/MT1 (MuJoCo), task vector 0 of seed 0.
 
-    python docs/data/fidelity/reach_in_y.py [TASK] [GRIPPER]   # GRIPPER -1: fingers open (default), +1: closed
+    python docs/data/fidelity/reach_in_y.py [TASK] [GRIPPER] [FINGERS]
+    # GRIPPER -1: fingers open (default), +1: closed; FINGERS: RapierWorld's finger model, kinematic (default) or
+    # contact-driven (docs/design/physics.md)
 """
 
 import sys
@@ -16,13 +18,13 @@ from rapierworld.compare.baseline import make_envs
 warnings.filterwarnings("ignore")
 TASK = sys.argv[1] if len(sys.argv) > 1 else "window-open"
 GRIPPER = float(sys.argv[2]) if len(sys.argv) > 2 else -1.0
+FINGERS = sys.argv[3] if len(sys.argv) > 3 else "kinematic"
 Z = (0.10, 0.16, 0.20, 0.25, 0.30, 0.35, 0.40)
 DX = (-0.10, -0.05, 0.0, 0.05)
 
 
-
 def reach(simulator, dx, z):
-    _, env, reset = make_envs(simulator, "mt1", TASK, 0, 1)
+    _, env, reset = make_envs(simulator, "mt1", TASK, 0, 1, **({"fingers": FINGERS} if simulator == "rapier" else {}))
     obs = reset(0)
     handle = obs[4:7].copy()
     obs = go(env, obs, np.array([handle[0] + dx, obs[1], z]), GRIPPER)
@@ -31,7 +33,8 @@ def reach(simulator, dx, z):
     return obs[1] - handle[1], obs[3]
 
 
-print(f"{TASK}, gripper action {GRIPPER:+.0f}: hand y reached minus handle y (cm), RapierWorld / MuJoCo; handle at z = "
+print(f"{TASK}, gripper action {GRIPPER:+.0f}: hand y reached minus handle y (cm), RapierWorld ({FINGERS} fingers) / "
+      f"MuJoCo; handle at z = "
       f"{make_envs('rapier', 'mt1', TASK, 0, 1)[2](0)[6]:.3f}")
 print("| z \\ x − handle x | " + " | ".join(f"{dx:+.2f}" for dx in DX) + " |")
 print("|---" * (len(DX) + 1) + "|")
