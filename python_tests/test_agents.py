@@ -43,6 +43,28 @@ def test_train_sac_writes_outputs_and_the_policy_acts(tmp_path):
     assert p.header["algorithm"] == "sac" and p.header["config"]["net_arch"] == [64, 64]
 
 
+def test_the_finger_model_of_a_run_is_recorded_and_its_policy_evaluates_on_it(tmp_path):
+    agents.train("sac", "drawer-open", 600, 1, tmp_path, sac=SMALL, eval_every=300, eval_episodes=1, progress=False,
+                 fingers="contact-driven")
+    assert json.loads((tmp_path / "config.json").read_text())["spec"]["fingers"] == "contact-driven"
+    p = agents.load_policy(tmp_path / "policy.safetensors")
+    assert p.header["fingers"] == "contact-driven"
+    # evaluate() replays the policy on the physics it trained on: the same returns as a replay by hand on the
+    # contact-driven env (start seeds EVAL_SEED + k, deterministic actions)
+    returns = []
+    for k in range(2):
+        env = rapierworld.RapierWorldEnv("drawer-open", fingers="contact-driven")
+        obs, _ = env.reset(seed=rapierworld._native.EVAL_SEED + k)
+        total = 0.0
+        for _ in range(500):
+            obs, reward, _, truncated, _ = env.step(p.act(obs))
+            total += reward
+        returns.append(total)
+    assert p.evaluate(episodes=2)["returns"] == pytest.approx(returns, rel=1e-9)
+    with pytest.raises(rapierworld.InvalidArgument, match="unknown finger model 'soft'"):
+        agents.train("sac", "drawer-open", 600, 1, tmp_path / "bad", sac=SMALL, progress=False, fingers="soft")
+
+
 def test_the_gil_measurement_fails_on_a_gil_holding_call():
     # the negative control: a native call that spins 1.5 s without releasing the GIL
     duration, stall = longest_main_thread_stall(lambda: rapierworld._native._hold_gil_for_test(1.5))

@@ -96,11 +96,11 @@ def test_setups_the_arms_cannot_run_are_refused(tmp_path):
     r = run_cli("run", "--preset", "fidelity-smoke", "--agents", "hasac", "--out", str(tmp_path / "b"), timeout=60)
     assert r.returncode == 2 and "trains on RapierWorld's task entry only" in r.stderr
     # fidelity-full restricts some arms to drawer-close: --agents leaves the others out with their task lists, and
-    # the narrowed study is judged on its own (the contact-driven arm needs the mt1 entry)
-    r = run_cli("run", "--preset", "fidelity-full", "--agents", "sac-contact", "--entry", "task", "--out",
-                str(tmp_path / "c"), timeout=60)
+    # the narrowed study is judged on its own
+    r = run_cli("run", "--preset", "fidelity-full", "--agents", "sac-contact,hasac", "--out", str(tmp_path / "c"),
+                timeout=60)
     assert r.returncode == 2 and "agent_tasks" not in r.stderr, r.stderr
-    assert "sac-contact (contact-driven fingers) meets its env through the mt1 entry point only" in r.stderr, r.stderr
+    assert "agent hasac (HASAC's curriculum) trains on RapierWorld's task entry only, not mt1" in r.stderr, r.stderr
     assert not (tmp_path / "c").exists()
 
 

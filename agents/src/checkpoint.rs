@@ -16,6 +16,7 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use rapierworld_env::FingerModel;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 
@@ -93,6 +94,11 @@ pub struct Header {
     /// are [-1, 1] and its files carry none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub action_bounds: Option<ActionBounds>,
+    /// The finger model of the RapierWorld env the networks trained on, where it is not the kinematic
+    /// one (docs/design/physics.md): a file without it is from the kinematic model, as every file before
+    /// the model became a choice.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fingers: Option<String>,
     pub task: String,
     pub module: Option<String>,
     pub seed: u64,
@@ -140,6 +146,7 @@ impl Header {
             config: config.clone(),
             dims,
             action_bounds: None,
+            fingers: None,
             task: task.into(),
             module: module.map(String::from),
             seed,
@@ -150,12 +157,28 @@ impl Header {
         }
     }
 
+    /// This header for networks trained on RapierWorld's envs with the finger model `fingers`.
+    pub fn on_fingers(mut self, fingers: FingerModel) -> Self {
+        self.fingers = (fingers != FingerModel::Kinematic).then(|| fingers.name().to_string());
+        self
+    }
+
+    /// The finger model of the env the networks trained on.
+    pub fn finger_model(&self) -> Result<FingerModel, AgentError> {
+        finger_model(self.fingers.as_deref())
+    }
+
     /// This header stamped with when it was written and what the network did: every file a run
     /// writes says it (a saver of a whole agent or hyper-actor overwrites the counts with its own).
     pub fn at(mut self, run_step: u64, num_timesteps: u64, updates: u64) -> Self {
         (self.run_step, self.num_timesteps, self.updates) = (run_step, num_timesteps, updates);
         self
     }
+}
+
+/// The finger model a header or spec names; None: the kinematic model (both leave it out for that one).
+pub(crate) fn finger_model(name: Option<&str>) -> Result<FingerModel, AgentError> {
+    Ok(name.map(str::parse::<FingerModel>).transpose()?.unwrap_or(FingerModel::Kinematic))
 }
 
 /// One tensor to write: name, dtype, little-endian bytes.

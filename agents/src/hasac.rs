@@ -82,7 +82,8 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
     };
     Ok(RunPlan {
         agent: Algorithm::Hasac,
-        envs: Envs::rapierworld(),
+        envs: Envs::rapierworld_with(spec.physics()?),
+        fingers: spec.finger_model()?,
         dims: Dims::RAPIERWORLD,
         label: spec.label.clone().unwrap_or_else(|| if b.hyper { "hasac" } else { "curriculum" }.into()),
         sac: hc.sac.clone(),

@@ -2,8 +2,10 @@
 
 use std::path::PathBuf;
 
+use rapierworld_env::{FingerModel, PhysicsConfig};
 use serde::{Deserialize, Serialize};
 
+use crate::checkpoint;
 use crate::config::{Algorithm, EliteConfig, HasacConfig, SacConfig};
 use crate::error::AgentError;
 use crate::metrics::{CurveMetrics, SuccessMetrics};
@@ -45,6 +47,11 @@ pub struct TrainSpec {
     /// `sac-mujoco`); None: `sac`, `sac-elite`, `hasac` or `curriculum`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
+    /// The finger model of RapierWorld's envs in this run ("kinematic" or "contact-driven",
+    /// docs/design/physics.md). None is the kinematic model, the one every run had before this field
+    /// existed; config.json names it only where it is set, so that earlier files read as what they were.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fingers: Option<String>,
 }
 
 impl TrainSpec {
@@ -77,6 +84,7 @@ impl TrainSpec {
             elite: None,
             success_threshold: Self::SUCCESS_THRESHOLD,
             label: None,
+            fingers: None,
         }
     }
 
@@ -94,7 +102,18 @@ impl TrainSpec {
         if self.steps == 0 || self.eval_every == 0 || self.eval_episodes == 0 || self.checkpoint_every == 0 {
             return Err(AgentError::Config("steps, eval_every, eval_episodes and checkpoint_every must be positive".into()));
         }
+        self.finger_model()?;
         Ok(())
+    }
+
+    /// The finger model `fingers` names (None: the kinematic one).
+    pub fn finger_model(&self) -> Result<FingerModel, AgentError> {
+        checkpoint::finger_model(self.fingers.as_deref())
+    }
+
+    /// The physics of the run's RapierWorld envs: the default, with the spec's finger model.
+    pub fn physics(&self) -> Result<PhysicsConfig, AgentError> {
+        Ok(PhysicsConfig { fingers: self.finger_model()?, ..PhysicsConfig::default() })
     }
 }
 

@@ -27,6 +27,13 @@ pub fn train_on(spec: &TrainSpec, envs: Envs, dims: Dims) -> Result<Summary, Age
             "an external env trains SAC on the whole env: HASAC, modules and the elite buffer need RapierWorld's tasks".into(),
         ));
     }
+    if spec.fingers.is_some() {
+        return Err(AgentError::Config(
+            "fingers is an option of RapierWorld's own envs: an external env is built by its caller (for RapierWorld's \
+             Gymnasium envs, pass fingers= to gymnasium.make)"
+                .into(),
+        ));
+    }
     if dims.obs == 0 || dims.act == 0 {
         return Err(AgentError::Config(format!("the env's spaces must not be empty (got {dims:?})")));
     }

@@ -125,6 +125,39 @@ fn sac_run_writes_its_outputs_and_resume_continues_the_step_count() {
 }
 
 #[test]
+fn the_finger_model_is_part_of_a_run_and_a_resume_keeps_it() {
+    let dir = out("fingers");
+    let mut s = spec(Algorithm::Sac, "drawer-open", 800, &dir);
+    s.fingers = Some("contact-driven".into());
+    let contact = train(&s).unwrap();
+    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["spec"]["fingers"], "contact-driven");
+    for f in ["checkpoint.safetensors", "policy.safetensors"] {
+        assert_eq!(Loaded::read(&dir.join(f)).unwrap().header.fingers.as_deref(), Some("contact-driven"), "{f}");
+    }
+    // the same run on the kinematic fingers: files that name no finger model, as every file before the choice
+    let kin_dir = out("fingers-kinematic");
+    let kinematic = train(&spec(Algorithm::Sac, "drawer-open", 800, &kin_dir)).unwrap();
+    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(kin_dir.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["spec"].get("fingers"), None);
+    assert_eq!(Loaded::read(&kin_dir.join("policy.safetensors")).unwrap().header.fingers, None);
+    assert_eq!((contact.env_steps, kinematic.env_steps), (800, 800));
+
+    // a resume on other fingers is refused with both named, and nothing is changed
+    let before = snapshot(&dir);
+    s.fingers = None;
+    s.steps = 1200;
+    s.resume = true;
+    let e = train(&s).unwrap_err().to_string();
+    assert!(e.contains("was trained with contact-driven fingers; this run has kinematic fingers"), "{e}");
+    assert_eq!(snapshot(&dir), before);
+    // an unknown name is refused before anything runs
+    s.fingers = Some("soft".into());
+    let e = train(&s).unwrap_err().to_string();
+    assert!(e.contains("unknown finger model 'soft'"), "{e}");
+}
+
+#[test]
 fn a_sac_run_stopped_after_its_last_checkpoint_is_finished_from_it_without_training() {
     let dir = out("after-last");
     let mut s = spec(Algorithm::Sac, "drawer-close", 800, &dir);

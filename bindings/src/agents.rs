@@ -7,7 +7,7 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
 use rapierworld_env::panic_to_error;
-use rapierworld_env::{EnvConfig, Module, Task};
+use rapierworld_env::{EnvConfig, Module, PhysicsConfig, Task};
 
 use crate::convert::{parse, read_f32};
 use crate::errors::{env_err, guarded, InvalidArgument, PhysicsDiverged};
@@ -103,6 +103,8 @@ pub(crate) fn train_json(py: Python<'_>, spec: &str) -> PyResult<String> {
 pub(crate) struct PyPolicy {
     policy: std::sync::Mutex<Box<dyn rapierworld_agents::Policy>>,
     header: String,
+    /// The physics the networks trained on (their header's finger model): `evaluate_json`'s env.
+    physics: PhysicsConfig,
     obs: Vec<f32>,
 }
 
@@ -113,9 +115,10 @@ impl PyPolicy {
     fn new(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
         guarded(|| {
             let (policy, header) = rapierworld_agents::load_policy(&path, seed).map_err(agent_err)?;
+            let physics = PhysicsConfig { fingers: header.finger_model().map_err(agent_err)?, ..PhysicsConfig::default() };
             let header = to_json(&header)?;
             let obs = Vec::with_capacity(policy.dims().obs);
-            Ok(Self { policy: std::sync::Mutex::new(policy), header, obs })
+            Ok(Self { policy: std::sync::Mutex::new(policy), header, physics, obs })
         })
     }
 
@@ -141,9 +144,11 @@ impl PyPolicy {
     #[pyo3(signature = (task, module=None, episodes=10))]
     fn evaluate_json(&mut self, py: Python<'_>, task: &str, module: Option<&str>, episodes: usize) -> PyResult<String> {
         guarded(|| {
-            // the env as training evaluates on it: EnvConfig's defaults (Meta-World's reward and horizon)
+            // the env as training evaluates on it: EnvConfig's defaults (Meta-World's reward and horizon) on the
+            // physics the networks trained on
             let module = module.map(parse::<Module>).transpose()?;
-            let mut env = EnvConfig::for_task(parse::<Task>(task)?).module(module).build().map_err(env_err)?;
+            let config = EnvConfig::for_task(parse::<Task>(task)?).module(module).physics(self.physics);
+            let mut env = config.build().map_err(env_err)?;
             let policy = &self.policy;
             let r = py
                 .detach(|| {

@@ -9,7 +9,7 @@ use clap::{Parser, Subcommand};
 use rapierworld_agents::{
     evaluate, load_policy, AgentError, Algorithm, EliteConfig, HasacConfig, Precision, SacConfig, TrainSpec, EVAL_SEED,
 };
-use rapierworld_env::{Env, EnvConfig, Module, Task};
+use rapierworld_env::{Env, EnvConfig, FingerModel, Module, PhysicsConfig, Task};
 
 /// A task name as `Task` parses it (RapierWorld's "drawer-open" or Meta-World's "drawer-open-v3"), stored
 /// as RapierWorld's name.
@@ -35,6 +35,10 @@ fn module_names(with_none: bool) -> PossibleValuesParser {
     PossibleValuesParser::new(names)
 }
 
+fn finger_names() -> PossibleValuesParser {
+    PossibleValuesParser::new(FingerModel::ALL.map(FingerModel::name))
+}
+
 #[derive(Parser)]
 #[command(
     name = "rapierworld",
@@ -49,7 +53,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Train an agent; writes metrics.csv, summary.json, config.json and checkpoints into --out.
-    Train(TrainArgs),
+    Train(Box<TrainArgs>),
     /// Evaluate a checkpoint (any agent or policy file) with deterministic actions.
     Eval(EvalArgs),
 }
@@ -67,6 +71,9 @@ struct TrainArgs {
     /// SAC only: train one module as its own environment.
     #[arg(long, value_parser = module_names(false))]
     module: Option<String>,
+    /// The envs' finger model: kinematic (the default) or contact-driven (docs/design/physics.md).
+    #[arg(long, value_parser = finger_names())]
+    fingers: Option<String>,
     /// Env-step budget (for hasac per task, module steps included).
     #[arg(long)]
     steps: u64,
@@ -179,6 +186,8 @@ struct EvalArgs {
 fn train(a: TrainArgs) -> Result<(), AgentError> {
     let mut spec = TrainSpec::new(a.agent, &a.task, a.steps, a.seed, &a.out);
     spec.module = a.module;
+    // the kinematic model is the spec's None, so that its config.json reads as every earlier one
+    spec.fingers = a.fingers.filter(|f| f != FingerModel::Kinematic.name());
     spec.preset = a.preset;
     spec.resume = a.resume;
     spec.overwrite = a.overwrite;
@@ -242,7 +251,9 @@ fn eval(a: EvalArgs) -> Result<(), AgentError> {
         Some(m) => Some(m.parse::<Module>()?),
         None => header.module.as_deref().map(str::parse::<Module>).transpose()?,
     };
-    let mut env = EnvConfig::for_task(task).module(module).build()?;
+    // on the physics the networks trained on
+    let physics = PhysicsConfig { fingers: header.finger_model()?, ..PhysicsConfig::default() };
+    let mut env = EnvConfig::for_task(task).module(module).physics(physics).build()?;
     let r = evaluate(&mut env, policy.as_mut(), a.episodes, EVAL_SEED)?;
     println!(
         "{} ({} {}) on {}{}: success {:.2} over {} episodes, mean return {:.1}, mean first success {}",
@@ -301,7 +312,7 @@ fn write_gif(path: &std::path::Path, n: usize, frames: &[rapierworld_env::Image]
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Train(a) => train(a),
+        Command::Train(a) => train(*a),
         Command::Eval(a) => eval(a),
     };
     match result {

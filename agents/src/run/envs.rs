@@ -4,7 +4,7 @@
 use std::fmt;
 use std::sync::Arc;
 
-use rapierworld_env::{Env, EnvConfig, Module, Task};
+use rapierworld_env::{Env, EnvConfig, Module, PhysicsConfig, Task};
 
 use crate::checkpoint::ActionBounds;
 use crate::error::AgentError;
@@ -29,12 +29,15 @@ pub trait EnvSource: Send + Sync {
     }
 }
 
-/// RapierWorld's own tasks: the task (and module) by name, with the env config's defaults.
-struct RapierWorldEnvs;
+/// RapierWorld's own tasks: the task (and module) by name, with the env config's defaults but for the
+/// run's physics.
+struct RapierWorldEnvs {
+    physics: PhysicsConfig,
+}
 
 impl EnvSource for RapierWorldEnvs {
     fn build(&self, task: &str, module: Option<Module>, _: Purpose) -> Result<Box<dyn Env>, AgentError> {
-        Ok(Box::new(EnvConfig::for_task(task.parse::<Task>()?).module(module).build()?))
+        Ok(Box::new(EnvConfig::for_task(task.parse::<Task>()?).module(module).physics(self.physics).build()?))
     }
 }
 
@@ -46,9 +49,14 @@ pub struct Envs {
 }
 
 impl Envs {
-    /// RapierWorld's tasks and modules.
+    /// RapierWorld's tasks and modules, with the default physics.
     pub fn rapierworld() -> Self {
-        Self { name: "rapierworld".into(), source: Arc::new(RapierWorldEnvs) }
+        Self::rapierworld_with(PhysicsConfig::default())
+    }
+
+    /// RapierWorld's tasks and modules with `physics`.
+    pub fn rapierworld_with(physics: PhysicsConfig) -> Self {
+        Self { name: "rapierworld".into(), source: Arc::new(RapierWorldEnvs { physics }) }
     }
 
     /// Envs from `source`, named `name` (e.g. the Gymnasium id it makes).

@@ -232,7 +232,9 @@ pub fn execute(plan: &RunPlan, spec: &TrainSpec) -> Result<Summary, AgentError> 
     let end = plan.phases.last().map_or(0, PhasePlan::end);
     for f in &plan.finals {
         let h = handover.hyper(f.id)?;
-        let header = Header::new(plan.agent, f.role, &plan.sac, plan.dims, &f.task, None, spec.seed).at(end, 0, h.updates);
+        let header = Header::new(plan.agent, f.role, &plan.sac, plan.dims, &f.task, None, spec.seed)
+            .on_fingers(plan.fingers)
+            .at(end, 0, h.updates);
         save_actor(&h.actor, &f.path, &header)?;
         let mut policy = ActorPolicy::new(plan.dims, &plan.sac.net_arch, h.actor.clone(), Seeds::of(spec.seed).output_policy());
         for task in &f.on {
@@ -270,6 +272,17 @@ fn mid_phase(plan: &RunPlan, i: usize) -> Result<Option<MidPhase>, AgentError> {
                 on_what(&h.task, h.module.as_deref()),
                 plan.agent,
                 on_what(&p.task, module)
+            ),
+        ));
+    }
+    if h.finger_model()? != plan.fingers {
+        return Err(AgentError::checkpoint(
+            path,
+            format!(
+                "was trained with {} fingers; this run has {} fingers (resume with the same fingers, or start afresh \
+                 with --overwrite)",
+                h.finger_model()?.name(),
+                plan.fingers.name()
             ),
         ));
     }
@@ -327,6 +340,7 @@ fn train_phase(
     let header = Header {
         action_bounds: plan.envs.action_bounds(),
         ..Header::new(plan.agent, p.role, &plan.sac, dims, &p.task, p.module().map(Module::name), spec.seed)
+            .on_fingers(plan.fingers)
     };
     let (start, episodes_before) = match &resumed {
         Some(ck) => {
@@ -410,7 +424,7 @@ fn train_phase(
             }
             Save::Hyper { id, actor_only, .. } => {
                 let hyper = handover.hyper(*id)?;
-                let h = Header::new(plan.agent, role, &plan.sac, dims, &p.task, None, spec.seed);
+                let h = Header::new(plan.agent, role, &plan.sac, dims, &p.task, None, spec.seed).on_fingers(plan.fingers);
                 if *actor_only {
                     save_actor(&hyper.actor, path, &h.at(end, 0, hyper.updates))?;
                 } else {

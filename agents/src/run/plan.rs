@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use rapierworld_env::{Module, Task};
+use rapierworld_env::{FingerModel, Module, Task};
 
 use super::envs::Envs;
 use super::files;
@@ -176,6 +176,9 @@ pub struct RunPlan {
     pub agent: Algorithm,
     /// Where its envs come from.
     pub envs: Envs,
+    /// The finger model of its RapierWorld envs (kinematic for an external env), in every checkpoint's
+    /// header, so that a resume cannot continue on other physics.
+    pub fingers: FingerModel,
     /// The observation and action sizes of its envs (every env built is checked against them).
     pub dims: Dims,
     /// metrics.csv's `agent` column: the algorithm's name, or its ablation's ("sac-elite": SAC with the elite
@@ -210,7 +213,8 @@ impl RunPlan {
         }
         let task: Task = spec.task.parse()?;
         let module = spec.module.as_deref().map(str::parse::<Module>).transpose()?;
-        Self::single_on(spec, task.name(), module, Envs::rapierworld(), Dims::RAPIERWORLD)
+        let envs = Envs::rapierworld_with(spec.physics()?);
+        Self::single_on(spec, task.name(), module, envs, Dims::RAPIERWORLD)
     }
 
     /// SAC on `task` (an env's name; `module` RapierWorld's only) of `envs`, whose envs have sizes `dims`.
@@ -235,6 +239,7 @@ impl RunPlan {
         Ok(Self {
             agent: Algorithm::Sac,
             envs,
+            fingers: spec.finger_model()?,
             dims,
             label: spec.label.clone().unwrap_or_else(|| if spec.elite.is_some() { "sac-elite" } else { "sac" }.into()),
             config: serde_json::to_value(&sac).map_err(|e| AgentError::Config(e.to_string()))?,

@@ -64,7 +64,7 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None, label: str | None = None) -> dict:
+          net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None) -> dict:
     """Trains a Rust agent and returns its summary (summary.json) as a dict.
 
     ``agent``: "sac" or "hasac". ``task``: a task name (HASAC also "all": the paper's task sequence).
@@ -73,6 +73,7 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     :func:`hasac_config`). ``elite``: SAC only, replay with HASAC's elite buffer (``hasac_config()["elite"]``).
     ``net_arch``: hidden-layer widths of actor and critics (e.g. ``[400, 300]``), shorthand for ``sac["net_arch"]``.
     ``label``: metrics.csv's ``agent`` column, where it is not the algorithm's name (a comparison's arm).
+    ``fingers``: the envs' finger model, "kinematic" (None, the default) or "contact-driven" (docs/design/physics.md).
     ``out`` that already holds a run is refused (``InvalidArgument``, nothing changed) unless ``resume`` continues it
     or ``overwrite`` replaces it.
     """
@@ -84,7 +85,7 @@ def check(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None, label: str | None = None) -> None:
+          net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None) -> None:
     """Checks what :func:`train` with these arguments would refuse before its first step (names, configs, budgets
     on the evaluation grid, with the nearest valid budgets named), without training: raises the same
     ``InvalidArgument``. A study checks every run with it before it starts any."""
@@ -96,7 +97,7 @@ def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None, label: str | None = None) -> dict:
+          net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None) -> dict:
     """The TrainSpec (agents/src/spec.rs) of :func:`train`'s arguments, as a dict; bad arguments raise."""
 
     if agent not in AGENTS:
@@ -123,6 +124,9 @@ def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     }
     if label is not None:
         spec["label"] = str(label)
+    # the kinematic model is the spec's absent field, so that its config.json reads as every earlier one
+    if fingers is not None and fingers != "kinematic":
+        spec["fingers"] = str(fingers)
     return spec
 
 

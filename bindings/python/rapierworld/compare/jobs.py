@@ -136,7 +136,8 @@ def rust_run(job: dict, d: pathlib.Path) -> tuple[tuple, dict]:
     overwrite are the caller's)."""
     args = (job["engine"], job["task"] or "all", job["steps"], job["seed"], d)
     return args, dict(eval_every=job["eval_every"], eval_episodes=job["eval_episodes"],
-                      checkpoint_every=checkpoint_every(job), progress=False, **agent_configs(job))
+                      checkpoint_every=checkpoint_every(job), progress=False, fingers=job.get("fingers"),
+                      **agent_configs(job))
 
 
 def rust_mt1_train(job: dict, d: pathlib.Path, resume: bool) -> dict:

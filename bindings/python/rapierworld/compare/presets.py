@@ -145,9 +145,6 @@ def validate(cfg: dict) -> list[str]:
             bad.append(f"agent {a} runs on Meta-World's MT1 only: use entry mt1")
         if kind and kind.engine == "hasac" and cfg["entry"] != "task":
             bad.append(f"agent {a} (HASAC's curriculum) trains on RapierWorld's task entry only, not {cfg['entry']}")
-        if kind and kind.fingers != "kinematic" and cfg["entry"] != "mt1":
-            bad.append(f"agent {a} ({kind.fingers} fingers) meets its env through the mt1 entry point only: use "
-                       f"entry mt1")
         if a == "sac-elite" and cfg["entry"] != "task":
             bad.append(f"agent {a} (the elite buffer) trains on RapierWorld's task entry only, not {cfg['entry']}")
     for a in cfg.get("agent_tasks") or {}:

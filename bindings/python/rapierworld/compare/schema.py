@@ -35,7 +35,7 @@ class AgentKind:
     description: str
     simulator: str = "rapier"  # "mujoco": MuJoCo Meta-World v3 (the fidelity arm; the mt1 entry point only)
     # RapierWorld's finger model (the env's ``fingers``; docs/design/physics.md): "contact-driven" is the drawer-close
-    # fix, opt-in until the sequence-solved study is done; such an arm meets its env through the mt1 entry point
+    # fix, opt-in until the sequence-solved study is done
     fingers: str = "kinematic"
 
 
