@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import pathlib
 import subprocess
 import sys
 
@@ -462,3 +463,18 @@ def test_a_run_stopped_after_its_last_checkpoint_is_finished_from_it(tmp_path):
     assert (d / "policy.safetensors").read_bytes() == policy  # finished from the checkpoint, bit for bit
     assert (d / "metrics.csv").read_text() == metrics_csv  # nothing retrained, nothing evaluated twice
     assert json.loads((d / "run.json").read_text())["resumed_from"] == 2000
+
+
+def test_a_run_finished_since_the_study_was_planned_is_not_trained_again(tmp_path):
+    # a study over several sittings: a narrowed runner (or a copy) finished a run the main runner planned as to do
+    from rapierworld.compare import jobs, presets, runner
+
+    job = runner.plan(presets.preset("smoke"), tmp_path)[0]
+    d = pathlib.Path(job["dir"])
+    d.mkdir(parents=True)
+    (d / "metrics.csv").write_text("finished elsewhere\n")
+    (d / "run.json").write_text(json.dumps(dict(agent=job["agent"], complete=True, wall_s=1.0)))
+    before = {p.name: p.read_bytes() for p in d.iterdir()}
+    record = jobs.one_run(dict(job, threads=1))
+    assert record == dict(agent=job["agent"], complete=True, wall_s=1.0)
+    assert {p.name: p.read_bytes() for p in d.iterdir()} == before

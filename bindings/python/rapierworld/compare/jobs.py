@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from .curves import is_complete
 from .presets import hasac_overrides
 from .schema import atomic_write
 
@@ -83,6 +84,10 @@ def one_run(job: dict) -> dict:
     resume = bool(job.get("resume"))
     os.environ["RAYON_NUM_THREADS"] = str(threads)
     d = pathlib.Path(job["dir"])
+    if is_complete(d):
+        # finished since the study was planned (by another runner of a narrowed study, or copied in): a study run
+        # over several sittings keeps it as it is rather than training it again over its files
+        return json.loads((d / "run.json").read_text())
     d.mkdir(parents=True, exist_ok=True)
     from rapierworld import agents
 
