@@ -80,10 +80,11 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
     } else {
         vec![]
     };
+    let physics = spec.physics()?;
     Ok(RunPlan {
         agent: Algorithm::Hasac,
-        envs: Envs::rapierworld_with(spec.physics()?),
-        fingers: spec.finger_model()?,
+        envs: Envs::rapierworld(physics),
+        fingers: physics.fingers,
         dims: Dims::RAPIERWORLD,
         label: spec.label.clone().unwrap_or_else(|| if b.hyper { "hasac" } else { "curriculum" }.into()),
         sac: hc.sac.clone(),

@@ -49,8 +49,9 @@ pub struct TrainSpec {
     pub label: Option<String>,
     /// The finger model of RapierWorld's envs in this run ("kinematic" or "contact-driven",
     /// docs/design/physics.md). None is the kinematic model, the one every run had before this field
-    /// existed; config.json names it only where it is set, so that earlier files read as what they were.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// existed; config.json names it only where it is not the kinematic one, so that earlier files read as
+    /// what they were.
+    #[serde(default, skip_serializing_if = "names_kinematic")]
     pub fingers: Option<String>,
 }
 
@@ -113,8 +114,13 @@ impl TrainSpec {
 
     /// The physics of the run's RapierWorld envs: the default, with the spec's finger model.
     pub fn physics(&self) -> Result<PhysicsConfig, AgentError> {
-        Ok(PhysicsConfig { fingers: self.finger_model()?, ..PhysicsConfig::default() })
+        Ok(PhysicsConfig::with_fingers(self.finger_model()?))
     }
+}
+
+/// Whether `fingers` is the kinematic model (None, or its name in any spelling `FingerModel` parses).
+fn names_kinematic(fingers: &Option<String>) -> bool {
+    matches!(checkpoint::finger_model(fingers.as_deref()), Ok(FingerModel::Kinematic))
 }
 
 /// Result of a whole run, written to summary.json.

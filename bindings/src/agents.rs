@@ -115,7 +115,7 @@ impl PyPolicy {
     fn new(path: std::path::PathBuf, seed: u64) -> PyResult<Self> {
         guarded(|| {
             let (policy, header) = rapierworld_agents::load_policy(&path, seed).map_err(agent_err)?;
-            let physics = PhysicsConfig { fingers: header.finger_model().map_err(agent_err)?, ..PhysicsConfig::default() };
+            let physics = PhysicsConfig::with_fingers(header.finger_model().map_err(agent_err)?);
             let header = to_json(&header)?;
             let obs = Vec::with_capacity(policy.dims().obs);
             Ok(Self { policy: std::sync::Mutex::new(policy), header, physics, obs })

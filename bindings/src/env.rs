@@ -26,7 +26,7 @@ impl PyEnvConfig {
         fingers: &str,
     ) -> PyResult<Self> {
         guarded(|| {
-            let physics = PhysicsConfig { fingers: parse::<FingerModel>(fingers)?, ..PhysicsConfig::default() };
+            let physics = PhysicsConfig::with_fingers(parse::<FingerModel>(fingers)?);
             let config = EnvConfig::for_task(parse::<Task>(task)?)
                 .module(module.map(parse::<Module>).transpose()?)
                 .reward_mode(parse::<RewardMode>(reward_mode)?)

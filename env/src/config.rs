@@ -151,6 +151,13 @@ impl Default for PhysicsConfig {
     }
 }
 
+impl PhysicsConfig {
+    /// The default physics with the finger model `fingers`.
+    pub fn with_fingers(fingers: FingerModel) -> Self {
+        Self { fingers, ..Self::default() }
+    }
+}
+
 /// The finger model. `Kinematic` is the model every study so far ran on; `ContactDriven` is the measured fix of
 /// drawer-close's fidelity gap (docs/studies/fidelity.md, "What remains" 3), opt-in until the running
 /// `sequence-solved` study is done, so that its dynamics do not change mid-study.

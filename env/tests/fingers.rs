@@ -7,7 +7,7 @@ use common::*;
 use rapierworld_env::{mt1_task_vectors, Env, EnvConfig, FingerModel, PhysicsConfig, RapierWorldEnv, Task};
 
 fn env_with(task: Task, fingers: FingerModel) -> RapierWorldEnv {
-    EnvConfig::for_task(task).physics(PhysicsConfig { fingers, ..PhysicsConfig::default() }).build().unwrap()
+    EnvConfig::for_task(task).physics(PhysicsConfig::with_fingers(fingers)).build().unwrap()
 }
 
 /// drawer-close on MT1 seed 0's third drawer (handle x = −0.083): at the start the left finger's tip is 1 mm above

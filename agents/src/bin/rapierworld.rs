@@ -186,8 +186,7 @@ struct EvalArgs {
 fn train(a: TrainArgs) -> Result<(), AgentError> {
     let mut spec = TrainSpec::new(a.agent, &a.task, a.steps, a.seed, &a.out);
     spec.module = a.module;
-    // the kinematic model is the spec's None, so that its config.json reads as every earlier one
-    spec.fingers = a.fingers.filter(|f| f != FingerModel::Kinematic.name());
+    spec.fingers = a.fingers;
     spec.preset = a.preset;
     spec.resume = a.resume;
     spec.overwrite = a.overwrite;
@@ -252,8 +251,8 @@ fn eval(a: EvalArgs) -> Result<(), AgentError> {
         None => header.module.as_deref().map(str::parse::<Module>).transpose()?,
     };
     // on the physics the networks trained on
-    let physics = PhysicsConfig { fingers: header.finger_model()?, ..PhysicsConfig::default() };
-    let mut env = EnvConfig::for_task(task).module(module).physics(physics).build()?;
+    let mut env =
+        EnvConfig::for_task(task).module(module).physics(PhysicsConfig::with_fingers(header.finger_model()?)).build()?;
     let r = evaluate(&mut env, policy.as_mut(), a.episodes, EVAL_SEED)?;
     println!(
         "{} ({} {}) on {}{}: success {:.2} over {} episodes, mean return {:.1}, mean first success {}",

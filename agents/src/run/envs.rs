@@ -49,13 +49,8 @@ pub struct Envs {
 }
 
 impl Envs {
-    /// RapierWorld's tasks and modules, with the default physics.
-    pub fn rapierworld() -> Self {
-        Self::rapierworld_with(PhysicsConfig::default())
-    }
-
     /// RapierWorld's tasks and modules with `physics`.
-    pub fn rapierworld_with(physics: PhysicsConfig) -> Self {
+    pub fn rapierworld(physics: PhysicsConfig) -> Self {
         Self { name: "rapierworld".into(), source: Arc::new(RapierWorldEnvs { physics }) }
     }
 

@@ -213,8 +213,7 @@ impl RunPlan {
         }
         let task: Task = spec.task.parse()?;
         let module = spec.module.as_deref().map(str::parse::<Module>).transpose()?;
-        let envs = Envs::rapierworld_with(spec.physics()?);
-        Self::single_on(spec, task.name(), module, envs, Dims::RAPIERWORLD)
+        Self::single_on(spec, task.name(), module, Envs::rapierworld(spec.physics()?), Dims::RAPIERWORLD)
     }
 
     /// SAC on `task` (an env's name; `module` RapierWorld's only) of `envs`, whose envs have sizes `dims`.

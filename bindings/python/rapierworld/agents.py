@@ -124,8 +124,7 @@ def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     }
     if label is not None:
         spec["label"] = str(label)
-    # the kinematic model is the spec's absent field, so that its config.json reads as every earlier one
-    if fingers is not None and fingers != "kinematic":
+    if fingers is not None:
         spec["fingers"] = str(fingers)
     return spec
 

@@ -17,8 +17,13 @@ from .schema import AGENT_KINDS, PRIMARY_TASK, net_arch, shape_label
 
 __all__ = ["render", "task_metrics", "write"]
 
-# The agent a fidelity pair runs on both simulators, by its RapierWorld arm.
-ENGINE_NAMES = {"sb3": "stable-baselines3 SAC", "sac": "Rust SAC", "sac-contact": "Rust SAC"}
+# The agent a fidelity pair runs on both simulators, by its engine.
+ENGINE_NAMES = {"sb3": "stable-baselines3 SAC", "sac": "Rust SAC"}
+
+
+def engine_name(arm: str) -> str:
+    """The agent an arm trains, in words: its engine's name."""
+    return ENGINE_NAMES[AGENT_KINDS[arm].engine]
 
 
 def _f(x: float | None, digits: int = 2) -> str:
@@ -49,7 +54,7 @@ def render(r: StudyResult, plot_files: list[pathlib.Path]) -> str:
     """report.md's text."""
     final_agents = sorted({a for t in r.finals.values() for a in t})
     return _template().render(r=r, plots=plot_files, final_agents=final_agents, primary_task=PRIMARY_TASK,
-                              fidelity_plot=plots.fidelity_plot, engine_names=ENGINE_NAMES, estimate=stats.estimate,
+                              fidelity_plot=plots.fidelity_plot, engine_name=engine_name, estimate=stats.estimate,
                               shape_label=shape_label,
                               net_arch=net_arch, describe=lambda a: AGENT_KINDS[a].description)
 
@@ -70,7 +75,7 @@ def write(out: pathlib.Path) -> tuple[pathlib.Path, list[pathlib.Path]]:
     for task in r.fidelity_tasks:
         for fid in r.by_task[task].fidelity:
             runs = by_task_agent(r.runs)[task]
-            files.append(plots.fidelity_curves(runs, task, fid.pair, ENGINE_NAMES[fid.pair[0]], pdir))
+            files.append(plots.fidelity_curves(runs, task, fid.pair, engine_name(fid.pair[0]), pdir))
     (out / "report.md").write_text(render(r, files))
     (out / "report.json").write_text(json.dumps(r.to_json(), indent=1, default=_json))
     return out / "report.md", files
