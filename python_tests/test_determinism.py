@@ -35,28 +35,29 @@ def test_same_seed_same_actions_is_bit_identical(task, module):
     assert o1.tobytes() != o3.tobytes()
 
 
-def test_the_contact_driven_fingers_are_deterministic_and_change_what_the_fingers_touch():
-    # drawer-open's scripted policy closes the fingers on the handle: there the two finger models part
+@pytest.mark.parametrize("fingers", ["contact-driven", "compliant"])
+def test_the_other_finger_models_are_deterministic_and_change_what_the_gripper_touches(fingers):
+    # drawer-open's scripted policy closes the fingers on the handle: there the finger models part from the kinematic one
     task = "drawer-open"
-    env = make(task, fingers="contact-driven")
-    assert env.unwrapped.fingers == "contact-driven" and make(task).unwrapped.fingers == "kinematic"
+    env = make(task, fingers=fingers)
+    assert env.unwrapped.fingers == fingers and make(task).unwrapped.fingers == "kinematic"
     obs, _ = env.reset(seed=5)
     actions = []
     for _ in range(300):
         actions.append(rapierworld.scripted_action(task, obs))
         obs, *_ = env.step(actions[-1])
     actions = np.array(actions, np.float32)
-    contact = [rollout_python(task, 5, actions, fingers="contact-driven")[0] for _ in range(2)]
+    other = [rollout_python(task, 5, actions, fingers=fingers)[0] for _ in range(2)]
     kinematic, _, _ = rollout_python(task, 5, actions)
-    assert contact[0].tobytes() == contact[1].tobytes()
-    assert not np.array_equal(contact[0], kinematic)
+    assert other[0].tobytes() == other[1].tobytes()
+    assert not np.array_equal(other[0], kinematic)
     # the same start: the models differ only once a finger touches something
-    assert contact[0][0].tobytes() == kinematic[0].tobytes()
+    assert other[0][0].tobytes() == kinematic[0].tobytes()
     # MT1 and the vector env take the same argument
-    mt1 = gym.make("RapierWorld/MT1", env_name="drawer-open-v3", seed=0, fingers="contact-driven")
-    assert mt1.unwrapped.fingers == "contact-driven"
-    venv = rapierworld.RapierWorldVectorEnv(2, task=task, fingers="contact-driven")
-    assert venv.reset(seed=5)[0][0].tobytes() == contact[0][0].tobytes()
+    mt1 = gym.make("RapierWorld/MT1", env_name="drawer-open-v3", seed=0, fingers=fingers)
+    assert mt1.unwrapped.fingers == fingers
+    venv = rapierworld.RapierWorldVectorEnv(2, task=task, fingers=fingers)
+    assert venv.reset(seed=5)[0][0].tobytes() == other[0][0].tobytes()
 
 
 @pytest.mark.parametrize("module", MODULES)

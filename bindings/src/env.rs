@@ -139,7 +139,7 @@ impl PyEnv {
         self.env.config().module.map(Module::name)
     }
 
-    /// The finger model's name ("kinematic" or "contact-driven").
+    /// The finger model's name ("kinematic", "contact-driven" or "compliant").
     #[getter]
     fn fingers(&self) -> &'static str {
         self.env.config().physics.fingers.name()

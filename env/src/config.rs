@@ -158,29 +158,45 @@ impl PhysicsConfig {
     }
 }
 
-/// The finger model. `Kinematic` is the model every study so far ran on; `ContactDriven` is the measured fix of
-/// drawer-close's fidelity gap (docs/studies/fidelity.md, "What remains" 3), opt-in until the running
-/// `sequence-solved` study is done, so that its dynamics do not change mid-study.
+/// How the gripper responds to what it touches (the fingers, and with `Compliant` the base too). `Kinematic` is the
+/// model every study so far ran on; `ContactDriven` is the measured fix of drawer-close's fidelity gap
+/// (docs/studies/fidelity.md, "What remains" 3); `Compliant` adds the measured fix of how far the hand gets into the
+/// window (the same page, "What remains" 1). Both are opt-in until the running `sequence-solved` study is done, so
+/// that its dynamics do not change mid-study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FingerModel {
-    /// The fingers follow their servo whatever they touch.
+    /// The fingers follow their servo whatever they touch; the gripper base is rigid on the hand.
     #[default]
     Kinematic,
     /// The contact force on each finger from the last step enters its servo: its component along the slide as a
     /// force, and Coulomb friction (the pads' coefficient times the normal force across the slide) that can stop
-    /// the slide or slow it, as MuJoCo's finger joints in its contact solve.
+    /// the slide or slow it, as MuJoCo's finger joints in its contact solve. The base is rigid.
     ContactDriven,
+    /// Contact-driven fingers, and the gripper base on a stiff spring to the hand, so that a large contact force
+    /// lets it sink into what it presses as MuJoCo's soft contact does (docs/design/physics.md, "Gripper base").
+    Compliant,
 }
 
 impl FingerModel {
-    pub const ALL: [FingerModel; 2] = [FingerModel::Kinematic, FingerModel::ContactDriven];
+    pub const ALL: [FingerModel; 3] = [FingerModel::Kinematic, FingerModel::ContactDriven, FingerModel::Compliant];
 
-    /// `"kinematic"` or `"contact-driven"`.
+    /// `"kinematic"`, `"contact-driven"` or `"compliant"`.
     pub fn name(self) -> &'static str {
         match self {
             FingerModel::Kinematic => "kinematic",
             FingerModel::ContactDriven => "contact-driven",
+            FingerModel::Compliant => "compliant",
         }
+    }
+
+    /// Whether the fingers' servo takes the contact forces (every model but `Kinematic`).
+    pub fn contact_driven_fingers(self) -> bool {
+        self != FingerModel::Kinematic
+    }
+
+    /// Whether the gripper base yields to contact on its spring.
+    pub fn compliant_base(self) -> bool {
+        self == FingerModel::Compliant
     }
 }
 
@@ -190,6 +206,7 @@ impl FromStr for FingerModel {
         match s.trim().to_ascii_lowercase().replace(['_', '-'], "").as_str() {
             "kinematic" => Ok(FingerModel::Kinematic),
             "contactdriven" => Ok(FingerModel::ContactDriven),
+            "compliant" => Ok(FingerModel::Compliant),
             _ => Err(EnvError::UnknownFingerModel(s.to_string())),
         }
     }

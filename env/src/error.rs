@@ -33,8 +33,8 @@ pub enum EnvError {
     /// A reward mode that is not "metaworld" or "modular".
     #[error("unknown reward mode '{0}': expected 'metaworld' or 'modular'")]
     UnknownRewardMode(String),
-    /// A finger model that is not "kinematic" or "contact-driven".
-    #[error("unknown finger model '{0}': expected 'kinematic' or 'contact-driven'")]
+    /// A finger model that is not "kinematic", "contact-driven" or "compliant".
+    #[error("unknown finger model '{0}': expected 'kinematic', 'contact-driven' or 'compliant'")]
     UnknownFingerModel(String),
     /// An inconsistent or out-of-range configuration.
     #[error("invalid configuration: {0}")]

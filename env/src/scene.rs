@@ -23,6 +23,14 @@ pub const HAND_STIFFNESS: f64 = HAND_MASS * HAND_OMEGA * HAND_OMEGA;
 pub const HAND_DAMPING: f64 = 2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS;
 /// Static sag of the hand below its target under gravity, g / ω² (m).
 pub const HAND_SAG: f64 = 9.81 / (HAND_OMEGA * HAND_OMEGA);
+/// `FingerModel::Compliant`'s gripper base: its own body of this mass (kg, taken from the hand's, so the gripper
+/// still weighs `HAND_MASS`), held at its place on the hand by three critically damped spring motors of stiffness
+/// `BASE_STIFFNESS` (N/m). Pressed into the window by a mocap target 26 cm ahead, MuJoCo's gripper base sinks
+/// 1.51 cm into the pane (a contact distance of −0.0151, measured; docs/studies/fidelity.md, "Tracing the
+/// window-open gap"); the same lead pulls this hand with HAND_STIFFNESS · 0.26 m = 2.83 kN, which deflects the
+/// spring by 1.5 cm at 1.88·10⁵ N/m. Under the few newtons of light contacts the base moves by micrometres.
+pub const BASE_MASS: f64 = 0.1;
+pub const BASE_STIFFNESS: f64 = 1.88e5;
 
 /// Drawer slide range (docs/reference/metaworld.md, Tasks) and window slide range (docs/reference/metaworld.md, Tasks).
 pub const DRAWER_RANGE: [f64; 2] = [-0.16, 0.0];
@@ -100,6 +108,8 @@ pub struct Scene {
     soft_bodies: SoftBodySet,
     ccd: CCDSolver,
     hand: RigidBodyHandle,
+    /// The gripper base's own body on its spring (`FingerModel::Compliant`); None where the base is on the hand.
+    base: Option<RigidBodyHandle>,
     coupling: ImpulseJointHandle,
     finger_colliders: [ColliderHandle; 2],
     finger_model: FingerModel,
@@ -225,17 +235,43 @@ impl Scene {
         let object_joint = joints.insert(ground, object, limit, true);
 
         // Gripper: one dynamic hand body carrying the base and the two fingers (docs/reference/metaworld.md, Robot).
+        let compliant_base = physics.fingers.compliant_base();
+        let hand_mass = if compliant_base { HAND_MASS - BASE_MASS } else { HAND_MASS };
         let hand_body = bodies.insert(
             RigidBodyBuilder::dynamic()
                 .translation(v3(hand))
                 .lock_rotations()
-                .additional_mass(HAND_MASS as Real)
+                .additional_mass(hand_mass as Real)
                 .can_sleep(false),
         );
         let gripper = |b: ColliderBuilder, friction: Real| {
             b.density(0.0).collision_groups(gripper_groups).friction(friction).friction_combine_rule(CoefficientCombineRule::Max)
         };
-        colliders.insert_with_parent(gripper(cuboid(geometry::GRIPPER_BASE, [0.0; 3]), 1.0), hand_body, &mut bodies);
+        // The compliant base: its body starts where the hand is and is pulled back there by three spring motors
+        // (implicit in rapier's solve, so stable however stiff), critically damped.
+        let base = compliant_base.then(|| {
+            let body = bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .translation(v3(hand))
+                    .lock_rotations()
+                    .additional_mass(BASE_MASS as Real)
+                    .can_sleep(false),
+            );
+            let damping = 2.0 * (BASE_STIFFNESS * BASE_MASS).sqrt();
+            let mut spring = GenericJointBuilder::new(JointAxesMask::empty());
+            for ax in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ] {
+                spring = spring.motor_model(ax, MotorModel::ForceBased).motor_position(
+                    ax,
+                    0.0,
+                    BASE_STIFFNESS as Real,
+                    damping as Real,
+                );
+            }
+            joints.insert(hand_body, body, spring.build(), true);
+            body
+        });
+        let base_collider = gripper(cuboid(geometry::GRIPPER_BASE, [0.0; 3]), 1.0);
+        colliders.insert_with_parent(base_collider, base.unwrap_or(hand_body), &mut bodies);
         let mut finger_colliders = [ColliderHandle::invalid(); 2];
         for (i, handle) in finger_colliders.iter_mut().enumerate() {
             let [hx, hy, hz] = geometry::FINGER_HALF;
@@ -266,6 +302,7 @@ impl Scene {
             soft_bodies: SoftBodySet::new(),
             ccd: CCDSolver::new(),
             hand: hand_body,
+            base,
             coupling,
             finger_colliders,
             finger_model: physics.fingers,
@@ -280,13 +317,12 @@ impl Scene {
 
     /// Advances one env step (0.0125 s) with the mocap target already moved and gripper effort `a4`.
     pub fn step(&mut self, a4: f64) {
-        match self.finger_model {
-            FingerModel::Kinematic => self.fingers.advance(a4),
+        if self.finger_model.contact_driven_fingers() {
             // the contacts of the last step (one step of delay: the fingers are integrated outside rapier's solve)
-            FingerModel::ContactDriven => {
-                let loads = self.finger_contact_forces().map(FingerLoad::from_contact_force);
-                self.fingers.advance_loaded(a4, loads)
-            }
+            let loads = self.finger_contact_forces().map(FingerLoad::from_contact_force);
+            self.fingers.advance_loaded(a4, loads)
+        } else {
+            self.fingers.advance(a4)
         }
         for i in 0..2 {
             if let Some(c) = self.colliders.get_mut(self.finger_colliders[i]) {
@@ -337,6 +373,18 @@ impl Scene {
         );
     }
 
+    /// How far the gripper base is from its place on the hand (m, world frame): zero where the base is rigid
+    /// (every model but `FingerModel::Compliant`), F / `BASE_STIFFNESS` at rest under a contact force F.
+    pub fn base_offset(&self) -> [f64; 3] {
+        match self.base.and_then(|b| self.bodies.get(b)) {
+            Some(base) => {
+                let (b, h) = (base.translation(), self.bodies[self.hand].translation());
+                [(b.x - h.x) as f64, (b.y - h.y) as f64, (b.z - h.z) as f64]
+            }
+            None => [0.0; 3],
+        }
+    }
+
     /// World position of the hand body (obs 0-2), m.
     pub fn hand_pos(&self) -> [f64; 3] {
         let t = self.bodies[self.hand].translation();
@@ -374,7 +422,7 @@ impl Scene {
         if !self.pipeline.quarantine().is_empty() {
             return false;
         }
-        let all = [self.hand_pos(), self.hand_vel()];
+        let all = [self.hand_pos(), self.hand_vel(), self.base_offset()];
         all.iter().flatten().all(|x| x.is_finite())
             && self.slide().is_finite()
             && self.slide_vel().is_finite()
@@ -454,7 +502,7 @@ impl Scene {
 
     fn collider_kind(&self, handle: ColliderHandle) -> ColliderKind {
         match self.colliders.get(handle).and_then(|c| c.parent()) {
-            Some(p) if p == self.hand => ColliderKind::Gripper,
+            Some(p) if p == self.hand || Some(p) == self.base => ColliderKind::Gripper,
             Some(p) if p == self.object => ColliderKind::Object,
             _ => ColliderKind::Static,
         }

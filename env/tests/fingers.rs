@@ -1,6 +1,7 @@
 //! The contact-driven finger model (`FingerModel::ContactDriven`, docs/design/physics.md, "Fingers"): a finger
 //! pressed onto an edge holds against its servo where a kinematic one slides off, and Meta-World's scripted
-//! controllers still solve every task with it, drawer-open's deepest pull now MuJoCo's.
+//! controllers still solve every task with it, drawer-open's deepest pull now MuJoCo's. With the compliant gripper
+//! base (`FingerModel::Compliant`, "Gripper base") the hand pressed into the window gets as far as MuJoCo's.
 
 mod common;
 use common::*;
@@ -43,8 +44,17 @@ fn a_contact_driven_finger_pressed_onto_an_edge_holds_where_a_kinematic_one_slid
 
 #[test]
 fn scripted_controllers_solve_every_task_with_contact_driven_fingers() {
+    scripted_controllers_solve_every_task(FingerModel::ContactDriven);
+}
+
+#[test]
+fn scripted_controllers_solve_every_task_with_the_compliant_base() {
+    scripted_controllers_solve_every_task(FingerModel::Compliant);
+}
+
+fn scripted_controllers_solve_every_task(fingers: FingerModel) {
     for task in TASKS {
-        let mut env = env_with(task, FingerModel::ContactDriven);
+        let mut env = env_with(task, fingers);
         let mut deepest: f64 = 0.0;
         for seed in 0..20 {
             let mut obs = env.reset(Some(seed)).unwrap();
@@ -55,7 +65,7 @@ fn scripted_controllers_solve_every_task_with_contact_driven_fingers() {
                 deepest = deepest.min(env.scene().unwrap().slide());
                 obs = s.obs;
             }
-            assert!(solved, "{task} seed {seed}: the scripted controller failed with contact-driven fingers");
+            assert!(solved, "{task} seed {seed}: the scripted controller failed with {} fingers", fingers.name());
         }
         if task == Task::DrawerOpen {
             // MuJoCo's scripted pull reaches q_d ≈ −0.2026 (docs/reference/metaworld.md, Tasks); kinematic
@@ -68,4 +78,97 @@ fn scripted_controllers_solve_every_task_with_contact_driven_fingers() {
 #[test]
 fn the_default_fingers_are_the_kinematic_model_every_study_ran_on() {
     assert_eq!(PhysicsConfig::default().fingers, FingerModel::Kinematic);
+}
+
+/// window-open on MT1 seed 0's first window: the hand goes to x = handle x + `dx` at height `z` with the gripper at
+/// `grip`, then moves +y at full speed for 60 steps (docs/data/fidelity/reach_in_y.py). Returns how far past the
+/// handle's y it ends (m) and the gripper base's offset from its place on the hand then.
+fn push_into_the_window(fingers: FingerModel, dx: f32, z: f32, grip: f32) -> (f32, [f64; 3]) {
+    let mut env = env_with(Task::WindowOpen, fingers);
+    env.set_task_vector(Some(mt1_task_vectors(Task::WindowOpen, 0)[0])).unwrap();
+    let mut obs = env.reset(Some(0)).unwrap();
+    let (handle_x, handle_y) = (obs[4], obs[5]);
+    let target = [handle_x + dx, obs[1], z];
+    for _ in 0..150 {
+        let d: Vec<f32> = (0..3).map(|i| target[i] - obs[i]).collect();
+        if d.iter().map(|x| x * x).sum::<f32>().sqrt() < 0.004 {
+            break;
+        }
+        obs = env.step(&[d[0] * 25.0, d[1] * 25.0, d[2] * 25.0, grip].map(|a| a.clamp(-1.0, 1.0))).unwrap().obs;
+    }
+    for _ in 0..60 {
+        obs = env.step(&[0.0, 1.0, 0.0, grip]).unwrap().obs;
+    }
+    (obs[1] - handle_y, env.scene().unwrap().base_offset())
+}
+
+/// MuJoCo Meta-World's numbers for `push_into_the_window` (cm past the handle's y), measured with
+/// `python docs/data/fidelity/reach_in_y.py window-open GRIP` (docs/data/fidelity/reach_in_y-contact-driven.out.md):
+/// rows z = 0.10, 0.16, 0.20, 0.25, 0.30, 0.35; columns x − handle x = −0.10, −0.05, 0, +0.05.
+const WINDOW_Z: [f32; 6] = [0.10, 0.16, 0.20, 0.25, 0.30, 0.35];
+const WINDOW_DX: [f32; 4] = [-0.10, -0.05, 0.0, 0.05];
+const MUJOCO_OPEN: [[f32; 4]; 6] = [
+    [3.4, 3.4, 4.1, 5.4],
+    [4.4, 4.3, 4.3, 6.2],
+    [4.0, 3.4, 3.2, 5.3],
+    [2.8, 2.8, 2.7, 2.9],
+    [4.8, 4.8, 4.8, 4.7],
+    [4.8, 4.8, 5.0, 5.0],
+];
+const MUJOCO_CLOSED: [[f32; 4]; 6] = [
+    [3.7, 3.7, 4.5, 5.7],
+    [4.9, 4.9, 4.8, 6.6],
+    [4.7, 4.7, 4.6, 5.9],
+    [3.0, 3.1, 3.0, 3.1],
+    [4.8, 4.8, 4.8, 4.8],
+    [4.8, 4.8, 5.0, 5.0],
+];
+
+/// The median over the 24 cells of |RapierWorld − MuJoCo| (cm), and the base offsets where the hand ended.
+fn window_table_error(fingers: FingerModel, grip: f32, mujoco: &[[f32; 4]; 6]) -> (f32, Vec<[f64; 3]>) {
+    let mut errors = Vec::new();
+    let mut offsets = Vec::new();
+    for (z, row) in WINDOW_Z.iter().zip(mujoco) {
+        for (dx, m) in WINDOW_DX.iter().zip(row) {
+            let (y, offset) = push_into_the_window(fingers, *dx, *z, grip);
+            errors.push((100.0 * y - m).abs());
+            offsets.push(offset);
+        }
+    }
+    errors.sort_by(f32::total_cmp);
+    ((errors[11] + errors[12]) / 2.0, offsets)
+}
+
+#[test]
+fn the_compliant_base_lets_the_hand_into_the_window_as_far_as_mujocos() {
+    // measured (docs/studies/fidelity.md, "What remains" 1): the rigid base stops the hand 1.2-2.5 cm past the handle
+    // at the handle's height where MuJoCo's soft contact lets it sink to 2.7-6.6; the median gap over the table is
+    // 1.6 cm open and 2.6 closed with contact-driven fingers on the rigid base, 0.7 and 0.4 on the compliant base
+    for (grip, mujoco) in [(-1.0, &MUJOCO_OPEN), (1.0, &MUJOCO_CLOSED)] {
+        let (rigid, rigid_offsets) = window_table_error(FingerModel::ContactDriven, grip, mujoco);
+        let (compliant, offsets) = window_table_error(FingerModel::Compliant, grip, mujoco);
+        assert!(rigid > 1.4, "gripper {grip}: the rigid base should stop short of MuJoCo's: median gap {rigid} cm");
+        assert!(compliant < 0.8, "gripper {grip}: the compliant base should match MuJoCo's: median gap {compliant} cm");
+        assert!(rigid_offsets.iter().all(|o| *o == [0.0; 3]));
+        // pressed into the pane, the base is pushed back along y by F / k of the pressing force: up to 3 cm
+        assert!(offsets.iter().all(|o| o[1] < 0.005 && o[1] > -0.03), "gripper {grip}: base offsets {offsets:?}");
+        assert!(offsets.iter().filter(|o| o[1] < -0.01).count() >= 12, "gripper {grip}: base offsets {offsets:?}");
+    }
+}
+
+#[test]
+fn the_compliant_base_moves_with_the_hand_where_it_touches_nothing() {
+    // a free move at full speed, nothing touched: the base stays on the hand within 0.3 mm (its 0.1 kg on the spring,
+    // accelerated with the hand; measured 0.1-0.2 mm), and the hand's path is the rigid gripper's within 0.5 mm
+    let mut rigid = env_with(Task::WindowOpen, FingerModel::ContactDriven);
+    let mut compliant = env_with(Task::WindowOpen, FingerModel::Compliant);
+    let (a, b) = (rigid.reset(Some(3)).unwrap(), compliant.reset(Some(3)).unwrap());
+    assert_eq!(a, b);
+    for t in 0..40 {
+        let action = [if t < 20 { 1.0 } else { -1.0 }, -0.5, 0.3, 0.0];
+        let (a, b) = (rigid.step(&action).unwrap().obs, compliant.step(&action).unwrap().obs);
+        assert!((0..3).all(|i| (a[i] - b[i]).abs() < 5e-4), "step {t}: {a:?} vs {b:?}");
+        let offset = compliant.scene().unwrap().base_offset();
+        assert!(offset.iter().all(|o| o.abs() < 3e-4), "step {t}: base offset {offset:?}");
+    }
 }

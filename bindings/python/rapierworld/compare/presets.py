@@ -56,7 +56,7 @@ PRESETS: dict[str, dict] = {
                      eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
     # the fidelity protocol end to end on a tiny budget, both pairs (tests)
     "fidelity-smoke": dict(protocol="single", entry="mt1", tasks=["drawer-close"],
-                           agents=["sb3", "sb3-mujoco", "sac", "sac-mujoco", "sac-contact"],
+                           agents=["sb3", "sb3-mujoco", "sac", "sac-mujoco", "sac-contact", "sac-compliant"],
                            seeds=1, steps=600, eval_every=300, eval_episodes=2,
                            sac=dict(SMALL, learning_starts=100, batch_size=64)),
     # the paper's protocol where SAC from scratch solves the tasks (docs/studies/results.md; budget, networks and module
@@ -72,11 +72,14 @@ PRESETS: dict[str, dict] = {
     # through their MT1 entry points (the same 50 task vectors per seed), all four tasks at the pilot's budgets, 5
     # seeds; the stable-baselines3 pair on drawer-close alone, the bridge to the earlier fidelity results; and, on
     # drawer-close, Rust SAC with contact-driven fingers (sac-contact, added after 28 of the first 50 runs: the fix of
-    # the drawer-close gap those runs measure, docs/studies/fidelity.md). One checkpoint per run, as sequence-solved.
+    # the drawer-close gap those runs measure, docs/studies/fidelity.md); on window-open and drawer-close, Rust SAC with
+    # those fingers on a compliant gripper base (sac-compliant, added after 40 of 55 runs: the fix of the window-open gap
+    # they measure, and whether it keeps drawer-close's). One checkpoint per run, as sequence-solved.
     "fidelity-full": dict(protocol="single", entry="mt1", tasks=list(FIDELITY_FULL_STEPS),
-                          agents=["sac", "sac-mujoco", "sb3", "sb3-mujoco", "sac-contact"],
+                          agents=["sac", "sac-mujoco", "sb3", "sb3-mujoco", "sac-contact", "sac-compliant"],
                           agent_tasks={"sb3": ["drawer-close"], "sb3-mujoco": ["drawer-close"],
-                                       "sac-contact": ["drawer-close"]},
+                                       "sac-contact": ["drawer-close"],
+                                       "sac-compliant": ["window-open", "drawer-close"]},
                           seeds=5, steps=max(FIDELITY_FULL_STEPS.values()), task_steps=FIDELITY_FULL_STEPS,
                           eval_every=10_000, eval_episodes=20, sac=dict(SMALL, learning_starts=1000), checkpoints=1),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)

@@ -35,7 +35,8 @@ class AgentKind:
     description: str
     simulator: str = "rapier"  # "mujoco": MuJoCo Meta-World v3 (the fidelity arm; the mt1 entry point only)
     # RapierWorld's finger model (the env's ``fingers``; docs/design/physics.md): "contact-driven" is the drawer-close
-    # fix, opt-in until the sequence-solved study is done
+    # fix, "compliant" adds the window-open one (a gripper base that yields); opt-in until the sequence-solved study is
+    # done
     fingers: str = "kinematic"
 
 
@@ -48,6 +49,9 @@ AGENT_KINDS = {a.name: a for a in (
               "rapierworld.agents.SAC), each task from scratch", simulator="mujoco"),
     AgentKind("sac-contact", "sac", False, "Rust SAC on RapierWorld with contact-driven fingers (the drawer-close "
               "fix, docs/design/physics.md), each task from scratch", fingers="contact-driven"),
+    AgentKind("sac-compliant", "sac", False, "Rust SAC on RapierWorld with contact-driven fingers on a compliant "
+              "gripper base (the drawer-close and window-open fixes, docs/design/physics.md), each task from scratch",
+              fingers="compliant"),
     AgentKind("sac-elite", "sac", False, "ablation: Rust SAC with HASAC's elite replay only, each task from scratch"),
     AgentKind("curriculum", "hasac", True, "ablation: HASAC's module curriculum and transfer, no hyper-actors"),
     AgentKind("hasac", "hasac", True, "HASAC: modules, transfer, hyper-actors, elite replay"),
