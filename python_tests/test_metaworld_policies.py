@@ -31,9 +31,10 @@ POLICIES = {
 }
 
 
-def first_successes(simulator: str, task: str) -> list[int | None]:
-    """The first success step of the scripted policy on MT1 (seed 0) task vectors 0..EPISODES-1."""
-    _, env, reset = make_envs(simulator, "mt1", task, 0, EPISODES)
+def first_successes(simulator: str, task: str, fingers: str = "kinematic") -> list[int | None]:
+    """The first success step of the scripted policy on MT1 (seed 0) task vectors 0..EPISODES-1 (on RapierWorld with
+    the finger model ``fingers``)."""
+    _, env, reset = make_envs(simulator, "mt1", task, 0, EPISODES, **({"fingers": fingers} if simulator == "rapier" else {}))
     policy = POLICIES[task]()
     out = []
     for k in range(EPISODES):

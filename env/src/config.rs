@@ -172,8 +172,8 @@ pub enum FingerModel {
     /// force, and Coulomb friction (the pads' coefficient times the normal force across the slide) that can stop
     /// the slide or slow it, as MuJoCo's finger joints in its contact solve. The base is rigid.
     ContactDriven,
-    /// Contact-driven fingers, and the gripper base on a stiff spring to the hand, so that a large contact force
-    /// lets it sink into what it presses as MuJoCo's soft contact does (docs/design/physics.md, "Gripper base").
+    /// Contact-driven fingers, and a gripper base that yields by F / k to the contact force F pressing it, so that
+    /// the hand sinks into what it presses as MuJoCo's soft contact lets it (docs/design/physics.md, "Gripper base").
     Compliant,
 }
 

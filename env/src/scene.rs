@@ -23,14 +23,20 @@ pub const HAND_STIFFNESS: f64 = HAND_MASS * HAND_OMEGA * HAND_OMEGA;
 pub const HAND_DAMPING: f64 = 2.0 * HAND_ZETA * HAND_OMEGA * HAND_MASS;
 /// Static sag of the hand below its target under gravity, g / ω² (m).
 pub const HAND_SAG: f64 = 9.81 / (HAND_OMEGA * HAND_OMEGA);
-/// `FingerModel::Compliant`'s gripper base: its own body of this mass (kg, taken from the hand's, so the gripper
-/// still weighs `HAND_MASS`), held at its place on the hand by three critically damped spring motors of stiffness
-/// `BASE_STIFFNESS` (N/m). Pressed into the window by a mocap target 26 cm ahead, MuJoCo's gripper base sinks
-/// 1.51 cm into the pane (a contact distance of −0.0151, measured; docs/studies/fidelity.md, "Tracing the
-/// window-open gap"); the same lead pulls this hand with HAND_STIFFNESS · 0.26 m = 2.83 kN, which deflects the
-/// spring by 1.5 cm at 1.88·10⁵ N/m. Under the few newtons of light contacts the base moves by micrometres.
-pub const BASE_MASS: f64 = 0.1;
+/// `FingerModel::Compliant`'s gripper base: pressed by a contact force F (N, the normal force on it over the last
+/// step), it yields by F / `BASE_STIFFNESS` (m) into the hand, so the hand gets that much further. Pressed into the
+/// window by a mocap target 26 cm ahead, MuJoCo's gripper base sinks 1.51 cm into the pane (a contact distance of
+/// −0.0151, measured; docs/studies/fidelity.md, "Tracing the window-open gap"); the same lead pulls this hand with
+/// HAND_STIFFNESS · 0.26 m = 2.83 kN, which gives 1.5 cm at 1.88·10⁵ N/m. Under the newtons of a light touch the base
+/// moves by micrometres.
 pub const BASE_STIFFNESS: f64 = 1.88e5;
+/// The fraction of the way from the base's offset to F / k that it moves in one env step: the force is the last
+/// step's (the base is placed outside rapier's solve, as the fingers are), and moving half way per step damps the
+/// loop (the hand advances as the base yields, which eases the force: a contraction by HAND_STIFFNESS /
+/// BASE_STIFFNESS = 0.06 per step).
+pub const BASE_RESPONSE: f64 = 0.5;
+/// The most the base yields (m): beyond 3 cm a contact is not a soft contact's sink any more.
+pub const BASE_MAX_YIELD: f64 = 0.03;
 
 /// Drawer slide range (docs/reference/metaworld.md, Tasks) and window slide range (docs/reference/metaworld.md, Tasks).
 pub const DRAWER_RANGE: [f64; 2] = [-0.16, 0.0];
@@ -108,8 +114,9 @@ pub struct Scene {
     soft_bodies: SoftBodySet,
     ccd: CCDSolver,
     hand: RigidBodyHandle,
-    /// The gripper base's own body on its spring (`FingerModel::Compliant`); None where the base is on the hand.
-    base: Option<RigidBodyHandle>,
+    base_collider: ColliderHandle,
+    /// How far the gripper base has yielded from its place on the hand (m, world frame; `FingerModel::Compliant`).
+    base_yield: [f64; 3],
     coupling: ImpulseJointHandle,
     finger_colliders: [ColliderHandle; 2],
     finger_model: FingerModel,
@@ -235,43 +242,18 @@ impl Scene {
         let object_joint = joints.insert(ground, object, limit, true);
 
         // Gripper: one dynamic hand body carrying the base and the two fingers (docs/reference/metaworld.md, Robot).
-        let compliant_base = physics.fingers.compliant_base();
-        let hand_mass = if compliant_base { HAND_MASS - BASE_MASS } else { HAND_MASS };
         let hand_body = bodies.insert(
             RigidBodyBuilder::dynamic()
                 .translation(v3(hand))
                 .lock_rotations()
-                .additional_mass(hand_mass as Real)
+                .additional_mass(HAND_MASS as Real)
                 .can_sleep(false),
         );
         let gripper = |b: ColliderBuilder, friction: Real| {
             b.density(0.0).collision_groups(gripper_groups).friction(friction).friction_combine_rule(CoefficientCombineRule::Max)
         };
-        // The compliant base: its body starts where the hand is and is pulled back there by three spring motors
-        // (implicit in rapier's solve, so stable however stiff), critically damped.
-        let base = compliant_base.then(|| {
-            let body = bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .translation(v3(hand))
-                    .lock_rotations()
-                    .additional_mass(BASE_MASS as Real)
-                    .can_sleep(false),
-            );
-            let damping = 2.0 * (BASE_STIFFNESS * BASE_MASS).sqrt();
-            let mut spring = GenericJointBuilder::new(JointAxesMask::empty());
-            for ax in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ] {
-                spring = spring.motor_model(ax, MotorModel::ForceBased).motor_position(
-                    ax,
-                    0.0,
-                    BASE_STIFFNESS as Real,
-                    damping as Real,
-                );
-            }
-            joints.insert(hand_body, body, spring.build(), true);
-            body
-        });
-        let base_collider = gripper(cuboid(geometry::GRIPPER_BASE, [0.0; 3]), 1.0);
-        colliders.insert_with_parent(base_collider, base.unwrap_or(hand_body), &mut bodies);
+        let base_collider =
+            colliders.insert_with_parent(gripper(cuboid(geometry::GRIPPER_BASE, [0.0; 3]), 1.0), hand_body, &mut bodies);
         let mut finger_colliders = [ColliderHandle::invalid(); 2];
         for (i, handle) in finger_colliders.iter_mut().enumerate() {
             let [hx, hy, hz] = geometry::FINGER_HALF;
@@ -302,7 +284,8 @@ impl Scene {
             soft_bodies: SoftBodySet::new(),
             ccd: CCDSolver::new(),
             hand: hand_body,
-            base,
+            base_collider,
+            base_yield: [0.0; 3],
             coupling,
             finger_colliders,
             finger_model: physics.fingers,
@@ -328,6 +311,9 @@ impl Scene {
             if let Some(c) = self.colliders.get_mut(self.finger_colliders[i]) {
                 c.set_position_wrt_parent(finger_pose(i, self.fingers.q[i]));
             }
+        }
+        if self.finger_model.compliant_base() {
+            self.yield_base();
         }
         let (k, c) = (HAND_STIFFNESS as Real, HAND_DAMPING as Real);
         if let Some(j) = self.joints.get_mut(self.coupling, true) {
@@ -373,16 +359,10 @@ impl Scene {
         );
     }
 
-    /// How far the gripper base is from its place on the hand (m, world frame): zero where the base is rigid
-    /// (every model but `FingerModel::Compliant`), F / `BASE_STIFFNESS` at rest under a contact force F.
+    /// How far the gripper base has yielded from its place on the hand (m, world frame, away from what presses it):
+    /// zero where the base is rigid (every model but `FingerModel::Compliant`).
     pub fn base_offset(&self) -> [f64; 3] {
-        match self.base.and_then(|b| self.bodies.get(b)) {
-            Some(base) => {
-                let (b, h) = (base.translation(), self.bodies[self.hand].translation());
-                [(b.x - h.x) as f64, (b.y - h.y) as f64, (b.z - h.z) as f64]
-            }
-            None => [0.0; 3],
-        }
+        self.base_yield
     }
 
     /// World position of the hand body (obs 0-2), m.
@@ -461,24 +441,50 @@ impl Scene {
     /// second). Friction impulses are left out: they act along the surfaces the finger touches, and the friction
     /// that resists the finger's own slide is [`FingerLoad`]'s.
     pub fn finger_contact_forces(&self) -> [[f64; 3]; 2] {
-        let mut out = [[0.0; 3]; 2];
+        self.finger_colliders.map(|finger| self.contact_force(finger))
+    }
+
+    /// The total normal contact force (world, N) on `collider` over the last step (see
+    /// [`Scene::finger_contact_forces`]).
+    fn contact_force(&self, collider: ColliderHandle) -> [f64; 3] {
+        let mut out = [0.0; 3];
         for pair in self.narrow_phase.contact_pairs().filter(|p| p.has_any_active_contact()) {
-            for (i, &finger) in self.finger_colliders.iter().enumerate() {
-                let sign = match (pair.collider1 == finger, pair.collider2 == finger) {
-                    (true, _) => -1.0,
-                    (_, true) => 1.0,
-                    _ => continue,
-                };
-                for m in pair.manifolds() {
-                    let impulse: f64 = m.points.iter().map(|p| p.data.impulse as f64).sum();
-                    let n = m.data.normal;
-                    for (k, c) in [n.x, n.y, n.z].into_iter().enumerate() {
-                        out[i][k] += sign * c as f64 * impulse / ENV_DT;
-                    }
+            let sign = match (pair.collider1 == collider, pair.collider2 == collider) {
+                (true, _) => -1.0,
+                (_, true) => 1.0,
+                _ => continue,
+            };
+            for m in pair.manifolds() {
+                let impulse: f64 = m.points.iter().map(|p| p.data.impulse as f64).sum();
+                let n = m.data.normal;
+                for (k, c) in [n.x, n.y, n.z].into_iter().enumerate() {
+                    out[k] += sign * c as f64 * impulse / ENV_DT;
                 }
             }
         }
         out
+    }
+
+    /// Moves the compliant gripper base `BASE_RESPONSE` of the way toward F / `BASE_STIFFNESS`, F the normal contact
+    /// force on it over the last step, at most `BASE_MAX_YIELD` from its place on the hand. The base stays a collider
+    /// of the hand body, so an impact is as inelastic as with the rigid base (a base on a light body of its own, tried
+    /// first, made impacts elastic and flung the window pane at twice the hand's speed).
+    fn yield_base(&mut self) {
+        let force = self.contact_force(self.base_collider);
+        for (k, f) in force.iter().enumerate() {
+            self.base_yield[k] += BASE_RESPONSE * (f / BASE_STIFFNESS - self.base_yield[k]);
+        }
+        let norm = self.base_yield.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm > BASE_MAX_YIELD {
+            self.base_yield = self.base_yield.map(|x| x * BASE_MAX_YIELD / norm);
+        }
+        let mut centre = geometry::GRIPPER_BASE.centre;
+        for (c, y) in centre.iter_mut().zip(self.base_yield) {
+            *c += y;
+        }
+        if let Some(c) = self.colliders.get_mut(self.base_collider) {
+            c.set_position_wrt_parent(Pose::from_translation(v3(centre)));
+        }
     }
 
     /// The smallest distance (m) between the gripper (base and fingers) and any other collider:
@@ -502,7 +508,7 @@ impl Scene {
 
     fn collider_kind(&self, handle: ColliderHandle) -> ColliderKind {
         match self.colliders.get(handle).and_then(|c| c.parent()) {
-            Some(p) if p == self.hand || Some(p) == self.base => ColliderKind::Gripper,
+            Some(p) if p == self.hand => ColliderKind::Gripper,
             Some(p) if p == self.object => ColliderKind::Object,
             _ => ColliderKind::Static,
         }

@@ -143,32 +143,29 @@ fn window_table_error(fingers: FingerModel, grip: f32, mujoco: &[[f32; 4]; 6]) -
 fn the_compliant_base_lets_the_hand_into_the_window_as_far_as_mujocos() {
     // measured (docs/studies/fidelity.md, "What remains" 1): the rigid base stops the hand 1.2-2.5 cm past the handle
     // at the handle's height where MuJoCo's soft contact lets it sink to 2.7-6.6; the median gap over the table is
-    // 1.6 cm open and 2.6 closed with contact-driven fingers on the rigid base, 0.7 and 0.4 on the compliant base
+    // 1.6 cm open and 2.6 closed with contact-driven fingers on the rigid base, 0.7 and 0.5 on the compliant base
     for (grip, mujoco) in [(-1.0, &MUJOCO_OPEN), (1.0, &MUJOCO_CLOSED)] {
         let (rigid, rigid_offsets) = window_table_error(FingerModel::ContactDriven, grip, mujoco);
         let (compliant, offsets) = window_table_error(FingerModel::Compliant, grip, mujoco);
         assert!(rigid > 1.4, "gripper {grip}: the rigid base should stop short of MuJoCo's: median gap {rigid} cm");
         assert!(compliant < 0.8, "gripper {grip}: the compliant base should match MuJoCo's: median gap {compliant} cm");
         assert!(rigid_offsets.iter().all(|o| *o == [0.0; 3]));
-        // pressed into the pane, the base is pushed back along y by F / k of the pressing force: up to 3 cm
-        assert!(offsets.iter().all(|o| o[1] < 0.005 && o[1] > -0.03), "gripper {grip}: base offsets {offsets:?}");
+        // pressed into the pane, the base yields along y by F / k of the pressing force: 1.4-1.6 cm, MuJoCo's 1.5
+        assert!(offsets.iter().all(|o| o[1] <= 0.0 && o[1] > -0.025), "gripper {grip}: base offsets {offsets:?}");
         assert!(offsets.iter().filter(|o| o[1] < -0.01).count() >= 12, "gripper {grip}: base offsets {offsets:?}");
     }
 }
 
 #[test]
-fn the_compliant_base_moves_with_the_hand_where_it_touches_nothing() {
-    // a free move at full speed, nothing touched: the base stays on the hand within 0.3 mm (its 0.1 kg on the spring,
-    // accelerated with the hand; measured 0.1-0.2 mm), and the hand's path is the rigid gripper's within 0.5 mm
+fn the_compliant_base_changes_nothing_where_it_touches_nothing() {
+    // a free move at full speed, nothing touched: the base stays in its place and the trajectory is the rigid base's,
+    // bit for bit (the base yields only to a contact force)
     let mut rigid = env_with(Task::WindowOpen, FingerModel::ContactDriven);
     let mut compliant = env_with(Task::WindowOpen, FingerModel::Compliant);
-    let (a, b) = (rigid.reset(Some(3)).unwrap(), compliant.reset(Some(3)).unwrap());
-    assert_eq!(a, b);
+    assert_eq!(rigid.reset(Some(3)).unwrap(), compliant.reset(Some(3)).unwrap());
     for t in 0..40 {
         let action = [if t < 20 { 1.0 } else { -1.0 }, -0.5, 0.3, 0.0];
-        let (a, b) = (rigid.step(&action).unwrap().obs, compliant.step(&action).unwrap().obs);
-        assert!((0..3).all(|i| (a[i] - b[i]).abs() < 5e-4), "step {t}: {a:?} vs {b:?}");
-        let offset = compliant.scene().unwrap().base_offset();
-        assert!(offset.iter().all(|o| o.abs() < 3e-4), "step {t}: base offset {offset:?}");
+        assert_eq!(rigid.step(&action).unwrap().obs, compliant.step(&action).unwrap().obs, "step {t}");
+        assert_eq!(compliant.scene().unwrap().base_offset(), [0.0; 3], "step {t}");
     }
 }
