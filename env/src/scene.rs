@@ -300,10 +300,14 @@ impl Scene {
 
     /// Advances one env step (0.0125 s) with the mocap target already moved and gripper effort `a4`.
     pub fn step(&mut self, a4: f64) {
+        // the contacts of the last step (one step of delay: the fingers and the compliant base are placed outside
+        // rapier's solve), in one pass over the contact pairs
+        let [left, right, base] = match self.finger_model {
+            FingerModel::Kinematic => [[0.0; 3]; 3],
+            _ => self.contact_forces([self.finger_colliders[0], self.finger_colliders[1], self.base_collider]),
+        };
         if self.finger_model.contact_driven_fingers() {
-            // the contacts of the last step (one step of delay: the fingers are integrated outside rapier's solve)
-            let loads = self.finger_contact_forces().map(FingerLoad::from_contact_force);
-            self.fingers.advance_loaded(a4, loads)
+            self.fingers.advance_loaded(a4, [left, right].map(FingerLoad::from_contact_force))
         } else {
             self.fingers.advance(a4)
         }
@@ -313,7 +317,7 @@ impl Scene {
             }
         }
         if self.finger_model.compliant_base() {
-            self.yield_base();
+            self.yield_base(base);
         }
         let (k, c) = (HAND_STIFFNESS as Real, HAND_DAMPING as Real);
         if let Some(j) = self.joints.get_mut(self.coupling, true) {
@@ -441,36 +445,37 @@ impl Scene {
     /// second). Friction impulses are left out: they act along the surfaces the finger touches, and the friction
     /// that resists the finger's own slide is [`FingerLoad`]'s.
     pub fn finger_contact_forces(&self) -> [[f64; 3]; 2] {
-        self.finger_colliders.map(|finger| self.contact_force(finger))
+        self.contact_forces(self.finger_colliders)
     }
 
-    /// The total normal contact force (world, N) on `collider` over the last step (see
-    /// [`Scene::finger_contact_forces`]).
-    fn contact_force(&self, collider: ColliderHandle) -> [f64; 3] {
-        let mut out = [0.0; 3];
+    /// The total normal contact force (world, N) on each of `colliders` over the last step, as
+    /// [`Scene::finger_contact_forces`] computes it, in one pass over the contact pairs.
+    fn contact_forces<const N: usize>(&self, colliders: [ColliderHandle; N]) -> [[f64; 3]; N] {
+        let mut out = [[0.0; 3]; N];
         for pair in self.narrow_phase.contact_pairs().filter(|p| p.has_any_active_contact()) {
-            let sign = match (pair.collider1 == collider, pair.collider2 == collider) {
-                (true, _) => -1.0,
-                (_, true) => 1.0,
-                _ => continue,
-            };
-            for m in pair.manifolds() {
-                let impulse: f64 = m.points.iter().map(|p| p.data.impulse as f64).sum();
-                let n = m.data.normal;
-                for (k, c) in [n.x, n.y, n.z].into_iter().enumerate() {
-                    out[k] += sign * c as f64 * impulse / ENV_DT;
+            for (i, &collider) in colliders.iter().enumerate() {
+                let sign = match (pair.collider1 == collider, pair.collider2 == collider) {
+                    (true, _) => -1.0,
+                    (_, true) => 1.0,
+                    _ => continue,
+                };
+                for m in pair.manifolds() {
+                    let impulse: f64 = m.points.iter().map(|p| p.data.impulse as f64).sum();
+                    let n = m.data.normal;
+                    for (k, c) in [n.x, n.y, n.z].into_iter().enumerate() {
+                        out[i][k] += sign * c as f64 * impulse / ENV_DT;
+                    }
                 }
             }
         }
         out
     }
 
-    /// Moves the compliant gripper base `BASE_RESPONSE` of the way toward F / `BASE_STIFFNESS`, F the normal contact
-    /// force on it over the last step, at most `BASE_MAX_YIELD` from its place on the hand. The base stays a collider
+    /// Moves the compliant gripper base `BASE_RESPONSE` of the way toward F / `BASE_STIFFNESS`, F = `force` the normal
+    /// contact force on it over the last step, at most `BASE_MAX_YIELD` from its place on the hand. The base stays a collider
     /// of the hand body, so an impact is as inelastic as with the rigid base (a base on a light body of its own, tried
     /// first, made impacts elastic and flung the window pane at twice the hand's speed).
-    fn yield_base(&mut self) {
-        let force = self.contact_force(self.base_collider);
+    fn yield_base(&mut self, force: [f64; 3]) {
         for (k, f) in force.iter().enumerate() {
             self.base_yield[k] += BASE_RESPONSE * (f / BASE_STIFFNESS - self.base_yield[k]);
         }
