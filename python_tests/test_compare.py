@@ -480,3 +480,43 @@ def test_a_run_finished_since_the_study_was_planned_is_not_trained_again(tmp_pat
     record = jobs.one_run(dict(job, threads=1))
     assert record == dict(agent=job["agent"], complete=True, wall_s=1.0)
     assert {p.name: p.read_bytes() for p in d.iterdir()} == before
+
+
+def test_stop_by_starts_only_the_runs_expected_to_finish_and_leaves_the_rest(tmp_path):
+    import calendar
+    import time
+
+    from rapierworld.compare import cli, runner
+
+    now = calendar.timegm((2026, 12, 21, 17, 0, 30, 0, 0, 0))
+    assert cli.stop_by_time("18:40", now) == now - 30 + 100 * 60
+    for bad in ("17:00", "24:00", "soon"):
+        with pytest.raises(ValueError):
+            cli.stop_by_time(bad, now)
+    # a study's measured rate per agent comes from its complete runs' wall clocks
+    jobs = [dict(agent="sac", steps=1000, tasks=["drawer-open"], dir=str(tmp_path / f"r{k}"), done=done)
+            for k, done in enumerate((True, True, False))]
+    for j, wall in zip(jobs[:2], (2.0, 3.0)):
+        pathlib.Path(j["dir"]).mkdir()
+        (pathlib.Path(j["dir"]) / "run.json").write_text(json.dumps(dict(wall_s=wall)))
+    assert runner.measured_rates(jobs) == {"sac": 2000 / 5.0}
+    assert runner.expected_seconds(jobs[2], PRESETS["smoke"], {"sac": 400.0}) == 2.5
+    if time.gmtime().tm_hour == 23 and time.gmtime().tm_min >= 55:
+        pytest.skip("a --stop-by a few minutes ahead would be tomorrow")
+    soon = time.strftime("%H:%M", time.gmtime(time.time() + 120))  # 1-2 minutes ahead
+    # 200 000-step runs take minutes at any rate this machine has: none starts, and none is cut off part-way
+    long = tmp_path / "long"
+    r = run_cli("run", "--preset", "smoke", "--agents", "sac", "--steps", "200000", "--out", str(long), "--jobs", "1",
+                "--stop-by", soon, timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "2 runs left for a later sitting: none of them is expected to finish by" in r.stdout, r.stdout
+    assert not (long / "drawer-open").exists()
+    # tiny runs fit: they run to the end
+    short = tmp_path / "short"
+    r = run_cli("run", "--preset", "smoke", "--agents", "sac", "--steps", "500", "--out", str(short), "--jobs", "1",
+                "--stop-by", soon, timeout=120)
+    assert r.returncode == 0 and "later sitting" not in r.stdout, r.stdout + r.stderr
+    assert all(json.loads((short / "drawer-open" / "sac" / f"seed{k}" / "run.json").read_text())["complete"]
+               for k in (0, 1))
+    r = run_cli("run", "--preset", "smoke", "--out", str(tmp_path / "x"), "--stop-by", "7pm", timeout=60)
+    assert r.returncode == 2 and "--stop-by: expected HH:MM (UTC), got '7pm'" in r.stderr

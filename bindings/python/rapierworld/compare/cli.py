@@ -3,15 +3,32 @@
 from __future__ import annotations
 
 import argparse
+import calendar
 import json
 import pathlib
 import sys
+import time
 
 from . import report
 from .distributed import require_ray
 from .presets import PRESETS, cost_lines, preset, validate
 from .runner import check_setup, run_all
 from .schema import AGENTS, ENTRIES, PROTOCOLS
+
+
+def stop_by_time(text: str, now: float) -> float:
+    """``HH:MM`` (UTC, on the day of ``now``) as a time.time() value; a time already past is refused."""
+    try:
+        hours, minutes = (int(x) for x in text.split(":"))
+        if not (0 <= hours < 24 and 0 <= minutes < 60):
+            raise ValueError
+    except ValueError:
+        raise ValueError(f"expected HH:MM (UTC), got {text!r}") from None
+    day = calendar.timegm(time.gmtime(now)[:3] + (0, 0, 0))
+    when = day + 3600 * hours + 60 * minutes
+    if when <= now:
+        raise ValueError(f"{text} UTC has passed")
+    return float(when)
 
 
 def cmd_run(args) -> int:
@@ -25,6 +42,13 @@ def cmd_run(args) -> int:
     elif args.address or args.threads:
         print("error: --address and --threads are options of --backend ray", file=sys.stderr)
         return 2
+    stop_by = None
+    if args.stop_by:
+        try:
+            stop_by = stop_by_time(args.stop_by, time.time())
+        except ValueError as e:
+            print(f"error: --stop-by: {e}", file=sys.stderr)
+            return 2
     cfg = preset(args.preset)
     for key, value in (("tasks", args.tasks), ("agents", args.agents)):
         if value:
@@ -55,7 +79,7 @@ def cmd_run(args) -> int:
     study.write_text(json.dumps(record, indent=2))
     try:
         failed = run_all(cfg, out, args.jobs, log=lambda s: print(s, flush=True), backend=args.backend,
-                         address=args.address, threads=args.threads)
+                         address=args.address, threads=args.threads, stop_by=stop_by)
     except RuntimeError as e:  # the Ray backend could not start or join its cluster
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -94,6 +118,9 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--eval-every", type=int, help="env steps between evaluations (default: the preset's); HASAC needs "
                    "its module budgets on this grid")
     r.add_argument("--jobs", type=int, default=2, help="local backend: runs in parallel (processes)")
+    r.add_argument("--stop-by", metavar="HH:MM", help="start only the runs expected to finish by this time (UTC, "
+                   "today; the end of a sitting), at this study's measured rates; the others wait for the next "
+                   "invocation")
     r.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="local: a process pool on this machine; ray: one Ray task per run (docs/reference/distributed.md)")
     r.add_argument("--address", help="ray: join this cluster ('auto' or host:port); default: start a local Ray "

@@ -5,6 +5,7 @@ stopped study goes on where it stopped."""
 
 from __future__ import annotations
 
+import json
 import multiprocessing
 import os
 import pathlib
@@ -54,6 +55,31 @@ def check_setup(cfg: dict, out: pathlib.Path) -> list[str]:
         if why:
             problems.setdefault(why, []).append(f"{j['task'] or 'sequence'}/{j['agent']}/seed{j['seed']}")
     return [f"{why} (runs {', '.join(runs[:3])}{', ...' if len(runs) > 3 else ''})" for why, runs in problems.items()]
+
+
+def measured_rates(jobs: list[dict]) -> dict[str, float]:
+    """Env steps/s per agent of this study's complete runs (their run.json's wall clock, so the machine and the load
+    they ran under): what a sitting's deadline is planned with."""
+    totals: dict[str, list[float]] = {}
+    for j in jobs:
+        if not j["done"]:
+            continue
+        try:
+            wall = float(json.loads((pathlib.Path(j["dir"]) / "run.json").read_text())["wall_s"])
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+        if wall > 0:
+            t = totals.setdefault(j["agent"], [0.0, 0.0])
+            t[0] += j["steps"] * len(j["tasks"])
+            t[1] += wall
+    return {agent: steps / wall for agent, (steps, wall) in totals.items()}
+
+
+def expected_seconds(job: dict, cfg: dict, rates: dict[str, float]) -> float:
+    """How long the rest of ``job`` should take: what it has left (a resumed run counts what its metrics.csv holds)
+    at its agent's measured rate in this study, else at the machine's rate from presets.RATES."""
+    left = job["steps"] * len(job["tasks"]) * (1.0 - progress_fraction(job, pathlib.Path(job["dir"])))
+    return left / (rates.get(job["agent"]) or rate(job["agent"], cfg["sac"]))
 
 
 # Seconds between the progress lines printed while runs are in flight.
@@ -140,10 +166,12 @@ class StudyProgress:
 
 
 def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, backend: str = "local",
-            address: str | None = None, threads: int | None = None) -> int:
+            address: str | None = None, threads: int | None = None, stop_by: float | None = None) -> int:
     """Runs every incomplete job of the study, resuming those whose directory holds a checkpoint; prints progress.
     Returns the number of failed runs. ``backend`` "ray" runs them as Ray tasks (docs/reference/distributed.md); "local" in a
-    process pool of ``jobs_in_parallel`` workers."""
+    process pool of ``jobs_in_parallel`` workers. With ``stop_by`` (a time.time() value, the end of a sitting) a run
+    starts only if it is expected to finish by then (`expected_seconds`), the longest such run first; the others are
+    left for a later invocation, so that no run is cut off part-way and its work lost."""
     jobs = plan(dict(cfg, backend=backend), out)
     todo = [j for j in jobs if not j["done"]]
     for j in todo:
@@ -174,9 +202,23 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
     for j in todo:
         j["threads"] = threads
     progress = StudyProgress(cfg, todo, log)
+    rates = measured_rates(jobs)
+    queue = list(todo)
+    futures: dict[Future, dict] = {}
+
+    def start_next() -> Future | None:
+        """Submits the first queued run that fits before ``stop_by`` (every queued run without one)."""
+        for j in queue:
+            if stop_by is None or time.time() + expected_seconds(j, cfg, rates) <= stop_by:
+                queue.remove(j)
+                fut = runner.submit(j)
+                futures[fut] = j
+                return fut
+        return None
+
     try:
-        futures = {runner.submit(j): j for j in todo}
-        pending = set(futures)
+        slots = len(todo) if stop_by is None or backend == "ray" else jobs_in_parallel
+        pending = {f for f in (start_next() for _ in range(slots)) if f is not None}
 
         def in_flight(fs: set) -> list[tuple[dict, float]]:
             running = [futures[f] for f in fs]
@@ -192,9 +234,17 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
                 except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
                     status, ok = f"FAILED: {e}", False
                 progress.finished(j, status, ok, in_flight(pending))
+                nxt = start_next() if stop_by is not None else None
+                if nxt is not None:
+                    pending.add(nxt)
             flight = in_flight(pending)
             progress.tick(flight, runner.started([x for _, x in flight]))
     finally:
         runner.close()
+    if queue:
+        when = time.strftime("%H:%M UTC", time.gmtime(stop_by))
+        log(f"{len(queue)} runs left for a later sitting: none of them is expected to finish by {when} "
+            f"(this study's measured env steps/s per agent: "
+            f"{', '.join(f'{a} {r:.0f}' for a, r in sorted(rates.items())) or 'none yet, presets.RATES used'})")
     progress.close()
     return progress.failed
