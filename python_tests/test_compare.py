@@ -494,13 +494,15 @@ def test_stop_by_starts_only_the_runs_expected_to_finish_and_leaves_the_rest(tmp
         with pytest.raises(ValueError):
             cli.stop_by_time(bad, now)
     # a study's measured rate per agent comes from its complete runs' wall clocks
-    jobs = [dict(agent="sac", steps=1000, tasks=["drawer-open"], dir=str(tmp_path / f"r{k}"), done=done)
-            for k, done in enumerate((True, True, False))]
+    jobs = [dict(agent=agent, engine="sac", steps=1000, tasks=["drawer-open"], dir=str(tmp_path / f"r{k}"), done=done)
+            for k, (agent, done) in enumerate((("sac", True), ("sac", True), ("sac", False), ("sac-elite", False)))]
     for j, wall in zip(jobs[:2], (2.0, 3.0)):
         pathlib.Path(j["dir"]).mkdir()
         (pathlib.Path(j["dir"]) / "run.json").write_text(json.dumps(dict(wall_s=wall)))
-    assert runner.measured_rates(jobs) == {"sac": 2000 / 5.0}
-    assert runner.expected_seconds(jobs[2], PRESETS["smoke"], {"sac": 400.0}) == 2.5
+    rates = runner.measured_rates(jobs)
+    assert rates == {"sac": 2000 / 5.0, "engine:sac": 2000 / 5.0}
+    assert runner.expected_seconds(jobs[2], PRESETS["smoke"], rates) == 2.5
+    assert runner.expected_seconds(jobs[3], PRESETS["smoke"], rates) == 2.5  # no sac-elite run yet: its engine's
     if time.gmtime().tm_hour == 23 and time.gmtime().tm_min >= 55:
         pytest.skip("a --stop-by a few minutes ahead would be tomorrow")
     soon = time.strftime("%H:%M", time.gmtime(time.time() + 120))  # 1-2 minutes ahead

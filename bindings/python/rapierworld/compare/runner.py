@@ -58,8 +58,9 @@ def check_setup(cfg: dict, out: pathlib.Path) -> list[str]:
 
 
 def measured_rates(jobs: list[dict]) -> dict[str, float]:
-    """Env steps/s per agent of this study's complete runs (their run.json's wall clock, so the machine and the load
-    they ran under): what a sitting's deadline is planned with."""
+    """Env steps/s per agent, and per engine (``"engine:<name>"``, every agent of it), of this study's complete runs
+    (their run.json's wall clock, so the machine and the load they ran under): what a sitting's deadline is planned
+    with."""
     totals: dict[str, list[float]] = {}
     for j in jobs:
         if not j["done"]:
@@ -69,17 +70,20 @@ def measured_rates(jobs: list[dict]) -> dict[str, float]:
         except (OSError, ValueError, KeyError, TypeError):
             continue
         if wall > 0:
-            t = totals.setdefault(j["agent"], [0.0, 0.0])
-            t[0] += j["steps"] * len(j["tasks"])
-            t[1] += wall
-    return {agent: steps / wall for agent, (steps, wall) in totals.items()}
+            for key in (j["agent"], f"engine:{j['engine']}"):
+                t = totals.setdefault(key, [0.0, 0.0])
+                t[0] += j["steps"] * len(j["tasks"])
+                t[1] += wall
+    return {key: steps / wall for key, (steps, wall) in totals.items()}
 
 
 def expected_seconds(job: dict, cfg: dict, rates: dict[str, float]) -> float:
     """How long the rest of ``job`` should take: what it has left (a resumed run counts what its metrics.csv holds)
-    at its agent's measured rate in this study, else at the machine's rate from presets.RATES."""
+    at its agent's measured rate in this study, else its engine's (the curriculum ablation's is HASAC's), else the
+    machine's rate from presets.RATES."""
     left = job["steps"] * len(job["tasks"]) * (1.0 - progress_fraction(job, pathlib.Path(job["dir"])))
-    return left / (rates.get(job["agent"]) or rate(job["agent"], cfg["sac"]))
+    measured = rates.get(job["agent"]) or rates.get(f"engine:{job['engine']}")
+    return left / (measured or rate(job["agent"], cfg["sac"]))
 
 
 # Seconds between the progress lines printed while runs are in flight.
@@ -245,6 +249,6 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
         when = time.strftime("%H:%M UTC", time.gmtime(stop_by))
         log(f"{len(queue)} runs left for a later sitting: none of them is expected to finish by {when} "
             f"(this study's measured env steps/s per agent: "
-            f"{', '.join(f'{a} {r:.0f}' for a, r in sorted(rates.items())) or 'none yet, presets.RATES used'})")
+            f"{', '.join(f'{a} {r:.0f}' for a, r in sorted(rates.items()) if ':' not in a) or 'none yet'})")
     progress.close()
     return progress.failed
