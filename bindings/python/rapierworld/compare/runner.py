@@ -86,6 +86,10 @@ def expected_seconds(job: dict, cfg: dict, rates: dict[str, float]) -> float:
     return left / (measured or rate(job["agent"], cfg["sac"]))
 
 
+# --stop-by starts a run only if this many times its expected time fits: this machine's speed varies by ±15 % from
+# one minute to the next (docs/studies/benchmarks.md), more when the load beside a study changes.
+STOP_BY_MARGIN = 1.2
+
 # Seconds between the progress lines printed while runs are in flight.
 PROGRESS_EVERY_S = 30.0
 
@@ -211,9 +215,10 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
     futures: dict[Future, dict] = {}
 
     def start_next() -> Future | None:
-        """Submits the first queued run that fits before ``stop_by`` (every queued run without one)."""
+        """Submits the first queued run that fits before ``stop_by`` (every queued run without one), with a margin
+        of STOP_BY_MARGIN on its expected time."""
         for j in queue:
-            if stop_by is None or time.time() + expected_seconds(j, cfg, rates) <= stop_by:
+            if stop_by is None or time.time() + STOP_BY_MARGIN * expected_seconds(j, cfg, rates) <= stop_by:
                 queue.remove(j)
                 fut = runner.submit(j)
                 futures[fut] = j
@@ -238,6 +243,10 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
                 except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
                     status, ok = f"FAILED: {e}", False
                 progress.finished(j, status, ok, in_flight(pending))
+                # a finished run's wall clock is the best measure of the next ones' (the load now, not the last
+                # sitting's): the rates are measured again before the next run is chosen
+                j["done"] = ok and is_complete(pathlib.Path(j["dir"]))
+                rates = measured_rates(jobs)
                 nxt = start_next() if stop_by is not None else None
                 if nxt is not None:
                     pending.add(nxt)
