@@ -136,7 +136,15 @@ fn window_table_error(fingers: FingerModel, grip: f32, mujoco: &[[f32; 4]; 6]) -
         }
     }
     errors.sort_by(f32::total_cmp);
-    ((errors[11] + errors[12]) / 2.0, offsets)
+    let median = (errors[11] + errors[12]) / 2.0;
+    // at the handle's height (rows z 0.16 and 0.20), within 10 cm left of it (columns −0.10, −0.05, 0)
+    let at_handle: Vec<f64> = [4, 5, 6, 8, 9, 10].iter().map(|&i| 100.0 * offsets[i][1].abs()).collect();
+    let (lo, hi) = at_handle.iter().fold((f64::MAX, f64::MIN), |(a, b), &y| (a.min(y), b.max(y)));
+    println!(
+        "{} fingers, gripper {grip:+}: median gap to MuJoCo {median:.2} cm; base yield at the handle {lo:.1}-{hi:.1} cm",
+        fingers.name()
+    );
+    (median, offsets)
 }
 
 #[test]

@@ -245,11 +245,12 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
                 progress.finished(j, status, ok, in_flight(pending))
                 # a finished run's wall clock is the best measure of the next ones' (the load now, not the last
                 # sitting's): the rates are measured again before the next run is chosen
-                j["done"] = ok and is_complete(pathlib.Path(j["dir"]))
-                rates = measured_rates(jobs)
-                nxt = start_next() if stop_by is not None else None
-                if nxt is not None:
-                    pending.add(nxt)
+                if stop_by is not None:
+                    j["done"] = ok and is_complete(pathlib.Path(j["dir"]))
+                    rates = measured_rates(jobs)
+                    nxt = start_next()
+                    if nxt is not None:
+                        pending.add(nxt)
             flight = in_flight(pending)
             progress.tick(flight, runner.started([x for _, x in flight]))
     finally:
