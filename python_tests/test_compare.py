@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import pathlib
 import subprocess
 import sys
@@ -262,6 +263,9 @@ def test_statistics_come_from_scipy():
     assert d.value == pytest.approx(0.9333, abs=1e-3) and d.lo > 0
     # exact permutation test: the most extreme of C(6, 3) = 20 splits, two-sided
     assert d.p == pytest.approx(0.1) == pytest.approx(stats.smallest_p(3, 3))
+    # one seed in an arm: the difference is printed without an interval or a p (never "p = nan")
+    one = stats.difference([0.9], [0.0, 0.1, 0.0])
+    assert math.isnan(one.p) and one.fmt() == "+0.87 (n = 1: no interval, no p)"
     assert compare.area(np.array([0, 10]), np.array([0.0, 1.0])) == 5.0
 
 

@@ -82,6 +82,8 @@ class Difference:
     def fmt(self, digits: int = 2) -> str:
         if not math.isfinite(self.value):
             return "-"
+        if not math.isfinite(self.p):  # one seed in an arm: a value, no interval and no test
+            return f"{self.value:+.{digits}f} (n = {min(self.n_a, self.n_b)}: no interval, no p)"
         return f"{self.value:+.{digits}f} [{self.lo:+.{digits}f}, {self.hi:+.{digits}f}], p = {self.p:.2f}"
 
 
