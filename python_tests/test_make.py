@@ -27,6 +27,26 @@ def test_every_id_is_registered():
     assert gym.spec("RapierWorld/MT1").max_episode_steps == 500
 
 
+def test_reach_point_is_where_the_reach_module_counts_success(task):
+    # the scripted reach controller drives the hand to r: reach_success is ||hand - r|| <= 5 cm at every step
+    env = make(task, module="reach")
+    obs, _ = env.reset(seed=3)
+    hits = 0
+    for _ in range(120):
+        obs, _, terminated, truncated, info = env.step(rapierworld.scripted_action(task, obs, "reach"))
+        d = np.linalg.norm(obs[:3].astype(np.float64) - rapierworld.reach_point(task, obs[4:7]))
+        if abs(d - 0.05) > 1e-5:  # float32 observations: skip steps on the ball's edge
+            assert bool(info["reach_success"]) == (d <= 0.05), (d, info["reach_success"])
+        hits += bool(info["reach_success"])
+    assert hits > 20
+    with pytest.raises(rapierworld.InvalidArgument, match="finite"):
+        rapierworld.reach_point(task, [0.0, np.nan, 0.1])
+    with pytest.raises(rapierworld.InvalidAction, match="shape"):
+        rapierworld.reach_point(task, [0.0, 0.1])
+    with pytest.raises(rapierworld.InvalidArgument, match="unknown task"):
+        rapierworld.reach_point("door-open", [0.0, 0.7, 0.1])
+
+
 @pytest.mark.parametrize("module", MODULES)
 def test_make_every_task_and_module(task, module):
     env = make(task, module=module)

@@ -4,11 +4,11 @@ use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedA
 use pyo3::prelude::*;
 
 use rapierworld_env::mt1_task_vectors;
-use rapierworld_env::{scripted_policy, FingerModel, Module, Task, ACT_DIM, OBS_DIM};
+use rapierworld_env::{reach_point as module_reach_point, scripted_policy, FingerModel, Module, Task, ACT_DIM, OBS_DIM};
 
 use crate::convert::{f32_rows, parse, read_f32};
 use crate::env::PyEnvConfig;
-use crate::errors::{env_err, guarded, InvalidAction};
+use crate::errors::{env_err, guarded, InvalidAction, InvalidArgument};
 
 /// Meta-World's 50 MT1 task vectors for `task` and constructor seed `seed` (50 × 3, float64),
 /// bit-identical to `gymnasium.make("Meta-World/MT1", env_name=..., seed=seed)`.
@@ -36,6 +36,22 @@ pub(crate) fn scripted_action<'py>(
         let mut o = Vec::with_capacity(OBS_DIM);
         read_f32(obs, &[OBS_DIM], "obs", &mut o)?;
         Ok(PyArray1::from_slice(py, &scripted_policy(task, module, &o)))
+    })
+}
+
+/// The reach module's target r for `task` with the object point `obj` (obs 4-6; float64 (3,)): where a
+/// successful reach ends (docs/design/rewards.md, "Modules"). Diagnostics measure the hand's offset from it.
+#[pyfunction]
+pub(crate) fn reach_point<'py>(py: Python<'py>, task: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    guarded(|| {
+        let task = parse::<Task>(task)?;
+        let mut o = Vec::with_capacity(3);
+        read_f32(obj, &[3], "obj", &mut o)?;
+        if !o.iter().all(|x| x.is_finite()) {
+            return Err(InvalidArgument::new_err(format!("obj must be finite, got {o:?}")));
+        }
+        let r = module_reach_point(task, [o[0] as f64, o[1] as f64, o[2] as f64]);
+        Ok(PyArray1::from_slice(py, &r))
     })
 }
 

@@ -23,7 +23,7 @@ use agents::{check_train_json, curve_metrics_json, curve_policy, hasac_config_js
 use env::{PyEnv, PyEnvConfig};
 use errors::{_hold_gil_for_test, _panic_for_test};
 use external::train_external_json;
-use functions::{mt1_task_vectors_for, rollout, scripted_action};
+use functions::{mt1_task_vectors_for, reach_point, rollout, scripted_action};
 use vec_env::PyVecEnv;
 
 #[pymodule]
@@ -50,6 +50,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyVecEnv>()?;
     m.add_function(wrap_pyfunction!(mt1_task_vectors_for, m)?)?;
     m.add_function(wrap_pyfunction!(scripted_action, m)?)?;
+    m.add_function(wrap_pyfunction!(reach_point, m)?)?;
     m.add_function(wrap_pyfunction!(rollout, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(_hold_gil_for_test, m)?)?;

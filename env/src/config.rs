@@ -194,7 +194,7 @@ impl FingerModel {
         self != FingerModel::Kinematic
     }
 
-    /// Whether the gripper base yields to contact on its spring.
+    /// Whether the gripper base yields to the contact force pressing it (by F / k, moved on the hand).
     pub fn compliant_base(self) -> bool {
         self == FingerModel::Compliant
     }
@@ -202,13 +202,10 @@ impl FingerModel {
 
 impl FromStr for FingerModel {
     type Err = EnvError;
+    /// Any of [`FingerModel::name`]'s names, whatever the case and with `_`, `-` or neither between words.
     fn from_str(s: &str) -> Result<Self, EnvError> {
-        match s.trim().to_ascii_lowercase().replace(['_', '-'], "").as_str() {
-            "kinematic" => Ok(FingerModel::Kinematic),
-            "contactdriven" => Ok(FingerModel::ContactDriven),
-            "compliant" => Ok(FingerModel::Compliant),
-            _ => Err(EnvError::UnknownFingerModel(s.to_string())),
-        }
+        let key = |name: &str| name.trim().to_ascii_lowercase().replace(['_', '-'], "");
+        Self::ALL.into_iter().find(|m| key(m.name()) == key(s)).ok_or_else(|| EnvError::UnknownFingerModel(s.to_string()))
     }
 }
 

@@ -301,7 +301,8 @@ impl Scene {
     /// Advances one env step (0.0125 s) with the mocap target already moved and gripper effort `a4`.
     pub fn step(&mut self, a4: f64) {
         // the contacts of the last step (one step of delay: the fingers and the compliant base are placed outside
-        // rapier's solve), in one pass over the contact pairs
+        // rapier's solve), in one pass over the contact pairs; the base's force costs no extra pass, and only the
+        // compliant model uses it
         let [left, right, base] = match self.finger_model {
             FingerModel::Kinematic => [[0.0; 3]; 3],
             _ => self.contact_forces([self.finger_colliders[0], self.finger_colliders[1], self.base_collider]),

@@ -102,43 +102,41 @@ fn push_into_the_window(fingers: FingerModel, dx: f32, z: f32, grip: f32) -> (f3
     (obs[1] - handle_y, env.scene().unwrap().base_offset())
 }
 
-/// MuJoCo Meta-World's numbers for `push_into_the_window` (cm past the handle's y), measured with
-/// `python docs/data/fidelity/reach_in_y.py window-open GRIP` (docs/data/fidelity/reach_in_y-contact-driven.out.md):
-/// rows z = 0.10, 0.16, 0.20, 0.25, 0.30, 0.35; columns x − handle x = −0.10, −0.05, 0, +0.05.
-const WINDOW_Z: [f32; 6] = [0.10, 0.16, 0.20, 0.25, 0.30, 0.35];
-const WINDOW_DX: [f32; 4] = [-0.10, -0.05, 0.0, 0.05];
-const MUJOCO_OPEN: [[f32; 4]; 6] = [
-    [3.4, 3.4, 4.1, 5.4],
-    [4.4, 4.3, 4.3, 6.2],
-    [4.0, 3.4, 3.2, 5.3],
-    [2.8, 2.8, 2.7, 2.9],
-    [4.8, 4.8, 4.8, 4.7],
-    [4.8, 4.8, 5.0, 5.0],
-];
-const MUJOCO_CLOSED: [[f32; 4]; 6] = [
-    [3.7, 3.7, 4.5, 5.7],
-    [4.9, 4.9, 4.8, 6.6],
-    [4.7, 4.7, 4.6, 5.9],
-    [3.0, 3.1, 3.0, 3.1],
-    [4.8, 4.8, 4.8, 4.8],
-    [4.8, 4.8, 5.0, 5.0],
-];
+/// MuJoCo Meta-World's end points for `push_into_the_window` with gripper action `grip` (cm past the handle's y), as
+/// (z, x − handle x, y): the cells below the window's top (z ≤ 0.35; above it the hand passes over the pane, touching
+/// nothing) of `python docs/data/fidelity/reach_in_y.py --mujoco-csv docs/data/fidelity/reach_in_y-mujoco.csv`.
+fn mujoco_cells(grip: f32) -> Vec<(f32, f32, f32)> {
+    let csv = include_str!("../../docs/data/fidelity/reach_in_y-mujoco.csv");
+    let cells: Vec<_> = csv
+        .lines()
+        .skip(1)
+        .map(|line| {
+            let v: Vec<f32> = line.split(',').map(|x| x.parse().unwrap_or_else(|e| panic!("{line}: {e}"))).collect();
+            (v[0], v[1], v[2], v[3])
+        })
+        .filter(|&(g, z, _, _)| g == grip && z <= 0.35)
+        .map(|(_, z, dx, y)| (z, dx, y))
+        .collect();
+    assert_eq!(cells.len(), 24, "reach_in_y-mujoco.csv: 6 heights x 4 offsets per gripper");
+    cells
+}
 
 /// The median over the 24 cells of |RapierWorld − MuJoCo| (cm), and the base offsets where the hand ended.
-fn window_table_error(fingers: FingerModel, grip: f32, mujoco: &[[f32; 4]; 6]) -> (f32, Vec<[f64; 3]>) {
+fn window_table_error(fingers: FingerModel, grip: f32) -> (f32, Vec<[f64; 3]>) {
     let mut errors = Vec::new();
     let mut offsets = Vec::new();
-    for (z, row) in WINDOW_Z.iter().zip(mujoco) {
-        for (dx, m) in WINDOW_DX.iter().zip(row) {
-            let (y, offset) = push_into_the_window(fingers, *dx, *z, grip);
-            errors.push((100.0 * y - m).abs());
-            offsets.push(offset);
+    let mut at_handle = Vec::new();
+    for (z, dx, mujoco) in mujoco_cells(grip) {
+        let (y, offset) = push_into_the_window(fingers, dx, z, grip);
+        errors.push((100.0 * y - mujoco).abs());
+        offsets.push(offset);
+        // at the handle's height (z 0.16 and 0.20), within 10 cm left of it
+        if (0.15..0.21).contains(&z) && dx <= 0.0 {
+            at_handle.push(100.0 * offset[1].abs());
         }
     }
     errors.sort_by(f32::total_cmp);
     let median = (errors[11] + errors[12]) / 2.0;
-    // at the handle's height (rows z 0.16 and 0.20), within 10 cm left of it (columns −0.10, −0.05, 0)
-    let at_handle: Vec<f64> = [4, 5, 6, 8, 9, 10].iter().map(|&i| 100.0 * offsets[i][1].abs()).collect();
     let (lo, hi) = at_handle.iter().fold((f64::MAX, f64::MIN), |(a, b), &y| (a.min(y), b.max(y)));
     println!(
         "{} fingers, gripper {grip:+}: median gap to MuJoCo {median:.2} cm; base yield at the handle {lo:.1}-{hi:.1} cm",
@@ -152,9 +150,9 @@ fn the_compliant_base_lets_the_hand_into_the_window_as_far_as_mujocos() {
     // measured (docs/studies/fidelity.md, "What remains" 1): the rigid base stops the hand 1.2-2.5 cm past the handle
     // at the handle's height where MuJoCo's soft contact lets it sink to 2.7-6.6; the median gap over the table is
     // 1.6 cm open and 2.6 closed with contact-driven fingers on the rigid base, 0.7 and 0.5 on the compliant base
-    for (grip, mujoco) in [(-1.0, &MUJOCO_OPEN), (1.0, &MUJOCO_CLOSED)] {
-        let (rigid, rigid_offsets) = window_table_error(FingerModel::ContactDriven, grip, mujoco);
-        let (compliant, offsets) = window_table_error(FingerModel::Compliant, grip, mujoco);
+    for grip in [-1.0, 1.0] {
+        let (rigid, rigid_offsets) = window_table_error(FingerModel::ContactDriven, grip);
+        let (compliant, offsets) = window_table_error(FingerModel::Compliant, grip);
         assert!(rigid > 1.4, "gripper {grip}: the rigid base should stop short of MuJoCo's: median gap {rigid} cm");
         assert!(compliant < 0.8, "gripper {grip}: the compliant base should match MuJoCo's: median gap {compliant} cm");
         assert!(rigid_offsets.iter().all(|o| *o == [0.0; 3]));

@@ -43,6 +43,12 @@ def scripted_action(task: str, obs, module: str | None = None):
     return _native.scripted_action(task, obs, module)
 
 
+def reach_point(task: str, obj):
+    """The reach module's target for ``task`` given the object point ``obj`` (obs[4:7]): where a successful reach
+    ends, the centre of its 5 cm success ball (docs/design/rewards.md, "Modules")."""
+    return _native.reach_point(task, obj)
+
+
 def mt1_task_vectors(env_name: str, seed: int):
     """The 50 task vectors ``Meta-World/MT1`` builds for ``env_name`` and ``seed`` (50 × 3)."""
     return _native.mt1_task_vectors_for(env_name, seed)
@@ -86,5 +92,6 @@ __all__ = [
     "REWARD_MODES",
     "env_id",
     "scripted_action",
+    "reach_point",
     "mt1_task_vectors",
 ]

@@ -3,8 +3,10 @@ DX at height z, then moves +y at full speed for 60 env steps; the table is the y
 RapierWorld/MT1 and Meta-World/MT1 (MuJoCo), task vector 0 of seed 0.
 
     python docs/data/fidelity/reach_in_y.py [TASK] [GRIPPER] [FINGERS]
-    # GRIPPER -1: fingers open (default), +1: closed; FINGERS: RapierWorld's finger model, kinematic (default) or
-    # contact-driven (docs/design/physics.md)
+    # GRIPPER -1: fingers open (default), +1: closed; FINGERS: RapierWorld's finger model, kinematic (default),
+    # contact-driven or compliant (docs/design/physics.md)
+    python docs/data/fidelity/reach_in_y.py --mujoco-csv docs/data/fidelity/reach_in_y-mujoco.csv
+    # MuJoCo's cells alone, both grippers, window-open, as the CSV env/tests/fingers.rs checks RapierWorld against
 """
 
 import sys
@@ -16,6 +18,9 @@ from hand import go  # this folder: the scripts run as python docs/data/fidelity
 from rapierworld.compare.baseline import make_envs
 
 warnings.filterwarnings("ignore")
+CSV = sys.argv[2] if sys.argv[1:2] == ["--mujoco-csv"] else None
+if CSV:
+    sys.argv[1:3] = []
 TASK = sys.argv[1] if len(sys.argv) > 1 else "window-open"
 GRIPPER = float(sys.argv[2]) if len(sys.argv) > 2 else -1.0
 FINGERS = sys.argv[3] if len(sys.argv) > 3 else "kinematic"
@@ -33,6 +38,15 @@ def reach(simulator, dx, z):
     return obs[1] - handle[1], obs[3]
 
 
+if CSV:
+    with open(CSV, "w") as f:
+        f.write("gripper,z,dx,y_cm\n")
+        for grip in (-1.0, 1.0):
+            GRIPPER = grip
+            for z in Z:
+                for dx in DX:
+                    f.write(f"{grip:+.0f},{z:.2f},{dx:+.2f},{100 * reach('mujoco', dx, z)[0]:.1f}\n")
+    sys.exit(0)
 print(f"{TASK}, gripper action {GRIPPER:+.0f}: hand y reached minus handle y (cm), RapierWorld ({FINGERS} fingers) / "
       f"MuJoCo; handle at z = "
       f"{make_envs('rapier', 'mt1', TASK, 0, 1)[2](0)[6]:.3f}")

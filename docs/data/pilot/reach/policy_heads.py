@@ -18,7 +18,7 @@ import sys
 import gymnasium as gym
 import numpy as np
 
-import rapierworld  # noqa: F401  (registers the envs)
+import rapierworld  # registers the envs; the reach point
 
 
 def read_policy(path: str) -> tuple[dict, np.ndarray]:
@@ -29,11 +29,6 @@ def read_policy(path: str) -> tuple[dict, np.ndarray]:
     start, end = header["actor"]["data_offsets"]
     params = np.frombuffer(raw[8 + n + start:8 + n + end], dtype=np.float32).astype(np.float64)
     return json.loads(header["__metadata__"]["rapierworld"]), params
-
-
-# The reach point relative to the object point (obs 4-6), as env/src/task.rs `Task::reach_pose_offset` defines it.
-REACH_OFFSET = {"drawer-open": (0.0, 0.0, 0.18), "drawer-close": (0.0, -0.075, -0.02),
-                "window-open": (-0.03, -0.03, -0.08), "window-close": (0.03, -0.03, -0.08)}
 
 
 def main() -> None:
@@ -72,7 +67,7 @@ def main() -> None:
             success |= bool(info["reach_success"])
             if term or trunc:
                 break
-        off = 100 * (obs[:3].astype(np.float64) - obs[4:7].astype(np.float64) - REACH_OFFSET[task])
+        off = 100 * (obs[:3].astype(np.float64) - rapierworld.reach_point(task, obs[4:7]))
         other = [0.5 * math.erfc(abs(m) / math.exp(s) / math.sqrt(2)) for m, s in zip(mu[:3], ls[:3])]
         print(f"{seed}  {str(success):7}  ({off[0]:+6.2f}, {off[1]:+6.2f}, {off[2]:+6.2f})   "
               f"{np.round(mu, 2).tolist()!s:28}  {np.round(ls, 2).tolist()!s:28} "
