@@ -74,12 +74,13 @@ PRESETS: dict[str, dict] = {
     # drawer-close, Rust SAC with contact-driven fingers (sac-contact, added after 28 of the first 50 runs: the fix of
     # the drawer-close gap those runs measure, docs/studies/fidelity.md); on window-open and drawer-close, Rust SAC with
     # those fingers on a compliant gripper base (sac-compliant, added after 40 of 55 runs: the fix of the window-open gap
-    # they measure, and whether it keeps drawer-close's). One checkpoint per run, as sequence-solved.
+    # they measure, and whether it keeps drawer-close's; window-close added after 53 of 65 runs, when the complete MuJoCo
+    # arm showed a gap there in mean success over the curve). One checkpoint per run, as sequence-solved.
     "fidelity-full": dict(protocol="single", entry="mt1", tasks=list(FIDELITY_FULL_STEPS),
                           agents=["sac", "sac-mujoco", "sb3", "sb3-mujoco", "sac-contact", "sac-compliant"],
                           agent_tasks={"sb3": ["drawer-close"], "sb3-mujoco": ["drawer-close"],
                                        "sac-contact": ["drawer-close"],
-                                       "sac-compliant": ["window-open", "drawer-close"]},
+                                       "sac-compliant": ["window-open", "window-close", "drawer-close"]},
                           seeds=5, steps=max(FIDELITY_FULL_STEPS.values()), task_steps=FIDELITY_FULL_STEPS,
                           eval_every=10_000, eval_episodes=20, sac=dict(SMALL, learning_starts=1000), checkpoints=1),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
