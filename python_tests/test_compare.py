@@ -66,6 +66,8 @@ def test_every_run_logs_the_common_schema_and_records_its_setup(results):
             run = json.loads((d / "run.json").read_text())
             assert run["complete"] and run["seed"] == seed and run["steps"] == 2000
             assert run["sac"]["net_arch"] == [64, 64] and "rapierworld" in run["machine"]
+            # the run's own CPU time (every thread of its worker), beside the wall clock that the load shares
+            assert 0 < run["cpu_s"] < 2 * 2 * run["wall_s"] + 1, (run["cpu_s"], run["wall_s"])
             # every run, stable-baselines3's too, has the Rust runs' summary.json and a config.json
             summary = json.loads((d / "summary.json").read_text())
             assert summary["env_steps"] == 2000 and summary["success"]["threshold"] == 0.9

@@ -103,7 +103,7 @@ def one_run(job: dict) -> dict:
         record["fingers"] = job.get("fingers", "kinematic")
     record.update({k: v for k, v in configs.items() if k != "sac" and v is not None})
     (d / "run.json").write_text(json.dumps(record, indent=2))
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     if job["engine"] == "sb3":
         import torch
 
@@ -120,7 +120,9 @@ def one_run(job: dict) -> dict:
         args, kwargs = rust_run(job, d)
         result = agents.train(*args, resume=resume, overwrite=not resume, **kwargs)
     # a resumed run's wall clock includes its earlier attempts (as its metrics.csv's wall_s does)
-    record.update(wall_s=result["wall_s"] if resume else time.perf_counter() - t)
+    # CPU time of this process (every thread: Rust's, torch's, MuJoCo's) over this attempt alone; with a load beside
+    # the study, wall_s measures the load as much as the run, cpu_s the run
+    record.update(wall_s=result["wall_s"] if resume else time.perf_counter() - t, cpu_s=time.process_time() - cpu)
     complete_record(d, record)
     return dict(record, complete=True)
 
