@@ -509,6 +509,12 @@ def test_stop_by_starts_only_the_runs_expected_to_finish_and_leaves_the_rest(tmp
     assert rates == {"sac": 2000 / 5.0, "engine:sac": 2000 / 5.0}
     assert runner.expected_seconds(jobs[2], PRESETS["smoke"], rates) == 2.5
     assert runner.expected_seconds(jobs[3], PRESETS["smoke"], rates) == 2.5  # no sac-elite run yet: its engine's
+    # with a deadline the longest run that fits starts first (the first in plan order among equals); without one, plan order
+    queue = [dict(jobs[2], steps=s, dir=str(tmp_path / f"q{s}")) for s in (1000, 4000, 2000, 4000)]
+    assert runner.next_run(queue, PRESETS["smoke"], rates, stop_by=100.0, now=0.0) is queue[1]  # every run fits
+    assert runner.next_run(queue, PRESETS["smoke"], rates, stop_by=7.0, now=0.0) is queue[2]  # 4 000 steps: 12 s > 7
+    assert runner.next_run(queue, PRESETS["smoke"], rates, stop_by=2.0, now=0.0) is None
+    assert runner.next_run(queue, PRESETS["smoke"], rates, stop_by=None) is queue[0]
     if time.gmtime().tm_hour == 23 and time.gmtime().tm_min >= 55:
         pytest.skip("a --stop-by a few minutes ahead would be tomorrow")
     soon = time.strftime("%H:%M", time.gmtime(time.time() + 120))  # 1-2 minutes ahead

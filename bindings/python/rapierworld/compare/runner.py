@@ -90,6 +90,19 @@ def expected_seconds(job: dict, cfg: dict, rates: dict[str, float]) -> float:
 # one minute to the next (docs/studies/benchmarks.md), more when the load beside a study changes.
 STOP_BY_MARGIN = 1.2
 
+
+def next_run(queue: list[dict], cfg: dict, rates: dict[str, float], stop_by: float | None,
+             now: float | None = None) -> dict | None:
+    """The queued run to start next: without a deadline the first in plan order; with ``stop_by`` the longest of those
+    expected to finish by then with a margin of STOP_BY_MARGIN (longest first packs a sitting best: the short runs fill
+    what is left at its end), None if none fits."""
+    if stop_by is None:
+        return queue[0] if queue else None
+    now = time.time() if now is None else now
+    fitting = [(expected_seconds(j, cfg, rates), k, j) for k, j in enumerate(queue)]
+    fitting = [(s, k, j) for s, k, j in fitting if now + STOP_BY_MARGIN * s <= stop_by]
+    return max(fitting, key=lambda x: (x[0], -x[1]))[2] if fitting else None
+
 # Seconds between the progress lines printed while runs are in flight.
 PROGRESS_EVERY_S = 30.0
 
@@ -215,15 +228,14 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
     futures: dict[Future, dict] = {}
 
     def start_next() -> Future | None:
-        """Submits the first queued run that fits before ``stop_by`` (every queued run without one), with a margin
-        of STOP_BY_MARGIN on its expected time."""
-        for j in queue:
-            if stop_by is None or time.time() + STOP_BY_MARGIN * expected_seconds(j, cfg, rates) <= stop_by:
-                queue.remove(j)
-                fut = runner.submit(j)
-                futures[fut] = j
-                return fut
-        return None
+        """Submits the run `next_run` picks, if any."""
+        j = next_run(queue, cfg, rates, stop_by)
+        if j is None:
+            return None
+        queue.remove(j)
+        fut = runner.submit(j)
+        futures[fut] = j
+        return fut
 
     try:
         slots = len(todo) if stop_by is None or backend == "ray" else jobs_in_parallel
