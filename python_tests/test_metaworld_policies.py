@@ -1,7 +1,7 @@
 """Meta-World's own scripted policy classes (``metaworld.policies``) drive RapierWorld through Gymnasium as they drive
 MuJoCo Meta-World: on the first 20 MT1 task vectors of seed 0 each task succeeds at least 19 times in 20 on
 RapierWorld, and in every episode both simulators solve, RapierWorld's first success lies within 15 env steps of
-MuJoCo's (docs/studies/fidelity.md, "Scripted policies")."""
+MuJoCo's (docs/studies/fidelity.md, "Meta-World's scripted policies on RapierWorld")."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Every final model of a fidelity study evaluated on both simulators (docs/studies/fidelity.md, "Tracing the gap"): a policy
+"""Every final model of a fidelity study evaluated on both simulators
+(docs/studies/fidelity.md, "Tracing the window-open gap"): a policy
 trained on MuJoCo that also solves RapierWorld (and the reverse) says the two tasks reward and allow the same
 behaviour, so a gap in learning comes from what the agent meets while it explores, not from what solves the task.
 

@@ -1,6 +1,6 @@
 """Meta-World's scripted policies with Gaussian action noise, on RapierWorld/MT1 and on Meta-World/MT1 (MuJoCo), the
 same task vectors (seed 0, tasks 0..N-1) and the same noise sequence: how robust each simulator's task is to the
-imprecise pushes a learning agent makes (docs/studies/fidelity.md, "Tracing the gap").
+imprecise pushes a learning agent makes (docs/studies/fidelity.md, "Tracing the window-open gap").
 
     python docs/data/fidelity/noisy_scripted.py [TASK ...]   # prints a markdown table, writes noisy_scripted.csv
 """

@@ -1,4 +1,5 @@
-"""Where a push moves the window (docs/studies/fidelity.md, "Tracing the gap"): the hand is brought to the handle point plus
+"""Where a push moves the window
+(docs/studies/fidelity.md, "Tracing the window-open gap"): the hand is brought to the handle point plus
 an offset (dy, dz) and 5 cm before it in x, then pushes +x at full speed for 40 env steps; the table is the handle's x
 displacement on RapierWorld/MT1 and on Meta-World/MT1 (MuJoCo), task vector 0 of seed 0.
 

@@ -1,6 +1,6 @@
 """How often uniformly random actions (what SAC does for its first learning_starts steps, and close to what its
 high-entropy policy does after) move the window or drawer, on RapierWorld/MT1 and Meta-World/MT1 (MuJoCo): the same
-task vectors (seed 0) and the same action sequences (docs/studies/fidelity.md, "Tracing the gap").
+task vectors (seed 0) and the same action sequences (docs/studies/fidelity.md, "Tracing the window-open gap").
 
     python docs/data/fidelity/random_exploration.py [TASK ...]   # markdown table; writes random_exploration.csv
 """

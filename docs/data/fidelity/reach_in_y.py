@@ -1,4 +1,5 @@
-"""How far toward the window the hand gets (docs/studies/fidelity.md, "Tracing the gap"): the hand goes to x = handle x +
+"""How far toward the window the hand gets
+(docs/studies/fidelity.md, "Tracing the window-open gap"): the hand goes to x = handle x +
 DX at height z, then moves +y at full speed for 60 env steps; the table is the y it ends at, minus the handle's y, on
 RapierWorld/MT1 and Meta-World/MT1 (MuJoCo), task vector 0 of seed 0.
 

@@ -1,4 +1,5 @@
-"""Pilot of the fidelity preset (docs/studies/fidelity.md, "Protocol"): how many env steps stable-baselines3 SAC needs on MuJoCo
+"""Pilot of the fidelity preset
+(docs/studies/fidelity.md, "The first study", "Protocol"): how many env steps stable-baselines3 SAC needs on MuJoCo
 Meta-World v3 (Meta-World/MT1) to reach high success on drawer-close and window-open, and at which learning rate.
 Seed 100 (the study uses seeds 0, 1, 2), evaluation as in the study (10 episodes on MT1 task vectors 0..9).
 

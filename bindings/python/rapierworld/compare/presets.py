@@ -18,12 +18,12 @@ from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS, net_arch, sh
 # the agents of the main studies: every one on RapierWorld's default physics
 ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier" and AGENT_KINDS[a].fingers == "kinematic"]
 SMALL = dict(net_arch=[64, 64])
-# The fidelity preset's budgets, from its pilot (docs/studies/fidelity.md, "Protocol"; raw data in
+# The fidelity preset's budgets, from its pilot (docs/studies/fidelity.md, "The first study", "Protocol"; raw data in
 # docs/data/pilot/fidelity-budget, seed 100): stable-baselines3 SAC 2 x 64 on MuJoCo's MT1 first reaches 100 % success
 # on window-open at 95 000 env steps (learning rate 3e-4; 1e-3 is no faster: 90 % at 90 000), and drawer-close at
 # 5 000. Its rate (env steps/s of one run beside another, evaluations included) is the pilot's.
 FIDELITY_TASK_STEPS = {"drawer-close": 20_000, "window-open": 100_000}
-# The fidelity-full preset's budgets, from its pilot (docs/studies/fidelity.md, "Pilot"; raw data in
+# The fidelity-full preset's budgets, from its pilot (docs/studies/fidelity.md, "Protocol", the budget pilot; raw data in
 # docs/data/pilot/fidelity-full, seeds 100-101): Rust SAC 2 x 64 on MuJoCo's MT1 first reaches 0.9 on window-open at
 # 130 000-150 000 (0.98 at 300 000 in both seeds) and on drawer-close at 10 000-30 000 (1.00 to the end); window-close
 # swings (at 500 000: seed 100 holds >= 0.98 from 390 000, seed 101 swings to the end), so it gets the most the preset
