@@ -77,13 +77,17 @@ def measured_rates(jobs: list[dict]) -> dict[str, float]:
     return {key: steps / wall for key, (steps, wall) in totals.items()}
 
 
+def job_rate(job: dict, cfg: dict, rates: dict[str, float]) -> float:
+    """The env steps/s ``job`` should train at: its agent's measured rate in this study (`measured_rates`), else its
+    engine's (the curriculum ablation's is HASAC's), else the machine's rate from presets.RATES."""
+    return rates.get(job["agent"]) or rates.get(f"engine:{job['engine']}") or rate(job["agent"], cfg["sac"])
+
+
 def expected_seconds(job: dict, cfg: dict, rates: dict[str, float]) -> float:
     """How long the rest of ``job`` should take: what it has left (a resumed run counts what its metrics.csv holds)
-    at its agent's measured rate in this study, else its engine's (the curriculum ablation's is HASAC's), else the
-    machine's rate from presets.RATES."""
+    at `job_rate`."""
     left = job["steps"] * len(job["tasks"]) * (1.0 - progress_fraction(job, pathlib.Path(job["dir"])))
-    measured = rates.get(job["agent"]) or rates.get(f"engine:{job['engine']}")
-    return left / (measured or rate(job["agent"], cfg["sac"]))
+    return left / job_rate(job, cfg, rates)
 
 
 # --stop-by starts a run only if this many times its expected time fits: this machine's speed varies by ±15 % from
@@ -144,11 +148,11 @@ class StudyProgress:
     """The one progress display of a study: a line per finished run and, while runs are in flight, one every
     PROGRESS_EVERY_S seconds, each with runs done, env steps/s over all jobs and the ETA. The runs in flight count
     with the part they have done (their metrics.csv), and the ETA is the expected cost of what is left (the
-    measured rates of each engine, which differ 8x), scaled by how this study's runs compare with them."""
+    rates of each agent, which differ 8x: `job_rate`), scaled by how this study's runs compare with them."""
 
-    def __init__(self, cfg: dict, todo: list[dict], log) -> None:
+    def __init__(self, cfg: dict, todo: list[dict], log, rates: dict[str, float]) -> None:
         self.log, self.total = log, len(todo)
-        self.expected = {id(j): j["steps"] * len(j["tasks"]) / rate(j["agent"], cfg["sac"]) for j in todo}
+        self.expected = {id(j): j["steps"] * len(j["tasks"]) / job_rate(j, cfg, rates) for j in todo}
         self.remaining = sum(self.expected.values())
         self.start = time.perf_counter()
         self.last_line = self.start
@@ -222,8 +226,8 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
         runner = LocalBackend(jobs_in_parallel)
     for j in todo:
         j["threads"] = threads
-    progress = StudyProgress(cfg, todo, log)
     rates = measured_rates(jobs)
+    progress = StudyProgress(cfg, todo, log, rates)
     queue = list(todo)
     futures: dict[Future, dict] = {}
 
