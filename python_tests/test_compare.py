@@ -528,9 +528,14 @@ def test_stop_by_starts_only_the_runs_expected_to_finish_and_leaves_the_rest(tmp
     # tiny runs fit: they run to the end
     short = tmp_path / "short"
     r = run_cli("run", "--preset", "smoke", "--agents", "sac", "--steps", "500", "--out", str(short), "--jobs", "1",
-                "--stop-by", soon, timeout=120)
+                "--stop-by", soon, "--threads", "1", timeout=120)
     assert r.returncode == 0 and "later sitting" not in r.stdout, r.stdout + r.stderr
-    assert all(json.loads((short / "drawer-open" / "sac" / f"seed{k}" / "run.json").read_text())["complete"]
-               for k in (0, 1))
+    # --threads sets the threads of a local run (beside another study: the cores it leaves)
+    assert "1 parallel jobs of 1 thread(s)" in r.stdout, r.stdout
+    for k in (0, 1):
+        run = json.loads((short / "drawer-open" / "sac" / f"seed{k}" / "run.json").read_text())
+        assert run["complete"] and run["threads"] == 1
+    r = run_cli("run", "--preset", "smoke", "--out", str(tmp_path / "t"), "--threads", "0", timeout=60)
+    assert r.returncode == 2 and "--threads must be at least 1, got 0" in r.stderr
     r = run_cli("run", "--preset", "smoke", "--out", str(tmp_path / "x"), "--stop-by", "7pm", timeout=60)
     assert r.returncode == 2 and "--stop-by: expected HH:MM (UTC), got '7pm'" in r.stderr

@@ -39,8 +39,11 @@ def cmd_run(args) -> int:
         except RuntimeError as e:
             print(f"error: {e}", file=sys.stderr)
             return 2
-    elif args.address or args.threads:
-        print("error: --address and --threads are options of --backend ray", file=sys.stderr)
+    elif args.address:
+        print("error: --address is an option of --backend ray", file=sys.stderr)
+        return 2
+    if args.threads is not None and args.threads < 1:
+        print(f"error: --threads must be at least 1, got {args.threads}", file=sys.stderr)
         return 2
     stop_by = None
     if args.stop_by:
@@ -125,7 +128,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="local: a process pool on this machine; ray: one Ray task per run (docs/reference/distributed.md)")
     r.add_argument("--address", help="ray: join this cluster ('auto' or host:port); default: start a local Ray "
                    "instance on 127.0.0.1")
-    r.add_argument("--threads", type=int, help="ray: threads (and Ray CPUs) per run (default 1)")
+    r.add_argument("--threads", type=int, help="threads per run (ray: and Ray CPUs; default 1); local: default the "
+                   "cores over --jobs, which oversubscribes the cores when something else runs beside the study")
     rep = sub.add_parser("report", help="plots, report.md and report.json from a results directory")
     rep.add_argument("results")
     c = sub.add_parser("cost", help="a preset's core-hours per agent at this machine's measured rates, and its wall "

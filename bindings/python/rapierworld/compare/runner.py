@@ -211,7 +211,10 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
             f"{estimate_hours(cfg, 1, todo):.2f} core-hours at this machine's rates")
         runner = RayBackend(out, address, threads)
     else:
-        threads = max(1, (os.cpu_count() or 2) // jobs_in_parallel)
+        # the cores shared among the jobs, unless told: beside another study a job should take what that one leaves
+        # (oversubscribed, a stable-baselines3 run trained at 18 env steps/s against 113-160 alone;
+        # docs/reference/compare.md)
+        threads = threads or max(1, (os.cpu_count() or 2) // jobs_in_parallel)
         for j in todo:
             # a run stopped part-way (a study stopped, a session ended) goes on from its checkpoint
             step = resume_step(j, pathlib.Path(j["dir"]))
@@ -221,7 +224,7 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
                 log(f"{j['run']}: resuming from its checkpoint at {step} {unit}")
             elif (pathlib.Path(j["dir"]) / "metrics.csv").exists():
                 log(f"{j['run']}: stopped before its first checkpoint, starts again from step 0")
-        log(f"{head}, {jobs_in_parallel} parallel jobs; estimated "
+        log(f"{head}, {jobs_in_parallel} parallel jobs of {threads} thread(s); estimated "
             f"{estimate_hours(cfg, jobs_in_parallel, todo):.2f} h on this machine")
         runner = LocalBackend(jobs_in_parallel)
     for j in todo:
