@@ -505,3 +505,32 @@ fn bf16_runs_with_the_same_seed_are_identical() {
     assert!(a.1 == b.1, "checkpoints differ between two bf16 runs with one seed");
     assert!(a.2 > 0, "no gradient step was taken: the check would prove nothing");
 }
+
+#[test]
+fn a_sac_run_is_the_same_on_one_thread_and_on_two() {
+    // a study sets the threads per run (`compare run --threads`); the two-thread splits are fixed halves joined in
+    // order, so the thread count changes the speed and nothing else
+    let run = |threads: usize| {
+        let dir = out(&format!("threads-{threads}"));
+        let s = spec(Algorithm::Sac, "drawer-close", 800, &dir);
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            assert_eq!(rayon::current_num_threads(), threads);
+            train(&s).unwrap();
+        });
+        let rows: Vec<_> = read_rows(&dir.join("metrics.csv"))
+            .unwrap()
+            .iter()
+            // bits, so that a row without a training episode yet (NaN) compares equal to itself
+            .map(|r| (r.step, r.episodes, [r.train_return, r.eval_return, r.eval_success_rate].map(f64::to_bits)))
+            .collect();
+        let files = ["checkpoint.safetensors", "policy.safetensors"].map(|f| std::fs::read(dir.join(f)).unwrap());
+        let updates = Loaded::read(&dir.join("checkpoint.safetensors")).unwrap().header.updates;
+        let _ = std::fs::remove_dir_all(&dir);
+        (rows, files, updates)
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.2 > 0, "no gradient step was taken: the check would prove nothing");
+    assert_eq!(one.0, two.0, "metrics differ between one thread and two");
+    assert!(one.1 == two.1, "checkpoints differ between one thread and two");
+}
