@@ -496,7 +496,10 @@ def test_stop_by_starts_only_the_runs_expected_to_finish_and_leaves_the_rest(tmp
 
     now = calendar.timegm((2026, 12, 21, 17, 0, 30, 0, 0, 0))
     assert cli.stop_by_time("18:40", now) == now - 30 + 100 * 60
-    for bad in ("17:00", "24:00", "soon"):
+    # a time already past today is tomorrow's: an evening sitting can stop after midnight
+    assert cli.stop_by_time("01:13", now) == now - 30 + (8 * 60 + 13) * 60
+    assert cli.stop_by_time("17:00", now) == now - 30 + 24 * 3600
+    for bad in ("24:00", "12:60", "soon"):
         with pytest.raises(ValueError):
             cli.stop_by_time(bad, now)
     # a study's measured rate per agent comes from its complete runs' wall clocks
@@ -515,8 +518,6 @@ def test_stop_by_starts_only_the_runs_expected_to_finish_and_leaves_the_rest(tmp
     assert runner.next_run(queue, PRESETS["smoke"], rates, stop_by=7.0, now=0.0) is queue[2]  # 4 000 steps: 12 s > 7
     assert runner.next_run(queue, PRESETS["smoke"], rates, stop_by=2.0, now=0.0) is None
     assert runner.next_run(queue, PRESETS["smoke"], rates, stop_by=None) is queue[0]
-    if time.gmtime().tm_hour == 23 and time.gmtime().tm_min >= 55:
-        pytest.skip("a --stop-by a few minutes ahead would be tomorrow")
     soon = time.strftime("%H:%M", time.gmtime(time.time() + 120))  # 1-2 minutes ahead
     # 200 000-step runs take minutes at any rate this machine has: none starts, and none is cut off part-way
     long = tmp_path / "long"
@@ -532,6 +533,8 @@ def test_stop_by_starts_only_the_runs_expected_to_finish_and_leaves_the_rest(tmp
     assert r.returncode == 0 and "later sitting" not in r.stdout, r.stdout + r.stderr
     # --threads sets the threads of a local run (beside another study: the cores it leaves)
     assert "1 parallel jobs of 1 thread(s)" in r.stdout, r.stdout
+    assert f"starting only runs expected to finish by {time.strftime('%Y-%m-%d', time.gmtime(time.time() + 120))}" \
+        in r.stdout, r.stdout
     for k in (0, 1):
         run = json.loads((short / "drawer-open" / "sac" / f"seed{k}" / "run.json").read_text())
         assert run["complete"] and run["threads"] == 1

@@ -17,7 +17,8 @@ from .schema import AGENTS, ENTRIES, PROTOCOLS
 
 
 def stop_by_time(text: str, now: float) -> float:
-    """``HH:MM`` (UTC, on the day of ``now``) as a time.time() value; a time already past is refused."""
+    """``HH:MM`` (UTC) as a time.time() value: its next occurrence after ``now``, as ``at`` and ``shutdown`` read a
+    time, so a sitting that starts in the evening can stop after midnight. The start line prints the date it means."""
     try:
         hours, minutes = (int(x) for x in text.split(":"))
         if not (0 <= hours < 24 and 0 <= minutes < 60):
@@ -27,7 +28,7 @@ def stop_by_time(text: str, now: float) -> float:
     day = calendar.timegm(time.gmtime(now)[:3] + (0, 0, 0))
     when = day + 3600 * hours + 60 * minutes
     if when <= now:
-        raise ValueError(f"{text} UTC has passed")
+        when += 24 * 3600
     return float(when)
 
 
@@ -122,8 +123,8 @@ def main(argv: list[str] | None = None) -> int:
                    "its module budgets on this grid")
     r.add_argument("--jobs", type=int, default=2, help="local backend: runs in parallel (processes)")
     r.add_argument("--stop-by", metavar="HH:MM", help="start only the runs expected to finish by this time (UTC, "
-                   "today; the end of a sitting), at this study's measured rates; the others wait for the next "
-                   "invocation")
+                   "its next occurrence, so 01:10 in the evening is after midnight; the end of a sitting), at "
+                   "this study's measured rates; the others wait for the next invocation")
     r.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="local: a process pool on this machine; ray: one Ray task per run (docs/reference/distributed.md)")
     r.add_argument("--address", help="ray: join this cluster ('auto' or host:port); default: start a local Ray "

@@ -230,6 +230,8 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
     for j in todo:
         j["threads"] = threads
     rates = measured_rates(jobs)
+    if stop_by is not None:
+        log(f"starting only runs expected to finish by {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime(stop_by))}")
     progress = StudyProgress(cfg, todo, log, rates)
     queue = list(todo)
     futures: dict[Future, dict] = {}
