@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import subprocess
 import sys
 
@@ -125,6 +126,20 @@ def write_run(d, agent, task, successes, returns):
     (d / "run.json").write_text(json.dumps(dict(agent=agent, tasks=[task], steps=100, complete=True, wall_s=10.0)))
 
 
+def test_held_is_the_fraction_of_later_evaluations_still_at_the_threshold():
+    from rapierworld.compare import metrics
+    from rapierworld.compare.curves import Curve
+
+    x = np.array([0, 10, 20, 30, 40, 50], dtype=float)
+    s = np.array([0.0, 0.9, 0.5, 0.95, 0.9, 0.2])
+    c = Curve(x, s, np.zeros(6), np.zeros(6))
+    summary = metrics.summary(c)
+    assert summary.time_to_90 == 10  # Rust's first crossing
+    assert summary.held_90 == pytest.approx(2 / 4)  # 0.5, 0.95, 0.9, 0.2 follow it
+    assert metrics.held(c, 40, 0.9) == 0.0 and math.isnan(metrics.held(c, 50, 0.9))  # nothing follows the last
+    assert math.isnan(metrics.summary(Curve(x, s / 2, np.zeros(6), np.zeros(6))).held_90)  # never reached
+
+
 RAPIER = [(0.0, 0.5, 1.0), (0.0, 0.6, 1.0), (0.0, 0.4, 0.9)]
 MUJOCO = [(0.0, 0.2, 0.8), (0.0, 0.3, 1.0), (0.0, 0.1, 0.6)]
 
@@ -155,4 +170,6 @@ def test_fidelity_section_matches_hand_computed_values(tmp_path):
     text = path.read_text()
     assert "### Fidelity on drawer-close" in text and "- (not every run reached it)" in text
     assert "| env steps to 90 % success | 100 [100, 100] (3/3) | 100 [100, 100] (1/3) |" in text
+    # a run that reaches 90 % at its last evaluation has nothing after it to hold
+    assert all(math.isnan(v) for v in arms["sb3"]["held_90"]) and gaps["held_90"] is None
     assert any(p.name == "drawer-close_fidelity.png" for p in files)

@@ -59,7 +59,19 @@ class CurveSummary:
     auc_return: float
     time_to_50: float          # first env step with success ≥ 0.5
     time_to_90: float
+    held_90: float             # of the evaluations after the first at ≥ 0.9, the fraction at ≥ 0.9 (NaN: none)
     first_success: float       # the last evaluation's mean first-success step
+
+
+def held(c: Curve, first: float, threshold: float) -> float:
+    """Whether a learned task stays learned: of the evaluations at steps after ``first`` (the step at which success
+    first reached ``threshold``, Rust's crossing), the fraction with success ≥ threshold; NaN if it never reached it
+    or no evaluation follows. Where two runs reach the threshold equally fast, this is what tells a held policy from
+    one that keeps losing it (the mean success over the curve mixes both)."""
+    if not math.isfinite(first):
+        return math.nan
+    after = c.success[c.x > first]
+    return float(np.mean(after >= threshold)) if len(after) else math.nan
 
 
 def summary(c: Curve) -> CurveSummary:
@@ -73,6 +85,7 @@ def summary(c: Curve) -> CurveSummary:
     # each env step once: at a phase boundary a curve holds the end of one phase and the start of the next at the
     # same step; the later one (the policy the curve goes on with) is kept
     once = np.r_[c.x[1:] != c.x[:-1], True] if len(c) else np.zeros(0, dtype=bool)
+    to_90 = nan(success["time_to_threshold"])
     return CurveSummary(
         average_reward=float(np.nanmean(c.ret[once])),
         final_success=float(c.success[-1]),
@@ -82,6 +95,7 @@ def summary(c: Curve) -> CurveSummary:
         auc_success=nan(success["auc_mean"]),
         auc_return=nan(ret["auc_mean"]),
         time_to_50=nan(half),
-        time_to_90=nan(success["time_to_threshold"]),
+        time_to_90=to_90,
+        held_90=held(c, to_90, 0.9),
         first_success=float(c.first[-1]),
     )

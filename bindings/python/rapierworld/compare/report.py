@@ -36,10 +36,11 @@ def _steps(values: list[float]) -> str:
     return f"{np.mean(hit):.0f} ({len(hit)}/{len(values)})" if hit else f"never (0/{len(values)})"
 
 
-def _reached(values: list[float]) -> str:
-    """The runs' steps to a threshold: mean [95% CI] over the runs that reached it, with how many did."""
+def _reached(values: list[float], digits: int = 0) -> str:
+    """A number defined for the runs that reached a threshold (steps to it, what is held after it): mean [95% CI]
+    over those runs, with how many they are."""
     hit = [v for v in values if math.isfinite(v)]
-    return f"{stats.estimate(hit).fmt(0)} ({len(hit)}/{len(values)})" if hit else f"never (0/{len(values)})"
+    return f"{stats.estimate(hit).fmt(digits)} ({len(hit)}/{len(values)})" if hit else f"never (0/{len(values)})"
 
 
 def _template() -> jinja2.Template:

@@ -25,7 +25,10 @@ FIDELITY_PAIRS = (("sb3", "sb3-mujoco"), ("sac", "sac-mujoco"), ("sac-contact", 
 # The numbers the fidelity section compares, with the name each row has.
 FIDELITY_ROWS = dict(final_success="final success", final_return="final return",
                      auc_success="mean success over the curve (AUC / span)", auc_return="mean return over the curve",
-                     time_to_50="env steps to 50 % success", time_to_90="env steps to 90 % success")
+                     time_to_50="env steps to 50 % success", time_to_90="env steps to 90 % success",
+                     held_90="evaluations at ≥ 90 % after the first")
+# the rows defined only for the runs that reached the threshold (NaN for the others)
+REACHED_ROWS = ("time_to_50", "time_to_90", "held_90")
 # Below this many env steps per run, a run's wall clock is mostly start-up, random warm-up (no gradient steps)
 # and evaluations: its env steps/s says nothing about training speed.
 SPEED_MIN_STEPS = 50_000
@@ -183,6 +186,7 @@ class FidelityRow:
     digits: int
     arms: dict[str, list[float]]  # per arm, per run
     gap: stats.Difference | None   # RapierWorld − MuJoCo; None where a step count is undefined for some run
+    only_reached: bool             # defined only for the runs that reached the threshold (REACHED_ROWS)
 
 
 @dataclass
@@ -206,10 +210,12 @@ def fidelity(tm: dict[str, list[RunMetrics]], pair: tuple[str, str]) -> Fidelity
         arms = {a: [getattr(m["task-local"], key) for m in tm[a]] for a in pair}
         a, b = arms[pair[0]], arms[pair[1]]
         steps = key.startswith("time_to")
-        # a gap in steps to a threshold is only defined when every run of both arms reached it
-        gap = None if steps and not all(math.isfinite(v) for v in a + b) else stats.difference(a, b)
+        # a gap in steps to a threshold, or in what is held after it, is only defined when every run of both arms
+        # reached it (otherwise it would compare different subsets of seeds)
+        reached = key in REACHED_ROWS
+        gap = None if reached and not all(math.isfinite(v) for v in a + b) else stats.difference(a, b)
         digits = 0 if key in ("final_return", "auc_return") or steps else 2
-        rows.append(FidelityRow(key, name, digits, arms, gap))
+        rows.append(FidelityRow(key, name, digits, arms, gap, reached))
     n = (len(tm[pair[0]]), len(tm[pair[1]]))
     return Fidelity(pair, rows, n, stats.smallest_p(*n))
 
