@@ -6,7 +6,9 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import pathlib
+import socket
 import subprocess
 import sys
 
@@ -542,3 +544,54 @@ def test_stop_by_starts_only_the_runs_expected_to_finish_and_leaves_the_rest(tmp
     assert r.returncode == 2 and "--threads must be at least 1, got 0" in r.stderr
     r = run_cli("run", "--preset", "smoke", "--out", str(tmp_path / "x"), "--stop-by", "7pm", timeout=60)
     assert r.returncode == 2 and "--stop-by: expected HH:MM (UTC), got '7pm'" in r.stderr
+
+
+def test_a_run_lock_keeps_two_runners_off_one_run_and_a_dead_runners_lock_is_taken_over(tmp_path):
+    from rapierworld.compare import jobs
+
+    d = tmp_path / "run"
+    with jobs.run_lock(d):
+        assert jobs.holder(d).startswith(f"pid {os.getpid()} on ")
+        with pytest.raises(jobs.RunHeld, match=r"in flight in another runner \(pid \d+ on "):
+            with jobs.run_lock(d):
+                pass
+    assert not (d / jobs.LOCK).exists() and jobs.holder(d) is None
+    # a runner that ended without releasing (killed with its worker, a session that ended): its lock is stale
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    (d / jobs.LOCK).write_text(json.dumps(dict(pid=gone.pid, host=socket.gethostname(), since="then")))
+    assert jobs.holder(d) is None
+    (d / jobs.LOCK).write_text("not json")  # unreadable: no one can be shown to hold it
+    with jobs.run_lock(d):
+        assert json.loads((d / jobs.LOCK).read_text())["pid"] == os.getpid()
+    # a holder on another host cannot be checked from here: it holds
+    (d / jobs.LOCK).write_text(json.dumps(dict(pid=1, host="elsewhere", since="now")))
+    assert jobs.holder(d) == "pid 1 on elsewhere since now"
+
+
+def test_a_second_runner_of_a_study_skips_the_run_the_first_is_training(tmp_path):
+    from rapierworld.compare import jobs
+
+    out = tmp_path / "study"
+    held = out / "drawer-open" / "sac" / "seed1"
+    held.mkdir(parents=True)
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])  # the other runner's worker
+    try:
+        (held / jobs.LOCK).write_text(json.dumps(dict(pid=other.pid, host=socket.gethostname(), since="now")))
+        args = ("run", "--preset", "smoke", "--agents", "sac", "--steps", "500", "--out", str(out), "--jobs", "1",
+                "--threads", "1")
+        r = run_cli(*args, timeout=300)
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert f"drawer-open/sac/seed1: in flight in another runner (pid {other.pid} on" in r.stdout, r.stdout
+        assert "drawer-open/sac/seed1: skipped: in flight in another runner" in r.stdout, r.stdout
+        assert "runs 1/2 done, 0 running, 0 failed, 1 left to another runner" in r.stdout, r.stdout
+        assert json.loads((out / "drawer-open" / "sac" / "seed0" / "run.json").read_text())["complete"]
+        assert not (held / "run.json").exists() and (held / jobs.LOCK).exists()  # untouched
+        assert not (out / "drawer-open" / "sac" / "seed0" / jobs.LOCK).exists()  # released when done
+    finally:
+        other.kill()
+        other.wait()
+    # that runner gone (its lock left behind), the next invocation trains the run
+    r = run_cli(*args, timeout=300)
+    assert r.returncode == 0 and "runs 1/1 done, 0 running, 0 failed" in r.stdout, r.stdout + r.stderr
+    assert json.loads((held / "run.json").read_text())["complete"] and not (held / jobs.LOCK).exists()

@@ -3,10 +3,12 @@ training call for its engine, resume from the checkpoint its directory holds, an
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import pathlib
 import platform
+import socket
 import time
 
 import numpy as np
@@ -71,6 +73,65 @@ def checkpoint_every(job: dict) -> int:
     return max(job["steps"] // job.get("checkpoints", 4), 1)
 
 
+# The file a run in flight holds in its directory: two runners of one study (a second core freed part-way through a
+# sitting, a narrowed runner beside the main one) never train the same run at once.
+LOCK = "runner.lock"
+
+
+class RunHeld(RuntimeError):
+    """The run is in flight in another runner of the same study: this runner leaves it alone (not a failure)."""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive
+        return True
+    return True
+
+
+def holder(d: pathlib.Path) -> str | None:
+    """Who holds the run in ``d`` ("pid N on HOST since T"), or None when no process does: no lock, an unreadable
+    one, or one whose process on this host has ended (a runner killed with its worker, a session that ended). A
+    holder on another host cannot be checked from here and counts as alive."""
+    try:
+        info = json.loads((d / LOCK).read_text())
+        pid, host = int(info["pid"]), str(info["host"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if host == socket.gethostname() and not _alive(pid):
+        return None
+    return f"pid {pid} on {host} since {info.get('since', '?')}"
+
+
+@contextlib.contextmanager
+def run_lock(d: pathlib.Path):
+    """Holds the run in ``d`` for this process while the block runs; raises RunHeld if another live process holds it.
+    A lock left by a process that has ended is taken over (the files it left resume as always)."""
+    d.mkdir(parents=True, exist_ok=True)
+    info = json.dumps(dict(pid=os.getpid(), host=socket.gethostname(), since=time.strftime("%Y-%m-%dT%H:%M:%S")))
+    for _ in range(2):
+        try:
+            fd = os.open(d / LOCK, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            who = holder(d)
+            if who is not None:
+                raise RunHeld(f"in flight in another runner ({who})") from None
+            (d / LOCK).unlink(missing_ok=True)  # stale: the next try takes it
+            continue
+        with os.fdopen(fd, "w") as f:
+            f.write(info)
+        break
+    else:  # another runner took the stale lock between our two tries
+        raise RunHeld(f"in flight in another runner ({holder(d) or 'just taken'})")
+    try:
+        yield
+    finally:
+        (d / LOCK).unlink(missing_ok=True)
+
+
 def complete_record(d: pathlib.Path, record: dict) -> None:
     """Writes the run's run.json with ``complete: true``, atomically: the last file of a run, so that a run is
     skipped only when everything else of it is on disk."""
@@ -80,15 +141,26 @@ def complete_record(d: pathlib.Path, record: dict) -> None:
 def one_run(job: dict) -> dict:
     """A single training run (in a worker process); with ``job["resume"]`` it continues from the checkpoint in its
     directory (the Ray backend's retries, docs/reference/distributed.md)."""
-    threads = job["threads"]
-    resume = bool(job.get("resume"))
-    os.environ["RAYON_NUM_THREADS"] = str(threads)
     d = pathlib.Path(job["dir"])
     if is_complete(d):
         # finished since the study was planned (by another runner of a narrowed study, or copied in): a study run
         # over several sittings keeps it as it is rather than training it again over its files
         return json.loads((d / "run.json").read_text())
-    d.mkdir(parents=True, exist_ok=True)
+    with run_lock(d):
+        if is_complete(d):  # finished by the runner that held it until now
+            return json.loads((d / "run.json").read_text())
+        if not job.get("resume"):
+            # another runner may have got part-way since this one planned the run: go on from its checkpoint
+            step = resume_step(job, d)
+            job = dict(job, resume=step is not None, resumed_from=step)
+        return _train(job, d)
+
+
+def _train(job: dict, d: pathlib.Path) -> dict:
+    """`one_run`'s training, with the run's directory held."""
+    threads = job["threads"]
+    resume = bool(job.get("resume"))
+    os.environ["RAYON_NUM_THREADS"] = str(threads)
     from rapierworld import agents
 
     configs = agent_configs(job)

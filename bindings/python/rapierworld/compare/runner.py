@@ -13,7 +13,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
 from .curves import is_complete
-from .jobs import check, one_run, progress_fraction, resume_step
+from .jobs import RunHeld, check, holder, one_run, progress_fraction, resume_step
 from .presets import agent_tasks, budget_text, estimate_hours, rate, task_steps
 from .schema import AGENT_KINDS, SEQUENCE_DIR
 
@@ -156,7 +156,7 @@ class StudyProgress:
         self.remaining = sum(self.expected.values())
         self.start = time.perf_counter()
         self.last_line = self.start
-        self.done = self.failed = 0
+        self.done = self.failed = self.skipped = 0
         self.done_steps, self.done_expected = 0, 0.0
 
     def _rate_and_eta(self, in_flight: list[tuple[dict, float]]) -> str:
@@ -168,13 +168,16 @@ class StudyProgress:
         return (f"{(self.done_steps + flight_steps) / max(el, 1e-9):.0f} env steps/s over all jobs, elapsed "
                 f"{el / 60:.1f} min, ETA {eta / 60:.1f} min")
 
-    def finished(self, job: dict, status: str, ok: bool, in_flight: list[tuple[dict, float]]) -> None:
-        self.done += ok
-        self.failed += not ok
+    def finished(self, job: dict, status: str, outcome: str, in_flight: list[tuple[dict, float]]) -> None:
+        """``outcome``: "done", "failed", or "skipped" (in flight in another runner of the study)."""
+        self.done += outcome == "done"
+        self.failed += outcome == "failed"
+        self.skipped += outcome == "skipped"
         self.done_steps += job["steps"] * len(job["tasks"])
         self.done_expected += self.expected[id(job)]
         self.remaining -= self.expected[id(job)]
-        self.log(f"[{self.done + self.failed}/{self.total}] {job['run']}: {status} ({self._rate_and_eta(in_flight)})")
+        self.log(f"[{self.done + self.failed + self.skipped}/{self.total}] {job['run']}: {status} "
+                 f"({self._rate_and_eta(in_flight)})")
         self.last_line = time.perf_counter()
 
     def tick(self, in_flight: list[tuple[dict, float]], running: int) -> None:
@@ -182,12 +185,13 @@ class StudyProgress:
         ``running`` how many of them have started (the others wait for a free job)."""
         if in_flight and time.perf_counter() - self.last_line >= PROGRESS_EVERY_S:
             waiting = len(in_flight) - running
-            self.log(f"[{self.done + self.failed}/{self.total} done, {running} running, {waiting} waiting] "
+            self.log(f"[{self.done + self.failed + self.skipped}/{self.total} done, {running} running, {waiting} waiting] "
                      f"{self._rate_and_eta(in_flight)}")
             self.last_line = time.perf_counter()
 
     def close(self) -> None:
-        self.log(f"runs {self.done}/{self.total} done, 0 running, {self.failed} failed")
+        skipped = f", {self.skipped} left to another runner" if self.skipped else ""
+        self.log(f"runs {self.done}/{self.total} done, 0 running, {self.failed} failed{skipped}")
 
 
 def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, backend: str = "local",
@@ -219,7 +223,10 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
             # a run stopped part-way (a study stopped, a session ended) goes on from its checkpoint
             step = resume_step(j, pathlib.Path(j["dir"]))
             j.update(resume=step is not None, resumed_from=step)
-            if step is not None:
+            who = holder(pathlib.Path(j["dir"]))
+            if who is not None:
+                log(f"{j['run']}: in flight in another runner ({who}); skipped if it still is when its turn comes")
+            elif step is not None:
                 unit = "phases done" if j["engine"] == "hasac" else "env steps"
                 log(f"{j['run']}: resuming from its checkpoint at {step} {unit}")
             elif (pathlib.Path(j["dir"]) / "metrics.csv").exists():
@@ -260,14 +267,16 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
                 j = futures[fut]
                 try:
                     status = "done" + runner.finished(j, fut.result())
-                    ok = True
+                    outcome = "done"
+                except RunHeld as e:  # the other runner trains it; this one goes on with the rest
+                    status, outcome = f"skipped: {e}", "skipped"
                 except Exception as e:  # noqa: BLE001 - one failed run must not stop the study; it is reported
-                    status, ok = f"FAILED: {e}", False
-                progress.finished(j, status, ok, in_flight(pending))
+                    status, outcome = f"FAILED: {e}", "failed"
+                progress.finished(j, status, outcome, in_flight(pending))
                 # a finished run's wall clock is the best measure of the next ones' (the load now, not the last
                 # sitting's): the rates are measured again before the next run is chosen
                 if stop_by is not None:
-                    j["done"] = ok and is_complete(pathlib.Path(j["dir"]))
+                    j["done"] = outcome == "done" and is_complete(pathlib.Path(j["dir"]))
                     rates = measured_rates(jobs)
                     nxt = start_next()
                     if nxt is not None:
