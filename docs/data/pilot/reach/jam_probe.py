@@ -7,7 +7,10 @@ policy's action for JAM steps, then commands straight up (+z) for UP steps, and 
 RapierWorld (kinematic and compliant fingers) and on MuJoCo Meta-World (the same MT1 task vector, the same actions). A
 second run first backs off (-y) for BACK steps before going up: the lead unwound, the hand is free again. A second
 table follows MuJoCo's fingers on the way in: the lowest points of its two claws against the hand's (TCP) height, which
-are fixed in RapierWorld (the hand's rotation is locked: each finger reaches 4.5 cm below the TCP).
+are fixed in RapierWorld (the hand's rotation is locked: each finger reaches 4.5 cm below the TCP). A last count
+widens the one action to BASIN random constant actions toward the window and down (x in [-1, 1], y in [0.3, 1], z in
+[-1, -0.3], gripper open; random task vectors 0-9): a run counts as jammed when the UP steps of +z lift the hand by
+less than 3 cm.
 
     python docs/data/pilot/reach/jam_probe.py [TASK_INDEX ...]   # default 0-4; output in jam_probe.out.md
 """
@@ -22,7 +25,7 @@ from rapierworld.compare.baseline import make_envs
 
 warnings.filterwarnings("ignore")
 TASK = "window-close"
-JAM, UP, BACK = 80, 40, 20
+JAM, UP, BACK, BASIN = 80, 40, 20, 30
 A_JAM = np.tanh([0.82, 1.45, -1.5, -1.96]).astype(np.float32)  # the jammed policy's mean action, squashed
 
 
@@ -85,6 +88,32 @@ def claws_on_the_way(k: int = 0, steps: int = 46) -> None:
                   f"{ly:.3f} | {rz:.3f}, {100 * (obs[2] - rz):.1f} | {'; '.join(touch) or '-'} |")
 
 
+def basin() -> None:
+    """How many of BASIN random constant toward-and-down actions jam the hand, per simulator."""
+    rng = np.random.default_rng(7)
+    acts = np.stack([rng.uniform(-1, 1, BASIN), rng.uniform(0.3, 1, BASIN), rng.uniform(-1, -0.3, BASIN),
+                     -np.ones(BASIN)], 1).astype(np.float32)
+    vectors = rng.integers(0, 10, BASIN)
+    print(f"\n{BASIN} random constant actions toward the window and down, {JAM} steps, then {UP} of +z: jammed "
+          "(lifted < 3 cm)\n")
+    print("| simulator (fingers) | jammed |")
+    print("|---|---|")
+    for simulator, fingers in ARMS:
+        _, env, reset = make_envs(simulator, "mt1", TASK, 0, 10, fingers=fingers)
+        jammed = 0
+        for a, k in zip(acts, vectors):
+            reset(int(k))
+            obs, *_ = env.step(np.array([0, 0, 0, -1], dtype=np.float32))
+            for _ in range(JAM):
+                obs, *_ = env.step(a)
+            z0 = obs[2]
+            for _ in range(UP):
+                obs, *_ = env.step(np.array([0, 0, 1, -1], dtype=np.float32))
+            jammed += obs[2] - z0 < 0.03
+        name = "MuJoCo" if simulator == "mujoco" else f"RapierWorld ({fingers})"
+        print(f"| {name} | {jammed} of {BASIN} |", flush=True)
+
+
 ARMS = (("rapier", "kinematic"), ("rapier", "compliant"), ("mujoco", "kinematic"))
 print(f"{TASK}: the hand driven by the jammed reach policy's action for {JAM} steps, then +z for {UP} steps "
       f"(after 0 or {BACK} steps of -y)\n")
@@ -99,3 +128,4 @@ for k in [int(a) for a in sys.argv[1:]] or range(5):
         print(f"| {k} | {name} | ({j}) | {now['low']:.3f} | {100 * now['rise']:.1f} | {100 * now['closest']:.1f} | "
               f"{100 * later['rise']:.1f} | {100 * later['closest']:.1f} |", flush=True)
 claws_on_the_way()
+basin()
