@@ -561,6 +561,9 @@ def test_a_run_lock_keeps_two_runners_off_one_run_and_a_dead_runners_lock_is_tak
     gone.wait()
     (d / jobs.LOCK).write_text(json.dumps(dict(pid=gone.pid, host=socket.gethostname(), since="then")))
     assert jobs.holder(d) is None
+    # a live pid that is not the process that took the lock (the pid was reused since): stale too
+    (d / jobs.LOCK).write_text(json.dumps(dict(pid=os.getpid(), started="1", host=socket.gethostname(), since="then")))
+    assert jobs.holder(d) is None
     (d / jobs.LOCK).write_text("not json")  # unreadable: no one can be shown to hold it
     with jobs.run_lock(d):
         assert json.loads((d / jobs.LOCK).read_text())["pid"] == os.getpid()

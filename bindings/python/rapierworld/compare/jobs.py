@@ -82,26 +82,39 @@ class RunHeld(RuntimeError):
     """The run is in flight in another runner of the same study: this runner leaves it alone (not a failure)."""
 
 
-def _alive(pid: int) -> bool:
+def _started(pid: int) -> str | None:
+    """When process ``pid`` started, in clock ticks since boot (/proc/<pid>/stat's 22nd field; None where there is
+    no /proc or no such process): with the pid it names one process, so a lock whose pid was reused is seen as
+    stale."""
+    try:
+        stat = pathlib.Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return stat.rsplit(")", 1)[1].split()[19]  # fields after the command name, which may hold spaces
+
+
+def _alive(pid: int, started: str | None) -> bool:
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:  # another user's process: alive
-        return True
-    return True
+        pass
+    now = _started(pid)
+    return started is None or now is None or now == started
 
 
 def holder(d: pathlib.Path) -> str | None:
     """Who holds the run in ``d`` ("pid N on HOST since T"), or None when no process does: no lock, an unreadable
-    one, or one whose process on this host has ended (a runner killed with its worker, a session that ended). A
-    holder on another host cannot be checked from here and counts as alive."""
+    one, or one whose process on this host has ended (a runner killed with its worker, a session that ended; a pid
+    since reused by another process counts as ended). A holder on another host cannot be checked from here and
+    counts as alive."""
     try:
         info = json.loads((d / LOCK).read_text())
         pid, host = int(info["pid"]), str(info["host"])
     except (OSError, ValueError, KeyError, TypeError):
         return None
-    if host == socket.gethostname() and not _alive(pid):
+    if host == socket.gethostname() and not _alive(pid, info.get("started")):
         return None
     return f"pid {pid} on {host} since {info.get('since', '?')}"
 
@@ -111,7 +124,8 @@ def run_lock(d: pathlib.Path):
     """Holds the run in ``d`` for this process while the block runs; raises RunHeld if another live process holds it.
     A lock left by a process that has ended is taken over (the files it left resume as always)."""
     d.mkdir(parents=True, exist_ok=True)
-    info = json.dumps(dict(pid=os.getpid(), host=socket.gethostname(), since=time.strftime("%Y-%m-%dT%H:%M:%S")))
+    info = json.dumps(dict(pid=os.getpid(), started=_started(os.getpid()), host=socket.gethostname(),
+                           since=time.strftime("%Y-%m-%dT%H:%M:%S")))
     for _ in range(2):
         try:
             fd = os.open(d / LOCK, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
