@@ -6,27 +6,11 @@ coupling's sag under gravity) everywhere in the box.
     python docs/data/fidelity/arm_floor.py   # output in arm_floor.out.md
 """
 
-import warnings
-
-import gymnasium as gym
 import numpy as np
+from hand import hold, mujoco_reach  # this folder: the scripts run as python docs/data/fidelity/<script>.py
 
-from rapierworld.compare.baseline import require_metaworld
-
-warnings.filterwarnings("ignore")
-require_metaworld()
 XS = (-0.3, -0.15, 0.0, 0.15, 0.3)
-env = gym.make("Meta-World/MT1", env_name="reach-v3", seed=0)
-u = env.unwrapped
-
-
-def rest_at(target, steps: int):
-    """Holds the mocap target at ``target`` for ``steps`` env steps (a zero action keeps it there)."""
-    obs = None
-    for _ in range(steps):
-        u.data.mocap_pos[0] = target
-        obs, *_ = env.step(np.zeros(4, np.float32))
-    return obs
+env, u, _ = mujoco_reach()
 
 
 print(f"MuJoCo's hand height (m) at rest with the mocap target at z 0.05 (mocap box {u.mocap_low} to {u.mocap_high})\n")
@@ -36,6 +20,6 @@ for y in (0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9):
     cells = []
     for x in XS:
         env.reset()
-        rest_at(np.array([x, y, 0.15]), 40)
-        cells.append(f"{rest_at(np.array([x, y, 0.05]), 60)[2]:.3f}")
+        hold(env, np.array([x, y, 0.15]), 40)
+        cells.append(f"{hold(env, np.array([x, y, 0.05]), 60)[2]:.3f}")
     print(f"| {y:.2f} | " + " | ".join(cells) + " |", flush=True)

@@ -13,20 +13,12 @@ torque / stiffness, in the torque's direction.
     python docs/data/fidelity/hand_roll.py   # output in hand_roll.out.md
 """
 
-import warnings
-
-import gymnasium as gym
 import mujoco
 import numpy as np
+from hand import hold, mujoco_reach  # this folder: the scripts run as python docs/data/fidelity/<script>.py
 
-from rapierworld.compare.baseline import require_metaworld
-
-warnings.filterwarnings("ignore")
-require_metaworld()
-env = gym.make("Meta-World/MT1", env_name="reach-v3", seed=0)
-u = env.unwrapped
+env, u, HAND = mujoco_reach()
 m, d = u.model, u.data
-HAND = m.body("hand").id
 
 
 def in_hand(body: int) -> bool:
@@ -60,19 +52,12 @@ def contact_on_hand() -> tuple[np.ndarray, np.ndarray]:
     return force, torque
 
 
-def settle(at, a_z: float = 0.0):
-    for _ in range(60):
-        d.mocap_pos[0] = at
-        obs, *_ = env.step(np.array([0, 0, a_z, 0], np.float32))
-    return obs
-
-
 print("## 1. Orientation stiffness: torque about x on the hand, mocap target held at (0, 0.65, 0.1)\n")
 print("| torque (N·m) | tilt toward y after 1 step (°) | 6 | 11 | 21 | 41 | 60 | N·m per degree at 60 |")
 print("|---|---|---|---|---|---|---|---|")
 for torque in (5.0, 10.0, 20.0, 40.0):
     env.reset()
-    settle((0, 0.65, 0.1))
+    hold(env, (0, 0.65, 0.1), 60)
     rest = tip_y()
     d.xfrc_applied[HAND, 3] = torque
     tilt = []
@@ -93,7 +78,7 @@ print("|---|---|---|---|---|---|---|---|")
 for where, z, a_z in (("free air", 0.25, 0.0), ("floor", 0.05, -1.0)):
     for a_y in (0.25, 0.5, 1.0):
         env.reset()
-        obs = settle((0, 0.45, z), a_z)
+        obs = hold(env, (0, 0.45, z), 60, a_z)
         rest = tip_y()
         prev, rows = obs[:3].copy(), []
         for t in range(25):

@@ -7,19 +7,11 @@ rotate: 0 everywhere.
     python docs/data/fidelity/hand_tilt.py   # output in hand_tilt.out.md
 """
 
-import warnings
-
-import gymnasium as gym
 import numpy as np
+from hand import hold, mujoco_reach  # this folder: the scripts run as python docs/data/fidelity/<script>.py
 
-from rapierworld.compare.baseline import require_metaworld
-
-warnings.filterwarnings("ignore")
-require_metaworld()
-env = gym.make("Meta-World/MT1", env_name="reach-v3", seed=0)
-u = env.unwrapped
-m, d = u.model, u.data
-HAND = m.body("hand").id
+env, u, HAND = mujoco_reach()
+d = u.data
 # (axis, sign, start): each move starts where it has room to run 25 steps at full speed
 MOVES = ((1, 1, (0, 0.45, 0.25)), (1, -1, (0, 0.85, 0.25)), (0, 1, (-0.35, 0.65, 0.25)), (0, -1, (0.35, 0.65, 0.25)),
          (2, -1, (0, 0.65, 0.45)), (2, 1, (0, 0.65, 0.1)))
@@ -34,9 +26,7 @@ print("|---|---|---|---|---|---|")
 for axis, sign, start in MOVES:
     for size in (0.25, 0.5, 1.0):
         env.reset()
-        for _ in range(60):
-            d.mocap_pos[0] = start
-            obs, *_ = env.step(np.zeros(4, np.float32))
+        obs = hold(env, start, 60)
         rest = down()
         action = np.zeros(4, np.float32)
         action[axis] = sign * size
