@@ -88,44 +88,64 @@ def claws_on_the_way(k: int = 0, steps: int = 46) -> None:
                   f"{ly:.3f} | {rz:.3f}, {100 * (obs[2] - rz):.1f} | {'; '.join(touch) or '-'} |")
 
 
-def basin() -> None:
-    """How many of BASIN random constant toward-and-down actions jam the hand, per simulator."""
+def basin_actions() -> tuple[np.ndarray, np.ndarray]:
+    """BASIN random constant actions toward the window and down, gripper open, and a random task vector (0-9) each."""
     rng = np.random.default_rng(7)
     acts = np.stack([rng.uniform(-1, 1, BASIN), rng.uniform(0.3, 1, BASIN), rng.uniform(-1, -0.3, BASIN),
                      -np.ones(BASIN)], 1).astype(np.float32)
-    vectors = rng.integers(0, 10, BASIN)
-    print(f"\n{BASIN} random constant actions toward the window and down, {JAM} steps, then {UP} of +z: jammed "
-          "(lifted < 3 cm)\n")
+    return acts, rng.integers(0, 10, BASIN)
+
+
+def jammed(env, reset) -> int:
+    """How many of the basin's actions jam the hand of ``env`` (``reset(k)`` resets it to task vector k): JAM steps of
+    the action, then UP steps of +z lift it by less than 3 cm."""
+    count = 0
+    for a, k in zip(*basin_actions()):
+        reset(int(k))
+        obs, *_ = env.step(np.array([0, 0, 0, -1], dtype=np.float32))
+        for _ in range(JAM):
+            obs, *_ = env.step(a)
+        z0 = obs[2]
+        for _ in range(UP):
+            obs, *_ = env.step(np.array([0, 0, 1, -1], dtype=np.float32))
+        count += obs[2] - z0 < 0.03
+    return count
+
+
+BASIN_TITLE = (f"{BASIN} random constant actions toward the window and down, {JAM} steps, then {UP} of +z: jammed "
+               "(lifted < 3 cm)")
+
+
+def basin() -> None:
+    """How many of BASIN random constant toward-and-down actions jam the hand, per simulator."""
+    print(f"\n{BASIN_TITLE}\n")
     print("| simulator (fingers) | jammed |")
     print("|---|---|")
     for simulator, fingers in ARMS:
         _, env, reset = make_envs(simulator, "mt1", TASK, 0, 10, fingers=fingers)
-        jammed = 0
-        for a, k in zip(acts, vectors):
-            reset(int(k))
-            obs, *_ = env.step(np.array([0, 0, 0, -1], dtype=np.float32))
-            for _ in range(JAM):
-                obs, *_ = env.step(a)
-            z0 = obs[2]
-            for _ in range(UP):
-                obs, *_ = env.step(np.array([0, 0, 1, -1], dtype=np.float32))
-            jammed += obs[2] - z0 < 0.03
         name = "MuJoCo" if simulator == "mujoco" else f"RapierWorld ({fingers})"
-        print(f"| {name} | {jammed} of {BASIN} |", flush=True)
+        print(f"| {name} | {jammed(env, reset)} of {BASIN} |", flush=True)
 
 
 ARMS = (("rapier", "kinematic"), ("rapier", "compliant"), ("mujoco", "kinematic"))
-print(f"{TASK}: the hand driven by the jammed reach policy's action for {JAM} steps, then +z for {UP} steps "
-      f"(after 0 or {BACK} steps of -y)\n")
-print("| task vector | simulator (fingers) | hand − r after the jam (cm) | lowest hand z (m) | rise at once (cm) | "
-      f"closest to r after (cm) | rise after backing off {BACK} steps (cm) | closest to r after (cm) |")
-print("|---|---|---|---|---|---|---|---|")
-for k in [int(a) for a in sys.argv[1:]] or range(5):
-    for simulator, fingers in ARMS:
-        now, later = probe(simulator, fingers, k, 0), probe(simulator, fingers, k, BACK)
-        j = ", ".join(f"{100 * v:+.1f}" for v in now["jam"])
-        name = "MuJoCo" if simulator == "mujoco" else f"RapierWorld ({fingers})"
-        print(f"| {k} | {name} | ({j}) | {now['low']:.3f} | {100 * now['rise']:.1f} | {100 * now['closest']:.1f} | "
-              f"{100 * later['rise']:.1f} | {100 * later['closest']:.1f} |", flush=True)
-claws_on_the_way()
-basin()
+
+
+def main() -> None:
+    print(f"{TASK}: the hand driven by the jammed reach policy's action for {JAM} steps, then +z for {UP} steps "
+          f"(after 0 or {BACK} steps of -y)\n")
+    print("| task vector | simulator (fingers) | hand − r after the jam (cm) | lowest hand z (m) | rise at once (cm) | "
+          f"closest to r after (cm) | rise after backing off {BACK} steps (cm) | closest to r after (cm) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for k in [int(a) for a in sys.argv[1:]] or range(5):
+        for simulator, fingers in ARMS:
+            now, later = probe(simulator, fingers, k, 0), probe(simulator, fingers, k, BACK)
+            j = ", ".join(f"{100 * v:+.1f}" for v in now["jam"])
+            name = "MuJoCo" if simulator == "mujoco" else f"RapierWorld ({fingers})"
+            print(f"| {k} | {name} | ({j}) | {now['low']:.3f} | {100 * now['rise']:.1f} | {100 * now['closest']:.1f} | "
+                  f"{100 * later['rise']:.1f} | {100 * later['closest']:.1f} |", flush=True)
+    claws_on_the_way()
+    basin()
+
+
+if __name__ == "__main__":
+    main()
