@@ -8,6 +8,10 @@ counted again with one factor changed at a time.
         iterations: contacts creep while inside the friction cone) or a hard one (impratio 10, 20 noslip
         iterations); its soft contacts (Meta-World's solref and solimp) or stiff ones (solref time constant 0.005, the
         least its 2.5 ms timestep allows, solimp 0.99).
+    python docs/data/pilot/reach/jam_factors.py climb
+        MuJoCo with the arm's joint damping 0 (so its hand does not roll), task vector 0, jam_probe.py's jammed-policy
+        action: every other step, the TCP, the mocap target, the total contact force on the fingers and, per finger
+        contact, its friction force over its normal force (each geom's friction: claws 1, pads 2).
     PYTHONPATH=PILOT RW_PILOT_FINGER_FRICTION=F python docs/data/pilot/reach/jam_factors.py rapier
         RapierWorld's finger models, with the fingers' friction F (2, the committed model's; MuJoCo's claws have 1,
         its pads 2; a contact takes the larger of its two colliders' coefficients, and the static geometry's is 1, so
@@ -21,12 +25,14 @@ import itertools
 import os
 import sys
 
-from jam_probe import BASIN, BASIN_TITLE, TASK, jammed  # this folder: run as python docs/data/pilot/reach/<script>.py
+import mujoco
+import numpy as np
+from jam_probe import A_JAM, BASIN, BASIN_TITLE, TASK, jammed  # this folder: run as python docs/data/pilot/reach/<script>.py
 
 from rapierworld.compare.baseline import make_envs
 
 
-def mujoco() -> None:
+def basin_mujoco() -> None:
     print(f"MuJoCo, {BASIN_TITLE}\n")
     print("| arm joint damping | friction | contacts | jammed |")
     print("|---|---|---|---|")
@@ -46,7 +52,38 @@ def mujoco() -> None:
         print(f"| {' | '.join(cells)} | {jammed(env, reset)} of {BASIN} |", flush=True)
 
 
-def rapier() -> None:
+def climb() -> None:
+    _, env, reset = make_envs("mujoco", "mt1", TASK, 0, 1)
+    m, d = env.unwrapped.model, env.unwrapped.data
+    m.dof_damping[[m.joint(f"right_j{i}").dofadr[0] for i in range(7)]] = 0.0
+    fingers = {m.geom(n).id: n for n in ("leftclaw_it", "leftpad_geom", "rightclaw_it", "rightpad_geom")}
+    action = ", ".join(f"{a:+.2f}" for a in A_JAM)
+    print(f"MuJoCo, the arm's joint damping 0, task vector 0, the jammed policy's action ({action})\n")
+    print("| step | TCP (x, y, z) | mocap target | contact force on the fingers (N) | friction / normal per contact |")
+    print("|---|---|---|---|---|")
+    reset(0)
+    env.step(np.array([0, 0, 0, A_JAM[3]], dtype=np.float32))
+    f6 = np.zeros(6)
+    for t in range(1, 67):
+        obs, *_ = env.step(A_JAM)
+        if t < 34 or t % 2:
+            continue
+        total, ratios = np.zeros(3), []
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if (c.geom1 in fingers) == (c.geom2 in fingers):
+                continue
+            mujoco.mj_contactForce(m, d, i, f6)
+            f = c.frame.reshape(3, 3).T @ f6[:3]  # the force geom1 exerts on geom2, world axes
+            total += f if c.geom2 in fingers else -f
+            name = fingers[c.geom1 if c.geom1 in fingers else c.geom2]
+            ratios.append(f"{name} {np.hypot(f6[1], f6[2]) / max(f6[0], 1e-9):.2f}")
+        tcp, mocap = ", ".join(f"{v:.4f}" for v in obs[:3]), ", ".join(f"{v:.3f}" for v in d.mocap_pos[0])
+        force = ", ".join(f"{v:+.0f}" for v in total)
+        print(f"| {t} | ({tcp}) | ({mocap}) | ({force}) | {'; '.join(sorted(ratios)) or '-'} |", flush=True)
+
+
+def basin_rapier() -> None:
     friction = os.environ.get("RW_PILOT_FINGER_FRICTION", "2 (the committed model)")
     print(f"RapierWorld, finger friction {friction}, {BASIN_TITLE}\n")
     print("| fingers | jammed |")
@@ -56,4 +93,4 @@ def rapier() -> None:
         print(f"| {fingers} | {jammed(env, reset)} of {BASIN} |", flush=True)
 
 
-{"mujoco": mujoco, "rapier": rapier}[sys.argv[1]]()
+{"mujoco": basin_mujoco, "climb": climb, "rapier": basin_rapier}[sys.argv[1]]()
