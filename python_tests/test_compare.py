@@ -55,8 +55,8 @@ def rows(path):
 
 def test_every_run_logs_the_common_schema_and_records_its_setup(results):
     # every RapierWorld agent on its default physics
-    assert PRESETS["smoke"]["agents"] == [a for a in compare.AGENTS
-                                          if not a.endswith("-mujoco") and a not in ("sac-contact", "sac-compliant")]
+    assert PRESETS["smoke"]["agents"] == [a for a in compare.AGENTS if not a.endswith("-mujoco") and a not in
+                                          ("sac-contact", "sac-compliant", "sac-claws", "sac-compliant-claws")]
     for agent in PRESETS["smoke"]["agents"]:
         for seed in (0, 1):
             d = results / "drawer-open" / agent / f"seed{seed}"

@@ -35,7 +35,7 @@ def test_same_seed_same_actions_is_bit_identical(task, module):
     assert o1.tobytes() != o3.tobytes()
 
 
-@pytest.mark.parametrize("fingers", ["contact-driven", "compliant"])
+@pytest.mark.parametrize("fingers", [f for f in rapierworld.FINGER_MODELS if f != "kinematic"])
 def test_the_other_finger_models_are_deterministic_and_change_what_the_gripper_touches(fingers):
     # drawer-open's scripted policy closes the fingers on the handle: there the finger models part from the kinematic one
     task = "drawer-open"

@@ -94,7 +94,8 @@ def test_step_after_termination_raises():
         (dict(task="drawer-open", module="grasp"), "unknown module"),
         (dict(task="drawer-open", reward_mode="sparse"), "unknown reward mode"),
         (dict(task="drawer-open", fingers="soft"),
-         "unknown finger model 'soft': expected 'kinematic', 'contact-driven' or 'compliant'"),
+         "unknown finger model 'soft': expected one of kinematic, contact-driven, compliant, kinematic-claws, "
+         "compliant-claws"),
         (dict(task="drawer-open", module="reach", reward_mode="modular"), "invalid configuration"),
         (dict(task="drawer-open", horizon=0), "horizon"),
         (dict(task="drawer-open", render_mode="depth_array"), "render_mode"),

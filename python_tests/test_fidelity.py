@@ -37,7 +37,8 @@ def test_the_mujoco_arms_run_end_to_end_and_write_the_common_schema(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     grids = {}
     for agent, simulator in (("sb3", "rapier"), ("sb3-mujoco", "mujoco"), ("sac", "rapier"), ("sac-mujoco", "mujoco"),
-                             ("sac-contact", "rapier"), ("sac-compliant", "rapier")):
+                             ("sac-contact", "rapier"), ("sac-compliant", "rapier"), ("sac-claws", "rapier"),
+                             ("sac-compliant-claws", "rapier")):
         d = out / "drawer-close" / agent / "seed0"
         with open(d / "metrics.csv", newline="") as f:
             assert next(csv.reader(f)) == CSV_COLUMNS
@@ -49,11 +50,11 @@ def test_the_mujoco_arms_run_end_to_end_and_write_the_common_schema(tmp_path):
         assert rec["complete"] and rec["simulator"] == simulator and rec["entry"] == "mt1"
         assert rec["sac"]["net_arch"] == [64, 64] and rec["sac"]["learning_starts"] == 100  # the same hyperparameters
         assert {x["task"] for x in rows} == {"drawer-close"}
-        fingers = {"sac-contact": "contact-driven", "sac-compliant": "compliant"}.get(
-            agent, None if simulator == "mujoco" else "kinematic")
+        fingers = {"sac-contact": "contact-driven", "sac-compliant": "compliant", "sac-claws": "kinematic-claws",
+                   "sac-compliant-claws": "compliant-claws"}.get(agent, None if simulator == "mujoco" else "kinematic")
         assert rec.get("fingers") == fingers
     assert grids["sb3"] == grids["sb3-mujoco"] == grids["sac"] == grids["sac-mujoco"] == [0, 300, 600]
-    assert grids["sac-contact"] == grids["sac-compliant"] == grids["sac"]
+    assert grids["sac-contact"] == grids["sac-compliant"] == grids["sac-claws"] == grids["sac-compliant-claws"] == grids["sac"]
     # the finger model changes the dynamics: the three Rust arms on RapierWorld part
     curves = [read(out / f"drawer-close/{a}/seed0/metrics.csv") for a in ("sac", "sac-contact", "sac-compliant")]
     assert curves[0] != curves[1] != curves[2] != curves[0]
@@ -66,6 +67,8 @@ def test_the_mujoco_arms_run_end_to_end_and_write_the_common_schema(tmp_path):
     assert "RapierWorld's arm: Rust SAC on RapierWorld with contact-driven fingers" in text
     assert "RapierWorld (`sac-compliant`) vs MuJoCo Meta-World (`sac-mujoco`)" in text
     assert "RapierWorld's arm: Rust SAC on RapierWorld with contact-driven fingers on a compliant gripper base" in text
+    assert "RapierWorld (`sac-claws`) vs MuJoCo Meta-World (`sac-mujoco`)" in text
+    assert "RapierWorld (`sac-compliant-claws`) vs MuJoCo Meta-World (`sac-mujoco`)" in text
     for name in ("drawer-close_fidelity.png", "drawer-close_fidelity_sac.png", "drawer-close_fidelity_sac-contact.png",
                  "drawer-close_fidelity_sac-compliant.png"):
         assert (out / "plots" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,7 +1,7 @@
 //! How often a trained policy succeeds on the 50 task vectors of one MT1 seed, under a chosen physics model: the
 //! check behind docs/studies/fidelity.md, "What remains" 3 (the same policies replayed with kinematic and with
 //! contact-driven fingers; `docs/data/pilot/cross_replay.py` gives MuJoCo's count for the same vectors).
-//! `cargo run --release -p rapierworld-agents --example mt1_success -- POLICY [mt1-seed] [kinematic|contact-driven|compliant] [substeps]`
+//! `cargo run --release -p rapierworld-agents --example mt1_success -- POLICY [mt1-seed] [FINGER-MODEL: kinematic|contact-driven|compliant|kinematic-claws|compliant-claws] [substeps]`
 //! prints the successes and, for each failure, the vector's index and the object's x.
 use rapierworld_agents::load_policy;
 use rapierworld_env::{mt1_task_vectors, Env, EnvConfig, FingerModel, PhysicsConfig};
@@ -9,7 +9,7 @@ use rapierworld_env::{mt1_task_vectors, Env, EnvConfig, FingerModel, PhysicsConf
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let Some(path) = a.get(1) else {
-        eprintln!("usage: mt1_success POLICY [mt1-seed] [kinematic|contact-driven|compliant] [substeps]");
+        eprintln!("usage: mt1_success POLICY [mt1-seed] [FINGER-MODEL: kinematic|contact-driven|compliant|kinematic-claws|compliant-claws] [substeps]");
         std::process::exit(2);
     };
     let (mut policy, header) = load_policy(std::path::Path::new(path), 0).unwrap();

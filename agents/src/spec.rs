@@ -47,7 +47,7 @@ pub struct TrainSpec {
     /// `sac-mujoco`); None: `sac`, `sac-elite`, `hasac` or `curriculum`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
-    /// The finger model of RapierWorld's envs in this run ("kinematic", "contact-driven" or "compliant",
+    /// The finger model of RapierWorld's envs in this run (one of `FingerModel::ALL`'s names,
     /// docs/design/physics.md). None is the kinematic model, the one every run had before this field
     /// existed; config.json names it only where it is not the kinematic one, so that earlier files read as
     /// what they were.

@@ -139,7 +139,8 @@ impl PyEnv {
         self.env.config().module.map(Module::name)
     }
 
-    /// The finger model's name ("kinematic", "contact-driven" or "compliant").
+    /// The finger model's name (one of `FingerModel::ALL`'s: "kinematic", "contact-driven", "compliant",
+    /// "kinematic-claws", "compliant-claws").
     #[getter]
     fn fingers(&self) -> &'static str {
         self.env.config().physics.fingers.name()

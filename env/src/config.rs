@@ -161,8 +161,10 @@ impl PhysicsConfig {
 /// How the gripper responds to what it touches (the fingers, and with `Compliant` the base too). `Kinematic` is the
 /// model every study so far ran on; `ContactDriven` is the measured fix of drawer-close's fidelity gap
 /// (docs/studies/fidelity.md, "What remains" 3); `Compliant` adds the measured fix of how far the hand gets into the
-/// window (the same page, "What remains" 1). Both are opt-in until the running `sequence-solved` study is done, so
-/// that its dynamics do not change mid-study.
+/// window (the same page, "What remains" 1). `KinematicClaws` and `CompliantClaws` are those two with each finger
+/// split into Meta-World's claw and pad, the claw with its own lower friction: the candidate fix of the jam at the
+/// window frame's base (the same page, "What remains" 4). All are opt-in until the running `sequence-solved` study is
+/// done, so that its dynamics do not change mid-study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FingerModel {
     /// The fingers follow their servo whatever they touch; the gripper base is rigid on the hand.
@@ -175,28 +177,52 @@ pub enum FingerModel {
     /// Contact-driven fingers, and a gripper base that yields by F / k to the contact force F pressing it, so that
     /// the hand sinks into what it presses as MuJoCo's soft contact lets it (docs/design/physics.md, "Gripper base").
     Compliant,
+    /// `Kinematic` with each finger two boxes, the outer claw (friction `CLAW_FRICTION`, 1) and the inner pad
+    /// (`FINGER_FRICTION`, 2), as Meta-World's fingers are, instead of one box with the pads' friction
+    /// (docs/design/physics.md, "Claws and pads").
+    KinematicClaws,
+    /// `Compliant` with the fingers split into claw and pad as `KinematicClaws`'.
+    CompliantClaws,
 }
 
 impl FingerModel {
-    pub const ALL: [FingerModel; 3] = [FingerModel::Kinematic, FingerModel::ContactDriven, FingerModel::Compliant];
+    pub const ALL: [FingerModel; 5] = [
+        FingerModel::Kinematic,
+        FingerModel::ContactDriven,
+        FingerModel::Compliant,
+        FingerModel::KinematicClaws,
+        FingerModel::CompliantClaws,
+    ];
 
-    /// `"kinematic"`, `"contact-driven"` or `"compliant"`.
+    /// `"kinematic"`, `"contact-driven"`, `"compliant"`, `"kinematic-claws"` or `"compliant-claws"`.
     pub fn name(self) -> &'static str {
         match self {
             FingerModel::Kinematic => "kinematic",
             FingerModel::ContactDriven => "contact-driven",
             FingerModel::Compliant => "compliant",
+            FingerModel::KinematicClaws => "kinematic-claws",
+            FingerModel::CompliantClaws => "compliant-claws",
         }
     }
 
-    /// Whether the fingers' servo takes the contact forces (every model but `Kinematic`).
+    /// Every model's name, comma-separated (for messages that list the choices).
+    pub fn names() -> String {
+        Self::ALL.map(Self::name).join(", ")
+    }
+
+    /// Whether the fingers' servo takes the contact forces (every model but the kinematic ones).
     pub fn contact_driven_fingers(self) -> bool {
-        self != FingerModel::Kinematic
+        !matches!(self, FingerModel::Kinematic | FingerModel::KinematicClaws)
     }
 
     /// Whether the gripper base yields to the contact force pressing it (by F / k, moved on the hand).
     pub fn compliant_base(self) -> bool {
-        self == FingerModel::Compliant
+        matches!(self, FingerModel::Compliant | FingerModel::CompliantClaws)
+    }
+
+    /// Whether each finger is a claw and a pad with their own friction rather than one box.
+    pub fn split_claws(self) -> bool {
+        matches!(self, FingerModel::KinematicClaws | FingerModel::CompliantClaws)
     }
 }
 

@@ -33,8 +33,8 @@ pub enum EnvError {
     /// A reward mode that is not "metaworld" or "modular".
     #[error("unknown reward mode '{0}': expected 'metaworld' or 'modular'")]
     UnknownRewardMode(String),
-    /// A finger model that is not "kinematic", "contact-driven" or "compliant".
-    #[error("unknown finger model '{0}': expected 'kinematic', 'contact-driven' or 'compliant'")]
+    /// A finger model that is not one of `FingerModel::ALL`'s names.
+    #[error("unknown finger model '{0}': expected one of {names}", names = crate::config::FingerModel::names())]
     UnknownFingerModel(String),
     /// An inconsistent or out-of-range configuration.
     #[error("invalid configuration: {0}")]

@@ -22,6 +22,10 @@ const FINGER_SUBSTEPS: usize = 5;
 /// Friction coefficient of the finger pads (docs/reference/metaworld.md, Robot: the pads' 2, the larger of any pair
 /// they form, so also the coefficient of every finger contact).
 pub const FINGER_FRICTION: f64 = 2.0;
+/// Friction coefficient of the claws, the fingers' outer part, where the claw-and-pad models split them from the pads
+/// (docs/reference/metaworld.md, Robot: 1, the claws' geom class default). A claw's contact with static geometry
+/// (friction 1) has 1, half the merged finger's.
+pub const CLAW_FRICTION: f64 = 1.0;
 /// Height of the fingertips' midpoint below the hand body, m (docs/reference/metaworld.md, Observation).
 pub const TCP_BELOW_HAND: f64 = 0.045;
 
@@ -113,15 +117,42 @@ pub struct FingerLoad {
 }
 
 impl FingerLoad {
-    /// The load of a total contact force `f` (world, N) on the finger.
+    /// The load of a total contact force `f` (world, N) on the finger, all of it on surfaces of friction
+    /// `FINGER_FRICTION` (the merged finger).
     pub fn from_contact_force(f: [f64; 3]) -> Self {
-        Self { force: f[1], friction_limit: FINGER_FRICTION * (f[0] * f[0] + f[2] * f[2]).sqrt() }
+        Self::on_surface(f, FINGER_FRICTION)
+    }
+
+    /// The load of a finger made of parts, each with the total contact force on it (world, N) and its friction
+    /// coefficient: the forces along the slide add up, and so do the parts' friction limits.
+    pub fn from_parts(parts: &[([f64; 3], f64)]) -> Self {
+        parts
+            .iter()
+            .map(|&(f, mu)| Self::on_surface(f, mu))
+            .reduce(|a, b| Self { force: a.force + b.force, friction_limit: a.friction_limit + b.friction_limit })
+            .unwrap_or_default()
+    }
+
+    /// The load of contact force `f` (world, N) on a surface of friction coefficient `mu`.
+    fn on_surface(f: [f64; 3], mu: f64) -> Self {
+        Self { force: f[1], friction_limit: mu * (f[0] * f[0] + f[2] * f[2]).sqrt() }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_split_fingers_load_adds_its_parts_each_with_its_own_friction() {
+        let (claw, pad) = ([3.0, 10.0, 4.0], [0.0, -2.0, 1.0]);
+        let load = FingerLoad::from_parts(&[(claw, CLAW_FRICTION), (pad, FINGER_FRICTION)]);
+        assert_eq!(load.force, 8.0);
+        assert_eq!(load.friction_limit, 1.0 * 5.0 + 2.0 * 1.0);
+        // one part with the pads' friction is the merged finger
+        assert_eq!(FingerLoad::from_parts(&[(claw, FINGER_FRICTION)]), FingerLoad::from_contact_force(claw));
+        assert_eq!(FingerLoad::from_parts(&[]), FingerLoad::default());
+    }
 
     #[test]
     fn friction_above_the_driving_force_holds_a_finger_and_below_it_slows_it() {

@@ -127,3 +127,10 @@ pub const GRIPPER_BASE: Cuboid = cuboid([-0.003, 0.0, 0.066], [0.027, 0.052, 0.0
 /// finger at −, the left at +).
 pub const FINGER_HALF: [f64; 3] = [0.015, 0.0045, 0.045];
 pub const FINGER_OFFSET_Y: f64 = 0.0485;
+/// The claw-and-pad finger models (`FingerModel::KinematicClaws`, `CompliantClaws`) split each finger into Meta-World's
+/// two boxes (docs/reference/metaworld.md, Robot): the claw, outer, and its pad 3 mm inward, each 3 mm half thick
+/// across the slide and as long and wide as the merged finger, so together they fill the merged box. Half thickness
+/// of each part, and each part's centre across the slide from the merged finger's (+ = outward: the claw; the pad
+/// at −).
+pub const FINGER_PART_HALF_Y: f64 = 0.003;
+pub const CLAW_SHIFT: f64 = 0.0015;

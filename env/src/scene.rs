@@ -6,7 +6,7 @@
 use rapier3d::prelude::*;
 
 use crate::config::{FingerModel, PhysicsConfig, ENV_DT};
-use crate::fingers::{FingerLoad, Fingers, FINGER_FRICTION};
+use crate::fingers::{FingerLoad, Fingers, CLAW_FRICTION, FINGER_FRICTION};
 use crate::geometry;
 
 /// Hand coupling: natural frequency ω (rad/s) of the hand following its mocap target. Chosen so that
@@ -118,7 +118,10 @@ pub struct Scene {
     /// How far the gripper base has yielded from its place on the hand (m, world frame; `FingerModel::Compliant`).
     base_yield: [f64; 3],
     coupling: ImpulseJointHandle,
+    /// Each finger's collider: the merged finger, or its claw where the model splits claw and pad.
     finger_colliders: [ColliderHandle; 2],
+    /// Each finger's pad, where the model splits claw and pad (`FingerModel::split_claws`).
+    pad_colliders: Option<[ColliderHandle; 2]>,
     finger_model: FingerModel,
     object: RigidBodyHandle,
     object_joint: ImpulseJointHandle,
@@ -149,10 +152,23 @@ fn capsule(c: &geometry::Capsule) -> ColliderBuilder {
     b.translation(v3(c.centre))
 }
 
-/// Offset of a finger collider from the hand origin: claw and pad merged into one box.
-fn finger_pose(i: usize, q: f64) -> Pose {
-    let y = if i == 0 { -geometry::FINGER_OFFSET_Y + q } else { geometry::FINGER_OFFSET_Y + q };
+/// Offset of a finger collider from the hand origin: the merged finger's centre, moved `outward` across the slide
+/// (away from the other finger) for a claw (`geometry::CLAW_SHIFT`) or a pad (its negative).
+fn finger_pose(i: usize, q: f64, outward: f64) -> Pose {
+    let y = if i == 0 { -geometry::FINGER_OFFSET_Y - outward + q } else { geometry::FINGER_OFFSET_Y + outward + q };
     Pose::from_translation(v3([0.0, y, 0.0]))
+}
+
+/// The finger colliders of a model: per finger, its half extents, its centre's shift outward across the slide
+/// (`finger_pose`) and its friction; the merged finger, or its claw then its pad.
+fn finger_parts(model: FingerModel) -> Vec<([f64; 3], f64, f64)> {
+    let [hx, hy, hz] = geometry::FINGER_HALF;
+    if model.split_claws() {
+        let half = [hx, geometry::FINGER_PART_HALF_Y, hz];
+        vec![(half, geometry::CLAW_SHIFT, CLAW_FRICTION), (half, -geometry::CLAW_SHIFT, FINGER_FRICTION)]
+    } else {
+        vec![([hx, hy, hz], 0.0, FINGER_FRICTION)]
+    }
 }
 
 impl Scene {
@@ -254,12 +270,21 @@ impl Scene {
         };
         let base_collider =
             colliders.insert_with_parent(gripper(cuboid(geometry::GRIPPER_BASE, [0.0; 3]), 1.0), hand_body, &mut bodies);
-        let mut finger_colliders = [ColliderHandle::invalid(); 2];
-        for (i, handle) in finger_colliders.iter_mut().enumerate() {
-            let [hx, hy, hz] = geometry::FINGER_HALF;
-            let b = ColliderBuilder::cuboid(hx as Real, hy as Real, hz as Real).position(finger_pose(i, fingers.q[i]));
-            *handle = colliders.insert_with_parent(gripper(b, FINGER_FRICTION as Real), hand_body, &mut bodies);
-        }
+        // per part (the merged finger, or claw then pad), both fingers' colliders
+        let parts: Vec<[ColliderHandle; 2]> = finger_parts(physics.fingers)
+            .into_iter()
+            .map(|([hx, hy, hz], outward, friction)| {
+                [0, 1].map(|i| {
+                    let b = ColliderBuilder::cuboid(hx as Real, hy as Real, hz as Real).position(finger_pose(
+                        i,
+                        fingers.q[i],
+                        outward,
+                    ));
+                    colliders.insert_with_parent(gripper(b, friction as Real), hand_body, &mut bodies)
+                })
+            })
+            .collect();
+        let (finger_colliders, pad_colliders) = (parts[0], parts.get(1).copied());
         // Compliant coupling hand <- mocap target: three linear force-based PD motors on a free joint.
         let (k, c) = (HAND_STIFFNESS, HAND_DAMPING);
         let mocap = [hand[0], hand[1], hand[2] + HAND_SAG];
@@ -288,6 +313,7 @@ impl Scene {
             base_yield: [0.0; 3],
             coupling,
             finger_colliders,
+            pad_colliders,
             finger_model: physics.fingers,
             object,
             object_joint,
@@ -302,19 +328,18 @@ impl Scene {
     pub fn step(&mut self, a4: f64) {
         // the contacts of the last step (one step of delay: the fingers and the compliant base are placed outside
         // rapier's solve), in one pass over the contact pairs; the base's force costs no extra pass, and only the
-        // compliant model uses it
-        let [left, right, base] = match self.finger_model {
-            FingerModel::Kinematic => [[0.0; 3]; 3],
-            _ => self.contact_forces([self.finger_colliders[0], self.finger_colliders[1], self.base_collider]),
-        };
-        if self.finger_model.contact_driven_fingers() {
-            self.fingers.advance_loaded(a4, [left, right].map(FingerLoad::from_contact_force))
-        } else {
-            self.fingers.advance(a4)
-        }
+        // compliant models use it
+        let (loads, base) =
+            if self.finger_model.contact_driven_fingers() { self.finger_loads() } else { ([FingerLoad::default(); 2], [0.0; 3]) };
+        self.fingers.advance_loaded(a4, loads);
+        let claw_shift = if self.pad_colliders.is_some() { geometry::CLAW_SHIFT } else { 0.0 };
         for i in 0..2 {
+            let q = self.fingers.q[i];
             if let Some(c) = self.colliders.get_mut(self.finger_colliders[i]) {
-                c.set_position_wrt_parent(finger_pose(i, self.fingers.q[i]));
+                c.set_position_wrt_parent(finger_pose(i, q, claw_shift));
+            }
+            if let Some(c) = self.pad_colliders.and_then(|pads| self.colliders.get_mut(pads[i])) {
+                c.set_position_wrt_parent(finger_pose(i, q, -geometry::CLAW_SHIFT));
             }
         }
         if self.finger_model.compliant_base() {
@@ -446,7 +471,31 @@ impl Scene {
     /// second). Friction impulses are left out: they act along the surfaces the finger touches, and the friction
     /// that resists the finger's own slide is [`FingerLoad`]'s.
     pub fn finger_contact_forces(&self) -> [[f64; 3]; 2] {
-        self.contact_forces(self.finger_colliders)
+        let claws = self.contact_forces(self.finger_colliders);
+        match self.pad_colliders {
+            Some(pads) => {
+                let pads = self.contact_forces(pads);
+                [0, 1].map(|i| [0, 1, 2].map(|k| claws[i][k] + pads[i][k]))
+            }
+            None => claws,
+        }
+    }
+
+    /// What each finger touched in the last step ([`FingerLoad`], each part with its own friction) and the normal
+    /// contact force on the gripper base (world, N), in one pass over the contact pairs.
+    fn finger_loads(&self) -> ([FingerLoad; 2], [f64; 3]) {
+        let [c0, c1] = self.finger_colliders;
+        match self.pad_colliders {
+            None => {
+                let [f0, f1, base] = self.contact_forces([c0, c1, self.base_collider]);
+                ([f0, f1].map(FingerLoad::from_contact_force), base)
+            }
+            Some([p0, p1]) => {
+                let [f0, f1, g0, g1, base] = self.contact_forces([c0, c1, p0, p1, self.base_collider]);
+                let load = |claw, pad| FingerLoad::from_parts(&[(claw, CLAW_FRICTION), (pad, FINGER_FRICTION)]);
+                ([load(f0, g0), load(f1, g1)], base)
+            }
+        }
     }
 
     /// The total normal contact force (world, N) on each of `colliders` over the last step, as

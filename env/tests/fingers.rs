@@ -1,7 +1,9 @@
 //! The contact-driven finger model (`FingerModel::ContactDriven`, docs/design/physics.md, "Fingers"): a finger
 //! pressed onto an edge holds against its servo where a kinematic one slides off, and Meta-World's scripted
 //! controllers still solve every task with it, drawer-open's deepest pull now MuJoCo's. With the compliant gripper
-//! base (`FingerModel::Compliant`, "Gripper base") the hand pressed into the window gets as far as MuJoCo's.
+//! base (`FingerModel::Compliant`, "Gripper base") the hand pressed into the window gets as far as MuJoCo's. With
+//! each finger split into claw and pad (`FingerModel::KinematicClaws`, `CompliantClaws`) it no longer jams at the
+//! window frame's base.
 
 mod common;
 use common::*;
@@ -68,9 +70,10 @@ fn scripted_controllers_solve_every_task(fingers: FingerModel) {
             assert!(solved, "{task} seed {seed}: the scripted controller failed with {} fingers", fingers.name());
         }
         if task == Task::DrawerOpen {
-            // MuJoCo's scripted pull reaches q_d ≈ −0.2026 (docs/reference/metaworld.md, Tasks); kinematic
-            // fingers reach −0.1988
-            assert!((deepest + 0.2026).abs() < 0.001, "drawer-open's deepest pull {deepest}");
+            // MuJoCo's scripted pull reaches q_d ≈ −0.2026 (docs/reference/metaworld.md, Tasks), contact-driven
+            // fingers too; kinematic fingers reach −0.1988
+            let expected = if fingers.contact_driven_fingers() { -0.2026 } else { -0.1988 };
+            assert!((deepest - expected).abs() < 0.001, "drawer-open's deepest pull {deepest} ({})", fingers.name());
         }
     }
 }
@@ -173,5 +176,62 @@ fn the_compliant_base_changes_nothing_where_it_touches_nothing() {
         let action = [if t < 20 { 1.0 } else { -1.0 }, -0.5, 0.3, 0.0];
         assert_eq!(rigid.step(&action).unwrap().obs, compliant.step(&action).unwrap().obs, "step {t}");
         assert_eq!(compliant.scene().unwrap().base_offset(), [0.0; 3], "step {t}");
+    }
+}
+
+#[test]
+fn scripted_controllers_solve_every_task_with_claws_and_pads() {
+    scripted_controllers_solve_every_task(FingerModel::KinematicClaws);
+    scripted_controllers_solve_every_task(FingerModel::CompliantClaws);
+}
+
+/// window-close on MT1 seed 0's first window: 80 steps of a failing reach policy's action (toward the window and
+/// down, the gripper open; docs/data/pilot/reach/jam_probe.py), then 40 steps of full +z. Returns how far the +z
+/// lifts the hand (m).
+fn lift_after_pressing_into_the_frame(fingers: FingerModel) -> f32 {
+    let mut env = env_with(Task::WindowClose, fingers);
+    env.set_task_vector(Some(mt1_task_vectors(Task::WindowClose, 0)[0])).unwrap();
+    env.reset(Some(0)).unwrap();
+    let toward = [0.82f32, 1.45, -1.5, -1.96].map(f32::tanh);
+    let mut z = 0.0;
+    for _ in 0..80 {
+        z = env.step(&toward).unwrap().obs[2];
+    }
+    let mut lifted = z;
+    for _ in 0..40 {
+        lifted = env.step(&[0.0, 0.0, 1.0, toward[3]]).unwrap().obs[2];
+    }
+    lifted - z
+}
+
+#[test]
+fn a_finger_with_the_claws_friction_does_not_jam_at_the_window_frames_base() {
+    // measured (docs/design/rewards.md, "The window-close jam"): the merged finger (friction 2) is held against the
+    // front face of the frame's base slab by the mocap lead, and +z lifts the hand 0.8 cm; MuJoCo's claws (friction
+    // 1) creep up that face and over it; with the claw's friction the hand comes free
+    let merged = lift_after_pressing_into_the_frame(FingerModel::Kinematic);
+    let claws = lift_after_pressing_into_the_frame(FingerModel::KinematicClaws);
+    let compliant_claws = lift_after_pressing_into_the_frame(FingerModel::CompliantClaws);
+    println!("lift after the press: merged {merged:.3}, claws {claws:.3}, compliant claws {compliant_claws:.3} m");
+    assert!(merged < 0.03, "the merged finger should jam: lifted {merged} m");
+    assert!(claws > 0.1 && compliant_claws > 0.1, "the claws should come free: lifted {claws}, {compliant_claws} m");
+}
+
+#[test]
+fn the_claws_change_nothing_where_they_touch_nothing() {
+    // a free move, nothing touched: the split finger's trajectory is the merged finger's. Not bit for bit: the
+    // hand body's mass properties come out of rapier rounded differently with two more colliders on it (the hand's z
+    // differs by 1 ulp after the first step, measured)
+    for (merged, split) in
+        [(FingerModel::Kinematic, FingerModel::KinematicClaws), (FingerModel::Compliant, FingerModel::CompliantClaws)]
+    {
+        let (mut merged, mut split) = (env_with(Task::WindowOpen, merged), env_with(Task::WindowOpen, split));
+        assert_eq!(merged.reset(Some(3)).unwrap(), split.reset(Some(3)).unwrap());
+        for t in 0..40 {
+            let action = [if t < 20 { 1.0 } else { -1.0 }, -0.5, 0.3, if t < 30 { 1.0 } else { -1.0 }];
+            let (a, b) = (merged.step(&action).unwrap().obs, split.step(&action).unwrap().obs);
+            let gap = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
+            assert!(gap < 1e-5, "step {t}: the trajectories part by {gap}");
+        }
     }
 }

@@ -71,7 +71,8 @@ struct TrainArgs {
     /// SAC only: train one module as its own environment.
     #[arg(long, value_parser = module_names(false))]
     module: Option<String>,
-    /// The envs' finger model: kinematic (the default), contact-driven or compliant (docs/design/physics.md).
+    /// The envs' finger model: kinematic (the default), contact-driven, compliant, kinematic-claws or compliant-claws
+    /// (docs/design/physics.md).
     #[arg(long, value_parser = finger_names())]
     fingers: Option<String>,
     /// Env-step budget (for hasac per task, module steps included).

@@ -31,6 +31,7 @@ __version__ = _native.__version__
 TASKS: tuple[str, ...] = tuple(_native.TASKS)
 MODULES: tuple[str, ...] = tuple(_native.MODULES)
 REWARD_MODES: tuple[str, ...] = tuple(_native.REWARD_MODES)
+FINGER_MODELS: tuple[str, ...] = tuple(_native.FINGER_MODELS)  # the env's ``fingers`` (docs/design/physics.md)
 
 
 def env_id(task: str) -> str:
@@ -90,6 +91,7 @@ __all__ = [
     "TASKS",
     "MODULES",
     "REWARD_MODES",
+    "FINGER_MODELS",
     "env_id",
     "scripted_action",
     "reach_point",

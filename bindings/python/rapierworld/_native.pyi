@@ -12,6 +12,7 @@ ACT_DIM: int
 TASKS: list[str]
 MODULES: list[str]
 REWARD_MODES: list[str]
+FINGER_MODELS: list[str]
 TRAIN_DEFAULTS: dict[str, float]  # eval_every, eval_episodes, checkpoint_every, success_threshold
 CSV_HEADER: str                   # metrics.csv's header line
 EVAL_SEED: int                    # evaluation episodes start from seeds EVAL_SEED + k

@@ -73,8 +73,8 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     :func:`hasac_config`). ``elite``: SAC only, replay with HASAC's elite buffer (``hasac_config()["elite"]``).
     ``net_arch``: hidden-layer widths of actor and critics (e.g. ``[400, 300]``), shorthand for ``sac["net_arch"]``.
     ``label``: metrics.csv's ``agent`` column, where it is not the algorithm's name (a comparison's arm).
-    ``fingers``: the envs' finger model, "kinematic" (None, the default), "contact-driven" or "compliant"
-    (docs/design/physics.md).
+    ``fingers``: the envs' finger model, "kinematic" (None, the default), "contact-driven", "compliant",
+    "kinematic-claws" or "compliant-claws" (docs/design/physics.md).
     ``out`` that already holds a run is refused (``InvalidArgument``, nothing changed) unless ``resume`` continues it
     or ``overwrite`` replaces it.
     """

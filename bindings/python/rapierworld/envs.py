@@ -145,7 +145,7 @@ class RapierWorldEnv(gym.Env):
     | ``render_mode`` | None | None or ``"rgb_array"`` |
     | ``width``, ``height`` | 480 | render size in pixels |
     | ``goal_observable`` | True | put the goal in obs[36:39] (Meta-World's MT1 does) |
-    | ``fingers`` | ``"kinematic"`` | the finger model: ``"kinematic"``, ``"contact-driven"``, ``"compliant"`` (physics.md) |
+    | ``fingers`` | ``"kinematic"`` | the finger model, one of ``FINGER_MODELS`` (physics.md) |
     | ``max_episode_steps`` | 500 | the episode length: truncation after this many env steps |
 
     ``max_episode_steps`` is the one setting of the episode length, for ``gymnasium.make`` (Gymnasium's TimeLimit

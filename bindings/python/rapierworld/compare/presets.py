@@ -56,7 +56,8 @@ PRESETS: dict[str, dict] = {
                      eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
     # the fidelity protocol end to end on a tiny budget, both pairs (tests)
     "fidelity-smoke": dict(protocol="single", entry="mt1", tasks=["drawer-close"],
-                           agents=["sb3", "sb3-mujoco", "sac", "sac-mujoco", "sac-contact", "sac-compliant"],
+                           agents=["sb3", "sb3-mujoco", "sac", "sac-mujoco", "sac-contact", "sac-compliant",
+                                   "sac-claws", "sac-compliant-claws"],
                            seeds=1, steps=600, eval_every=300, eval_episodes=2,
                            sac=dict(SMALL, learning_starts=100, batch_size=64)),
     # the paper's protocol where SAC from scratch solves the tasks (docs/studies/results.md; budget, networks and module

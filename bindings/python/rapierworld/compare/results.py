@@ -19,9 +19,10 @@ from .schema import AGENT_KINDS, PRIMARY_TASK
 BASELINE = "sac"  # transfer metrics and differences are against Rust SAC trained from scratch
 # The fidelity comparison: the same SAC on RapierWorld and on MuJoCo Meta-World (docs/studies/fidelity.md), as pairs
 # (RapierWorld arm, MuJoCo arm) of one agent: stable-baselines3's and the Rust one, and the Rust one on RapierWorld with
-# contact-driven fingers (the drawer-close fix) and with them on a compliant gripper base (the window-open fix)
+# contact-driven fingers (the drawer-close fix), with them on a compliant gripper base (the window-open fix), and with
+# each finger split into claw and pad (the candidate fix of the window-close jam)
 FIDELITY_PAIRS = (("sb3", "sb3-mujoco"), ("sac", "sac-mujoco"), ("sac-contact", "sac-mujoco"),
-                  ("sac-compliant", "sac-mujoco"))
+                  ("sac-compliant", "sac-mujoco"), ("sac-claws", "sac-mujoco"), ("sac-compliant-claws", "sac-mujoco"))
 # The numbers the fidelity section compares, with the name each row has.
 FIDELITY_ROWS = dict(final_success="final success", final_return="final return",
                      auc_success="mean success over the curve (AUC / span)", auc_return="mean return over the curve",

@@ -52,6 +52,12 @@ AGENT_KINDS = {a.name: a for a in (
     AgentKind("sac-compliant", "sac", False, "Rust SAC on RapierWorld with contact-driven fingers on a compliant "
               "gripper base (the drawer-close and window-open fixes, docs/design/physics.md), each task from scratch",
               fingers="compliant"),
+    AgentKind("sac-claws", "sac", False, "Rust SAC on RapierWorld with each finger split into claw and pad (the claws' "
+              "friction 1: the candidate fix of the window-close jam, docs/design/physics.md), each task from scratch",
+              fingers="kinematic-claws"),
+    AgentKind("sac-compliant-claws", "sac", False, "Rust SAC on RapierWorld with the compliant model's fingers and base, "
+              "each finger split into claw and pad (docs/design/physics.md), each task from scratch",
+              fingers="compliant-claws"),
     AgentKind("sac-elite", "sac", False, "ablation: Rust SAC with HASAC's elite replay only, each task from scratch"),
     AgentKind("curriculum", "hasac", True, "ablation: HASAC's module curriculum and transfer, no hyper-actors"),
     AgentKind("hasac", "hasac", True, "HASAC: modules, transfer, hyper-actors, elite replay"),
