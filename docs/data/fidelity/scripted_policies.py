@@ -2,7 +2,7 @@
 RapierWorld/MT1 and Meta-World/MT1, seed 0, task vectors 0-19 (python_tests/test_metaworld_policies.py asserts on it).
 
     python docs/data/fidelity/scripted_policies.py [FINGERS]
-    # FINGERS: RapierWorld's finger model, kinematic (default), contact-driven or compliant (docs/design/physics.md)
+    # FINGERS: RapierWorld's finger model, one of rapierworld.FINGER_MODELS (default kinematic; docs/design/physics.md)
 """
 
 import pathlib
