@@ -29,7 +29,7 @@ pub(crate) fn env_err(e: EnvError) -> PyErr {
         EnvError::UnknownTask(_)
         | EnvError::UnknownModule(_)
         | EnvError::UnknownRewardMode(_)
-        | EnvError::UnknownFingerModel(_)
+        | EnvError::UnknownFingerModel(..)
         | EnvError::InvalidConfig(_)
         | EnvError::InvalidTaskVector { .. } => InvalidArgument::new_err(msg),
     }

@@ -231,7 +231,10 @@ impl FromStr for FingerModel {
     /// Any of [`FingerModel::name`]'s names, whatever the case and with `_`, `-` or neither between words.
     fn from_str(s: &str) -> Result<Self, EnvError> {
         let key = |name: &str| name.trim().to_ascii_lowercase().replace(['_', '-'], "");
-        Self::ALL.into_iter().find(|m| key(m.name()) == key(s)).ok_or_else(|| EnvError::UnknownFingerModel(s.to_string()))
+        Self::ALL
+            .into_iter()
+            .find(|m| key(m.name()) == key(s))
+            .ok_or_else(|| EnvError::UnknownFingerModel(s.to_string(), Self::names()))
     }
 }
 

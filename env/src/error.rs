@@ -33,9 +33,9 @@ pub enum EnvError {
     /// A reward mode that is not "metaworld" or "modular".
     #[error("unknown reward mode '{0}': expected 'metaworld' or 'modular'")]
     UnknownRewardMode(String),
-    /// A finger model that is not one of `FingerModel::ALL`'s names.
-    #[error("unknown finger model '{0}': expected one of {names}", names = crate::config::FingerModel::names())]
-    UnknownFingerModel(String),
+    /// A finger model that is not one of `FingerModel::ALL`'s names: the name given, and the names there are.
+    #[error("unknown finger model '{0}': expected one of {1}")]
+    UnknownFingerModel(String, String),
     /// An inconsistent or out-of-range configuration.
     #[error("invalid configuration: {0}")]
     InvalidConfig(String),
