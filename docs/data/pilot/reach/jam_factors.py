@@ -17,6 +17,9 @@ counted again with one factor changed at a time.
         its pads 2; a contact takes the larger of its two colliders' coefficients, and the static geometry's is 1, so
         F < 1 acts as 1 on it) in a pilot build PILOT with docs/data/fidelity/window-close/finger-friction.patch applied
         (`pip install --no-deps --target PILOT ./bindings`); without the patch the variable is ignored.
+    python docs/data/pilot/reach/jam_factors.py rapier kinematic-claws compliant-claws
+        The same count on the committed model with the fingers split into claw (friction 1) and pad (2), or any other
+        finger models named (docs/design/physics.md, "Claws and pads").
 
 Output in jam_factors.out.md.
 """
@@ -84,11 +87,11 @@ def climb() -> None:
 
 
 def basin_rapier() -> None:
-    friction = os.environ.get("RW_PILOT_FINGER_FRICTION", "2 (the committed model)")
+    friction = os.environ.get("RW_PILOT_FINGER_FRICTION", "as committed")
     print(f"RapierWorld, finger friction {friction}, {BASIN_TITLE}\n")
     print("| fingers | jammed |")
     print("|---|---|")
-    for fingers in ("kinematic", "compliant"):
+    for fingers in sys.argv[2:] or ("kinematic", "compliant"):
         _, env, reset = make_envs("rapier", "mt1", TASK, 0, 10, fingers=fingers)
         print(f"| {fingers} | {jammed(env, reset)} of {BASIN} |", flush=True)
 
