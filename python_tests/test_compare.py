@@ -364,7 +364,7 @@ def test_with_one_checkpoint_per_run_a_stopped_run_starts_again_and_matches_one_
 
 def test_agent_tasks_restricts_an_arm_to_some_tasks_and_bad_ones_are_refused(tmp_path):
     # fidelity-full runs the stable-baselines3 pair and the contact-driven arm on drawer-close only, the compliant arm on
-    # every task but drawer-open, the Rust pair on all four tasks
+    # every task but drawer-open, its claw-and-pad variant on window-close, the Rust pair on all four tasks
     from rapierworld.compare import presets, runner
 
     cfg = presets.preset("fidelity-full")
@@ -372,8 +372,9 @@ def test_agent_tasks_restricts_an_arm_to_some_tasks_and_bad_ones_are_refused(tmp
     by_agent = {a: sorted({j["task"] for j in jobs if j["agent"] == a}) for a in cfg["agents"]}
     assert by_agent["sb3"] == by_agent["sb3-mujoco"] == by_agent["sac-contact"] == ["drawer-close"]
     assert by_agent["sac-compliant"] == ["drawer-close", "window-close", "window-open"]
+    assert by_agent["sac-compliant-claws"] == ["window-close"]
     assert by_agent["sac"] == by_agent["sac-mujoco"] == sorted(cfg["tasks"])
-    assert len(jobs) == 5 * (4 + 4 + 1 + 1 + 1 + 3) and presets.validate(cfg) == []
+    assert len(jobs) == 5 * (4 + 4 + 1 + 1 + 1 + 3 + 1) and presets.validate(cfg) == []
     assert len([a for a, _ in presets.run_hours(cfg) if a == "sb3"]) == 5  # the cost counts only the runs planned
     bad = dict(cfg, agent_tasks={"hasac": ["drawer-close"], "sb3": ["door-open"]})
     problems = " ".join(presets.validate(bad))

@@ -76,12 +76,16 @@ PRESETS: dict[str, dict] = {
     # the drawer-close gap those runs measure, docs/studies/fidelity.md); on window-open and drawer-close, Rust SAC with
     # those fingers on a compliant gripper base (sac-compliant, added after 40 of 55 runs: the fix of the window-open gap
     # they measure, and whether it keeps drawer-close's; window-close added after 53 of 65 runs, when the complete MuJoCo
-    # arm showed a gap there in mean success over the curve). One checkpoint per run, as sequence-solved.
+    # arm showed a gap there in mean success over the curve); on window-close, the compliant model with each finger
+    # split into claw and pad (sac-compliant-claws, added after 67 of 70 runs: the candidate fix of the contact that
+    # gap was traced to, docs/design/physics.md, "Claws and pads"). One checkpoint per run, as sequence-solved.
     "fidelity-full": dict(protocol="single", entry="mt1", tasks=list(FIDELITY_FULL_STEPS),
-                          agents=["sac", "sac-mujoco", "sb3", "sb3-mujoco", "sac-contact", "sac-compliant"],
+                          agents=["sac", "sac-mujoco", "sb3", "sb3-mujoco", "sac-contact", "sac-compliant",
+                                  "sac-compliant-claws"],
                           agent_tasks={"sb3": ["drawer-close"], "sb3-mujoco": ["drawer-close"],
                                        "sac-contact": ["drawer-close"],
-                                       "sac-compliant": ["window-open", "window-close", "drawer-close"]},
+                                       "sac-compliant": ["window-open", "window-close", "drawer-close"],
+                                       "sac-compliant-claws": ["window-close"]},
                           seeds=5, steps=max(FIDELITY_FULL_STEPS.values()), task_steps=FIDELITY_FULL_STEPS,
                           eval_every=10_000, eval_episodes=20, sac=dict(SMALL, learning_starts=1000), checkpoints=1),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
