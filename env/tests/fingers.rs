@@ -156,8 +156,10 @@ fn the_compliant_base_lets_the_hand_into_the_window_as_far_as_mujocos() {
     for grip in [-1.0, 1.0] {
         let (rigid, rigid_offsets) = window_table_error(FingerModel::ContactDriven, grip);
         let (compliant, offsets) = window_table_error(FingerModel::Compliant, grip);
+        let (claws, _) = window_table_error(FingerModel::CompliantClaws, grip);
         assert!(rigid > 1.4, "gripper {grip}: the rigid base should stop short of MuJoCo's: median gap {rigid} cm");
         assert!(compliant < 0.8, "gripper {grip}: the compliant base should match MuJoCo's: median gap {compliant} cm");
+        assert!(claws < 0.8, "gripper {grip}: the claws should keep the compliant base's match: median gap {claws} cm");
         assert!(rigid_offsets.iter().all(|o| *o == [0.0; 3]));
         // pressed into the pane, the base yields along y by F / k of the pressing force: 1.4-1.6 cm, MuJoCo's 1.5
         assert!(offsets.iter().all(|o| o[1] <= 0.0 && o[1] > -0.025), "gripper {grip}: base offsets {offsets:?}");
