@@ -68,6 +68,9 @@ def test_every_run_logs_the_common_schema_and_records_its_setup(results):
             run = json.loads((d / "run.json").read_text())
             assert run["complete"] and run["seed"] == seed and run["steps"] == 2000
             assert run["sac"]["net_arch"] == [64, 64] and "rapierworld" in run["machine"]
+            # the CPU's family and SIMD sets, which decide gemm's kernels (and so the run's exact numbers)
+            cpu = run["machine"]["cpu"]
+            assert cpu == {} or (cpu["family"] and set(cpu["simd"]) <= set(compare.jobs.SIMD_FLAGS)), cpu
             # the run's own CPU time (every thread of its worker), beside the wall clock that the load shares
             assert 0 < run["cpu_s"] < 2 * 2 * run["wall_s"] + 1, (run["cpu_s"], run["wall_s"])
             # every run, stable-baselines3's too, has the Rust runs' summary.json and a config.json

@@ -21,16 +21,40 @@ from .schema import atomic_write
 MARKERS = {"sac": "checkpoint.safetensors", "hasac": "hasac/progress.json", "sb3": "sb3_state.json"}
 
 
+# The instruction sets that pick gemm's fp32 kernels (AVX2 + FMA or AVX-512, which round differently) and the bf16
+# path's (AVX-512-BF16, AMX), as /proc/cpuinfo names them.
+SIMD_FLAGS = ("avx2", "fma", "avx512f", "avx512_bf16", "amx_bf16", "amx_tile")
+
+
+def _cpuinfo() -> dict[str, str]:
+    """The first processor's fields of /proc/cpuinfo (empty where there is none)."""
+    fields: dict[str, str] = {}
+    try:
+        text = pathlib.Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return fields
+    for line in text.split("\n\n", 1)[0].splitlines():
+        key, sep, value = line.partition(":")
+        if sep:
+            fields.setdefault(key.strip(), value.strip())
+    return fields
+
+
 def cpu_model() -> str:
     """The CPU's model name (/proc/cpuinfo on Linux; ``platform.processor()``, empty on Linux, elsewhere): the
     instruction set decides gemm's kernels and so the exact numbers of a run, and the model its speed."""
-    try:
-        for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
+    return _cpuinfo().get("model name") or platform.processor()
+
+
+def cpu_id() -> dict:
+    """The CPU's family and model numbers and its SIMD instruction sets (of :data:`SIMD_FLAGS`): a virtual machine may
+    name its CPU only "AMD EPYC", where family 25 (Zen 3, AVX2) and 26 (Zen 5, AVX-512) train the same seed
+    differently and at different speeds. Empty where /proc/cpuinfo is missing."""
+    info = _cpuinfo()
+    if not info:
+        return {}
+    flags = set(info.get("flags", "").split())
+    return {"family": info.get("cpu family"), "model": info.get("model"), "simd": [f for f in SIMD_FLAGS if f in flags]}
 
 
 def machine() -> dict:
@@ -39,7 +63,7 @@ def machine() -> dict:
     import rapierworld
 
     info = dict(python=platform.python_version(), platform=platform.platform(), processor=cpu_model(),
-                cpus=os.cpu_count(), rapierworld=rapierworld.__version__, gymnasium=gymnasium.__version__,
+                cpu=cpu_id(), cpus=os.cpu_count(), rapierworld=rapierworld.__version__, gymnasium=gymnasium.__version__,
                 numpy=np.__version__)
     try:
         import stable_baselines3
