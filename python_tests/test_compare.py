@@ -239,10 +239,14 @@ def test_per_task_split_and_both_axes_match_hand_computed_values(tmp_path):
     assert m["cumulative"].average_reward == pytest.approx((10 + 35 + 151 + 176 + 201) / 5)
     assert m["task-local"].average_reward == pytest.approx((151 + 176 + 201) / 3)  # the task stage alone
     assert m["task-local"].final_success == 1.0 and m["cumulative"].time_to_90 == 200
+    # the paper's multi-task bar: per seed, the mean final success over both tasks (SAC seed 1: 0.5 on each; HASAC's
+    # task actor ends at 1.0 on each)
+    assert report.study_result(out).multi_task == {"hasac": [1.0], "sac": [0.0, 0.5]}
     # the whole report builds, with the primary endpoint first
     path, _ = report.write(out)
     text = path.read_text()
     assert text.index("## Primary endpoint: drawer-close") < text.index("## drawer-open")
+    assert "| mean over the 2 tasks |" in text and "- hasac: +0.75 (n = 1: no interval, no p)" in text
 
 
 def test_unequal_evaluation_grids_fail_loudly(tmp_path):

@@ -78,9 +78,14 @@ def fidelity_curves(by_agent: dict[str, list[Run]], task: str, pair: tuple[str, 
     return path
 
 
-def success_bars(runs: list[Run], finals: dict, out: pathlib.Path) -> pathlib.Path:
-    """``finals[task][group]`` = list of final success values (one per seed)."""
+def success_bars(runs: list[Run], finals: dict, out: pathlib.Path,
+                 multi_task: dict[str, list[float]] | None = None) -> pathlib.Path:
+    """``finals[task][group]`` = list of final success values (one per seed); ``multi_task[group]``, where given, the
+    per-seed means over every task, drawn as one more cluster (the paper's figure of average success rates: the
+    tasks and multi-task learning)."""
     plt = _setup()
+    if multi_task:
+        finals = {**finals, "mean over the tasks": multi_task}
     tasks = list(finals)
     groups = sorted({g for t in finals.values() for g in t})
     fig, ax = plt.subplots(figsize=(max(7, 2 * len(tasks)), 4))

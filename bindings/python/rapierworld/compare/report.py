@@ -56,6 +56,7 @@ def render(r: StudyResult, plot_files: list[pathlib.Path]) -> str:
     final_agents = sorted({a for t in r.finals.values() for a in t})
     return _template().render(r=r, plots=plot_files, final_agents=final_agents, primary_task=PRIMARY_TASK,
                               fidelity_plot=plots.fidelity_plot, engine_name=engine_name, estimate=stats.estimate,
+                              difference=stats.difference,
                               shape_label=shape_label,
                               net_arch=net_arch, describe=lambda a: AGENT_KINDS[a].description)
 
@@ -72,7 +73,7 @@ def write(out: pathlib.Path) -> tuple[pathlib.Path, list[pathlib.Path]]:
     pdir = out / "plots"
     pdir.mkdir(exist_ok=True)
     files = plots.learning_curves(r.runs, pdir)
-    files.append(plots.success_bars(r.runs, r.finals, pdir))
+    files.append(plots.success_bars(r.runs, r.finals, pdir, r.multi_task))
     for task in r.fidelity_tasks:
         for fid in r.by_task[task].fidelity:
             runs = by_task_agent(r.runs)[task]

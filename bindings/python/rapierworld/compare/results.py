@@ -289,6 +289,9 @@ class StudyResult:
     finals: dict[str, dict[str, list[float]]]  # task -> agent (and "hasac ρ^T") -> final success per run
     primary: list[PrimaryRow] | None           # the sequence protocol's primary endpoint, on PRIMARY_TASK
     rho_t: list[RhoTRow] | None                # HASAC's ρ^T on every task after a sequence run
+    # the sequence protocol's multi-task success: agent (and "hasac ρ^T") -> per seed, the mean final success over
+    # every task of the study (the paper's "multi-task learning" bar); None for the single protocol
+    multi_task: dict[str, list[float]] | None = None
 
     @property
     def has_sequence(self) -> bool:
@@ -313,6 +316,25 @@ class StudyResult:
         if self.fidelity_tasks:
             out["fidelity"] = {t: {f.pair[0]: f.to_json() for f in self.by_task[t].fidelity} for t in self.fidelity_tasks}
         return out
+
+
+def multi_task_success(by_task: dict[str, TaskResult], seq: list[Run]) -> dict[str, list[float]]:
+    """Per agent, one value per seed: the mean of its final success over every task (only seeds that ran them all;
+    the paper's "multi-task learning" bar, its Figure of average success rates); for HASAC's ρ^T, per sequence run,
+    the mean of its success on every task after the sequence."""
+    tasks = list(by_task)
+    per: dict[str, dict[int, dict[str, float]]] = {}
+    for task, result in by_task.items():
+        for agent, ms in result.metrics.items():
+            for m in ms:
+                per.setdefault(agent, {}).setdefault(m.seed, {})[task] = m["cumulative"].final_success
+    out = {agent: [float(np.mean(list(v.values()))) for _, v in sorted(seeds.items()) if len(v) == len(tasks)]
+           for agent, seeds in sorted(per.items())}
+    rho = [[r.outputs[f"hyper_actor_task:{t}"]["success_rate"] for t in tasks] for r in sorted(seq, key=lambda r: r.seed)
+           if all(f"hyper_actor_task:{t}" in r.outputs for t in tasks)]
+    if rho:
+        out["hasac ρ^T"] = [float(np.mean(v)) for v in rho]
+    return out
 
 
 def primary(tm: dict[str, list[RunMetrics]]) -> list[PrimaryRow]:
@@ -348,5 +370,7 @@ def study_result(out: pathlib.Path) -> StudyResult:
                                  mean(v["mean_return"] for v in vals)))
     prim = (primary(by_task[PRIMARY_TASK].metrics) if PRIMARY_TASK in by_task and study.get("protocol") == "sequence"
             else None)
+    multi = multi_task_success(by_task, seq) if study.get("protocol") == "sequence" and len(tasks) > 1 else None
     n = sorted({len(rs) for t in data.values() for rs in t.values()})
-    return StudyResult(out.name, study, runs, tasks, sorted({r.agent for r in runs}), n, by_task, finals, prim, rho_t)
+    return StudyResult(out.name, study, runs, tasks, sorted({r.agent for r in runs}), n, by_task, finals, prim, rho_t,
+                       multi)
