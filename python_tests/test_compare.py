@@ -247,6 +247,8 @@ def test_per_task_split_and_both_axes_match_hand_computed_values(tmp_path):
     text = path.read_text()
     assert text.index("## Primary endpoint: drawer-close") < text.index("## drawer-open")
     assert "| mean over the 2 tasks |" in text and "- hasac: +0.75 (n = 1: no interval, no p)" in text
+    # the spread table, against SAC's two seeds (final success 0 and 0.5 on drawer-close: sd 0.25; HASAC has one seed)
+    assert "| drawer-close | hasac | 0.00 against 0.25 (n = 1: no test) |" in text
 
 
 def test_unequal_evaluation_grids_fail_loudly(tmp_path):
@@ -278,6 +280,13 @@ def test_statistics_come_from_scipy():
     one = stats.difference([0.9], [0.0, 0.1, 0.0])
     assert math.isnan(one.p) and one.fmt() == "+0.87 (n = 1: no interval, no p)"
     assert compare.area(np.array([0, 10]), np.array([0.0, 1.0])) == 5.0
+    # spread over seeds: standard deviations (ddof 0) and the Brown–Forsythe test, scipy's levene on the median
+    a, b = [0.9, 0.8, 1.0, 0.7, 0.95], [0.0, 1.0, 0.5, 0.2, 1.0]
+    sp = stats.spread(a, b)
+    assert sp.sd_a == pytest.approx(np.std(a)) and sp.sd_b == pytest.approx(np.std(b)) and sp.sd_a < sp.sd_b
+    assert sp.p == pytest.approx(sstats.levene(a, b, center="median").pvalue) and sp.p < 0.05
+    assert stats.spread([1.0] * 5, [1.0] * 5).p == 1.0  # neither varies: nothing to tell apart (levene would be nan)
+    assert stats.spread([0.1, 0.2], [0.6]).fmt() == "0.05 against 0.00 (n = 1: no test)"
 
 
 def test_cost_of_a_preset_matches_its_measured_wall_clock():

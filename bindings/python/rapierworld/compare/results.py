@@ -292,6 +292,8 @@ class StudyResult:
     # the sequence protocol's multi-task success: agent (and "hasac ρ^T") -> per seed, the mean final success over
     # every task of the study (the paper's "multi-task learning" bar); None for the single protocol
     multi_task: dict[str, list[float]] | None = None
+    # the sequence protocol's spread over seeds against SAC's (the paper's lower-variance claim): task -> rows
+    spread: dict[str, list[SpreadRow]] | None = None
 
     @property
     def has_sequence(self) -> bool:
@@ -316,6 +318,22 @@ class StudyResult:
         if self.fidelity_tasks:
             out["fidelity"] = {t: {f.pair[0]: f.to_json() for f in self.by_task[t].fidelity} for t in self.fidelity_tasks}
         return out
+
+
+@dataclass
+class SpreadRow:
+    """One agent's spread over seeds on one task against SAC's: of the final success, and of the paper's average
+    reward."""
+    agent: str
+    final_success: stats.Spread
+    average_reward: stats.Spread
+
+
+def spread_rows(result: TaskResult) -> list[SpreadRow]:
+    fs = final_success(result.metrics)
+    avg = {a.agent: a.values for a in result.average_reward}
+    return [SpreadRow(a, stats.spread(fs[a], fs[BASELINE]), stats.spread(avg[a], avg[BASELINE]))
+            for a in sorted(fs) if a != BASELINE and BASELINE in fs]
 
 
 def multi_task_success(by_task: dict[str, TaskResult], seq: list[Run]) -> dict[str, list[float]]:
@@ -370,7 +388,9 @@ def study_result(out: pathlib.Path) -> StudyResult:
                                  mean(v["mean_return"] for v in vals)))
     prim = (primary(by_task[PRIMARY_TASK].metrics) if PRIMARY_TASK in by_task and study.get("protocol") == "sequence"
             else None)
-    multi = multi_task_success(by_task, seq) if study.get("protocol") == "sequence" and len(tasks) > 1 else None
+    sequence = study.get("protocol") == "sequence"
+    multi = multi_task_success(by_task, seq) if sequence and len(tasks) > 1 else None
+    spread = {task: spread_rows(by_task[task]) for task in tasks} if sequence else None
     n = sorted({len(rs) for t in data.values() for rs in t.values()})
     return StudyResult(out.name, study, runs, tasks, sorted({r.agent for r in runs}), n, by_task, finals, prim, rho_t,
-                       multi)
+                       multi, spread)

@@ -109,6 +109,39 @@ def difference(a, b, seed: int = 0) -> Difference:
     return Difference(d, lo, hi, p, int(a.size), int(b.size))
 
 
+@dataclass(frozen=True)
+class Spread:
+    """The spread over seeds of two samples, as standard deviations (ddof 0, as the paper's Table 2), and the
+    Brown–Forsythe test that they are equal (``scipy.stats.levene`` centred on the median, robust to the skewed and
+    bounded values a success rate takes)."""
+    sd_a: float
+    sd_b: float
+    p: float
+    n_a: int
+    n_b: int
+
+    def fmt(self, digits: int = 2) -> str:
+        if not math.isfinite(self.p):
+            return f"{self.sd_a:.{digits}f} against {self.sd_b:.{digits}f} (n = {min(self.n_a, self.n_b)}: no test)"
+        return f"{self.sd_a:.{digits}f} against {self.sd_b:.{digits}f}, p = {self.p:.2f}"
+
+
+def spread(a, b) -> Spread:
+    """Whether sample ``a`` varies less or more over seeds than ``b``: both standard deviations and the
+    Brown–Forsythe p-value (1 where neither varies at all; NaN with fewer than 2 values in either)."""
+    a = np.asarray([x for x in a if math.isfinite(x)], dtype=float)
+    b = np.asarray([x for x in b if math.isfinite(x)], dtype=float)
+    sd_a = float(np.std(a)) if a.size else math.nan
+    sd_b = float(np.std(b)) if b.size else math.nan
+    if a.size < 2 or b.size < 2:
+        return Spread(sd_a, sd_b, math.nan, int(a.size), int(b.size))
+    dev_a, dev_b = np.abs(a - np.median(a)), np.abs(b - np.median(b))
+    if np.ptp(np.concatenate([dev_a, dev_b])) == 0:  # equal absolute deviations everywhere: nothing to tell apart
+        return Spread(sd_a, sd_b, 1.0, int(a.size), int(b.size))
+    p = float(stats.levene(a, b, center="median").pvalue)
+    return Spread(sd_a, sd_b, p, int(a.size), int(b.size))
+
+
 def smallest_p(n_a: int, n_b: int) -> float:
     """The smallest two-sided p-value an exact permutation test can give with these sample sizes."""
     return min(1.0, 2.0 / math.comb(n_a + n_b, n_a)) if n_a and n_b else math.nan
