@@ -25,6 +25,11 @@ def iqm(values, axis=None) -> float:
     return stats.trim_mean(v, 0.25, axis=axis) if v.size else math.nan
 
 
+def _finite(values) -> np.ndarray:
+    """The finite values of a sample (runs that never reached a threshold are NaN, and a missing value None)."""
+    return np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+
+
 def _mean(x, axis=-1):
     return np.mean(x, axis=axis)
 
@@ -58,7 +63,7 @@ def _bootstrap(samples: tuple, statistic, seed: int) -> tuple[float, float]:
 def estimate(values, statistic: str = "mean", seed: int = 0) -> Estimate:
     """The mean (or IQM) over seeds with its 95 % percentile bootstrap interval; the interval is the point itself
     when fewer than 2 values or all equal."""
-    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+    v = _finite(values)
     f = _mean if statistic == "mean" else _iqm
     if v.size == 0:
         return Estimate(math.nan, math.nan, math.nan, 0)
@@ -88,8 +93,7 @@ class Difference:
 
 
 def difference(a, b, seed: int = 0) -> Difference:
-    a = np.asarray([x for x in a if math.isfinite(x)], dtype=float)
-    b = np.asarray([x for x in b if math.isfinite(x)], dtype=float)
+    a, b = _finite(a), _finite(b)
     if a.size == 0 or b.size == 0:
         return Difference(math.nan, math.nan, math.nan, math.nan, int(a.size), int(b.size))
     d = float(a.mean() - b.mean())
@@ -129,8 +133,7 @@ class Spread:
 def spread(a, b) -> Spread:
     """Whether sample ``a`` varies less or more over seeds than ``b``: both standard deviations and the
     Brown–Forsythe p-value (1 where neither varies at all; NaN with fewer than 2 values in either)."""
-    a = np.asarray([x for x in a if math.isfinite(x)], dtype=float)
-    b = np.asarray([x for x in b if math.isfinite(x)], dtype=float)
+    a, b = _finite(a), _finite(b)
     sd_a = float(np.std(a)) if a.size else math.nan
     sd_b = float(np.std(b)) if b.size else math.nan
     if a.size < 2 or b.size < 2:
