@@ -247,6 +247,11 @@ def test_per_task_split_and_both_axes_match_hand_computed_values(tmp_path):
     text = path.read_text()
     assert text.index("## Primary endpoint: drawer-close") < text.index("## drawer-open")
     assert "| mean over the 2 tasks |" in text and "- hasac: +0.75 (n = 1: no interval, no p)" in text
+    # against SAC from scratch: HASAC's Table 2 average (114.6, above) minus SAC's mean over its seeds (50 and 55);
+    # steps to 50 % undefined, as SAC's seed 0 never reaches it
+    v = next(x for x in report.study_result(out).by_task["drawer-close"].vs_sac if x.agent == "hasac")
+    assert v.cells["average reward"].value == pytest.approx(114.6 - 52.5) and v.cells["to 50 % (task-local)"] is None
+    assert "| hasac | +62 (n = 1: no interval, no p) | +0.75 (n = 1: no interval, no p) | - (not every run" in text
     # the spread table, against SAC's two seeds (final success 0 and 0.5 on drawer-close: sd 0.25; HASAC has one seed)
     assert "| drawer-close | hasac | 0.00 against 0.25 (n = 1: no test) |" in text
 

@@ -221,6 +221,41 @@ def fidelity(tm: dict[str, list[RunMetrics]], pair: tuple[str, str]) -> Fidelity
     return Fidelity(pair, rows, n, stats.smallest_p(*n))
 
 
+# The sequence protocol's comparisons with SAC from scratch on each task, the paper's claims (reward, success, speed):
+# column -> (axis, CurveSummary field, whether it is a step count to a threshold)
+VS_SAC_COLUMNS = {
+    "average reward": ("cumulative", "average_reward", False),
+    "final success": ("cumulative", "final_success", False),
+    "to 50 % (task-local)": ("task-local", "time_to_50", True),
+    "to 90 % (task-local)": ("task-local", "time_to_90", True),
+    "to 50 % (cumulative)": ("cumulative", "time_to_50", True),
+    "to 90 % (cumulative)": ("cumulative", "time_to_90", True),
+}
+
+
+@dataclass
+class VsSacRow:
+    """One agent against SAC from scratch on one task: per column of VS_SAC_COLUMNS, mean(agent) − mean(SAC) with its
+    interval and permutation p; None for a step count some run of either never reached (the means would be over
+    different seeds)."""
+    agent: str
+    cells: dict[str, stats.Difference | None]
+
+
+def vs_sac(tm: dict[str, list[RunMetrics]]) -> list[VsSacRow]:
+    if BASELINE not in tm:
+        return []
+    rows = []
+    for agent in sorted(a for a in tm if a != BASELINE):
+        cells: dict[str, stats.Difference | None] = {}
+        for column, (axis, key, steps) in VS_SAC_COLUMNS.items():
+            a = [getattr(m[axis], key) for m in tm[agent]]
+            b = [getattr(m[axis], key) for m in tm[BASELINE]]
+            cells[column] = None if steps and not all(math.isfinite(v) for v in a + b) else stats.difference(a, b)
+        rows.append(VsSacRow(agent, cells))
+    return rows
+
+
 @dataclass
 class TaskResult:
     task: str
@@ -230,6 +265,7 @@ class TaskResult:
     transfer: list[TransferRow]
     outputs: list[OutputRow]
     fidelity: list[Fidelity]  # one per pair of FIDELITY_PAIRS that ran
+    vs_sac: list[VsSacRow] = field(default_factory=list)  # every other agent against SAC from scratch
 
 
 def task_result(task: str, by_agent: dict[str, list[Run]]) -> TaskResult:
@@ -267,7 +303,7 @@ def task_result(task: str, by_agent: dict[str, list[Run]]) -> TaskResult:
         outputs.append(OutputRow(key, float(np.mean([v["success_rate"] for v in vals])),
                                  float(np.mean([v["mean_return"] for v in vals]))))
     pairs = [f for f in (fidelity(tm, pair) for pair in FIDELITY_PAIRS) if f is not None]
-    return TaskResult(task, tm, average, rows, transfer, outputs, pairs)
+    return TaskResult(task, tm, average, rows, transfer, outputs, pairs, vs_sac(tm))
 
 
 @dataclass
