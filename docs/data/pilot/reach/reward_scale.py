@@ -17,6 +17,10 @@ unscaled env (success is the module's own), 50 000 env steps. Raw metrics in ``d
 (metrics.csv, summary.json, config.json; progress.log: the progress lines with α).
 
     python docs/data/pilot/reach/reward_scale.py C LABEL [--tasks window-close ...] [--seeds 100 ...] [--steps N]
+        [--fingers kinematic|contact-driven|compliant|...]
+
+With C = 1 it is the reach pilot itself through the Gymnasium API (`peak-py`), and ``--fingers`` runs it on another
+finger model (`peak-py-compliant`: what the reach module's learning does if the compliant model became the default).
 """
 
 from __future__ import annotations
@@ -35,10 +39,11 @@ from rapierworld.agents import SAC
 HERE = pathlib.Path(__file__).resolve().parent
 
 
-def run(task: str, seed: int, scale: float, steps: int, out: pathlib.Path) -> None:
+def run(task: str, seed: int, scale: float, steps: int, out: pathlib.Path, fingers: str = "kinematic") -> None:
     env_id = rapierworld.env_id(task)
-    train_env = gymnasium.wrappers.TransformReward(gymnasium.make(env_id, module="reach"), lambda r: scale * r)
-    eval_env = gymnasium.make(env_id, module="reach")
+    train_env = gymnasium.wrappers.TransformReward(gymnasium.make(env_id, module="reach", fingers=fingers),
+                                                   lambda r: scale * r)
+    eval_env = gymnasium.make(env_id, module="reach", fingers=fingers)
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
@@ -64,11 +69,12 @@ def main() -> None:
     p.add_argument("--tasks", nargs="+", default=["window-close"])
     p.add_argument("--seeds", nargs="+", type=int, default=[100, 101, 102, 103, 104])
     p.add_argument("--steps", type=int, default=50_000)
+    p.add_argument("--fingers", default="kinematic", help="the finger model (rapierworld.FINGER_MODELS)")
     a = p.parse_args()
     for task in a.tasks:
         for seed in a.seeds:
             out = HERE / a.label / f"{task}-s{seed}"
-            run(task, seed, a.scale, a.steps, out)
+            run(task, seed, a.scale, a.steps, out, a.fingers)
             rows = (out / "metrics.csv").read_text().splitlines()
             print(f"{a.label} {task} seed {seed}: {len(rows) - 1} evaluations, last: {rows[-1]}", file=sys.stderr)
 
