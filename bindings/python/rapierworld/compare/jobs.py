@@ -40,17 +40,18 @@ def _cpuinfo() -> dict[str, str]:
     return fields
 
 
-def cpu_model() -> str:
-    """The CPU's model name (/proc/cpuinfo on Linux; ``platform.processor()``, empty on Linux, elsewhere): the
-    instruction set decides gemm's kernels and so the exact numbers of a run, and the model its speed."""
-    return _cpuinfo().get("model name") or platform.processor()
+def cpu_model(info: dict[str, str] | None = None) -> str:
+    """The CPU's model name (/proc/cpuinfo on Linux, or its fields ``info`` already read; ``platform.processor()``,
+    empty on Linux, elsewhere): the instruction set decides gemm's kernels and so the exact numbers of a run, and the
+    model its speed."""
+    return (_cpuinfo() if info is None else info).get("model name") or platform.processor()
 
 
-def cpu_id() -> dict:
+def cpu_id(info: dict[str, str] | None = None) -> dict:
     """The CPU's family and model numbers and its SIMD instruction sets (of :data:`SIMD_FLAGS`): a virtual machine may
     name its CPU only "AMD EPYC", where family 25 (Zen 3, AVX2) and 26 (Zen 5, AVX-512) train the same seed
     differently and at different speeds. Empty where /proc/cpuinfo is missing."""
-    info = _cpuinfo()
+    info = _cpuinfo() if info is None else info
     if not info:
         return {}
     flags = set(info.get("flags", "").split())
@@ -62,8 +63,9 @@ def machine() -> dict:
 
     import rapierworld
 
-    info = dict(python=platform.python_version(), platform=platform.platform(), processor=cpu_model(),
-                cpu=cpu_id(), cpus=os.cpu_count(), rapierworld=rapierworld.__version__, gymnasium=gymnasium.__version__,
+    cpu = _cpuinfo()  # read once for both fields
+    info = dict(python=platform.python_version(), platform=platform.platform(), processor=cpu_model(cpu),
+                cpu=cpu_id(cpu), cpus=os.cpu_count(), rapierworld=rapierworld.__version__, gymnasium=gymnasium.__version__,
                 numpy=np.__version__)
     try:
         import stable_baselines3

@@ -365,11 +365,12 @@ class SpreadRow:
     average_reward: stats.Spread
 
 
-def spread_rows(result: TaskResult) -> list[SpreadRow]:
-    fs = final_success(result.metrics)
+def spread_rows(result: TaskResult, fs: dict[str, list[float]]) -> list[SpreadRow]:
+    """``fs``: the task's final success per agent (StudyResult.finals' entry, computed once; its "hasac ρ^T" has no
+    curve, so no average reward, and is left out)."""
     avg = {a.agent: a.values for a in result.average_reward}
     return [SpreadRow(a, stats.spread(fs[a], fs[BASELINE]), stats.spread(avg[a], avg[BASELINE]))
-            for a in sorted(fs) if a != BASELINE and BASELINE in fs]
+            for a in sorted(avg) if a != BASELINE and BASELINE in avg]
 
 
 def multi_task_success(by_task: dict[str, TaskResult], seq: list[Run]) -> dict[str, list[float]]:
@@ -426,7 +427,7 @@ def study_result(out: pathlib.Path) -> StudyResult:
             else None)
     sequence = study.get("protocol") == "sequence"
     multi = multi_task_success(by_task, seq) if sequence and len(tasks) > 1 else None
-    spread = {task: spread_rows(by_task[task]) for task in tasks} if sequence else None
+    spread = {task: spread_rows(by_task[task], finals[task]) for task in tasks} if sequence else None
     n = sorted({len(rs) for t in data.values() for rs in t.values()})
     return StudyResult(out.name, study, runs, tasks, sorted({r.agent for r in runs}), n, by_task, finals, prim, rho_t,
                        multi, spread)
