@@ -56,9 +56,11 @@ def envpool_rate(task, actions):
     return time_loop(env.step, env.reset, batch, horizon=10**9)
 
 
-def rust_rates(binary, steps, runs):
+def rust_rates(binary, steps, runs, fingers=None):
+    """The speed binary's rates per task, on the finger model ``fingers`` (None: the default model)."""
+    model = [] if fingers is None else ["--fingers", fingers]
     out = subprocess.run(
-        ["taskset", "-c", str(os.sched_getaffinity(0).__iter__().__next__()), binary, "--json", str(steps), str(runs)],
+        ["taskset", "-c", str(os.sched_getaffinity(0).__iter__().__next__()), binary, "--json", *model, str(steps), str(runs)],
         check=True, capture_output=True, text=True,
     ).stdout
     return json.loads(out)
@@ -77,6 +79,8 @@ def main():
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, size=(args.steps, 4)).astype(np.float32)
     rust = rust_rates(args.rust, args.steps, args.runs)
+    # the kinematic finger model, the default until 2026-12-24 (every earlier table's): what the compliant one costs
+    kinematic = rust_rates(args.rust, args.steps, args.runs, "kinematic")
     rows = []
     for task in TASKS:
         mw = statistics.median(metaworld_rate(task, actions) for _ in range(args.runs))
@@ -86,12 +90,14 @@ def main():
             print(f"envpool {task}: {e}", file=sys.stderr)
             ep = float("nan")
         rw = rust[task]["steps_per_s"]
-        rows.append((task, mw, ep, rw, rust[task]["reset_ms"]))
+        rows.append((task, mw, ep, rw, rust[task]["reset_ms"], kinematic[task]["steps_per_s"]))
     print(f"core {args.core}, {args.steps} steps x {args.runs} runs, medians (steps/s incl. resets)\n")
-    print("| task | Meta-World (MuJoCo) | envpool (C++) | RapierWorld (Rust) | vs Meta-World | vs envpool | RapierWorld reset |")
-    print("|---|---|---|---|---|---|---|")
-    for task, mw, ep, rw, reset_ms in rows:
-        print(f"| {task} | {mw:,.0f} | {ep:,.0f} | {rw:,.0f} | {rw / mw:.1f}x | {rw / ep:.1f}x | {reset_ms * 1000:.1f} µs |")
+    print("| task | Meta-World (MuJoCo) | envpool (C++) | RapierWorld (Rust) | vs Meta-World | vs envpool | RapierWorld reset "
+          "| RapierWorld, kinematic model | default / kinematic |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for task, mw, ep, rw, reset_ms, kin in rows:
+        print(f"| {task} | {mw:,.0f} | {ep:,.0f} | {rw:,.0f} | {rw / mw:.1f}x | {rw / ep:.1f}x | {reset_ms * 1000:.1f} µs "
+              f"| {kin:,.0f} | {rw / kin:.2f} |")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ def test_the_other_finger_models_are_deterministic_and_change_what_the_gripper_t
     # drawer-open's scripted policy closes the fingers on the handle: there the finger models part from the kinematic one
     task = "drawer-open"
     env = make(task, fingers=fingers)
-    assert env.unwrapped.fingers == fingers and make(task).unwrapped.fingers == "kinematic"
+    assert env.unwrapped.fingers == fingers and make(task).unwrapped.fingers == rapierworld.DEFAULT_FINGERS == "compliant"
     obs, _ = env.reset(seed=5)
     actions = []
     for _ in range(300):
@@ -48,7 +48,7 @@ def test_the_other_finger_models_are_deterministic_and_change_what_the_gripper_t
         obs, *_ = env.step(actions[-1])
     actions = np.array(actions, np.float32)
     other = [rollout_python(task, 5, actions, fingers=fingers)[0] for _ in range(2)]
-    kinematic, _, _ = rollout_python(task, 5, actions)
+    kinematic, _, _ = rollout_python(task, 5, actions, fingers="kinematic")
     assert other[0].tobytes() == other[1].tobytes()
     assert not np.array_equal(other[0], kinematic)
     # the same start: the models differ only once a finger touches something
@@ -79,23 +79,26 @@ def test_python_env_equals_the_rust_rollout(task, module):
 
 
 def test_python_reproduces_the_rust_crates_golden_trajectories():
-    """env/tests/golden.rs checks the same file against the Rust crate compiled on its own."""
+    """env/tests/golden.rs checks the same file against the Rust crate compiled on its own: every task and finger
+    model, under the fixed action sequence and under Meta-World's scripted controller."""
     lines = [line.split() for line in GOLDEN.read_text().splitlines() if not line.startswith("#")]
-    assert len(lines) == 4
-    for task, seed, steps, obs_hash, rew_hash, ret in lines:
-        env = make(task)
+    assert len(lines) == 4 * len(rapierworld.FINGER_MODELS) * 2
+    for task, fingers, policy, seed, steps, obs_hash, rew_hash, ret in lines:
+        env = make(task, fingers=fingers)
         obs_h, rew_h = Fnv(), Fnv()
         obs, _ = env.reset(seed=int(seed))
         obs_h.eat(obs.tobytes())
         total = 0.0
         for t in range(int(steps)):
-            obs, reward, *_ = env.step(golden_action(t))
+            action = rapierworld.scripted_action(task, obs) if policy == "scripted" else golden_action(t)
+            obs, reward, *_ = env.step(action)
             obs_h.eat(obs.tobytes())
             rew_h.eat(np.float64(reward).tobytes())
             total += reward
-        assert f"{obs_h.h:016x}" == obs_hash, task
-        assert f"{rew_h.h:016x}" == rew_hash, task
-        assert f"{total:.12f}" == ret
+        where = f"{task}, {fingers}, {policy}"
+        assert f"{obs_h.h:016x}" == obs_hash, where
+        assert f"{rew_h.h:016x}" == rew_hash, where
+        assert f"{total:.12f}" == ret, where
 
 
 def test_unseeded_reset_continues_the_stream_and_history_does_not_leak():

@@ -1,9 +1,12 @@
 """Meta-World's own scripted policy classes (``metaworld.policies``) drive RapierWorld through Gymnasium as they drive
 MuJoCo Meta-World: on the first 20 MT1 task vectors of seed 0 each task succeeds at least 19 times in 20 on
 RapierWorld, and in every episode both simulators solve, RapierWorld's first success lies within 15 env steps of
-MuJoCo's (docs/studies/fidelity.md, "Meta-World's scripted policies on RapierWorld")."""
+MuJoCo's (docs/studies/fidelity.md, "Meta-World's scripted policies on RapierWorld"), on the default finger model and
+on the kinematic one (the default until 2026-12-24)."""
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 import pytest
@@ -31,10 +34,11 @@ POLICIES = {
 }
 
 
-def first_successes(simulator: str, task: str, fingers: str = "kinematic") -> list[int | None]:
+@functools.cache
+def first_successes(simulator: str, task: str, fingers: str | None = None) -> list[int | None]:
     """The first success step of the scripted policy on MT1 (seed 0) task vectors 0..EPISODES-1 (on RapierWorld with
     the finger model ``fingers``)."""
-    _, env, reset = make_envs(simulator, "mt1", task, 0, EPISODES, **({"fingers": fingers} if simulator == "rapier" else {}))
+    _, env, reset = make_envs(simulator, "mt1", task, 0, EPISODES, fingers)
     policy = POLICIES[task]()
     out = []
     for k in range(EPISODES):
@@ -50,9 +54,10 @@ def first_successes(simulator: str, task: str, fingers: str = "kinematic") -> li
     return out
 
 
+@pytest.mark.parametrize("fingers", sorted({rapierworld.DEFAULT_FINGERS, "kinematic"}))
 @pytest.mark.parametrize("task", list(POLICIES))
-def test_metaworld_scripted_policies_succeed_on_rapierworld_as_on_mujoco(task):
-    ours, theirs = first_successes("rapier", task), first_successes("mujoco", task)
+def test_metaworld_scripted_policies_succeed_on_rapierworld_as_on_mujoco(task, fingers):
+    ours, theirs = first_successes("rapier", task, fingers), first_successes("mujoco", task)
     assert sum(f is not None for f in ours) >= MIN_SUCCESSES, (task, ours)
     both = [(a, b) for a, b in zip(ours, theirs) if a is not None and b is not None]
     assert len(both) >= MIN_SUCCESSES - 1, (task, ours, theirs)

@@ -10,7 +10,7 @@
 //! final distance ‖hand − r‖, the final offset hand − r (cm), the hand's final speed, and the steps
 //! in contact with static geometry (table, frame, case) and with the moving object.
 use rapierworld_agents::load_policy;
-use rapierworld_env::{nominal_start_hand, Env, EnvConfig, Module, Task};
+use rapierworld_env::{nominal_start_hand, Env, EnvConfig, Module, PhysicsConfig, Task};
 use rapierworld_env::{reach_point, ModuleConstants, ModuleRewards};
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -50,7 +50,9 @@ fn main() {
     let path = std::path::Path::new(args.get(1).expect("usage: reach_diagnosis CHECKPOINT [episodes] | --slopes"));
     let episodes: u64 = args.get(2).map_or(20, |e| e.parse().expect("episodes: a number"));
     let (mut policy, header) = load_policy(path, 0).expect("a policy or agent checkpoint");
-    let mut env = EnvConfig::new(&header.task).unwrap().module(Some(Module::Reach)).build().unwrap();
+    // the finger model the networks trained on (a header without one: the kinematic model)
+    let physics = PhysicsConfig::with_fingers(header.finger_model().expect("a known finger model"));
+    let mut env = EnvConfig::new(&header.task).unwrap().module(Some(Module::Reach)).physics(physics).build().unwrap();
     let horizon = env.horizon();
     println!("checkpoint {} (task {}, module reach), {episodes} episodes per start set", path.display(), header.task);
     println!(

@@ -3,14 +3,16 @@
 //! `cargo run --release -p rapierworld-agents --example trace_policy -- CHECKPOINT [task] [module] [episodes] [every]`
 //! (a line every `every` steps, default 50, and at the last)
 use rapierworld_agents::load_policy;
-use rapierworld_env::{Env, EnvConfig, Module};
+use rapierworld_env::{Env, EnvConfig, Module, PhysicsConfig};
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let (mut p, h) = load_policy(std::path::Path::new(&a[1]), 0).unwrap();
     let task = a.get(2).cloned().unwrap_or(h.task.clone());
     let module = a.get(3).cloned().or(h.module.clone()).filter(|m| m != "none").map(|m| m.parse::<Module>().unwrap());
-    let mut env = EnvConfig::new(&task).unwrap().module(module).build().unwrap();
+    // the finger model the networks trained on (a header without one: the kinematic model)
+    let physics = PhysicsConfig::with_fingers(h.finger_model().unwrap());
+    let mut env = EnvConfig::new(&task).unwrap().module(module).physics(physics).build().unwrap();
     let episodes: u64 = a.get(4).map_or(1, |e| e.parse().unwrap());
     let every: usize = a.get(5).map_or(50, |e| e.parse().unwrap());
     for e in 0..episodes {

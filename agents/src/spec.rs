@@ -48,9 +48,10 @@ pub struct TrainSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
     /// The finger model of RapierWorld's envs in this run (one of `FingerModel::ALL`'s names,
-    /// docs/design/physics.md). None is the kinematic model, the one every run had before this field
-    /// existed; config.json names it only where it is not the kinematic one, so that earlier files read as
-    /// what they were.
+    /// docs/design/physics.md; [`TrainSpec::new`] names the default, `FingerModel::default()`). None is the
+    /// kinematic model, the one every run had before this field existed (and the default until 2026-12-24);
+    /// config.json names the model only where it is not the kinematic one, so that earlier files read as what they
+    /// were. An external env's spec ([`crate::train_on`]) has None: its physics is its own.
     #[serde(default, skip_serializing_if = "names_kinematic")]
     pub fingers: Option<String>,
 }
@@ -85,8 +86,14 @@ impl TrainSpec {
             elite: None,
             success_threshold: Self::SUCCESS_THRESHOLD,
             label: None,
-            fingers: None,
+            fingers: Some(FingerModel::default().name().to_string()),
         }
+    }
+
+    /// This spec with RapierWorld's finger model `fingers`.
+    pub fn with_fingers(mut self, fingers: FingerModel) -> Self {
+        self.fingers = Some(fingers.name().to_string());
+        self
     }
 
     pub fn sac_config(&self) -> Result<SacConfig, AgentError> {

@@ -19,7 +19,8 @@ pub fn train(spec: &TrainSpec) -> Result<Summary, AgentError> {
 
 /// Trains SAC on the env `envs` builds for `spec.task` (its name; any env with box spaces of sizes
 /// `dims`, e.g. a Gymnasium env through the Python bindings): the run `spec` asks for, with the same
-/// files, evaluation, checkpoints and resume as [`train`] on a RapierWorld task.
+/// files, evaluation, checkpoints and resume as [`train`] on a RapierWorld task. `spec.fingers` must be None (the
+/// env's physics is its caller's; [`TrainSpec::new`] names RapierWorld's default model, so clear it).
 pub fn train_on(spec: &TrainSpec, envs: Envs, dims: Dims) -> Result<Summary, AgentError> {
     spec.validate()?;
     if spec.agent != Algorithm::Sac || spec.module.is_some() || spec.elite.is_some() {

@@ -105,7 +105,7 @@ fn bf16_names_what_the_cpu_lacks_and_falls_back_to_avx512_bf16() {
 }
 
 #[test]
-fn the_finger_model_is_chosen_by_name_and_config_json_names_it_only_where_it_is_not_kinematic() {
+fn the_finger_model_is_chosen_by_name_compliant_by_default_and_config_json_names_it_only_where_it_is_not_kinematic() {
     let bad = train("drawer-open", &out("fingers-bad"), &["--fingers", "soft"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("kinematic") && stderr(&bad).contains("contact-driven"), "{}", stderr(&bad));
@@ -114,10 +114,12 @@ fn the_finger_model_is_chosen_by_name_and_config_json_names_it_only_where_it_is_
     assert!(run.status.success(), "{}", stderr(&run));
     let config = std::fs::read_to_string(dir.join("config.json")).unwrap();
     assert!(config.contains("\"fingers\": \"contact-driven\""), "{config}");
-    // the kinematic model is the default: naming it writes the same config.json as leaving it out
-    let (named, plain) = (out("fingers-kinematic"), out("fingers-default"));
-    assert!(train("drawer-open", &named, &["--fingers", "kinematic"]).status.success());
+    // the compliant model is the default: naming it writes the same config.json as leaving it out; the kinematic
+    // model (the default until 2026-12-24) is the one config.json leaves unnamed, as every file before the choice
+    let (named, plain, kinematic) = (out("fingers-compliant"), out("fingers-default"), out("fingers-kinematic"));
+    assert!(train("drawer-open", &named, &["--fingers", "compliant"]).status.success());
     assert!(train("drawer-open", &plain, &[]).status.success());
+    assert!(train("drawer-open", &kinematic, &["--fingers", "kinematic"]).status.success());
     let spec = |d: &Path| {
         let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("config.json")).unwrap()).unwrap();
         let mut s = v["spec"].clone();
@@ -125,10 +127,12 @@ fn the_finger_model_is_chosen_by_name_and_config_json_names_it_only_where_it_is_
         s
     };
     assert_eq!(spec(&named), spec(&plain));
+    assert_eq!(spec(&plain)["fingers"], "compliant");
+    assert_eq!(spec(&kinematic).get("fingers"), None);
     let policy = dir.join("policy.safetensors");
     let eval = rapierworld(&["eval", "--checkpoint", policy.to_str().unwrap(), "--episodes", "1"]);
     assert!(eval.status.success(), "{}", stderr(&eval));
-    for d in [dir, named, plain] {
+    for d in [dir, named, plain, kinematic] {
         let _ = std::fs::remove_dir_all(&d);
     }
 }

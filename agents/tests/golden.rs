@@ -12,12 +12,15 @@
 //! the same code). A machine of another instruction set fails with the command that records its set;
 //! comparing each set only with itself keeps the test exact. A change of behaviour that is meant
 //! re-records the files (on a machine of each set): `RAPIERWORLD_BLESS=1 cargo test --release -p
-//! rapierworld-agents --test golden`, and the commit says why the numbers moved.
+//! rapierworld-agents --test golden`, and the commit says why the numbers moved. The runs name the kinematic
+//! finger model, the one they were recorded on (the default until 2026-12-24): they pin the run code, not the physics
+//! (env/tests/golden.rs pins every finger model's).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use rapierworld_agents::{train, Algorithm, EliteConfig, HasacConfig, SacConfig, TrainSpec};
+use rapierworld_env::FingerModel;
 
 /// JSON keys that hold wall-clock measurements, which no two runs share.
 const TIMING_KEYS: [&str; 2] = ["wall_s", "train_steps_per_s"];
@@ -33,7 +36,7 @@ fn small() -> SacConfig {
 }
 
 fn spec(agent: Algorithm, task: &str, steps: u64, dir: &Path) -> TrainSpec {
-    let mut s = TrainSpec::new(agent, task, steps, 7, dir);
+    let mut s = TrainSpec::new(agent, task, steps, 7, dir).with_fingers(FingerModel::Kinematic);
     s.sac = Some(small());
     s.eval_every = 200;
     s.eval_episodes = 2;

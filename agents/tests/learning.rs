@@ -4,7 +4,10 @@
 //! Every run here uses the studies' settings: SAC 2×64, stable-baselines3's defaults (lr 3e-4),
 //! `learning_starts` 1 000, and the reach pilot's evaluation (every 5 000 env steps, 20 deterministic
 //! episodes), so each run repeats one run of the committed pilot (`docs/data/pilot/reach/peak`, seeds
-//! 100-104) bit for bit on the machine that measured it.
+//! 100-104) bit for bit on the machine that measured it. The pilot ran on the kinematic finger model, the
+//! default until 2026-12-24, so these runs name it; the default model since, the compliant one, has its own pilot
+//! (`docs/data/pilot/reach/peak-py-compliant`, AVX-512 only; docs/design/rewards.md, "The reach on the compliant
+//! model": the reach is learned less there) and its own runs below.
 //!
 //! * `make test`: the reach module of every task, one pilot seed each, for as many steps as that seed
 //!   needed in the pilot to reach the success it is asserted to reach. The numbers depend on the
@@ -25,14 +28,21 @@
 //!   longer and is reported in docs/design/rewards.md).
 
 use rapierworld_agents::{train, Algorithm, SacConfig, TrainSpec};
+use rapierworld_env::FingerModel;
 
 const EVAL_EVERY: u64 = 5000;
 
-/// Success rate at each evaluation (step, rate) of a SAC run on a module, the studies' settings.
+/// Success rate at each evaluation (step, rate) of a SAC run on a module, the studies' settings, on the kinematic model
+/// the pilot measured.
 fn learn(task: &str, module: &str, steps: u64, eval_every: u64, seed: u64) -> Vec<(u64, f64)> {
-    let out = std::env::temp_dir().join(format!("rw-learning-{task}-{module}-{seed}-{}", std::process::id()));
+    learn_on(FingerModel::Kinematic, task, module, steps, eval_every, seed)
+}
+
+/// [`learn`] on the finger model `fingers`.
+fn learn_on(fingers: FingerModel, task: &str, module: &str, steps: u64, eval_every: u64, seed: u64) -> Vec<(u64, f64)> {
+    let out = std::env::temp_dir().join(format!("rw-learning-{task}-{module}-{seed}-{}-{}", fingers.name(), std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let mut spec = TrainSpec::new(Algorithm::Sac, task, steps, seed, &out);
+    let mut spec = TrainSpec::new(Algorithm::Sac, task, steps, seed, &out).with_fingers(fingers);
     spec.module = Some(module.into());
     spec.sac = Some(SacConfig { net_arch: vec![64, 64], learning_starts: 1000, ..SacConfig::default() });
     spec.eval_every = eval_every;
@@ -67,15 +77,38 @@ fn sac_learns_the_reach_module_of_every_task() {
     }
 }
 
-/// Seeds (of 100-104) whose reach success first reached ≥ 0.9 within 50 000 steps in the pilot.
-const PILOT_SOLVED: [(&str, usize); 4] = [("window-open", 5), ("window-close", 3), ("drawer-open", 4), ("drawer-close", 5)];
+#[test]
+fn sac_learns_the_reach_module_on_the_default_finger_model() {
+    // the compliant pilot's drawer-open seed 100: 0.20 at 10 000 steps, first ≥ 0.9 at 15 000, 1.00 from 20 000 on
+    // (AVX-512, Zen 5), so 20 000 steps leave one evaluation of margin
+    assert_eq!(FingerModel::default(), FingerModel::Compliant, "the pilot below is the compliant model's");
+    let curve = learn_on(FingerModel::default(), "drawer-open", "reach", 20_000, EVAL_EVERY, 100);
+    assert!(curve[0].1 <= 0.2, "the untrained policy already succeeds: {curve:?}");
+    let best = curve.iter().map(|(_, s)| *s).fold(0.0, f64::max);
+    assert!(best >= 0.9, "drawer-open reach on the default model: success not at 0.9 within 20 000 steps: {curve:?}");
+}
+
+/// Seeds (of 100-104) whose reach success first reached ≥ 0.9 within 50 000 steps in the pilot, per finger model:
+/// `peak` (kinematic) and `peak-py-compliant`.
+const PILOT_SOLVED: [(FingerModel, [(&str, usize); 4]); 2] = [
+    (FingerModel::Kinematic, [("window-open", 5), ("window-close", 3), ("drawer-open", 4), ("drawer-close", 5)]),
+    (FingerModel::Compliant, [("window-open", 3), ("window-close", 0), ("drawer-open", 5), ("drawer-close", 5)]),
+];
 
 #[test]
-#[ignore = "26 min measured on this machine: make test-learning"]
+#[ignore = "26 min per finger model measured on this machine: make test-learning"]
 fn sac_learns_the_reach_module_over_the_pilot_seeds() {
-    for (task, measured) in PILOT_SOLVED {
-        let solved = (100..105).filter(|&seed| first_solved(&learn(task, "reach", 50_000, EVAL_EVERY, seed)).is_some()).count();
-        assert!(solved + 1 >= measured, "{task}: {solved} of 5 seeds reached 0.9 within 50 000 steps (pilot: {measured})");
+    for (fingers, counts) in PILOT_SOLVED {
+        for (task, measured) in counts {
+            let solved = (100..105)
+                .filter(|&seed| first_solved(&learn_on(fingers, task, "reach", 50_000, EVAL_EVERY, seed)).is_some())
+                .count();
+            assert!(
+                solved + 1 >= measured,
+                "{task}, {} fingers: {solved} of 5 seeds reached 0.9 within 50 000 steps (pilot: {measured})",
+                fingers.name()
+            );
+        }
     }
 }
 

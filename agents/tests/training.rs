@@ -6,7 +6,7 @@ use rapierworld_agents::{
     evaluate, read_rows, run_phase, train, Agent, AgentError, Algorithm, CheckpointKind, EliteThreshold, EvalPolicy, HasacConfig,
     Loaded, MetricsLog, Phase, PhaseConfig, Replay, Role, Sac, SacConfig, TrainSpec, TransferConfig, CSV_HEADER, EVAL_SEED,
 };
-use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, Obs, RapierWorldEnv, Step};
+use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, FingerModel, Obs, RapierWorldEnv, Step};
 
 const D: rapierworld_agents::Dims = rapierworld_agents::Dims::RAPIERWORLD;
 
@@ -137,7 +137,7 @@ fn the_finger_model_is_part_of_a_run_and_a_resume_keeps_it() {
     }
     // the same run on the kinematic fingers: files that name no finger model, as every file before the choice
     let kin_dir = out("fingers-kinematic");
-    let kinematic = train(&spec(Algorithm::Sac, "drawer-open", 800, &kin_dir)).unwrap();
+    let kinematic = train(&spec(Algorithm::Sac, "drawer-open", 800, &kin_dir).with_fingers(FingerModel::Kinematic)).unwrap();
     let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(kin_dir.join("config.json")).unwrap()).unwrap();
     assert_eq!(config["spec"].get("fingers"), None);
     assert_eq!(Loaded::read(&kin_dir.join("policy.safetensors")).unwrap().header.fingers, None);
@@ -145,7 +145,7 @@ fn the_finger_model_is_part_of_a_run_and_a_resume_keeps_it() {
 
     // a resume on other fingers is refused with both named, and nothing is changed
     let before = snapshot(&dir);
-    s.fingers = None;
+    s.fingers = None; // what a config.json without the field means: the kinematic model
     s.steps = 1200;
     s.resume = true;
     let e = train(&s).unwrap_err().to_string();

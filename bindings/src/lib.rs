@@ -36,6 +36,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MODULES", Module::ALL.map(Module::name))?;
     m.add("REWARD_MODES", RewardMode::ALL.map(RewardMode::name))?;
     m.add("FINGER_MODELS", FingerModel::ALL.map(FingerModel::name))?;
+    m.add("DEFAULT_FINGERS", FingerModel::default().name())?;
     // training's defaults, metrics.csv's columns, the evaluation seeds and HASAC's task sequence: from the agents crate
     let defaults = pyo3::types::PyDict::new(m.py());
     defaults.set_item("eval_every", rapierworld_agents::TrainSpec::EVAL_EVERY)?;

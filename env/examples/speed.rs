@@ -1,9 +1,10 @@
 //! Single-thread throughput of every task under the docs/reference/metaworld.md, Speed protocol protocol (2000 random-action steps after an
 //! untimed reset, autoreset every 500 steps inside the timed loop, median of 5 runs).
 //!
-//! `cargo run --release -p rapierworld-env --example speed -- [--json] [steps] [runs]`
+//! `cargo run --release -p rapierworld-env --example speed -- [--json] [--fingers MODEL] [steps] [runs]` (MODEL: a
+//! finger model's name, default the default model's)
 use rapierworld_env::Rng;
-use rapierworld_env::{Env, EnvConfig, Task};
+use rapierworld_env::{Env, EnvConfig, FingerModel, PhysicsConfig, Task};
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -14,6 +15,10 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let json = args.iter().any(|a| a == "--json");
+    let fingers = match args.iter().position(|a| a == "--fingers") {
+        Some(i) => args.get(i + 1).expect("--fingers needs a model's name").parse().unwrap_or_else(|e| panic!("{e}")),
+        None => FingerModel::default(),
+    };
     let nums: Vec<usize> = args.iter().filter_map(|a| a.parse().ok()).collect();
     let steps = nums.first().copied().unwrap_or(2000);
     let runs = nums.get(1).copied().unwrap_or(5);
@@ -21,7 +26,7 @@ fn main() {
     let actions: Vec<[f32; 4]> = (0..steps).map(|_| [0; 4].map(|_| (rng.next_f64() * 2.0 - 1.0) as f32)).collect();
     let mut out = vec![];
     for task in [Task::DrawerOpen, Task::DrawerClose, Task::WindowOpen, Task::WindowClose] {
-        let mut env = EnvConfig::for_task(task).build().expect("config");
+        let mut env = EnvConfig::for_task(task).physics(PhysicsConfig::with_fingers(fingers)).build().expect("config");
         let (mut rates, mut resets) = (vec![], vec![]);
         for run in 0..runs {
             env.reset(Some(run as u64)).expect("reset");

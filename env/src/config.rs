@@ -147,7 +147,7 @@ pub struct PhysicsConfig {
 
 impl Default for PhysicsConfig {
     fn default() -> Self {
-        Self { substeps: 4, fingers: FingerModel::Kinematic }
+        Self { substeps: 4, fingers: FingerModel::default() }
     }
 }
 
@@ -158,17 +158,17 @@ impl PhysicsConfig {
     }
 }
 
-/// How the gripper responds to what it touches (the fingers, and with `Compliant` the base too). `Kinematic` is the
-/// model every study so far ran on; `ContactDriven` is the measured fix of drawer-close's fidelity gap
-/// (docs/studies/fidelity.md, "What remains" 3); `Compliant` adds the measured fix of how far the hand gets into the
-/// window (the same page, "What remains" 1). `KinematicClaws` and `CompliantClaws` are those two with each finger
-/// split into Meta-World's claw and pad, the claw with its own lower friction: the candidate fix of the jam at the
-/// window frame's base (the same page, "What remains" 4). All are opt-in until the running `sequence-solved` study is
-/// done, so that its dynamics do not change mid-study.
+/// How the gripper responds to what it touches (the fingers, and with `Compliant` the base too). `Compliant`, the
+/// default, carries both measured fixes of the fidelity study (docs/studies/fidelity.md, "What remains"): contact-driven
+/// fingers (drawer-close's gap, item 3) on a gripper base that yields (how far the hand gets into the window,
+/// window-open's gap, item 1). `Kinematic` is the model every study before 2026-12-24 ran on (the comparison's
+/// committed presets pin it, so that they still reproduce their data); `ContactDriven` is the first fix alone.
+/// `KinematicClaws` and `CompliantClaws` are `Kinematic` and `Compliant` with each finger split into Meta-World's claw
+/// and pad, the claw with its own lower friction: the candidate fix of the jam at the window frame's base (the same
+/// page, "What remains" 4), which changed nothing measurable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FingerModel {
     /// The fingers follow their servo whatever they touch; the gripper base is rigid on the hand.
-    #[default]
     Kinematic,
     /// The contact force on each finger from the last step enters its servo: its component along the slide as a
     /// force, and Coulomb friction (the pads' coefficient times the normal force across the slide) that can stop
@@ -176,6 +176,7 @@ pub enum FingerModel {
     ContactDriven,
     /// Contact-driven fingers, and a gripper base that yields by F / k to the contact force F pressing it, so that
     /// the hand sinks into what it presses as MuJoCo's soft contact lets it (docs/design/physics.md, "Gripper base").
+    #[default]
     Compliant,
     /// `Kinematic` with each finger two boxes, the outer claw (friction `CLAW_FRICTION`, 1) and the inner pad
     /// (`FINGER_FRICTION`, 2), as Meta-World's fingers are, instead of one box with the pads' friction

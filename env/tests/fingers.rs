@@ -79,8 +79,10 @@ fn scripted_controllers_solve_every_task(fingers: FingerModel) {
 }
 
 #[test]
-fn the_default_fingers_are_the_kinematic_model_every_study_ran_on() {
-    assert_eq!(PhysicsConfig::default().fingers, FingerModel::Kinematic);
+fn the_default_fingers_are_the_compliant_model_with_both_fixes() {
+    // kinematic until 2026-12-24 (every study before ran on it, and names it since)
+    assert_eq!(PhysicsConfig::default().fingers, FingerModel::Compliant);
+    assert_eq!(EnvConfig::for_task(Task::WindowOpen).build().unwrap().config().physics.fingers, FingerModel::Compliant);
 }
 
 /// window-open on MT1 seed 0's first window: the hand goes to x = handle x + `dx` at height `z` with the gripper at

@@ -7,6 +7,12 @@ use proptest::prelude::*;
 use rapierworld_env::{Env, Module};
 use rapierworld_env::{FINGER_RANGE, HARD_STOP_MARGIN};
 
+/// How far past its range a finger may be (m). Its limit is a spring of 1.9 MN/m (0.2 mm under its own 384 N servo);
+/// the default model's contact-driven fingers also take the contact force, and random actions that drive the hand
+/// into the drawer press a finger up to 1.0 mm past its limit (≈ 2 kN; measured on this test's cases, drawer-open,
+/// seed 14), so 1.5 mm: a finger leaving its 3–4 cm range still fails.
+const FINGER_LIMIT_TOLERANCE: f64 = 0.0015;
+
 fn module_of(i: u8) -> Option<Module> {
     match i % 3 {
         0 => None,
@@ -52,7 +58,8 @@ proptest! {
             prop_assert!(q >= lo - HARD_STOP_MARGIN - 0.01 && q <= hi + HARD_STOP_MARGIN + 0.01, "slide {q}");
             let f = env.scene().unwrap().fingers;
             for i in 0..2 {
-                prop_assert!(f.q[i] >= FINGER_RANGE[i][0] - 0.001 && f.q[i] <= FINGER_RANGE[i][1] + 0.001);
+                let (lo, hi) = (FINGER_RANGE[i][0] - FINGER_LIMIT_TOLERANCE, FINGER_RANGE[i][1] + FINGER_LIMIT_TOLERANCE);
+                prop_assert!(f.q[i] >= lo && f.q[i] <= hi, "finger {i} at {} ({task:?} {module:?})", f.q[i]);
             }
             for x in [s.info.pull_reward, s.info.grasp_reward, s.info.in_place_reward] {
                 prop_assert!((0.0..=1.0).contains(&x));

@@ -71,8 +71,8 @@ struct TrainArgs {
     /// SAC only: train one module as its own environment.
     #[arg(long, value_parser = module_names(false))]
     module: Option<String>,
-    /// The envs' finger model: kinematic (the default), contact-driven, compliant, kinematic-claws or compliant-claws
-    /// (docs/design/physics.md).
+    /// The envs' finger model: compliant (the default since 2026-12-24), kinematic (every run's before),
+    /// contact-driven, kinematic-claws or compliant-claws (docs/design/physics.md).
     #[arg(long, value_parser = finger_names())]
     fingers: Option<String>,
     /// Env-step budget (for hasac per task, module steps included).
@@ -187,7 +187,9 @@ struct EvalArgs {
 fn train(a: TrainArgs) -> Result<(), AgentError> {
     let mut spec = TrainSpec::new(a.agent, &a.task, a.steps, a.seed, &a.out);
     spec.module = a.module;
-    spec.fingers = a.fingers;
+    if a.fingers.is_some() {
+        spec.fingers = a.fingers;
+    }
     spec.preset = a.preset;
     spec.resume = a.resume;
     spec.overwrite = a.overwrite;

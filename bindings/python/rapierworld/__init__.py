@@ -32,6 +32,7 @@ TASKS: tuple[str, ...] = tuple(_native.TASKS)
 MODULES: tuple[str, ...] = tuple(_native.MODULES)
 REWARD_MODES: tuple[str, ...] = tuple(_native.REWARD_MODES)
 FINGER_MODELS: tuple[str, ...] = tuple(_native.FINGER_MODELS)  # the env's ``fingers`` (docs/design/physics.md)
+DEFAULT_FINGERS: str = _native.DEFAULT_FINGERS  # "compliant" since 2026-12-24 (before: "kinematic")
 
 
 def env_id(task: str) -> str:
@@ -92,6 +93,7 @@ __all__ = [
     "MODULES",
     "REWARD_MODES",
     "FINGER_MODELS",
+    "DEFAULT_FINGERS",
     "env_id",
     "scripted_action",
     "reach_point",

@@ -13,6 +13,7 @@ TASKS: list[str]
 MODULES: list[str]
 REWARD_MODES: list[str]
 FINGER_MODELS: list[str]
+DEFAULT_FINGERS: str              # the finger model where none is named
 TRAIN_DEFAULTS: dict[str, float]  # eval_every, eval_episodes, checkpoint_every, success_threshold
 CSV_HEADER: str                   # metrics.csv's header line
 EVAL_SEED: int                    # evaluation episodes start from seeds EVAL_SEED + k

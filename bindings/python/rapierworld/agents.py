@@ -64,7 +64,8 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None) -> dict:
+          net_arch: list[int] | None = None, label: str | None = None,
+          fingers: str = _native.DEFAULT_FINGERS) -> dict:
     """Trains a Rust agent and returns its summary (summary.json) as a dict.
 
     ``agent``: "sac" or "hasac". ``task``: a task name (HASAC also "all": the paper's task sequence).
@@ -73,8 +74,8 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     :func:`hasac_config`). ``elite``: SAC only, replay with HASAC's elite buffer (``hasac_config()["elite"]``).
     ``net_arch``: hidden-layer widths of actor and critics (e.g. ``[400, 300]``), shorthand for ``sac["net_arch"]``.
     ``label``: metrics.csv's ``agent`` column, where it is not the algorithm's name (a comparison's arm).
-    ``fingers``: the envs' finger model, "kinematic" (None, the default), "contact-driven", "compliant",
-    "kinematic-claws" or "compliant-claws" (docs/design/physics.md).
+    ``fingers``: the envs' finger model, one of ``FINGER_MODELS`` (docs/design/physics.md): ``DEFAULT_FINGERS``
+    (``"compliant"``) unless named; ``"kinematic"`` is the model of every run before 2026-12-24.
     ``out`` that already holds a run is refused (``InvalidArgument``, nothing changed) unless ``resume`` continues it
     or ``overwrite`` replaces it.
     """
@@ -86,7 +87,8 @@ def check(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None) -> None:
+          net_arch: list[int] | None = None, label: str | None = None,
+          fingers: str = _native.DEFAULT_FINGERS) -> None:
     """Checks what :func:`train` with these arguments would refuse before its first step (names, configs, budgets
     on the evaluation grid, with the nearest valid budgets named), without training: raises the same
     ``InvalidArgument``. A study checks every run with it before it starts any."""
@@ -99,7 +101,8 @@ def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
           net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None) -> dict:
-    """The TrainSpec (agents/src/spec.rs) of :func:`train`'s arguments, as a dict; bad arguments raise."""
+    """The TrainSpec (agents/src/spec.rs) of :func:`train`'s arguments, as a dict; bad arguments raise. ``fingers``
+    None leaves the spec without a finger model: an external env's (``SAC``), whose physics is its own."""
 
     if agent not in AGENTS:
         raise InvalidArgument(f"unknown agent {agent!r}: expected one of {AGENTS}")

@@ -145,7 +145,7 @@ class RapierWorldEnv(gym.Env):
     | ``render_mode`` | None | None or ``"rgb_array"`` |
     | ``width``, ``height`` | 480 | render size in pixels |
     | ``goal_observable`` | True | put the goal in obs[36:39] (Meta-World's MT1 does) |
-    | ``fingers`` | ``"kinematic"`` | the finger model, one of ``FINGER_MODELS`` (physics.md) |
+    | ``fingers`` | ``DEFAULT_FINGERS`` (``"compliant"``) | the finger model, one of ``FINGER_MODELS`` (physics.md) |
     | ``max_episode_steps`` | 500 | the episode length: truncation after this many env steps |
 
     ``max_episode_steps`` is the one setting of the episode length, for ``gymnasium.make`` (Gymnasium's TimeLimit
@@ -158,6 +158,9 @@ class RapierWorldEnv(gym.Env):
     * v0: the four Meta-World v3 tasks and their reach and pull-lever modules on rapier.
       Since 2026-12-15 (issue 23) the reach module is Meta-World's reach within a 5 cm ball (before: 2 cm,
       reward in [0, 2]) and pull-lever starts anywhere clear in that ball; the whole tasks are unchanged.
+      Since 2026-12-24 (issue 19) the default finger model is ``"compliant"`` (contact-driven fingers on a gripper
+      base that yields: the fidelity study's two fixes, docs/design/physics.md); before, it was ``"kinematic"``,
+      which ``fingers="kinematic"`` still gives bit for bit (the golden trajectories pin both).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS}
@@ -173,7 +176,7 @@ class RapierWorldEnv(gym.Env):
         width: int = DEFAULT_RENDER_SIZE,
         height: int = DEFAULT_RENDER_SIZE,
         goal_observable: bool = True,
-        fingers: str = "kinematic",
+        fingers: str = _native.DEFAULT_FINGERS,
     ) -> None:
         _check_render(render_mode, width, height)
         if horizon is not None and (not isinstance(horizon, (int, np.integer)) or not 1 <= horizon < UNBOUNDED):

@@ -63,7 +63,7 @@ class RapierWorldVectorEnv(VectorEnv):
         height: int = DEFAULT_RENDER_SIZE,
         goal_observable: bool = True,
         horizon: int | None = None,
-        fingers: str = "kinematic",
+        fingers: str = _native.DEFAULT_FINGERS,
     ) -> None:
         _check_render(render_mode, width, height)
         if horizon is not None:

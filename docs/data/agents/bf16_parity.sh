@@ -20,7 +20,7 @@ train_one() { # task[.module] seed dir
   mkdir -p "$3"
   RAYON_NUM_THREADS=1 "$B" train --agent sac --task "$task" "${module[@]}" --steps 30000 --seed "$2" --out "$3" \
     --net-arch "$NET" --learning-starts 1000 --eval-every 2500 --eval-episodes 20 --checkpoint-every 30000 \
-    --precision "$PRECISION" 2> "$3/progress.log"
+    --precision "$PRECISION" --fingers kinematic 2> "$3/progress.log"
 }
 export B NET
 source docs/data/pilot/pilot_jobs.sh

@@ -15,6 +15,9 @@ from stable_baselines3 import SAC
 
 from rapierworld.compare.baseline import evaluate, make_envs
 
+# RapierWorld's finger model of the committed numbers (the default until 2026-12-24)
+KINEMATIC = "kinematic"
+
 warnings.filterwarnings("ignore")
 EPISODES = 10
 out = pathlib.Path(sys.argv[1])
@@ -26,7 +29,7 @@ for model_path in sorted(out.glob("*/sb3*/seed*/sb3_model.zip")):
     model = SAC.load(model_path, device="cpu")
     res = {}
     for simulator in ("rapier", "mujoco"):
-        _, env, reset = make_envs(simulator, "mt1", task, seed, EPISODES)
+        _, env, reset = make_envs(simulator, "mt1", task, seed, EPISODES, KINEMATIC if simulator == "rapier" else None)
         res[simulator] = evaluate(model, env, reset, EPISODES)
     trained = "MuJoCo" if agent == "sb3-mujoco" else "RapierWorld"
     print(f"| {task} | {trained} | {seed} | {res['rapier'][1]:.1f} | {res['mujoco'][1]:.1f} | {res['rapier'][0]:.0f} | "

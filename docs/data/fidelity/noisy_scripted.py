@@ -15,6 +15,9 @@ from metaworld import policies
 
 from rapierworld.compare.baseline import make_envs
 
+# RapierWorld's finger model of the committed numbers (the default until 2026-12-24)
+KINEMATIC = "kinematic"
+
 warnings.filterwarnings("ignore")
 POLICIES = {"drawer-close": policies.SawyerDrawerCloseV3Policy, "window-open": policies.SawyerWindowOpenV3Policy,
             "drawer-open": policies.SawyerDrawerOpenV3Policy, "window-close": policies.SawyerWindowCloseV3Policy}
@@ -23,7 +26,7 @@ NOISE = (0.0, 0.3, 0.6, 1.0)
 
 
 def episodes(simulator, task, sigma):
-    _, env, reset = make_envs(simulator, "mt1", task, 0, EPISODES)
+    _, env, reset = make_envs(simulator, "mt1", task, 0, EPISODES, KINEMATIC if simulator == "rapier" else None)
     policy = POLICIES[task]()
     out = []
     for k in range(EPISODES):

@@ -24,7 +24,7 @@ DZ = (-0.12, -0.08, -0.04, 0.0, 0.04)
 
 
 def push(simulator, dy, dz):
-    fingers = FINGERS if simulator == "rapier" else "kinematic"
+    fingers = FINGERS if simulator == "rapier" else None
     _, env, reset = make_envs(simulator, "mt1", TASK, 0, 1, fingers=fingers)
     obs = reset(0)
     handle = obs[4:7].copy()

@@ -14,13 +14,16 @@ import numpy as np
 
 from rapierworld.compare.baseline import make_envs
 
+# RapierWorld's finger model of the committed numbers (the default until 2026-12-24)
+KINEMATIC = "kinematic"
+
 warnings.filterwarnings("ignore")
 EPISODES = 50
 AXIS = {"window-open": 0, "window-close": 0, "drawer-open": 1, "drawer-close": 1}  # the object point's slide axis
 
 
 def run(simulator, task):
-    _, env, reset = make_envs(simulator, "mt1", task, 0, EPISODES)
+    _, env, reset = make_envs(simulator, "mt1", task, 0, EPISODES, KINEMATIC if simulator == "rapier" else None)
     moved, rets, nearest = [], [], []
     for k in range(EPISODES):
         rng = np.random.default_rng(k)

@@ -50,7 +50,7 @@ if CSV:
     sys.exit(0)
 print(f"{TASK}, gripper action {GRIPPER:+.0f}: hand y reached minus handle y (cm), RapierWorld ({FINGERS} fingers) / "
       f"MuJoCo; handle at z = "
-      f"{make_envs('rapier', 'mt1', TASK, 0, 1)[2](0)[6]:.3f}")
+      f"{make_envs('rapier', 'mt1', TASK, 0, 1, FINGERS)[2](0)[6]:.3f}")
 print("| z \\ x − handle x | " + " | ".join(f"{dx:+.2f}" for dx in DX) + " |")
 print("|---" * (len(DX) + 1) + "|")
 for z in Z:

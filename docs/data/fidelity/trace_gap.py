@@ -15,6 +15,9 @@ from metaworld import policies
 
 from rapierworld.compare.baseline import make_envs
 
+# RapierWorld's finger model of the committed numbers (the default until 2026-12-24)
+KINEMATIC = "kinematic"
+
 warnings.filterwarnings("ignore")
 np.set_printoptions(precision=3, suppress=True, linewidth=160)
 TASK = "window-open"
@@ -23,7 +26,7 @@ TASK = "window-open"
 
 def same_actions():
     """Step 1: the same noisy scripted actions on both; the largest observation gap and both rewards."""
-    (_, er, rr), (_, em, rm) = make_envs("rapier", "mt1", TASK, 0, 1), make_envs("mujoco", "mt1", TASK, 0, 1)
+    (_, er, rr), (_, em, rm) = make_envs("rapier", "mt1", TASK, 0, 1, KINEMATIC), make_envs("mujoco", "mt1", TASK, 0, 1)
     o1, o2, pol, rng = rr(0), rm(0), policies.SawyerWindowOpenV3Policy(), np.random.default_rng(0)
     for t in range(1, 121):
         a = np.clip(pol.get_action(o2) + 0.5 * rng.standard_normal(4), -1, 1).astype(np.float32)
@@ -44,7 +47,7 @@ def same_actions():
 def five_step_push():
     """Step 3: hand and pane displacement (cm) under a 5-step full push from the scripted policy's pre-push pose."""
     for sim in ("rapier", "mujoco"):
-        _, env, reset = make_envs(sim, "mt1", TASK, 0, 1)
+        _, env, reset = make_envs(sim, "mt1", TASK, 0, 1, KINEMATIC if sim == "rapier" else None)
         obs = reset(0)
         start = obs[4:7] + np.array([-0.03, -0.03, -0.08])
         obs = go(env, go(env, obs, start + np.array([0, 0, 0.15])), start)
@@ -80,7 +83,7 @@ def trace_policy(results):
 
     model = SAC.load(results / TASK / "sb3-mujoco" / "seed0" / "sb3_model.zip", device="cpu")
     for sim in ("rapier", "mujoco"):
-        _, env, reset = make_envs(sim, "mt1", TASK, 0, 3)
+        _, env, reset = make_envs(sim, "mt1", TASK, 0, 3, KINEMATIC if sim == "rapier" else None)
         for k in range(3):
             obs, ret, log = reset(k), 0.0, []
             for t in range(500):

@@ -48,7 +48,9 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=50)
     ap.add_argument("--trace", type=int, metavar="K", help="print the first 60 steps of vector K instead")
     a = ap.parse_args()
-    envs = {sim: make_envs(sim, "mt1", a.task, a.seed, a.episodes)[1:] for sim in ("rapier", "mujoco")}
+    # RapierWorld on the kinematic finger model, the committed numbers' (the default until 2026-12-24)
+    envs = {sim: make_envs(sim, "mt1", a.task, a.seed, a.episodes, "kinematic" if sim == "rapier" else None)[1:]
+            for sim in ("rapier", "mujoco")}
     if a.trace is not None:
         return trace(envs, load_policy(a.policies[0]), a.trace)
     print("| policy | vector | object at start | RapierWorld: success, object moved (m) | MuJoCo: success, object "

@@ -20,12 +20,14 @@ JOBS=${JOBS:-2}
 SEEDS=${SEEDS:-100 101 102 103 104}
 TASKS=${TASKS:-window-open window-close drawer-open drawer-close}
 EXTRA=${EXTRA:-}
+# the finger model the committed pilots ran on (the default until 2026-12-24; FINGERS=compliant for today's)
+FINGERS=${FINGERS:-kinematic}
 train_one() { # task seed dir
   mkdir -p "$3"
   RAYON_NUM_THREADS=1 "$B" train --agent sac --task "$1" --module "$MODULE" --steps "$STEPS" --seed "$2" \
     --out "$3" --net-arch 64,64 --learning-starts 1000 --eval-every "$EVAL_EVERY" --eval-episodes 20 \
-    --checkpoint-every "$STEPS" $EXTRA 2> "$3/progress.log"
+    --checkpoint-every "$STEPS" --fingers "$FINGERS" $EXTRA 2> "$3/progress.log"
 }
-export B MODULE STEPS EVAL_EVERY EXTRA
+export B MODULE STEPS EVAL_EVERY EXTRA FINGERS
 source docs/data/pilot/pilot_jobs.sh
 run_jobs

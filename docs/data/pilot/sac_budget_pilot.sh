@@ -24,7 +24,7 @@ train_one() { # task seed dir
   mkdir -p "$3"
   RAYON_NUM_THREADS=1 "$B" train --agent sac --task "$1" --steps "$STEPS" --seed "$2" --out "$3" \
     --net-arch "$NET" --learning-starts 1000 --eval-every 20000 --eval-episodes 50 --checkpoint-every "$STEPS" \
-    $EXTRA 2> "$3/progress.log"
+    --fingers kinematic $EXTRA 2> "$3/progress.log"
 }
 export B NET STEPS EXTRA
 source docs/data/pilot/pilot_jobs.sh

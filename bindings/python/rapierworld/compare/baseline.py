@@ -23,6 +23,7 @@ import warnings
 
 import numpy as np
 
+from .._native import DEFAULT_FINGERS
 from .schema import CSV_COLUMNS, EVAL_SEED, MT1_TASKS, atomic_write, fmt, net_arch
 
 METAWORLD_MISSING = ("the sb3-mujoco agent trains on MuJoCo Meta-World, which is not installed: "
@@ -48,12 +49,16 @@ def _task_select_wrapper(env):
     return e
 
 
-def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: int, fingers: str = "kinematic"):
+def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: int, fingers: str | None = None):
     """(training env, evaluation env, reset_eval(k) -> first observation of evaluation episode k); ``fingers`` is
-    RapierWorld's finger model (MuJoCo's fingers are MuJoCo's own)."""
+    RapierWorld's finger model (None: ``rapierworld.DEFAULT_FINGERS``; MuJoCo's fingers are MuJoCo's own, so None
+    there)."""
     import gymnasium as gym
 
     import rapierworld
+
+    if simulator == "rapier" and fingers is None:
+        fingers = rapierworld.DEFAULT_FINGERS
 
     if entry == "task":
         if simulator != "rapier":
@@ -71,7 +76,7 @@ def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: i
         return make(), eval_env, lambda k: eval_env.reset(options={"task_index": k})[0]
     if simulator != "mujoco":
         raise ValueError(f"unknown simulator {simulator!r}: expected 'rapier' or 'mujoco'")
-    if fingers != "kinematic":
+    if fingers is not None:
         raise ValueError(f"the finger model {fingers!r} is RapierWorld's: MuJoCo Meta-World has its own fingers")
     require_metaworld()
     # Meta-World's observations leave its own declared bounds, and its goal bounds are degenerate (docs/design/differences.md,
@@ -141,7 +146,7 @@ def _metrics_until(path: pathlib.Path, step: int) -> float:
 
 def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval_episodes: int,
               out: pathlib.Path, *, agent: str = "sb3", simulator: str = "rapier", entry: str = "task",
-              checkpoint_every: int | None = None, resume: bool = False) -> dict:
+              checkpoint_every: int | None = None, resume: bool = False, fingers: str | None = None) -> dict:
     """Trains stable-baselines3 SAC on ``task`` and writes ``out/metrics.csv``, ``config.json``, ``summary.json`` (the
     Rust runs' schema) and ``sb3_model.zip``; returns the summary.
 
@@ -153,7 +158,7 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
     from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
 
-    env, eval_env, reset_eval = make_envs(simulator, entry, task, seed, eval_episodes)
+    env, eval_env, reset_eval = make_envs(simulator, entry, task, seed, eval_episodes, fingers)
     start = time.perf_counter()
     metrics = out / "metrics.csv"
     state = json.loads((out / STATE).read_text()) if resume else dict(step=0, episodes=0, recent=[])
@@ -220,6 +225,9 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
     log = Log()
     spec = dict(agent=agent, task=task, seed=seed, steps=steps, eval_every=eval_every, eval_episodes=eval_episodes,
                 checkpoint_every=checkpoint_every, simulator=simulator, entry=entry, resume=resume)
+    if simulator == "rapier" and (fingers or DEFAULT_FINGERS) != "kinematic":
+        # as the Rust runs' config.json: the model is named where it is not the kinematic one (every earlier file's)
+        spec["fingers"] = fingers or DEFAULT_FINGERS
     atomic_write(out / "config.json", json.dumps(dict(spec=spec, sac=sac), indent=2))
     try:
         model.learn(total_timesteps=steps - state["step"], callback=log, reset_num_timesteps=not resume)

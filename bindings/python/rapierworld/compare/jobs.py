@@ -15,7 +15,7 @@ import numpy as np
 
 from .curves import is_complete
 from .presets import hasac_overrides
-from .schema import atomic_write
+from .schema import atomic_write, job_fingers
 
 # The file whose presence says a run can resume, by engine; each is written after the files it depends on.
 MARKERS = {"sac": "checkpoint.safetensors", "hasac": "hasac/progress.json", "sb3": "sb3_state.json"}
@@ -211,8 +211,7 @@ def _train(job: dict, d: pathlib.Path) -> dict:
                   threads=threads, machine=machine(), started=time.strftime("%Y-%m-%dT%H:%M:%S"), complete=False,
                   backend=job.get("backend", "local"), resumed_from=job.get("resumed_from"))
     if job["simulator"] == "rapier":
-        # jobs planned before the finger model was a choice carry no "fingers": they ran the default model
-        record["fingers"] = job.get("fingers", "kinematic")
+        record["fingers"] = job_fingers(job)
     record.update({k: v for k, v in configs.items() if k != "sac" and v is not None})
     (d / "run.json").write_text(json.dumps(record, indent=2))
     t, cpu = time.perf_counter(), time.process_time()
@@ -224,7 +223,7 @@ def _train(job: dict, d: pathlib.Path) -> dict:
         torch.set_num_threads(threads)
         result = sb3_train(job["task"], job["seed"], job["steps"], sac, job["eval_every"], job["eval_episodes"], d,
                            agent=job["agent"], simulator=job["simulator"], entry=job["entry"],
-                           checkpoint_every=checkpoint_every(job), resume=resume)
+                           checkpoint_every=checkpoint_every(job), resume=resume, fingers=job_fingers(job))
     elif job["entry"] == "mt1":
         result = rust_mt1_train(job, d, resume)
     else:
@@ -255,7 +254,7 @@ def rust_run(job: dict, d: pathlib.Path) -> tuple[tuple, dict]:
     overwrite are the caller's)."""
     args = (job["engine"], job["task"] or "all", job["steps"], job["seed"], d)
     return args, dict(eval_every=job["eval_every"], eval_episodes=job["eval_episodes"],
-                      checkpoint_every=checkpoint_every(job), progress=False, fingers=job.get("fingers"),
+                      checkpoint_every=checkpoint_every(job), progress=False, fingers=job_fingers(job),
                       **agent_configs(job))
 
 
@@ -267,7 +266,7 @@ def rust_mt1_train(job: dict, d: pathlib.Path, resume: bool) -> dict:
     from .baseline import eval_by_index, make_envs
 
     env, eval_env, reset_eval = make_envs(job["simulator"], "mt1", job["task"], job["seed"], job["eval_episodes"],
-                                          fingers=job.get("fingers", "kinematic"))
+                                          fingers=job_fingers(job))
     model = agents.SAC(env, eval_env=eval_by_index(eval_env, reset_eval), **agents.sac_kwargs(agent_configs(job)["sac"]),
                        seed=job["seed"], eval_freq=job["eval_every"], n_eval_episodes=job["eval_episodes"],
                        checkpoint_every=checkpoint_every(job), out=d, name=job["task"], label=job["agent"],

@@ -6,17 +6,22 @@ agents, seeds, the env-step budget per run and task, the evaluation grid, the SA
 agent (stable-baselines3's defaults plus these overrides) and HASAC's curriculum overrides (module fractions: every
 module budget must be a multiple of eval_every). Optional: ``task_steps`` (a budget per task), ``agent_tasks`` (an arm
 that runs on some of the tasks only) and ``checkpoints`` (per run, default 4; 1 makes a stopped run start again, so
-that a study over several sittings is as if run in one go). docs/reference/compare.md lists them with their measured
-cost."""
+that a study over several sittings is as if run in one go) and ``fingers`` (RapierWorld's finger model of every arm that
+does not name its own, default ``rapierworld.DEFAULT_FINGERS``; the presets of the studies docs/ reports name
+"kinematic", the model they ran on). docs/reference/compare.md lists them with their measured cost."""
 
 from __future__ import annotations
 
 import json
 
+from .. import _native
 from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS, net_arch, shape_label
 
-# the agents of the main studies: every one on RapierWorld's default physics
-ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier" and AGENT_KINDS[a].fingers == "kinematic"]
+# the agents of the main studies: every one on the study's finger model
+ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier" and AGENT_KINDS[a].fingers is None]
+# The finger model of the studies reported in docs/ (every study until 2026-12-24, when the default became the
+# compliant model): their presets name it, so that they still reproduce their committed data
+REPORTED = dict(fingers="kinematic")
 SMALL = dict(net_arch=[64, 64])
 # The fidelity preset's budgets, from its pilot (docs/studies/fidelity.md, "The first study", "Protocol"; raw data in
 # docs/data/pilot/fidelity-budget, seed 100): stable-baselines3 SAC 2 x 64 on MuJoCo's MT1 first reaches 100 % success
@@ -43,23 +48,23 @@ PRESETS: dict[str, dict] = {
                  eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
     # the single-task study of docs/studies/results.md (drawer-open, stable-baselines3's networks)
     "quick": dict(protocol="single", tasks=["drawer-open"], agents=["sb3", "sac", "hasac"], seeds=3, steps=20_000,
-                  eval_every=2500, eval_episodes=10, sac=dict(net_arch=[256, 256], learning_starts=1000)),
+                  eval_every=2500, eval_episodes=10, sac=dict(net_arch=[256, 256], learning_starts=1000), **REPORTED),
     # the paper's protocol at a budget this machine runs in about 75 minutes with 2 jobs (docs/studies/results.md); module
     # fractions from the pilot of docs/design/hasac.md: reach is the slowest module, so it gets the most
     "sequence-quick": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=3, steps=60_000,
                            eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000),
-                           hasac=dict(reach_fraction=0.375, pull_fraction=0.25)),
+                           hasac=dict(reach_fraction=0.375, pull_fraction=0.25), **REPORTED),
     # fidelity (docs/studies/fidelity.md): stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World v3, both through
     # their MT1 entry points; budgets per task from the pilot of docs/studies/fidelity.md, sized to about an hour with 2 jobs
     "fidelity": dict(protocol="single", entry="mt1", tasks=["drawer-close", "window-open"], agents=["sb3", "sb3-mujoco"],
                      seeds=3, steps=max(FIDELITY_TASK_STEPS.values()), task_steps=FIDELITY_TASK_STEPS,
-                     eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),
-    # the fidelity protocol end to end on a tiny budget, both pairs (tests)
+                     eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000), **REPORTED),
+    # the fidelity protocol end to end on a tiny budget, both pairs, on fidelity-full's finger models (tests)
     "fidelity-smoke": dict(protocol="single", entry="mt1", tasks=["drawer-close"],
                            agents=["sb3", "sb3-mujoco", "sac", "sac-mujoco", "sac-contact", "sac-compliant",
                                    "sac-claws", "sac-compliant-claws"],
                            seeds=1, steps=600, eval_every=300, eval_episodes=2,
-                           sac=dict(SMALL, learning_starts=100, batch_size=64)),
+                           sac=dict(SMALL, learning_starts=100, batch_size=64), fingers="kinematic"),
     # the paper's protocol where SAC from scratch solves the tasks (docs/studies/results.md; budget, networks and module
     # fractions from the budget pilot of docs/reference/compare.md, seeds 200-201 and 100-104, which this study does not
     # use): 500 000 env steps per task, 2 x 64, HASAC's modules 50 000 each; stable-baselines3 is left out (its
@@ -68,7 +73,7 @@ PRESETS: dict[str, dict] = {
     "sequence-solved": dict(protocol="sequence", tasks=list(TASKS), agents=["sac", "sac-elite", "hasac", "curriculum"],
                             seeds=5, steps=500_000, eval_every=10_000, eval_episodes=10,
                             sac=dict(SMALL, learning_starts=1000), hasac=dict(reach_fraction=0.1, pull_fraction=0.1),
-                            checkpoints=1),
+                            checkpoints=1, **REPORTED),
     # fidelity where it can decide (docs/studies/fidelity.md): Rust SAC on RapierWorld and on MuJoCo Meta-World v3, both
     # through their MT1 entry points (the same 50 task vectors per seed), all four tasks at the pilot's budgets, 5
     # seeds; the stable-baselines3 pair on drawer-close alone, the bridge to the earlier fidelity results; and, on
@@ -87,7 +92,8 @@ PRESETS: dict[str, dict] = {
                                        "sac-compliant": ["window-open", "window-close", "drawer-close"],
                                        "sac-compliant-claws": ["window-close"]},
                           seeds=5, steps=max(FIDELITY_FULL_STEPS.values()), task_steps=FIDELITY_FULL_STEPS,
-                          eval_every=10_000, eval_episodes=20, sac=dict(SMALL, learning_starts=1000), checkpoints=1),
+                          eval_every=10_000, eval_episodes=20, sac=dict(SMALL, learning_starts=1000), checkpoints=1,
+                          **REPORTED),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
     "paper": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=5, steps=500_000,
                   eval_every=10_000, eval_episodes=10, sac=dict(net_arch=[256, 256, 256], learning_starts=10_000),
@@ -117,6 +123,7 @@ def preset(name: str) -> dict:
     cfg["preset"] = name
     cfg.setdefault("hasac", {})
     cfg.setdefault("entry", "task")
+    cfg.setdefault("fingers", _native.DEFAULT_FINGERS)
     return cfg
 
 
@@ -145,6 +152,8 @@ def validate(cfg: dict) -> list[str]:
     not support (the MuJoCo arms need mt1; HASAC and the elite ablation train on RapierWorld's task entry; SAC on
     either)."""
     bad = [f"unknown agent {a!r} (agents: {', '.join(AGENTS)})" for a in cfg["agents"] if a not in AGENT_KINDS]
+    if cfg["fingers"] not in _native.FINGER_MODELS:
+        bad.append(f"unknown finger model {cfg['fingers']!r} (finger models: {', '.join(_native.FINGER_MODELS)})")
     bad += [f"unknown task {t!r} (tasks: {', '.join(TASKS)})" for t in cfg["tasks"] if t not in TASKS]
     if cfg["entry"] not in ENTRIES:
         bad.append(f"unknown entry point {cfg['entry']!r} (entry points: {', '.join(ENTRIES)})")

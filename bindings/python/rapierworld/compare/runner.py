@@ -34,7 +34,8 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
         for seed in range(cfg["seeds"]):
             for task in ([None] if sequence else agent_tasks(cfg, agent)):
                 d = run_dir(out, agent, seed, task)
-                jobs.append(dict(agent=agent, engine=kind.engine, simulator=kind.simulator, fingers=kind.fingers,
+                fingers = (kind.fingers or cfg["fingers"]) if kind.simulator == "rapier" else None
+                jobs.append(dict(agent=agent, engine=kind.engine, simulator=kind.simulator, fingers=fingers,
                                  entry=cfg["entry"],
                                  task=task, tasks=cfg["tasks"] if task is None else [task], seed=seed,
                                  backend=cfg.get("backend", "local"),

@@ -11,6 +11,9 @@ from dataclasses import dataclass
 
 from .. import _native
 
+# The finger model a job without one ran on: every job planned before the model was a choice (its default then)
+LEGACY_FINGERS = "kinematic"
+
 # The facts the Rust agents define, read from them (bindings/src/lib.rs): evaluation episodes start from seeds
 # EVAL_SEED + k for every agent; metrics.csv's columns; the paper's task order (HASAC's default sequence: window-open,
 # window-close, drawer-open, drawer-close).
@@ -34,10 +37,10 @@ class AgentKind:
     sequential: bool   # trains once over the task sequence in the "sequence" protocol
     description: str
     simulator: str = "rapier"  # "mujoco": MuJoCo Meta-World v3 (the fidelity arm; the mt1 entry point only)
-    # RapierWorld's finger model (the env's ``fingers``; docs/design/physics.md): "contact-driven" is the drawer-close
-    # fix, "compliant" adds the window-open one (a gripper base that yields); opt-in until the sequence-solved study is
-    # done
-    fingers: str = "kinematic"
+    # RapierWorld's finger model (the env's ``fingers``; docs/design/physics.md) where the arm is about one model:
+    # "contact-driven" is the drawer-close fix, "compliant" adds the window-open one (a gripper base that yields); None:
+    # the study's own (its preset's ``fingers``), the MuJoCo arms' too (MuJoCo's fingers are its own)
+    fingers: str | None = None
 
 
 AGENT_KINDS = {a.name: a for a in (
@@ -74,6 +77,12 @@ def curve_policy(agent: str, phase: str) -> str:
     if kind.engine != "hasac":
         return "agent"
     return _native.curve_policy(phase, agent == "hasac")
+
+
+def job_fingers(job: dict) -> str | None:
+    """RapierWorld's finger model of a planned run (None for a MuJoCo run); a job planned before the model was a
+    choice carries none and ran on the kinematic model."""
+    return job.get("fingers", LEGACY_FINGERS) if job["simulator"] == "rapier" else None
 
 
 def atomic_write(path: pathlib.Path, data: bytes | str) -> None:

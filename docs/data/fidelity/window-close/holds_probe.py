@@ -23,6 +23,9 @@ import rapierworld  # noqa: F401 - registers RapierWorld/MT1
 from rapierworld.agents import SAC
 from rapierworld.compare.baseline import make_envs
 
+# RapierWorld's finger model of the committed numbers (the default until 2026-12-24)
+KINEMATIC = "kinematic"
+
 warnings.filterwarnings("ignore")
 SEED = int(sys.argv[1]) if len(sys.argv) > 1 else 0
 STEPS = int(sys.argv[2]) if len(sys.argv) > 2 else 200_000
@@ -48,9 +51,9 @@ def episode(policy, env, obs) -> tuple[bool, bool]:
     return success, jammed
 
 
-train_env = gym.make("RapierWorld/MT1", env_name=f"{TASK}-v3", seed=SEED)
+train_env = gym.make("RapierWorld/MT1", env_name=f"{TASK}-v3", seed=SEED, fingers=KINEMATIC)
 model = SAC(train_env, net_arch=[64, 64], learning_starts=1000, seed=SEED, eval_freq=10 ** 9, checkpoint_every=10 ** 9)
-sims = {s: make_envs(s, "mt1", TASK, SEED, EPISODES)[1:] for s in ("rapier", "mujoco")}
+sims = {s: make_envs(s, "mt1", TASK, SEED, EPISODES, KINEMATIC if s == "rapier" else None)[1:] for s in ("rapier", "mujoco")}
 out = pathlib.Path(__file__).with_name(f"holds_probe-s{SEED}.csv")
 rows, t0 = [], time.time()
 for step in range(CHUNK, STEPS + 1, CHUNK):

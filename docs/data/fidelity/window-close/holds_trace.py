@@ -43,7 +43,7 @@ model = SAC.load(args.policy)
 for k in args.vectors:
     for sim in ("rapier", "mujoco"):
         _, env, reset = make_envs(sim, "mt1", "window-close", 0, max(k + 1, 1),
-                                  fingers=args.fingers if sim == "rapier" else "kinematic")
+                                  fingers=args.fingers if sim == "rapier" else None)
         obs = reset(k)
         line, first = [], None
         for t in range(500):

@@ -3,7 +3,7 @@
 # (issue 19 item 5; docs/studies/fidelity.md, "What remains" 3). A pilot build: apply probe.patch (environment
 # overrides of the contact softness and the gripper's friction, and the example mt1_success), then
 #   bash docs/data/pilot/drawer-close-physics/probe.sh /tmp/dc   # policies in /tmp/dc/s{0,1,2}/policy.safetensors
-# The policies: rapierworld train --agent sac --task drawer-close --steps 30000 --seed K --net-arch 64,64
+# The policies: rapierworld train --agent sac --task drawer-close --steps 30000 --seed K --net-arch 64,64 --fingers kinematic
 #   --learning-starts 1000 --eval-every 5000 --out /tmp/dc/sK   (K = 0, 1, 2; trained with the unpatched model)
 set -euo pipefail
 dir=$1

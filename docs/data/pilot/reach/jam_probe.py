@@ -29,7 +29,7 @@ JAM, UP, BACK, BASIN = 80, 40, 20, 30
 A_JAM = np.tanh([0.82, 1.45, -1.5, -1.96]).astype(np.float32)  # the jammed policy's mean action, squashed
 
 
-def probe(simulator: str, fingers: str, k: int, back: int) -> dict:
+def probe(simulator: str, fingers: str | None, k: int, back: int) -> dict:
     _, env, reset = make_envs(simulator, "mt1", TASK, 0, max(3, k + 1), fingers=fingers)
     reset(k)
     # MuJoCo's window-close reset observation is stale (the pane is placed after it; docs/design/differences.md):
@@ -127,7 +127,7 @@ def basin() -> None:
         print(f"| {name} | {jammed(env, reset)} of {BASIN} |", flush=True)
 
 
-ARMS = (("rapier", "kinematic"), ("rapier", "compliant"), ("mujoco", "kinematic"))
+ARMS = (("rapier", "kinematic"), ("rapier", "compliant"), ("mujoco", None))
 
 
 def main() -> None:

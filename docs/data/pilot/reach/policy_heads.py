@@ -54,7 +54,7 @@ def main() -> None:
             x = np.maximum(w @ x + b, 0.0)
         return wm @ x + bm, np.clip(ws @ x + bs, -20.0, 2.0)
 
-    env = gym.make(f"RapierWorld/{task}-v0", module="reach")
+    env = gym.make(f"RapierWorld/{task}-v0", module="reach", fingers="kinematic")  # the pilot's model
     print(f"{path}: {task} reach, step {meta['run_step']}, {count} deterministic episodes from seed {first}")
     print("seed     success  final hand - r (cm)          last mu (pre-tanh)            last log sigma               "
           "P(other sign) x, y, z")
