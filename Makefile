@@ -64,11 +64,16 @@ $(VENV)/.bench: $(VENV)/.deps
 	touch $@ $(VENV)/.wheel-built
 
 # The wheel is rebuilt (about 3.6 min) only when a source it is built from changed since the last install, and not
-# right after an install of the package with its extras (.wheel-built: that built it from the current sources).
+# right after an install of the package with its extras (.wheel-built: that built it from the sources of its time, so
+# it counts only while no source is newer than it: a source edited after `make bench-anchors` still rebuilds).
 WHEEL_SOURCES := $(shell find env/src agents/src bindings/src bindings/python -type f -not -path '*/__pycache__/*') \
 	Cargo.toml Cargo.lock env/Cargo.toml agents/Cargo.toml bindings/Cargo.toml bindings/pyproject.toml
 $(VENV)/.wheel: $(VENV)/.deps $(WHEEL_SOURCES)
-	if [ -f $(VENV)/.wheel-built ]; then rm $(VENV)/.wheel-built; else $(PIP) install -q --no-deps --force-reinstall ./bindings; fi
+	if [ -f $(VENV)/.wheel-built ] && [ -z "$$(find $(WHEEL_SOURCES) -newer $(VENV)/.wheel-built)" ]; then \
+		rm $(VENV)/.wheel-built; \
+	else \
+		rm -f $(VENV)/.wheel-built; $(PIP) install -q --no-deps --force-reinstall ./bindings; \
+	fi
 	touch $@
 
 python: $(VENV)/.wheel

@@ -291,6 +291,8 @@ def test_statistics_come_from_scipy():
     assert sp.sd_a == pytest.approx(np.std(a)) and sp.sd_b == pytest.approx(np.std(b)) and sp.sd_a < sp.sd_b
     assert sp.p == pytest.approx(sstats.levene(a, b, center="median").pvalue) and sp.p < 0.05
     assert stats.spread([1.0] * 5, [1.0] * 5).p == 1.0  # neither varies: nothing to tell apart (levene would be nan)
+    # deviations constant within each sample, different between (levene: F infinite, p 0): the exact permutation floor
+    assert stats.spread([1.0] * 4, [0.0, 0.0, 1.0, 1.0]).p == pytest.approx(2 / 70)
     assert stats.spread([0.1, 0.2], [0.6]).fmt() == "0.05 against 0.00 (n = 1: no test)"
 
 

@@ -113,3 +113,29 @@ def test_unseeded_reset_continues_the_stream_and_history_does_not_leak():
     again, _ = env2.reset()
     assert second.tobytes() == again.tobytes()
     assert first.tobytes() != second.tobytes()
+
+
+def test_the_task_ids_are_versioned_by_their_default_finger_model():
+    # v0 keeps the kinematic model every run before 2026-12-24 had; the latest version is the default model, so a new
+    # default needs a new version
+    assert rapierworld.ENV_VERSIONS[rapierworld.ENV_VERSION] == rapierworld.DEFAULT_FINGERS
+    assert rapierworld.env_id("window-open") == f"RapierWorld/window-open-v{rapierworld.ENV_VERSION}"
+    for version, fingers in rapierworld.ENV_VERSIONS.items():
+        env = gym.make(rapierworld.env_id("window-open", version))
+        assert env.unwrapped.fingers == fingers
+        venv = gym.make_vec(rapierworld.env_id("window-open", version), num_envs=2, vectorization_mode="vector_entry_point")
+        assert venv.unwrapped.fingers == fingers
+        venv.close()
+    # v0 is v1 with fingers="kinematic", bit for bit (drawer-open's scripted grip is where the models part)
+    task, old = "drawer-open", gym.make(rapierworld.env_id("drawer-open", 0))
+    obs, _ = old.reset(seed=3)
+    observations, actions = [obs], []
+    for _ in range(200):
+        actions.append(rapierworld.scripted_action(task, obs))
+        obs = old.step(actions[-1])[0]
+        observations.append(obs)
+    actions = np.array(actions, np.float32)
+    assert np.array(observations).tobytes() == rollout_python(task, 3, actions, fingers="kinematic")[0].tobytes()
+    assert np.array(observations).tobytes() != rollout_python(task, 3, actions)[0].tobytes()
+    with pytest.raises(rapierworld.InvalidArgument, match="unknown version"):
+        rapierworld.env_id("window-open", 7)

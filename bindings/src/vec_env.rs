@@ -51,6 +51,12 @@ impl PyVecEnv {
         self.config.module.map(Module::name)
     }
 
+    /// The finger model's name (one of `FingerModel::ALL`'s).
+    #[getter]
+    fn fingers(&self) -> &'static str {
+        self.config.physics.fingers.name()
+    }
+
     #[getter]
     fn num_envs(&self) -> usize {
         self.venv.num_envs()

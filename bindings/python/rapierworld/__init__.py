@@ -3,9 +3,11 @@ Gymnasium environments.
 
 ``import rapierworld`` registers:
 
-- ``RapierWorld/drawer-open-v0``, ``RapierWorld/drawer-close-v0``, ``RapierWorld/window-open-v0``,
-  ``RapierWorld/window-close-v0`` (max_episode_steps 500; kwargs module, reward_mode,
-  terminate_on_success, render_mode, ...; a native vector entry point for ``gymnasium.make_vec``);
+- ``RapierWorld/drawer-open-v1``, ``RapierWorld/drawer-close-v1``, ``RapierWorld/window-open-v1``,
+  ``RapierWorld/window-close-v1`` (max_episode_steps 500; kwargs module, reward_mode,
+  terminate_on_success, render_mode, fingers, ...; a native vector entry point for ``gymnasium.make_vec``);
+- the same tasks as ``-v0``: the kinematic finger model by default, the dynamics of every study before 2026-12-24
+  (``RapierWorldEnv``'s Version History);
 - ``RapierWorld/MT1`` (kwargs env_name, seed): a drop-in for ``Meta-World/MT1``.
 """
 
@@ -35,9 +37,19 @@ FINGER_MODELS: tuple[str, ...] = tuple(_native.FINGER_MODELS)  # the env's ``fin
 DEFAULT_FINGERS: str = _native.DEFAULT_FINGERS  # "compliant" since 2026-12-24 (before: "kinematic")
 
 
-def env_id(task: str) -> str:
-    """The Gymnasium id of a task: ``env_id("drawer-open") == "RapierWorld/drawer-open-v0"``."""
-    return f"RapierWorld/{task}-v0"
+# The registered versions of the task ids and the finger model each defaults to: v0 the kinematic model, the default
+# until 2026-12-24 (its ids keep reproducing the runs made before), v1 the compliant model, the default since. A new
+# default model is a new version (python_tests/test_determinism.py checks the latest is the default).
+ENV_VERSIONS: dict[int, str] = {0: "kinematic", 1: "compliant"}
+ENV_VERSION: int = max(ENV_VERSIONS)
+
+
+def env_id(task: str, version: int = ENV_VERSION) -> str:
+    """The Gymnasium id of a task: ``env_id("drawer-open") == "RapierWorld/drawer-open-v1"``, the latest version
+    (``version=0``: the kinematic model's ids of the runs before 2026-12-24)."""
+    if version not in ENV_VERSIONS:
+        raise InvalidArgument(f"unknown version {version!r} of the task ids: expected one of {sorted(ENV_VERSIONS)}")
+    return f"RapierWorld/{task}-v{version}"
 
 
 def scripted_action(task: str, obs, module: str | None = None):
@@ -58,15 +70,16 @@ def mt1_task_vectors(env_name: str, seed: int):
 
 def _register() -> None:
     for task in TASKS:
-        if env_id(task) not in gymnasium.registry:
-            gymnasium.register(
-                id=env_id(task),
-                entry_point="rapierworld.envs:task_env_from_make",
-                vector_entry_point="rapierworld.vector:RapierWorldVectorEnv",
-                max_episode_steps=MAX_EPISODE_STEPS,
-                # the episode length is max_episode_steps alone (envs.py, "Arguments")
-                kwargs={"task": task, "horizon": None},
-            )
+        for version, fingers in ENV_VERSIONS.items():
+            if env_id(task, version) not in gymnasium.registry:
+                gymnasium.register(
+                    id=env_id(task, version),
+                    entry_point="rapierworld.envs:task_env_from_make",
+                    vector_entry_point="rapierworld.vector:RapierWorldVectorEnv",
+                    max_episode_steps=MAX_EPISODE_STEPS,
+                    # the episode length is max_episode_steps alone (envs.py, "Arguments"); the version's finger model
+                    kwargs={"task": task, "horizon": None, "fingers": fingers},
+                )
     if "RapierWorld/MT1" not in gymnasium.registry:
         gymnasium.register(
             id="RapierWorld/MT1",
@@ -95,6 +108,8 @@ __all__ = [
     "FINGER_MODELS",
     "DEFAULT_FINGERS",
     "env_id",
+    "ENV_VERSION",
+    "ENV_VERSIONS",
     "scripted_action",
     "reach_point",
     "mt1_task_vectors",

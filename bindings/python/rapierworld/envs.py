@@ -69,7 +69,7 @@ def _built_by_make(cls: type[gym.Env], kwargs: dict[str, Any]) -> gym.Env:
 
 
 def task_env_from_make(**kwargs: Any) -> gym.Env:
-    """The entry point of ``RapierWorld/<task>-v0``: :class:`RapierWorldEnv` (see :func:`_built_by_make`)."""
+    """The entry point of ``RapierWorld/<task>-v<N>``: :class:`RapierWorldEnv` (see :func:`_built_by_make`)."""
     return _built_by_make(RapierWorldEnv, kwargs)
 
 
@@ -135,7 +135,7 @@ class RapierWorldEnv(gym.Env):
 
     ## Arguments
 
-    ``gymnasium.make("RapierWorld/<task>-v0", **kwargs)``:
+    ``gymnasium.make("RapierWorld/<task>-v1", **kwargs)``:
 
     | argument | default | meaning |
     |---|---|---|
@@ -155,12 +155,15 @@ class RapierWorldEnv(gym.Env):
 
     ## Version History
 
-    * v0: the four Meta-World v3 tasks and their reach and pull-lever modules on rapier.
+    * v1 (2026-12-24, issue 19): the default finger model is ``"compliant"`` (contact-driven fingers on a gripper base
+      that yields: the fidelity study's two fixes, docs/design/physics.md); everything else as v0.
+    * v0: the four Meta-World v3 tasks and their reach and pull-lever modules on rapier, by default on the kinematic
+      finger model (``fingers="kinematic"``, which v1 and direct construction take too).
       Since 2026-12-15 (issue 23) the reach module is Meta-World's reach within a 5 cm ball (before: 2 cm,
       reward in [0, 2]) and pull-lever starts anywhere clear in that ball; the whole tasks are unchanged.
-      Since 2026-12-24 (issue 19) the default finger model is ``"compliant"`` (contact-driven fingers on a gripper
-      base that yields: the fidelity study's two fixes, docs/design/physics.md); before, it was ``"kinematic"``,
-      which ``fingers="kinematic"`` still gives bit for bit (the golden trajectories pin both).
+      Direct construction (``RapierWorldEnv(...)``, ``RapierWorldVectorEnv(...)``) and ``RapierWorld/MT1`` follow the
+      default model, ``DEFAULT_FINGERS``; ``fingers="kinematic"`` gives v0's dynamics bit for bit (the golden
+      trajectories pin every model).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS}

@@ -21,7 +21,7 @@ class RapierWorldVectorEnv(VectorEnv):
 
     ## Description
 
-    Built by ``gymnasium.make_vec("RapierWorld/<task>-v0", num_envs=N, vectorization_mode="vector_entry_point")``.
+    Built by ``gymnasium.make_vec("RapierWorld/<task>-v1", num_envs=N, vectorization_mode="vector_entry_point")``.
     Each sub-env is a :class:`rapierworld.RapierWorldEnv` (its action and observation tables, rewards and starting
     state); the spaces are batched: actions ``(N, 4)``, observations ``(N, 39)``.
 
@@ -82,6 +82,7 @@ class RapierWorldVectorEnv(VectorEnv):
         self._venv = _native.VecEnv(config, int(num_envs), 0 if num_threads is None else int(num_threads))
         self.task = self._venv.task
         self.module = self._venv.module
+        self.fingers = self._venv.fingers
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.width, self.height = int(width), int(height)

@@ -22,8 +22,9 @@ CSV_COLUMNS: list[str] = _native.CSV_HEADER.split(",")
 TASKS: tuple[str, ...] = tuple(_native.HASAC_TASKS)
 PRIMARY_TASK = "drawer-close"  # the paper's claim is strongest on the last task of the sequence
 PROTOCOLS = ("single", "sequence")
-# How the SAC arms (sb3 and Rust) meet a task (baseline.py): "task" = RapierWorld/<task>-v0; "mt1" = the MT1 entry
-# point of each simulator (RapierWorld/MT1, Meta-World/MT1), whose MT1_TASKS task vectors per seed are the same on both.
+# How the SAC arms (sb3 and Rust) meet a task (baseline.py): "task" = RapierWorld/<task>-v1 (with the run's fingers);
+# "mt1" = the MT1 entry point of each simulator (RapierWorld/MT1, Meta-World/MT1), whose MT1_TASKS task vectors per seed
+# are the same on both.
 ENTRIES = ("task", "mt1")
 MT1_TASKS = 50
 

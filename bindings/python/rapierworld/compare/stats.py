@@ -132,7 +132,10 @@ class Spread:
 
 def spread(a, b) -> Spread:
     """Whether sample ``a`` varies less or more over seeds than ``b``: both standard deviations and the
-    Brown–Forsythe p-value (1 where neither varies at all; NaN with fewer than 2 values in either)."""
+    Brown–Forsythe p-value (1 where neither varies at all; NaN with fewer than 2 values in either). Where the absolute
+    deviations are constant within each sample but differ between them, the test's F is infinite and scipy's p 0; the
+    p is then the smallest an exact permutation test of the deviations gives (the two sets are perfectly separated),
+    not a certainty the seeds cannot give."""
     a, b = _finite(a), _finite(b)
     sd_a = float(np.std(a)) if a.size else math.nan
     sd_b = float(np.std(b)) if b.size else math.nan
@@ -141,6 +144,8 @@ def spread(a, b) -> Spread:
     dev_a, dev_b = np.abs(a - np.median(a)), np.abs(b - np.median(b))
     if np.ptp(np.concatenate([dev_a, dev_b])) == 0:  # equal absolute deviations everywhere: nothing to tell apart
         return Spread(sd_a, sd_b, 1.0, int(a.size), int(b.size))
+    if np.ptp(dev_a) == 0 and np.ptp(dev_b) == 0:  # constant within each, different between: F infinite
+        return Spread(sd_a, sd_b, smallest_p(a.size, b.size), int(a.size), int(b.size))
     p = float(stats.levene(a, b, center="median").pvalue)
     return Spread(sd_a, sd_b, p, int(a.size), int(b.size))
 

@@ -11,7 +11,7 @@ t = learning_starts + ln(1 / (0.05 C)) / lr (C = 0.1: 18 700 steps), without dep
 defaults.
 
 Each run: ``rapierworld.agents.SAC`` (the Rust SAC through the Gymnasium API; stable-baselines3's defaults,
-net_arch [64, 64], learning_starts 1 000) on ``RapierWorld/<task>-v0`` with ``module="reach"``, its rewards multiplied
+net_arch [64, 64], learning_starts 1 000) on ``RapierWorld/<task>-v1`` with ``module="reach"``, its rewards multiplied
 by C (``gymnasium.wrappers.TransformReward``), evaluated every 5 000 env steps with 20 deterministic episodes on an
 unscaled env (success is the module's own), 50 000 env steps. Raw metrics in ``docs/data/pilot/reach/LABEL/TASK-sSEED/``
 (metrics.csv, summary.json, config.json; progress.log: the progress lines with α).
