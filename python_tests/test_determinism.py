@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -115,19 +117,30 @@ def test_unseeded_reset_continues_the_stream_and_history_does_not_leak():
     assert first.tobytes() != second.tobytes()
 
 
+def make_version(task: str, version: int) -> gym.Env:
+    """``gymnasium.make`` of a task id's ``version``; Gymnasium tells a user of an older one that it is out of date."""
+    if version == rapierworld.ENV_VERSION:
+        return gym.make(rapierworld.env_id(task, version))
+    with pytest.warns(DeprecationWarning, match="out of date"):
+        return gym.make(rapierworld.env_id(task, version))
+
+
 def test_the_task_ids_are_versioned_by_their_default_finger_model():
     # v0 keeps the kinematic model every run before 2026-12-24 had; the latest version is the default model, so a new
     # default needs a new version
     assert rapierworld.ENV_VERSIONS[rapierworld.ENV_VERSION] == rapierworld.DEFAULT_FINGERS
     assert rapierworld.env_id("window-open") == f"RapierWorld/window-open-v{rapierworld.ENV_VERSION}"
     for version, fingers in rapierworld.ENV_VERSIONS.items():
-        env = gym.make(rapierworld.env_id("window-open", version))
+        env = make_version("window-open", version)
         assert env.unwrapped.fingers == fingers
-        venv = gym.make_vec(rapierworld.env_id("window-open", version), num_envs=2, vectorization_mode="vector_entry_point")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)  # Gymnasium's "out of date" for v0, asserted below
+            venv = gym.make_vec(rapierworld.env_id("window-open", version), num_envs=2,
+                                vectorization_mode="vector_entry_point")
         assert venv.unwrapped.fingers == fingers
         venv.close()
     # v0 is v1 with fingers="kinematic", bit for bit (drawer-open's scripted grip is where the models part)
-    task, old = "drawer-open", gym.make(rapierworld.env_id("drawer-open", 0))
+    task, old = "drawer-open", make_version("drawer-open", 0)
     obs, _ = old.reset(seed=3)
     observations, actions = [obs], []
     for _ in range(200):

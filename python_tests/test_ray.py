@@ -1,7 +1,8 @@
 """The Ray backend (docs/reference/distributed.md) on a real local Ray cluster bound to 127.0.0.1 (``ray start --head``, 2 CPUs,
 no dashboard): the smoke preset through ``--address`` gives the local backend's metrics.csv numbers for the same seeds;
 a run whose worker is killed while it trains is retried, resumes from its checkpoint (attempts.jsonl and the driver's
-log say so) and ends with every evaluation exactly once. The cluster is stopped at the end, also when a test fails."""
+log say so) and ends with every evaluation exactly once. The cluster is stopped at the end, also when a test fails, and
+only it: another Ray cluster on the machine keeps running."""
 
 from __future__ import annotations
 
@@ -47,14 +48,44 @@ def cluster(tmp_path_factory):
     ENV.update(os.environ, RAY_USAGE_STATS_ENABLED="0", RAY_AUTH_MODE="token", RAY_AUTH_TOKEN_PATH=str(token),
                # without it Ray replaces 127.0.0.1 by the machine's outward address and listens on every interface
                RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER="0")
+    # --block keeps `ray start` in the foreground as the owner of this cluster's processes: SIGTERM to it stops this
+    # cluster alone (`ray stop` would stop every Ray cluster of the user on the machine: a study's, another test run's)
+    head = subprocess.Popen([str(RAY), "start", "--head", "--block", "--num-cpus", "2", "--include-dashboard=false",
+                             "--node-ip-address", "127.0.0.1", "--port", str(port), "--disable-usage-stats",
+                             f"--temp-dir={temp}"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
     try:
-        start = subprocess.run([str(RAY), "start", "--head", "--num-cpus", "2", "--include-dashboard=false",
-                                "--node-ip-address", "127.0.0.1", "--port", str(port), "--disable-usage-stats",
-                                f"--temp-dir={temp}"], capture_output=True, text=True, env=ENV, timeout=180)
-        assert start.returncode == 0, start.stdout + start.stderr
+        started, out = wait_for_line(head, "Ray runtime started", timeout=180)
+        assert started, out
         yield f"127.0.0.1:{port}"
     finally:
-        subprocess.run([str(RAY), "stop", "--force"], capture_output=True, timeout=120, env=ENV)
+        head.terminate()
+        try:
+            head.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            head.kill()
+            head.wait()
+
+
+def wait_for_line(proc: subprocess.Popen, marker: str, timeout: float) -> tuple[bool, str]:
+    """Reads ``proc``'s output until a line holds ``marker`` (True), or the process ends or ``timeout`` s pass
+    (False); returns that and what was read. Later output is drained on a thread so that the process never blocks on
+    a full pipe."""
+    import threading
+
+    lines: list[str] = []
+    found = threading.Event()
+
+    def read():
+        for line in proc.stdout:
+            lines.append(line)
+            if marker in line:
+                found.set()
+        found.set()  # end of output: the process ended
+
+    threading.Thread(target=read, daemon=True).start()
+    found.wait(timeout)
+    text = "".join(lines)
+    return marker in text, text
 
 
 def run_cli(*args, timeout=900):
