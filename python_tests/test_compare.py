@@ -124,6 +124,22 @@ def test_run_skips_complete_runs_and_rejects_unknown_agents_and_changed_setups(r
     assert changed.returncode == 2 and "another setup" in changed.stderr
 
 
+def test_a_study_recorded_before_the_finger_model_was_a_choice_resumes_on_the_kinematic_model(tmp_path):
+    from rapierworld.compare.presets import preset
+    from rapierworld.compare.schema import study_setup
+
+    # a study.json from before 2026-12-24 has no "fingers": it ran on the kinematic model, which the presets of those
+    # studies name, so that they resume; a study of a preset on the default model is refused, naming the difference
+    for name in ("fidelity-full", "sequence-solved"):
+        cfg = preset(name)
+        old = {k: v for k, v in cfg.items() if k != "fingers"}
+        assert cfg["fingers"] == "kinematic" and study_setup(old) == cfg
+    old = {k: v for k, v in dict(preset("smoke"), jobs=1).items() if k != "fingers"}
+    (tmp_path / "study.json").write_text(json.dumps(old))
+    r = run_cli("run", "--preset", "smoke", "--out", str(tmp_path), timeout=60)
+    assert r.returncode == 2 and "fingers differ" in r.stderr, r.stderr
+
+
 def test_report_of_a_missing_directory_is_a_clear_error(tmp_path):
     r = run_cli("report", str(tmp_path / "nothing"), timeout=60)
     assert r.returncode == 2 and "is not a results directory" in r.stderr and "Traceback" not in r.stderr

@@ -13,7 +13,7 @@ from . import report
 from .distributed import require_ray
 from .presets import PRESETS, cost_lines, preset, validate
 from .runner import check_setup, run_all
-from .schema import AGENTS, ENTRIES, PROTOCOLS
+from .schema import AGENTS, ENTRIES, PROTOCOLS, study_setup
 
 
 def stop_by_time(text: str, now: float) -> float:
@@ -76,9 +76,11 @@ def cmd_run(args) -> int:
     study = out / "study.json"
     record = dict(cfg, jobs=args.jobs)
     if study.exists():
-        old = json.loads(study.read_text())
-        if {k: v for k, v in old.items() if k != "jobs"} != {k: v for k, v in record.items() if k != "jobs"}:
-            print(f"error: {out} holds a study with another setup ({study}); use a new --out", file=sys.stderr)
+        old = study_setup(json.loads(study.read_text()))
+        differ = sorted(k for k in set(old) | set(record) if k != "jobs" and old.get(k) != record.get(k))
+        if differ:
+            print(f"error: {out} holds a study with another setup ({study}: {', '.join(differ)} differ); use a new --out",
+                  file=sys.stderr)
             return 2
     study.write_text(json.dumps(record, indent=2))
     try:

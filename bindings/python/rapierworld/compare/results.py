@@ -14,7 +14,7 @@ import numpy as np
 from . import metrics, stats
 from .curves import AXES, Run, by_task_agent, curve, load, module_end, stage_start
 from .presets import budget_text
-from .schema import AGENT_KINDS, PRIMARY_TASK
+from .schema import AGENT_KINDS, PRIMARY_TASK, study_setup
 
 BASELINE = "sac"  # transfer metrics and differences are against Rust SAC trained from scratch
 # The fidelity comparison: the same SAC on RapierWorld and on MuJoCo Meta-World (docs/studies/fidelity.md), as pairs
@@ -408,7 +408,7 @@ def study_result(out: pathlib.Path) -> StudyResult:
     runs = load(out)
     if not runs:
         raise FileNotFoundError(f"no complete runs under {out}")
-    study = json.loads((out / "study.json").read_text()) if (out / "study.json").exists() else {}
+    study = study_setup(json.loads((out / "study.json").read_text())) if (out / "study.json").exists() else {}
     data = by_task_agent(runs)
     tasks = [t for t in study.get("tasks", []) if t in data] + [t for t in data if t not in study.get("tasks", [])]
     by_task = {task: task_result(task, data[task]) for task in tasks}

@@ -80,6 +80,12 @@ def curve_policy(agent: str, phase: str) -> str:
     return _native.curve_policy(phase, agent == "hasac")
 
 
+def study_setup(record: dict) -> dict:
+    """A study.json's setup with what a file from before a key existed meant: the finger model, before 2026-12-24 not
+    recorded, was the kinematic one."""
+    return {"fingers": LEGACY_FINGERS, **record}
+
+
 def job_fingers(job: dict) -> str | None:
     """RapierWorld's finger model of a planned run (None for a MuJoCo run); a job planned before the model was a
     choice carries none and ran on the kinematic model."""
