@@ -4,6 +4,7 @@ end to end, save/load, and every bad input with its error (issue 19, item 1)."""
 from __future__ import annotations
 
 import csv
+import json
 import os
 
 import gymnasium as gym
@@ -115,6 +116,23 @@ def test_mt1_trains_and_evaluates_end_to_end_into_the_common_schema(tmp_path):
     assert all(0.0 <= float(r["eval_success_rate"]) <= 1.0 for r in got)
     for name in ("summary.json", "config.json", "checkpoint.safetensors", "policy.safetensors"):
         assert os.path.exists(os.path.join(model.out, name)), name
+
+
+def test_a_run_on_rapierworlds_gymnasium_env_records_its_finger_model(tmp_path):
+    # the checkpoints name the env's model, so that Policy.evaluate (which builds RapierWorld's env again from the
+    # header) meets the physics the agent trained on; the kinematic model is named nowhere, as in every earlier file
+    for fingers in ("compliant", "kinematic"):
+        train_env, eval_env = (gym.make("RapierWorld/MT1", env_name="drawer-close-v3", seed=5, fingers=fingers)
+                               for _ in range(2))
+        model = small(train_env, tmp_path / fingers, eval_env=eval_env, eval_freq=200).learn(200)
+        header = model._policy.header
+        assert header.get("fingers") == (None if fingers == "kinematic" else fingers)
+        spec = json.loads(open(os.path.join(model.out, "config.json")).read())["spec"]
+        assert spec.get("fingers") == header.get("fingers")
+        assert 0.0 <= model._policy.evaluate(task="drawer-close", episodes=1)["success_rate"] <= 1.0
+    with pytest.raises(InvalidArgument, match="finger model"):
+        small(gym.make("RapierWorld/drawer-close-v1"), tmp_path / "mixed",
+              eval_env=gym.make("RapierWorld/drawer-close-v1", fingers="kinematic"))
 
 
 def test_save_and_load_round_trip_the_same_actions(tmp_path):

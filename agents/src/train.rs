@@ -19,20 +19,15 @@ pub fn train(spec: &TrainSpec) -> Result<Summary, AgentError> {
 
 /// Trains SAC on the env `envs` builds for `spec.task` (its name; any env with box spaces of sizes
 /// `dims`, e.g. a Gymnasium env through the Python bindings): the run `spec` asks for, with the same
-/// files, evaluation, checkpoints and resume as [`train`] on a RapierWorld task. `spec.fingers` must be None (the
-/// env's physics is its caller's; [`TrainSpec::new`] names RapierWorld's default model, so clear it).
+/// files, evaluation, checkpoints and resume as [`train`] on a RapierWorld task. `spec.fingers` is not applied (the
+/// env is built by its caller): it names the env's finger model where the env is one of RapierWorld's Gymnasium envs
+/// (the Python `SAC` sets it), recorded in every checkpoint's header so that an evaluation or a resume meets the same
+/// physics; None for any other env ([`TrainSpec::new`] names RapierWorld's default model, so clear it then).
 pub fn train_on(spec: &TrainSpec, envs: Envs, dims: Dims) -> Result<Summary, AgentError> {
     spec.validate()?;
     if spec.agent != Algorithm::Sac || spec.module.is_some() || spec.elite.is_some() {
         return Err(AgentError::Config(
             "an external env trains SAC on the whole env: HASAC, modules and the elite buffer need RapierWorld's tasks".into(),
-        ));
-    }
-    if spec.fingers.is_some() {
-        return Err(AgentError::Config(
-            "fingers is an option of RapierWorld's own envs: an external env is built by its caller (for RapierWorld's \
-             Gymnasium envs, pass fingers= to gymnasium.make)"
-                .into(),
         ));
     }
     if dims.obs == 0 || dims.act == 0 {

@@ -176,8 +176,8 @@ pub struct RunPlan {
     pub agent: Algorithm,
     /// Where its envs come from.
     pub envs: Envs,
-    /// The finger model of its RapierWorld envs (kinematic for an external env), in every checkpoint's
-    /// header, so that a resume cannot continue on other physics.
+    /// The finger model of its RapierWorld envs (an external env: the one its spec names, kinematic where none), in
+    /// every checkpoint's header, so that a resume cannot continue on other physics.
     pub fingers: FingerModel,
     /// The observation and action sizes of its envs (every env built is checked against them).
     pub dims: Dims,

@@ -102,7 +102,7 @@ def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
           net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None) -> dict:
     """The TrainSpec (agents/src/spec.rs) of :func:`train`'s arguments, as a dict; bad arguments raise. ``fingers``
-    None leaves the spec without a finger model: an external env's (``SAC``), whose physics is its own."""
+    None leaves the spec without a finger model: an external env's (``SAC``) that is not one of RapierWorld's."""
 
     if agent not in AGENTS:
         raise InvalidArgument(f"unknown agent {agent!r}: expected one of {AGENTS}")
@@ -221,6 +221,9 @@ class SAC:
         self.label, self._overwrite = label, bool(overwrite)
         if (self.eval_env.obs_dim, self.eval_env.act_dim) != (self.env.obs_dim, self.env.act_dim):
             raise InvalidArgument("eval_env's spaces differ from env's")
+        if self.eval_env.fingers != self.env.fingers:
+            raise InvalidArgument(f"eval_env runs RapierWorld's {self.eval_env.fingers} finger model, env the "
+                                  f"{self.env.fingers} one: evaluate on the physics the agent trains on")
         self.seed, self.eval_freq, self.n_eval_episodes = seed, eval_freq, n_eval_episodes
         self.checkpoint_every = checkpoint_every
         self.net_arch = net_arch
@@ -238,7 +241,7 @@ class SAC:
         return dict(agent="sac", task=self.env.name, steps=steps, seed=self.seed, out=self.out, sac=self.sac,
                     net_arch=self.net_arch, eval_every=self.eval_freq, eval_episodes=self.n_eval_episodes,
                     checkpoint_every=self.checkpoint_every, resume=resume and not self._overwrite,
-                    overwrite=self._overwrite, progress=progress, label=self.label)
+                    overwrite=self._overwrite, progress=progress, label=self.label, fingers=self.env.fingers)
 
     def learn(self, total_timesteps: int, progress_bar: bool = False) -> SAC:
         """Trains ``total_timesteps`` env steps more (rate and ETA on stderr with ``progress_bar``); returns self."""

@@ -40,6 +40,15 @@ def env_name(env: Any) -> str:
     return type(getattr(env, "unwrapped", env)).__name__
 
 
+def rapierworld_fingers(env: Any) -> str | None:
+    """The finger model of one of RapierWorld's own Gymnasium envs (under any wrappers), None for any other env: a
+    run records it in its checkpoints, so that ``Policy.evaluate`` and a resume meet the physics it trained on."""
+    from .envs import RapierWorldEnv, RapierWorldMT1Env
+
+    inner = getattr(env, "unwrapped", env)
+    return inner.fingers if isinstance(inner, (RapierWorldEnv, RapierWorldMT1Env)) else None
+
+
 def scale_to_bounds(action, low, high) -> np.ndarray:
     """An action in [-1, 1] per component rescaled to the bounds [low, high] (stable-baselines3's ``unscale_action``):
     ``low + (a + 1) / 2 * (high - low)``."""
@@ -76,6 +85,7 @@ class BoxEnvAdapter:
             )
         self.env = env
         self.name = name or env_name(env)
+        self.fingers = rapierworld_fingers(env)
         self._obs_shape = tuple(obs_space.shape)
         self.obs_dim = int(np.prod(self._obs_shape, dtype=np.int64))
         self.act_dim = int(act_space.shape[0])
