@@ -89,7 +89,8 @@ fn sac_learns_the_reach_module_on_the_default_finger_model() {
 }
 
 /// Seeds (of 100-104) whose reach success first reached ≥ 0.9 within 50 000 steps in the pilot, per finger model:
-/// `peak` (kinematic) and `peak-py-compliant`.
+/// `peak` (kinematic) and `peak-py-compliant` (AVX-512). On AVX2 (AMD Zen 3) the compliant pilot gives 2, 1, 4, 5
+/// (`peak-compliant-zen3`), inside the margin of one seed.
 const PILOT_SOLVED: [(FingerModel, [(&str, usize); 4]); 2] = [
     (FingerModel::Kinematic, [("window-open", 5), ("window-close", 3), ("drawer-open", 4), ("drawer-close", 5)]),
     (FingerModel::Compliant, [("window-open", 3), ("window-close", 0), ("drawer-open", 5), ("drawer-close", 5)]),
