@@ -49,6 +49,12 @@ def _task_select_wrapper(env):
     return e
 
 
+def run_fingers(simulator: str, fingers: str | None) -> str | None:
+    """The finger model a run on ``simulator`` meets: ``fingers``, or ``DEFAULT_FINGERS`` where a RapierWorld run
+    names none; a MuJoCo run's is MuJoCo's own (``fingers`` passed through, so that :func:`make_envs` refuses one)."""
+    return (fingers or DEFAULT_FINGERS) if simulator == "rapier" else fingers
+
+
 def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: int, fingers: str | None = None):
     """(training env, evaluation env, reset_eval(k) -> first observation of evaluation episode k); ``fingers`` is
     RapierWorld's finger model (None: ``rapierworld.DEFAULT_FINGERS``; MuJoCo's fingers are MuJoCo's own, so None
@@ -57,8 +63,7 @@ def make_envs(simulator: str, entry: str, task: str, seed: int, eval_episodes: i
 
     import rapierworld
 
-    if simulator == "rapier" and fingers is None:
-        fingers = rapierworld.DEFAULT_FINGERS
+    fingers = run_fingers(simulator, fingers)
 
     if entry == "task":
         if simulator != "rapier":
@@ -158,6 +163,7 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
     from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
 
+    fingers = run_fingers(simulator, fingers)
     env, eval_env, reset_eval = make_envs(simulator, entry, task, seed, eval_episodes, fingers)
     start = time.perf_counter()
     metrics = out / "metrics.csv"
@@ -225,9 +231,9 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
     log = Log()
     spec = dict(agent=agent, task=task, seed=seed, steps=steps, eval_every=eval_every, eval_episodes=eval_episodes,
                 checkpoint_every=checkpoint_every, simulator=simulator, entry=entry, resume=resume)
-    if simulator == "rapier" and (fingers or DEFAULT_FINGERS) != "kinematic":
+    if fingers not in (None, "kinematic"):
         # as the Rust runs' config.json: the model is named where it is not the kinematic one (every earlier file's)
-        spec["fingers"] = fingers or DEFAULT_FINGERS
+        spec["fingers"] = fingers
     atomic_write(out / "config.json", json.dumps(dict(spec=spec, sac=sac), indent=2))
     try:
         model.learn(total_timesteps=steps - state["step"], callback=log, reset_num_timesteps=not resume)
