@@ -131,8 +131,8 @@ def test_a_run_on_rapierworlds_gymnasium_env_records_its_finger_model(tmp_path):
         assert spec.get("fingers") == header.get("fingers")
         assert 0.0 <= model._policy.evaluate(task="drawer-close", episodes=1)["success_rate"] <= 1.0
     with pytest.raises(InvalidArgument, match="finger model"):
-        small(gym.make("RapierWorld/drawer-close-v1"), tmp_path / "mixed",
-              eval_env=gym.make("RapierWorld/drawer-close-v1", fingers="kinematic"))
+        small(gym.make("RapierWorld/drawer-close-v2"), tmp_path / "mixed",
+              eval_env=gym.make("RapierWorld/drawer-close-v2", fingers="kinematic"))
 
 
 def test_save_and_load_round_trip_the_same_actions(tmp_path):

@@ -125,20 +125,36 @@ def make_version(task: str, version: int) -> gym.Env:
         return gym.make(rapierworld.env_id(task, version))
 
 
-def test_the_task_ids_are_versioned_by_their_default_finger_model():
-    # v0 keeps the kinematic model every run before 2026-12-24 had; the latest version is the default model, so a new
-    # default needs a new version
-    assert rapierworld.ENV_VERSIONS[rapierworld.ENV_VERSION] == rapierworld.DEFAULT_FINGERS
+def test_the_task_ids_are_versioned_by_their_defaults():
+    # v0 keeps the kinematic model and module version v1 every run before 2026-12-24 had, v1 the compliant model with
+    # module version v1; the latest version gives the defaults, so a new default needs a new version
+    assert rapierworld.ENV_VERSIONS[rapierworld.ENV_VERSION] == {
+        "fingers": rapierworld.DEFAULT_FINGERS, "module_version": rapierworld.DEFAULT_MODULE_VERSION}
     assert rapierworld.env_id("window-open") == f"RapierWorld/window-open-v{rapierworld.ENV_VERSION}"
-    for version, fingers in rapierworld.ENV_VERSIONS.items():
+    for version, defaults in rapierworld.ENV_VERSIONS.items():
         env = make_version("window-open", version)
-        assert env.unwrapped.fingers == fingers
+        assert (env.unwrapped.fingers, env.unwrapped.module_version) == (defaults["fingers"], defaults["module_version"])
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)  # Gymnasium's "out of date" for v0, asserted below
             venv = gym.make_vec(rapierworld.env_id("window-open", version), num_envs=2,
                                 vectorization_mode="vector_entry_point")
-        assert venv.unwrapped.fingers == fingers
+        assert (venv.unwrapped.fingers, venv.unwrapped.module_version) == (defaults["fingers"], defaults["module_version"])
         venv.close()
+    # v1's reach module is v2's with module_version="v1", bit for bit, and v2's differs (window-close's reach point,
+    # the held gripper)
+    actions = random_actions(60, seed=4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        old_reach = gym.make(rapierworld.env_id("window-close", 1), module="reach")
+    new_reach = gym.make(rapierworld.env_id("window-close"), module="reach")
+    named_v1 = gym.make(rapierworld.env_id("window-close"), module="reach", module_version="v1")
+    runs = []
+    for env in (old_reach, named_v1, new_reach):
+        obs, _ = env.reset(seed=2)
+        runs.append(np.array([obs] + [env.step(a)[0] for a in actions]).tobytes())
+    assert runs[0] == runs[1] != runs[2]
+    with pytest.raises(rapierworld.InvalidArgument, match="unknown module version"):
+        rapierworld.RapierWorldEnv("window-close", module="reach", module_version="v7")
     # v0 is v1 with fingers="kinematic", bit for bit (drawer-open's scripted grip is where the models part)
     task, old = "drawer-open", make_version("drawer-open", 0)
     obs, _ = old.reset(seed=3)

@@ -10,7 +10,7 @@
 //! final distance ‖hand − r‖, the final offset hand − r (cm), the hand's final speed, and the steps
 //! in contact with static geometry (table, frame, case) and with the moving object.
 use rapierworld_agents::load_policy;
-use rapierworld_env::{nominal_start_hand, Env, EnvConfig, Module, PhysicsConfig, Task};
+use rapierworld_env::{nominal_start_hand, Env, EnvConfig, Module, ModuleVersion, PhysicsConfig, Task};
 use rapierworld_env::{reach_point, ModuleConstants, ModuleRewards};
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -18,15 +18,16 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// Reach reward and its slope (per cm, toward the target) at distances near the target, for the
-/// task's central task vector.
-fn slopes() {
+/// task's central task vector, in module version `version`.
+fn slopes(version: ModuleVersion) {
+    println!("module version {}", version.name());
     println!("task          margin_m  R(d) at d = 0, 1, 2, 3, 5, 10 cm  |  dR/d(-d) per cm at 1, 3, 6, 10 cm");
     for task in Task::ALL {
         let (lo, hi) = task.task_vector_box();
         let v = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
         let obj = task.object_point(v, task.initial_slide());
-        let k = ModuleConstants::new(task, nominal_start_hand(task), obj);
-        let r = reach_point(task, obj);
+        let k = ModuleConstants::new(task, version, nominal_start_hand(task), obj);
+        let r = reach_point(task, version, obj);
         let at = |d: f64| ModuleRewards::compute(task, &k, [r[0], r[1], r[2] + d], obj, task.initial_slide()).reach_reward;
         let values: Vec<String> = [0.0, 0.01, 0.02, 0.03, 0.05, 0.10].iter().map(|&d| format!("{:.3}", at(d))).collect();
         // Central differences away from the success radius (where a bonus would be a step).
@@ -44,7 +45,7 @@ fn slopes() {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.get(1).map(String::as_str) == Some("--slopes") {
-        slopes();
+        ModuleVersion::ALL.into_iter().for_each(slopes);
         return;
     }
     let path = std::path::Path::new(args.get(1).expect("usage: reach_diagnosis CHECKPOINT [episodes] | --slopes"));
@@ -52,7 +53,9 @@ fn main() {
     let (mut policy, header) = load_policy(path, 0).expect("a policy or agent checkpoint");
     // the finger model the networks trained on (a header without one: the kinematic model)
     let physics = PhysicsConfig::with_fingers(header.finger_model().expect("a known finger model"));
-    let mut env = EnvConfig::new(&header.task).unwrap().module(Some(Module::Reach)).physics(physics).build().unwrap();
+    let version = header.module_version().expect("a known module version");
+    let config = EnvConfig::new(&header.task).unwrap().module(Some(Module::Reach)).module_version(version);
+    let mut env = config.physics(physics).build().unwrap();
     let horizon = env.horizon();
     println!("checkpoint {} (task {}, module reach), {episodes} episodes per start set", path.display(), header.task);
     println!(
@@ -70,7 +73,7 @@ fn main() {
                 let scene = env.scene().unwrap();
                 let hand = scene.hand_pos();
                 let obj = [step.obs[4] as f64, step.obs[5] as f64, step.obs[6] as f64];
-                let r = reach_point(env.config().task, obj);
+                let r = reach_point(env.config().task, version, obj);
                 let d = dist(hand, r);
                 min_d = min_d.min(d);
                 if step.info.reach_success > 0.0 && first.is_none() {

@@ -16,7 +16,7 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use rapierworld_env::FingerModel;
+use rapierworld_env::{FingerModel, ModuleVersion};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 
@@ -99,6 +99,10 @@ pub struct Header {
     /// the model became a choice.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fingers: Option<String>,
+    /// The module version of the module env the networks trained on, where it is not v1 (docs/design/rewards.md,
+    /// "Module versions"): a file without it is from v1 or from a whole task, which no version changes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub module_version: Option<String>,
     pub task: String,
     pub module: Option<String>,
     pub seed: u64,
@@ -147,6 +151,7 @@ impl Header {
             dims,
             action_bounds: None,
             fingers: None,
+            module_version: None,
             task: task.into(),
             module: module.map(String::from),
             seed,
@@ -168,6 +173,22 @@ impl Header {
         finger_model(self.fingers.as_deref())
     }
 
+    /// This header for networks trained in a run of RapierWorld's module version `version`: named where the
+    /// networks trained on a module (`module` set) of a version other than v1.
+    pub fn on_module_version(mut self, version: ModuleVersion) -> Self {
+        self.module_version = (self.module.is_some() && version != ModuleVersion::V1).then(|| version.name().to_string());
+        self
+    }
+
+    /// The module version to run the networks' module envs with: the one they trained on (v1 where the header names
+    /// none), or for networks of a whole task, which no version changes, the default.
+    pub fn module_version(&self) -> Result<ModuleVersion, AgentError> {
+        match self.module {
+            Some(_) => module_version(self.module_version.as_deref()),
+            None => Ok(ModuleVersion::default()),
+        }
+    }
+
     /// This header stamped with when it was written and what the network did: every file a run
     /// writes says it (a saver of a whole agent or hyper-actor overwrites the counts with its own).
     pub fn at(mut self, run_step: u64, num_timesteps: u64, updates: u64) -> Self {
@@ -179,6 +200,11 @@ impl Header {
 /// The finger model a header or spec names; None: the kinematic model (both leave it out for that one).
 pub(crate) fn finger_model(name: Option<&str>) -> Result<FingerModel, AgentError> {
     Ok(name.map(str::parse::<FingerModel>).transpose()?.unwrap_or(FingerModel::Kinematic))
+}
+
+/// The module version a header or spec names; None: v1 (both leave it out for that one).
+pub(crate) fn module_version(name: Option<&str>) -> Result<ModuleVersion, AgentError> {
+    Ok(name.map(str::parse::<ModuleVersion>).transpose()?.unwrap_or(ModuleVersion::V1))
 }
 
 /// One tensor to write: name, dtype, little-endian bytes.

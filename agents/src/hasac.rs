@@ -81,10 +81,12 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
         vec![]
     };
     let physics = spec.physics()?;
+    let module_version = spec.module_version()?;
     Ok(RunPlan {
         agent: Algorithm::Hasac,
-        envs: Envs::rapierworld(physics),
+        envs: Envs::rapierworld(physics, module_version),
         fingers: physics.fingers,
+        module_version,
         dims: Dims::RAPIERWORLD,
         label: spec.label.clone().unwrap_or_else(|| if b.hyper { "hasac" } else { "curriculum" }.into()),
         sac: hc.sac.clone(),

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use rapierworld_env::{FingerModel, PhysicsConfig};
+use rapierworld_env::{FingerModel, ModuleVersion, PhysicsConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint;
@@ -54,6 +54,12 @@ pub struct TrainSpec {
     /// were. An external env's spec ([`crate::train_on`]) has None: its physics is its own.
     #[serde(default, skip_serializing_if = "names_kinematic")]
     pub fingers: Option<String>,
+    /// The module version of RapierWorld's module envs in this run (one of `ModuleVersion::ALL`'s names,
+    /// docs/design/rewards.md, "Module versions"; [`TrainSpec::new`] names the default). None is v1, the one every
+    /// run had before this field existed; config.json names the version only where it is not v1, so that earlier
+    /// files read as what they were. Only module envs differ between versions (a `module`, HASAC's module phases).
+    #[serde(default, skip_serializing_if = "names_v1")]
+    pub module_version: Option<String>,
 }
 
 impl TrainSpec {
@@ -87,7 +93,14 @@ impl TrainSpec {
             success_threshold: Self::SUCCESS_THRESHOLD,
             label: None,
             fingers: Some(FingerModel::default().name().to_string()),
+            module_version: Some(ModuleVersion::default().name().to_string()),
         }
+    }
+
+    /// This spec with RapierWorld's module version `version`.
+    pub fn with_module_version(mut self, version: ModuleVersion) -> Self {
+        self.module_version = Some(version.name().to_string());
+        self
     }
 
     /// This spec with RapierWorld's finger model `fingers`.
@@ -111,12 +124,18 @@ impl TrainSpec {
             return Err(AgentError::Config("steps, eval_every, eval_episodes and checkpoint_every must be positive".into()));
         }
         self.finger_model()?;
+        self.module_version()?;
         Ok(())
     }
 
     /// The finger model `fingers` names (None: the kinematic one).
     pub fn finger_model(&self) -> Result<FingerModel, AgentError> {
         checkpoint::finger_model(self.fingers.as_deref())
+    }
+
+    /// The module version `module_version` names (None: v1).
+    pub fn module_version(&self) -> Result<ModuleVersion, AgentError> {
+        checkpoint::module_version(self.module_version.as_deref())
     }
 
     /// The physics of the run's RapierWorld envs: the default, with the spec's finger model.
@@ -128,6 +147,11 @@ impl TrainSpec {
 /// Whether `fingers` is the kinematic model (None, or its name in any spelling `FingerModel` parses).
 fn names_kinematic(fingers: &Option<String>) -> bool {
     matches!(checkpoint::finger_model(fingers.as_deref()), Ok(FingerModel::Kinematic))
+}
+
+/// Whether `version` is module version 1 (None, or its name in any spelling `ModuleVersion` parses).
+fn names_v1(version: &Option<String>) -> bool {
+    matches!(checkpoint::module_version(version.as_deref()), Ok(ModuleVersion::V1))
 }
 
 /// Result of a whole run, written to summary.json.

@@ -13,14 +13,15 @@
 //! comparing each set only with itself keeps the test exact. A change of behaviour that is meant
 //! re-records the files (on a machine of each set): `RAPIERWORLD_BLESS=1 cargo test --release -p
 //! rapierworld-agents --test golden`, and the commit says why the numbers moved. The runs name the kinematic
-//! finger model, the one they were recorded on (the default until 2026-12-24): they pin the run code, not the physics
-//! (env/tests/golden.rs pins every finger model's).
+//! finger model and module version v1, the ones they were recorded on (the defaults until 2026-12-24): they pin the run
+//! code, not the physics or the module definitions (env/tests/golden.rs pins every finger model's physics; the env's
+//! module tests pin both module versions).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use rapierworld_agents::{train, Algorithm, EliteConfig, HasacConfig, SacConfig, TrainSpec};
-use rapierworld_env::FingerModel;
+use rapierworld_env::{FingerModel, ModuleVersion};
 
 /// JSON keys that hold wall-clock measurements, which no two runs share.
 const TIMING_KEYS: [&str; 2] = ["wall_s", "train_steps_per_s"];
@@ -36,7 +37,8 @@ fn small() -> SacConfig {
 }
 
 fn spec(agent: Algorithm, task: &str, steps: u64, dir: &Path) -> TrainSpec {
-    let mut s = TrainSpec::new(agent, task, steps, 7, dir).with_fingers(FingerModel::Kinematic);
+    let mut s =
+        TrainSpec::new(agent, task, steps, 7, dir).with_fingers(FingerModel::Kinematic).with_module_version(ModuleVersion::V1);
     s.sac = Some(small());
     s.eval_every = 200;
     s.eval_episodes = 2;

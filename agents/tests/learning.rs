@@ -4,10 +4,11 @@
 //! Every run here uses the studies' settings: SAC 2×64, stable-baselines3's defaults (lr 3e-4),
 //! `learning_starts` 1 000, and the reach pilot's evaluation (every 5 000 env steps, 20 deterministic
 //! episodes), so each run repeats one run of the committed pilot (`docs/data/pilot/reach/peak`, seeds
-//! 100-104) bit for bit on the machine that measured it. The pilot ran on the kinematic finger model, the
-//! default until 2026-12-24, so these runs name it; the default model since, the compliant one, has its own pilot
-//! (`docs/data/pilot/reach/peak-py-compliant`, AVX-512 only; docs/design/rewards.md, "The reach on the compliant
-//! model": the reach is learned less there) and its own runs below.
+//! 100-104) bit for bit on the machine that measured it. The pilot ran on the kinematic finger model and module
+//! version v1, the defaults until 2026-12-24, so these runs name them; the defaults since, the compliant model and
+//! module version v2 (window-close's reach point 4 cm lower, the reach module's gripper held in the task's state), have
+//! their own pilot (`docs/data/pilot/reach/peak-low4-holdgrip-compliant`, AMD Zen 3, AVX2; docs/design/rewards.md,
+//! "Module versions") and their own runs below.
 //!
 //! * `make test`: the reach module of every task, one pilot seed each, for as many steps as that seed
 //!   needed in the pilot to reach the success it is asserted to reach. The numbers depend on the
@@ -28,21 +29,30 @@
 //!   longer and is reported in docs/design/rewards.md).
 
 use rapierworld_agents::{train, Algorithm, SacConfig, TrainSpec};
-use rapierworld_env::FingerModel;
+use rapierworld_env::{FingerModel, ModuleVersion};
 
 const EVAL_EVERY: u64 = 5000;
 
+/// The finger model and module version a run is on.
+type Defs = (FingerModel, ModuleVersion);
+/// The kinematic model and module version v1, which the `peak` pilot measured.
+const PEAK: Defs = (FingerModel::Kinematic, ModuleVersion::V1);
+/// The defaults since 2026-12-24: the compliant model and module version v2.
+const DEFAULTS: Defs = (FingerModel::Compliant, ModuleVersion::V2);
+
 /// Success rate at each evaluation (step, rate) of a SAC run on a module, the studies' settings, on the kinematic model
-/// the pilot measured.
+/// and module version v1 the pilot measured.
 fn learn(task: &str, module: &str, steps: u64, eval_every: u64, seed: u64) -> Vec<(u64, f64)> {
-    learn_on(FingerModel::Kinematic, task, module, steps, eval_every, seed)
+    learn_on(PEAK, task, module, steps, eval_every, seed)
 }
 
-/// [`learn`] on the finger model `fingers`.
-fn learn_on(fingers: FingerModel, task: &str, module: &str, steps: u64, eval_every: u64, seed: u64) -> Vec<(u64, f64)> {
-    let out = std::env::temp_dir().join(format!("rw-learning-{task}-{module}-{seed}-{}-{}", fingers.name(), std::process::id()));
+/// [`learn`] on the finger model and module version `defs`.
+fn learn_on(defs: Defs, task: &str, module: &str, steps: u64, eval_every: u64, seed: u64) -> Vec<(u64, f64)> {
+    let (fingers, version) = defs;
+    let name = format!("rw-learning-{task}-{module}-{seed}-{}-{}-{}", fingers.name(), version.name(), std::process::id());
+    let out = std::env::temp_dir().join(name);
     let _ = std::fs::remove_dir_all(&out);
-    let mut spec = TrainSpec::new(Algorithm::Sac, task, steps, seed, &out).with_fingers(fingers);
+    let mut spec = TrainSpec::new(Algorithm::Sac, task, steps, seed, &out).with_fingers(fingers).with_module_version(version);
     spec.module = Some(module.into());
     spec.sac = Some(SacConfig { net_arch: vec![64, 64], learning_starts: 1000, ..SacConfig::default() });
     spec.eval_every = eval_every;
@@ -78,36 +88,40 @@ fn sac_learns_the_reach_module_of_every_task() {
 }
 
 #[test]
-fn sac_learns_the_reach_module_on_the_default_finger_model() {
-    // the compliant pilot's drawer-open seed 100: 0.20 at 10 000 steps, first ≥ 0.9 at 15 000, 1.00 from 20 000 on
-    // (AVX-512, Zen 5), so 20 000 steps leave one evaluation of margin
-    assert_eq!(FingerModel::default(), FingerModel::Compliant, "the pilot below is the compliant model's");
-    let curve = learn_on(FingerModel::default(), "drawer-open", "reach", 20_000, EVAL_EVERY, 100);
+fn sac_learns_window_closes_reach_on_the_defaults() {
+    // Module version 2's lowered window-close reach point, on the compliant model: in its pilot every one of the 10
+    // seeds (100-109, `peak-low4-holdgrip-compliant`; AMD Zen 3) is at 0.50-1.00 at 20 000 steps, as all 10 of the
+    // lowered point's pilot without the held gripper (`peak-low4-compliant`), where all 10 on module version 1 are at
+    // 0 (`peak-compliant-zen3`): the one property every seed shares, so the assertion holds on either instruction set
+    assert_eq!((FingerModel::default(), ModuleVersion::default()), DEFAULTS, "the pilot below is the defaults'");
+    let curve = learn_on(DEFAULTS, "window-close", "reach", 20_000, EVAL_EVERY, 100);
     assert!(curve[0].1 <= 0.2, "the untrained policy already succeeds: {curve:?}");
     let best = curve.iter().map(|(_, s)| *s).fold(0.0, f64::max);
-    assert!(best >= 0.9, "drawer-open reach on the default model: success not at 0.9 within 20 000 steps: {curve:?}");
+    assert!(best >= 0.5, "window-close reach on the defaults: success not at 0.5 within 20 000 steps: {curve:?}");
 }
 
-/// Seeds (of 100-104) whose reach success first reached ≥ 0.9 within 50 000 steps in the pilot, per finger model:
-/// `peak` (kinematic) and `peak-py-compliant` (AVX-512). On AVX2 (AMD Zen 3) the compliant pilot gives 2, 1, 4, 5
-/// (`peak-compliant-zen3`), inside the margin of one seed.
-const PILOT_SOLVED: [(FingerModel, [(&str, usize); 4]); 2] = [
-    (FingerModel::Kinematic, [("window-open", 5), ("window-close", 3), ("drawer-open", 4), ("drawer-close", 5)]),
-    (FingerModel::Compliant, [("window-open", 3), ("window-close", 0), ("drawer-open", 5), ("drawer-close", 5)]),
+/// Seeds (of 100-104) whose reach success first reached ≥ 0.9 within 50 000 steps in the pilot: `peak` (kinematic
+/// model, module version v1; AVX-512) and `peak-low4-holdgrip-compliant` (the defaults; AMD Zen 3, AVX2). The
+/// compliant model on module version v1 (`peak-py-compliant`, AVX-512: 3, 0, 5, 5; `peak-compliant-zen3`: 2, 1, 4, 5)
+/// is neither the studies' before 2026-12-24 nor the default, so it has no row.
+const PILOT_SOLVED: [(Defs, [(&str, usize); 4]); 2] = [
+    (PEAK, [("window-open", 5), ("window-close", 3), ("drawer-open", 4), ("drawer-close", 5)]),
+    (DEFAULTS, [("window-open", 4), ("window-close", 2), ("drawer-open", 5), ("drawer-close", 5)]),
 ];
 
 #[test]
-#[ignore = "26 min per finger model measured on this machine: make test-learning"]
+#[ignore = "26 min per row measured on this machine: make test-learning"]
 fn sac_learns_the_reach_module_over_the_pilot_seeds() {
-    for (fingers, counts) in PILOT_SOLVED {
+    for (defs, counts) in PILOT_SOLVED {
         for (task, measured) in counts {
             let solved = (100..105)
-                .filter(|&seed| first_solved(&learn_on(fingers, task, "reach", 50_000, EVAL_EVERY, seed)).is_some())
+                .filter(|&seed| first_solved(&learn_on(defs, task, "reach", 50_000, EVAL_EVERY, seed)).is_some())
                 .count();
             assert!(
                 solved + 1 >= measured,
-                "{task}, {} fingers: {solved} of 5 seeds reached 0.9 within 50 000 steps (pilot: {measured})",
-                fingers.name()
+                "{task}, {} fingers, module version {}: {solved} of 5 seeds reached 0.9 within 50 000 steps (pilot: {measured})",
+                defs.0.name(),
+                defs.1.name()
             );
         }
     }

@@ -6,7 +6,7 @@ use rapierworld_agents::{
     evaluate, read_rows, run_phase, train, Agent, AgentError, Algorithm, CheckpointKind, EliteThreshold, EvalPolicy, HasacConfig,
     Loaded, MetricsLog, Phase, PhaseConfig, Replay, Role, Sac, SacConfig, TrainSpec, TransferConfig, CSV_HEADER, EVAL_SEED,
 };
-use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, FingerModel, Obs, RapierWorldEnv, Step};
+use rapierworld_env::{BoxSpace, Env, EnvConfig, EnvError, FingerModel, ModuleVersion, Obs, RapierWorldEnv, Step};
 
 const D: rapierworld_agents::Dims = rapierworld_agents::Dims::RAPIERWORLD;
 
@@ -155,6 +155,46 @@ fn the_finger_model_is_part_of_a_run_and_a_resume_keeps_it() {
     s.fingers = Some("soft".into());
     let e = train(&s).unwrap_err().to_string();
     assert!(e.contains("unknown finger model 'soft'"), "{e}");
+}
+
+#[test]
+fn the_module_version_is_part_of_a_module_run_and_a_resume_keeps_it() {
+    // a reach-module run on the default version (v2): config.json and the module networks' headers name it
+    let dir = out("module-version");
+    let mut s = spec(Algorithm::Sac, "window-close", 800, &dir);
+    s.module = Some("reach".into());
+    train(&s).unwrap();
+    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["spec"]["module_version"], "v2");
+    for f in ["checkpoint.safetensors", "policy.safetensors"] {
+        assert_eq!(Loaded::read(&dir.join(f)).unwrap().header.module_version.as_deref(), Some("v2"), "{f}");
+    }
+    // v1: files that name no version, as every file before the choice; a whole task's networks name none either
+    let v1_dir = out("module-version-v1");
+    let mut v1 = spec(Algorithm::Sac, "window-close", 800, &v1_dir).with_module_version(ModuleVersion::V1);
+    v1.module = Some("reach".into());
+    train(&v1).unwrap();
+    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(v1_dir.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["spec"].get("module_version"), None);
+    assert_eq!(Loaded::read(&v1_dir.join("policy.safetensors")).unwrap().header.module_version, None);
+    let task_dir = out("module-version-task");
+    train(&spec(Algorithm::Sac, "window-close", 400, &task_dir)).unwrap();
+    assert_eq!(Loaded::read(&task_dir.join("policy.safetensors")).unwrap().header.module_version, None);
+    // the two versions train differently (window-close's reach point and the held gripper)
+    assert_ne!(std::fs::read(dir.join("metrics.csv")).unwrap(), std::fs::read(v1_dir.join("metrics.csv")).unwrap());
+
+    // a resume on the other version is refused with both named, and nothing is changed
+    let before = snapshot(&dir);
+    s.module_version = None; // what a config.json without the field means: v1
+    s.steps = 1200;
+    s.resume = true;
+    let e = train(&s).unwrap_err().to_string();
+    assert!(e.contains("was trained on module version v2; this run has module version v1"), "{e}");
+    assert_eq!(snapshot(&dir), before);
+    // an unknown name is refused before anything runs
+    s.module_version = Some("v9".into());
+    let e = train(&s).unwrap_err().to_string();
+    assert!(e.contains("unknown module version 'v9'"), "{e}");
 }
 
 #[test]

@@ -7,7 +7,7 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
 use rapierworld_env::panic_to_error;
-use rapierworld_env::{EnvConfig, Module, PhysicsConfig, Task};
+use rapierworld_env::{EnvConfig, Module, ModuleVersion, PhysicsConfig, Task};
 
 use crate::convert::{parse, read_f32};
 use crate::errors::{env_err, guarded, InvalidArgument, PhysicsDiverged};
@@ -105,6 +105,8 @@ pub(crate) struct PyPolicy {
     header: String,
     /// The physics the networks trained on (their header's finger model): `evaluate_json`'s env.
     physics: PhysicsConfig,
+    /// The module version of `evaluate_json`'s module envs (the header's: `Header::module_version`).
+    module_version: ModuleVersion,
     obs: Vec<f32>,
 }
 
@@ -116,9 +118,10 @@ impl PyPolicy {
         guarded(|| {
             let (policy, header) = rapierworld_agents::load_policy(&path, seed).map_err(agent_err)?;
             let physics = PhysicsConfig::with_fingers(header.finger_model().map_err(agent_err)?);
+            let module_version = header.module_version().map_err(agent_err)?;
             let header = to_json(&header)?;
             let obs = Vec::with_capacity(policy.dims().obs);
-            Ok(Self { policy: std::sync::Mutex::new(policy), header, physics, obs })
+            Ok(Self { policy: std::sync::Mutex::new(policy), header, physics, module_version, obs })
         })
     }
 
@@ -145,9 +148,12 @@ impl PyPolicy {
     fn evaluate_json(&mut self, py: Python<'_>, task: &str, module: Option<&str>, episodes: usize) -> PyResult<String> {
         guarded(|| {
             // the env as training evaluates on it: EnvConfig's defaults (Meta-World's reward and horizon) on the
-            // physics the networks trained on
+            // physics (and module definition) the networks trained on
             let module = module.map(parse::<Module>).transpose()?;
-            let config = EnvConfig::for_task(parse::<Task>(task)?).module(module).physics(self.physics);
+            let config = EnvConfig::for_task(parse::<Task>(task)?)
+                .module(module)
+                .module_version(self.module_version)
+                .physics(self.physics);
             let mut env = config.build().map_err(env_err)?;
             let policy = &self.policy;
             let r = py

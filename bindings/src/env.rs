@@ -4,7 +4,8 @@ use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use rapierworld_env::{Env as _, EnvConfig, FingerModel, Module, PhysicsConfig, RapierWorldEnv, RewardMode, Task, ACT_DIM};
+use rapierworld_env::ACT_DIM;
+use rapierworld_env::{Env as _, EnvConfig, FingerModel, Module, ModuleVersion, PhysicsConfig, RapierWorldEnv, RewardMode, Task};
 
 use crate::convert::{image, info_dict, parse, read_f32, Bounds};
 use crate::errors::{env_err, guarded, ResetNeeded};
@@ -16,6 +17,7 @@ pub(crate) struct PyEnvConfig(pub(crate) EnvConfig);
 #[pymethods]
 impl PyEnvConfig {
     #[new]
+    #[allow(clippy::too_many_arguments)] // Python's argument list: one per env setting, as the Python classes take them
     pub(crate) fn new(
         task: &str,
         module: Option<&str>,
@@ -24,6 +26,7 @@ impl PyEnvConfig {
         horizon: u32,
         goal_observable: bool,
         fingers: &str,
+        module_version: &str,
     ) -> PyResult<Self> {
         guarded(|| {
             let physics = PhysicsConfig::with_fingers(parse::<FingerModel>(fingers)?);
@@ -33,7 +36,8 @@ impl PyEnvConfig {
                 .terminate_on_success(terminate_on_success)
                 .horizon(horizon)
                 .goal_observable(goal_observable)
-                .physics(physics);
+                .physics(physics)
+                .module_version(parse::<ModuleVersion>(module_version)?);
             config.validate().map_err(env_err)?;
             Ok(Self(config))
         })
@@ -144,5 +148,11 @@ impl PyEnv {
     #[getter]
     fn fingers(&self) -> &'static str {
         self.env.config().physics.fingers.name()
+    }
+
+    /// The module version's name ("v1" or "v2"; only module envs differ between them).
+    #[getter]
+    fn module_version(&self) -> &'static str {
+        self.env.config().module_version.name()
     }
 }

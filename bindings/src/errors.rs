@@ -30,6 +30,7 @@ pub(crate) fn env_err(e: EnvError) -> PyErr {
         | EnvError::UnknownModule(_)
         | EnvError::UnknownRewardMode(_)
         | EnvError::UnknownFingerModel(..)
+        | EnvError::UnknownModuleVersion(..)
         | EnvError::InvalidConfig(_)
         | EnvError::InvalidTaskVector { .. } => InvalidArgument::new_err(msg),
     }

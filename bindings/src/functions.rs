@@ -4,7 +4,8 @@ use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedA
 use pyo3::prelude::*;
 
 use rapierworld_env::mt1_task_vectors;
-use rapierworld_env::{reach_point as module_reach_point, scripted_policy, FingerModel, Module, Task, ACT_DIM, OBS_DIM};
+use rapierworld_env::{reach_point as module_reach_point, scripted_policy, FingerModel, Module, ModuleVersion, Task};
+use rapierworld_env::{ACT_DIM, OBS_DIM};
 
 use crate::convert::{f32_rows, parse, read_f32};
 use crate::env::PyEnvConfig;
@@ -21,36 +22,46 @@ pub(crate) fn mt1_task_vectors_for<'py>(py: Python<'py>, task: &str, seed: u32) 
 }
 
 /// The scripted controller's action for an observation (Meta-World's policy; the reach
-/// controller for the "reach" module). Raw, unclipped, as Meta-World's policies return it.
+/// controller for the "reach" module of `module_version`). Raw, unclipped, as Meta-World's policies return it.
 #[pyfunction]
-#[pyo3(signature = (task, obs, module=None))]
+#[pyo3(signature = (task, obs, module=None, module_version=None))]
 pub(crate) fn scripted_action<'py>(
     py: Python<'py>,
     task: &str,
     obs: &Bound<'py, PyAny>,
     module: Option<&str>,
+    module_version: Option<&str>,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
     guarded(|| {
         let task = parse::<Task>(task)?;
         let module = module.map(parse::<Module>).transpose()?;
+        let version = module_version.map(parse::<ModuleVersion>).transpose()?.unwrap_or_default();
         let mut o = Vec::with_capacity(OBS_DIM);
         read_f32(obs, &[OBS_DIM], "obs", &mut o)?;
-        Ok(PyArray1::from_slice(py, &scripted_policy(task, module, &o)))
+        Ok(PyArray1::from_slice(py, &scripted_policy(task, module, version, &o)))
     })
 }
 
-/// The reach module's target r for `task` with the object point `obj` (obs 4-6; float64 (3,)): where a
-/// successful reach ends (docs/design/rewards.md, "Modules"). Diagnostics measure the hand's offset from it.
+/// The reach module's target r for `task` with the object point `obj` (obs 4-6; float64 (3,)) in module version
+/// `module_version` (None: the default): where a successful reach ends (docs/design/rewards.md, "Modules").
+/// Diagnostics measure the hand's offset from it.
 #[pyfunction]
-pub(crate) fn reach_point<'py>(py: Python<'py>, task: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+#[pyo3(signature = (task, obj, module_version=None))]
+pub(crate) fn reach_point<'py>(
+    py: Python<'py>,
+    task: &str,
+    obj: &Bound<'py, PyAny>,
+    module_version: Option<&str>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
     guarded(|| {
         let task = parse::<Task>(task)?;
+        let version = module_version.map(parse::<ModuleVersion>).transpose()?.unwrap_or_default();
         let mut o = Vec::with_capacity(3);
         read_f32(obj, &[3], "obj", &mut o)?;
         if !o.iter().all(|x| x.is_finite()) {
             return Err(InvalidArgument::new_err(format!("obj must be finite, got {o:?}")));
         }
-        let r = module_reach_point(task, [o[0] as f64, o[1] as f64, o[2] as f64]);
+        let r = module_reach_point(task, version, [o[0] as f64, o[1] as f64, o[2] as f64]);
         Ok(PyArray1::from_slice(py, &r))
     })
 }
@@ -76,7 +87,17 @@ pub(crate) fn rollout<'py>(
             return Err(InvalidAction::new_err(format!("actions must have shape (T, 4), got {shape:?}")));
         }
         let acts: Vec<f32> = actions.as_array().iter().copied().collect();
-        let config = PyEnvConfig::new(task, module, reward_mode, false, horizon, true, FingerModel::default().name())?.0;
+        let config = PyEnvConfig::new(
+            task,
+            module,
+            reward_mode,
+            false,
+            horizon,
+            true,
+            FingerModel::default().name(),
+            ModuleVersion::default().name(),
+        )?
+        .0;
         let mut env = config.build().map_err(env_err)?;
         let r = py.detach(|| rapierworld_env::rollout(&mut env, seed, &acts)).map_err(env_err)?;
         Ok((

@@ -17,7 +17,7 @@ mod vec_env;
 
 use pyo3::prelude::*;
 
-use rapierworld_env::{FingerModel, Module, RewardMode, Task, ACT_DIM, OBS_DIM};
+use rapierworld_env::{FingerModel, Module, ModuleVersion, RewardMode, Task, ACT_DIM, OBS_DIM};
 
 use agents::{check_train_json, curve_metrics_json, curve_policy, hasac_config_json, sac_config_json, train_json, PyPolicy};
 use env::{PyEnv, PyEnvConfig};
@@ -37,6 +37,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("REWARD_MODES", RewardMode::ALL.map(RewardMode::name))?;
     m.add("FINGER_MODELS", FingerModel::ALL.map(FingerModel::name))?;
     m.add("DEFAULT_FINGERS", FingerModel::default().name())?;
+    m.add("MODULE_VERSIONS", ModuleVersion::ALL.map(ModuleVersion::name))?;
+    m.add("DEFAULT_MODULE_VERSION", ModuleVersion::default().name())?;
     // training's defaults, metrics.csv's columns, the evaluation seeds and HASAC's task sequence: from the agents crate
     let defaults = pyo3::types::PyDict::new(m.py());
     defaults.set_item("eval_every", rapierworld_agents::TrainSpec::EVAL_EVERY)?;

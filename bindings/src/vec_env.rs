@@ -57,6 +57,12 @@ impl PyVecEnv {
         self.config.physics.fingers.name()
     }
 
+    /// The module version's name ("v1" or "v2").
+    #[getter]
+    fn module_version(&self) -> &'static str {
+        self.config.module_version.name()
+    }
+
     #[getter]
     fn num_envs(&self) -> usize {
         self.venv.num_envs()

@@ -239,6 +239,57 @@ impl FromStr for FingerModel {
     }
 }
 
+/// Which definition of the "reach" and "pull-lever" modules an environment uses (docs/design/rewards.md, "Module
+/// versions"). The whole tasks are the same in both; only module environments (and the scripted reach controller)
+/// differ. `V1` is the definition every run before 2026-12-24 trained on (files that name no version read as it, so
+/// they reproduce their data); `V2`, the default since, is issue 23's redesign after the pilot on the compliant model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ModuleVersion {
+    /// The reach point r is the task's handle pose (drawer-open: 20 cm above it); the reach module's gripper follows
+    /// the action's a₄.
+    V1,
+    /// As `V1`, except: window-close's reach point lies 4 cm below the handle pose, at window-open's height above
+    /// the hand's floor; and the reach module holds the gripper in the task's state (a₄ ignored), the state the
+    /// pull-lever module starts in.
+    #[default]
+    V2,
+}
+
+impl ModuleVersion {
+    pub const ALL: [ModuleVersion; 2] = [ModuleVersion::V1, ModuleVersion::V2];
+
+    /// `"v1"` or `"v2"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModuleVersion::V1 => "v1",
+            ModuleVersion::V2 => "v2",
+        }
+    }
+
+    /// Every version's name, comma-separated (for messages that list the choices).
+    pub fn names() -> String {
+        Self::ALL.map(Self::name).join(", ")
+    }
+
+    /// Whether the reach module holds the gripper in the task's state whatever a₄ says.
+    pub fn reach_holds_gripper(self) -> bool {
+        self == ModuleVersion::V2
+    }
+}
+
+impl FromStr for ModuleVersion {
+    type Err = EnvError;
+    /// `"v1"`, `"v2"` (or `"1"`, `"2"`), whatever the case.
+    fn from_str(s: &str) -> Result<Self, EnvError> {
+        let key = s.trim().to_ascii_lowercase();
+        let key = key.strip_prefix('v').unwrap_or(&key);
+        Self::ALL
+            .into_iter()
+            .find(|m| &m.name()[1..] == key)
+            .ok_or_else(|| EnvError::UnknownModuleVersion(s.to_string(), Self::names()))
+    }
+}
+
 /// Everything that defines an environment. Build with [`EnvConfig::new`] and the setters,
 /// then call [`EnvConfig::build`].
 ///
@@ -259,6 +310,8 @@ pub struct EnvConfig {
     /// Put the goal into obs 36-38 (Meta-World MT1 behaviour, default) or zeros (ML1 behaviour).
     pub goal_observable: bool,
     pub physics: PhysicsConfig,
+    /// The definition of the modules (module environments and the scripted reach controller only).
+    pub module_version: ModuleVersion,
 }
 
 impl EnvConfig {
@@ -277,6 +330,7 @@ impl EnvConfig {
             terminate_on_success: false,
             goal_observable: true,
             physics: PhysicsConfig::default(),
+            module_version: ModuleVersion::default(),
         }
     }
 
@@ -302,6 +356,10 @@ impl EnvConfig {
     }
     pub fn physics(mut self, physics: PhysicsConfig) -> Self {
         self.physics = physics;
+        self
+    }
+    pub fn module_version(mut self, version: ModuleVersion) -> Self {
+        self.module_version = version;
         self
     }
 

@@ -1,7 +1,7 @@
 //! `RapierWorldEnv`: one task (or one module of a task) as an [`Env`].
 
 use crate::api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM};
-use crate::config::{EnvConfig, Module, PhysicsConfig, RewardMode, Task};
+use crate::config::{EnvConfig, Module, ModuleVersion, PhysicsConfig, RewardMode, Task};
 use crate::error::EnvError;
 use crate::fingers::Fingers;
 use crate::modules::{reach_point, ModuleConstants, ModuleRewards, REACH_SUCCESS_RADIUS};
@@ -63,9 +63,9 @@ const START_DRAWS: usize = 64;
 /// anywhere in the reach success ball around r with the gripper clear of everything (uniform in
 /// the ball, rejection-sampled with the env's generator, so the start is fixed by the seed), fingers
 /// in the task's gripper state.
-fn pull_lever_start(task: Task, v: [f64; 3], rng: &mut Rng, physics: PhysicsConfig) -> Scene {
+fn pull_lever_start(task: Task, version: ModuleVersion, v: [f64; 3], rng: &mut Rng, physics: PhysicsConfig) -> Scene {
     let q0 = task.initial_slide();
-    let r = reach_point(task, task.object_point(v, q0));
+    let r = reach_point(task, version, task.object_point(v, q0));
     let fingers = if task.gripper_effort() > 0.0 { Fingers::closed() } else { Fingers::open() };
     let build = |hand: [f64; 3]| Scene::new(task.articulation(v), q0, hand, fingers, physics);
     for _ in 0..START_DRAWS {
@@ -220,7 +220,7 @@ impl Env for RapierWorldEnv {
         let nominal_hand = nominal_start_hand(task);
         let physics = self.config.physics;
         let scene = match self.config.module {
-            Some(Module::PullLever) => pull_lever_start(task, v, rng, physics),
+            Some(Module::PullLever) => pull_lever_start(task, self.config.module_version, v, rng, physics),
             _ => Scene::new(task.articulation(v), q0, nominal_hand, Fingers::open(), physics),
         };
         let target = task.target(v);
@@ -230,7 +230,7 @@ impl Env for RapierWorldEnv {
             obj_init_pos: task.obj_init_pos(v),
             handle_init: task.handle_init(v),
         };
-        let module_constants = ModuleConstants::new(task, nominal_hand, obj0);
+        let module_constants = ModuleConstants::new(task, self.config.module_version, nominal_hand, obj0);
         let frame = frame_of(task, &scene, v);
         let obs = obs::assemble(&frame, &frame, self.goal(target));
         self.episode =
@@ -260,7 +260,10 @@ impl Env for RapierWorldEnv {
             let d = (action[i] as f64).clamp(-1.0, 1.0) * ACTION_SCALE;
             scene.mocap[i] = (scene.mocap[i] + d).clamp(MOCAP_LOW[i], MOCAP_HIGH[i]);
         }
-        scene.step(action[3] as f64);
+        // Version 2's reach module holds the gripper in the task's state: the state the pull-lever module starts in,
+        // so what the reach hands over needs no gripper move (docs/design/rewards.md, "Module versions").
+        let holds_gripper = self.config.module == Some(Module::Reach) && self.config.module_version.reach_holds_gripper();
+        scene.step(if holds_gripper { task.gripper_effort() } else { action[3] as f64 });
         ep.steps += 1;
         if !scene.is_finite() {
             let step = ep.steps;

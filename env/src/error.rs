@@ -36,6 +36,9 @@ pub enum EnvError {
     /// A finger model that is not one of `FingerModel::ALL`'s names: the name given, and the names there are.
     #[error("unknown finger model '{0}': expected one of {1}")]
     UnknownFingerModel(String, String),
+    /// A module version that is not one of `ModuleVersion::ALL`'s names: the name given, and the names there are.
+    #[error("unknown module version '{0}': expected one of {1}")]
+    UnknownModuleVersion(String, String),
     /// An inconsistent or out-of-range configuration.
     #[error("invalid configuration: {0}")]
     InvalidConfig(String),

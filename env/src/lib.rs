@@ -42,7 +42,7 @@ mod vec_env;
 // scripted controllers and MT1 task vectors, and the formulas and constants a user checks against (rewards, module
 // points, physics limits).
 pub use api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM, OBS_DIM};
-pub use config::{EnvConfig, FingerModel, Module, PhysicsConfig, RewardMode, Task, ENV_DT};
+pub use config::{EnvConfig, FingerModel, Module, ModuleVersion, PhysicsConfig, RewardMode, Task, ENV_DT};
 pub use env::{nominal_start_hand, RapierWorldEnv};
 pub use error::{panic_to_error, EnvError};
 pub use fingers::{FingerLoad, Fingers, FINGER_FRICTION, FINGER_RANGE, TCP_BELOW_HAND};

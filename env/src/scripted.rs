@@ -2,7 +2,7 @@
 //! only the observation, plus a "reach" controller per task that stops at the handle pose.
 //! Each returns the raw action Δ = K (p − h) with a fixed gripper effort; the env clips it.
 
-use crate::config::Task;
+use crate::config::{ModuleVersion, Task};
 use crate::modules::reach_point;
 
 fn v(o: &[f32], i: usize) -> [f64; 3] {
@@ -66,11 +66,11 @@ pub fn scripted_action(task: Task, obs: &[f32]) -> [f32; 4] {
     }
 }
 
-/// A controller for the "reach" module: approaches the handle pose from above (as the task policy
-/// does) and holds it, with the task's gripper effort.
-pub fn scripted_reach_action(task: Task, obs: &[f32]) -> [f32; 4] {
+/// A controller for the "reach" module of module version `version`: approaches the reach point from
+/// above (as the task policy does) and holds it, with the task's gripper effort.
+pub fn scripted_reach_action(task: Task, version: ModuleVersion, obs: &[f32]) -> [f32; 4] {
     let h = v(obs, 0);
-    let r = reach_point(task, v(obs, 4));
+    let r = reach_point(task, version, v(obs, 4));
     let grip = task.gripper_effort();
     // drawer-close approaches from the robot side: come down in front of the handle.
     let far = norm_xy(h, r) > 0.02;
@@ -83,11 +83,11 @@ pub fn scripted_reach_action(task: Task, obs: &[f32]) -> [f32; 4] {
     }
 }
 
-/// The scripted controller for an environment of `task` with `module`: the reach controller for
-/// the "reach" module, Meta-World's task controller otherwise (it also solves "pull-lever").
-pub fn scripted_policy(task: Task, module: Option<crate::Module>, obs: &[f32]) -> [f32; 4] {
+/// The scripted controller for an environment of `task` with `module` in module version `version`: the
+/// reach controller for the "reach" module, Meta-World's task controller otherwise (it also solves "pull-lever").
+pub fn scripted_policy(task: Task, module: Option<crate::Module>, version: ModuleVersion, obs: &[f32]) -> [f32; 4] {
     match module {
-        Some(crate::Module::Reach) => scripted_reach_action(task, obs),
+        Some(crate::Module::Reach) => scripted_reach_action(task, version, obs),
         _ => scripted_action(task, obs),
     }
 }

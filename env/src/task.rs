@@ -1,7 +1,7 @@
 //! Per-task facts: reset sampling box, initial joint state, target, the observed object point and
 //! the success test (docs/reference/metaworld.md, Tasks). Every Meta-World number of a task lives here.
 
-use crate::config::Task;
+use crate::config::{ModuleVersion, Task};
 use crate::scene::Articulation;
 
 /// Mocap box = hand box of all four tasks (docs/reference/metaworld.md, Action).
@@ -130,9 +130,17 @@ impl Task {
     /// above, and its back finger 1.7 cm from the case front (a hand that overshoots by that in y
     /// jams there); SAC does not learn it (docs/reference/agents.md, "Learning"). Meta-World's scripted
     /// drawer-open policy also first goes above the handle (30 cm), then descends.
-    pub fn reach_pose_offset(self) -> [f64; 3] {
-        match self {
-            Task::DrawerOpen => [0.0, 0.0, 0.18],
+    ///
+    /// [`ModuleVersion::V2`] lowers window-close's by 4 cm (r = o + (0.03, −0.03, −0.12)): window-close's window
+    /// stands 4 cm higher than window-open's (W_z 0.20 against 0.16), so its handle pose is 7.4 cm above the lowest
+    /// hand position the mocap box allows (z 0.046), where policies that lose the reach park the hand, against
+    /// window-open's 3.4 cm, inside the 5 cm success ball. Lowered, it is at window-open's height, and the gripper
+    /// base still covers the grip bar's lower 2.6 cm (docs/design/rewards.md, "Window-close's reach point at
+    /// window-open's height").
+    pub fn reach_pose_offset(self, version: ModuleVersion) -> [f64; 3] {
+        match (self, version) {
+            (Task::DrawerOpen, _) => [0.0, 0.0, 0.18],
+            (Task::WindowClose, ModuleVersion::V2) => [0.03, -0.03, -0.12],
             _ => self.handle_pose_offset(),
         }
     }

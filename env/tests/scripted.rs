@@ -3,8 +3,8 @@
 
 mod common;
 use common::*;
-use rapierworld_env::{handle_pose, reach_point, REACH_SUCCESS_RADIUS};
-use rapierworld_env::{Env, Module, Task};
+use rapierworld_env::{handle_pose, reach_point, HANDLE_TOLERANCE, REACH_SUCCESS_RADIUS};
+use rapierworld_env::{Env, Module, ModuleVersion, Task};
 
 #[test]
 fn scripted_controllers_solve_every_task() {
@@ -43,9 +43,9 @@ fn scripted_returns_are_close_to_metaworld() {
 
 #[test]
 fn module_environments_are_solvable() {
-    for task in TASKS {
+    for (task, version) in TASKS.into_iter().flat_map(|t| ModuleVersion::ALL.map(|v| (t, v))) {
         for module in Module::ALL {
-            let mut env = env(task, Some(module));
+            let mut env = versioned_env(task, Some(module), version);
             let mut solved = 0;
             for seed in 0..20 {
                 let steps = scripted_episode(&mut env, seed);
@@ -64,7 +64,7 @@ fn module_environments_are_solvable() {
                     }
                 }
             }
-            assert!(solved >= 19, "{task}/{module}: {solved}/20");
+            assert!(solved >= 19, "{task}/{module} ({version:?}): {solved}/20");
         }
     }
 }
@@ -75,11 +75,11 @@ fn dist_between(a: [f64; 3], b: [f64; 3]) -> f64 {
 
 #[test]
 fn pull_lever_starts_where_reach_ends_and_reach_starts_at_task_start() {
-    for task in TASKS {
-        let mut reach = env(task, Some(Module::Reach));
+    for (task, version) in TASKS.into_iter().flat_map(|t| ModuleVersion::ALL.map(|v| (t, v))) {
+        let mut reach = versioned_env(task, Some(Module::Reach), version);
         let mut full = env(task, None);
         assert_eq!(reach.reset(Some(3)).unwrap(), full.reset(Some(3)).unwrap());
-        let mut pull = env(task, Some(Module::PullLever));
+        let mut pull = versioned_env(task, Some(Module::PullLever), version);
         let mut offsets = vec![];
         for seed in 0..20 {
             pull.reset(Some(seed)).unwrap();
@@ -93,15 +93,25 @@ fn pull_lever_starts_where_reach_ends_and_reach_starts_at_task_start() {
             let hand = [s.obs[0], s.obs[1], s.obs[2]].map(f64::from);
             let obj = [s.obs[4], s.obs[5], s.obs[6]].map(f64::from);
             let dist = |p: [f64; 3]| hand.iter().zip(p).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
-            let (r, h) = (reach_point(task, obj), handle_pose(task, obj));
+            let (r, h) = (reach_point(task, version, obj), handle_pose(task, obj));
             assert!(dist(r) <= REACH_SUCCESS_RADIUS, "{task}: {} from the reach point", dist(r));
             assert!(s.info.reach_success > 0.0, "{task}: {:?}", s.info);
             offsets.push([0, 1, 2].map(|i| hand[i] - r[i]));
-            let descent = dist_between(task.reach_pose_offset(), task.handle_pose_offset());
+            let descent = dist_between(task.reach_pose_offset(version), task.handle_pose_offset());
             if descent > 0.0 {
-                // ½ T(‖g − h‖; [0, 0], descent, LT) with ‖g − h‖ within the ball's radius of the descent
+                // ½ T(‖g − h‖; [0, 0], descent, LT) with ‖g − h‖ within the ball's radius of the descent: below ½
+                // (drawer-open's 20 cm: 0.02-0.11), unless the start is already at the handle pose (within 2 cm:
+                // engaged, ½ + ½ R_joint), as a start in version 2's window-close ball (4 cm below h) can be
                 assert!((dist(h) - descent).abs() <= REACH_SUCCESS_RADIUS + 0.005, "{task}: {} from the handle pose", dist(h));
-                assert!(s.info.pull_reward > 0.02 && s.info.pull_reward < 0.11, "{task}: descent term, {:?}", s.info);
+                let p = s.info.pull_reward;
+                if dist(h) > HANDLE_TOLERANCE + 0.001 {
+                    assert!(p > 0.005 && p < 0.5, "{task} {version:?}: descent term, {:?}", s.info);
+                } else if dist(h) < HANDLE_TOLERANCE - 0.001 {
+                    assert!(p >= 0.5, "{task} {version:?}: engaged at the start, {:?}", s.info);
+                }
+                if task == Task::DrawerOpen {
+                    assert!(p > 0.02 && p < 0.11, "{task}: descent term, {:?}", s.info);
+                }
             } else {
                 assert!((s.info.pull_reward - 0.1).abs() < 0.02, "{task}: {:?}", s.info);
             }
@@ -135,8 +145,10 @@ fn modular_reward_is_staged_and_reaches_ten() {
                 Module::PullLever => {
                     seen_pull = true;
                     assert!(s.reward > 5.0);
-                    // 10 (½ + ½ R_joint); drawer-open's pull-lever module reward is ½ + ½ R_joint once engaged
-                    let joint = if task == Task::DrawerOpen { 2.0 * s.info.pull_reward - 1.0 } else { s.info.pull_reward };
+                    // 10 (½ + ½ R_joint); where r ≠ h (drawer-open, version 2's window-close) the pull-lever module
+                    // reward is ½ + ½ R_joint once engaged
+                    let staged = task.reach_pose_offset(ModuleVersion::default()) != task.handle_pose_offset();
+                    let joint = if staged { 2.0 * s.info.pull_reward - 1.0 } else { s.info.pull_reward };
                     assert!((s.reward - 5.0 - 5.0 * joint).abs() < 1e-9, "{task}: {} vs {:?}", s.reward, s.info);
                 }
             }
@@ -157,4 +169,23 @@ fn terminate_on_success_ends_the_episode() {
     assert!(last.terminated && !last.truncated && last.info.success > 0.0);
     assert!(steps.len() < 130);
     assert!(matches!(env.step(&[0.0; 4]), Err(EnvError::EpisodeOver { .. })));
+}
+
+#[test]
+fn version_two_reach_holds_the_gripper_in_the_tasks_state() {
+    // The same moves with a₄ at −1 and at +1: one trajectory in version 2's reach module (the gripper held as the task
+    // holds it), two in version 1's and in the whole task, where a₄ drives the fingers (obs 3 is their opening).
+    for task in TASKS {
+        let run = |module: Option<Module>, version: ModuleVersion, grip: f32| {
+            let mut e = versioned_env(task, module, version);
+            e.reset(Some(5)).unwrap();
+            (0..30).map(|i| e.step(&[0.3 * ((i as f32) * 0.4).sin(), -0.2, -0.3, grip]).unwrap().obs).collect::<Vec<_>>()
+        };
+        let reach = Some(Module::Reach);
+        assert_eq!(run(reach, ModuleVersion::V2, -1.0), run(reach, ModuleVersion::V2, 1.0), "{task}: version 2");
+        let held = run(reach, ModuleVersion::V2, task.gripper_effort() as f32);
+        assert_eq!(held, run(reach, ModuleVersion::V1, task.gripper_effort() as f32), "{task}: a₄ = the task's effort");
+        assert_ne!(run(reach, ModuleVersion::V1, -1.0), run(reach, ModuleVersion::V1, 1.0), "{task}: version 1");
+        assert_ne!(run(None, ModuleVersion::V2, -1.0), run(None, ModuleVersion::V2, 1.0), "{task}: the whole task");
+    }
 }

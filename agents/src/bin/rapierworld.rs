@@ -9,7 +9,7 @@ use clap::{Parser, Subcommand};
 use rapierworld_agents::{
     evaluate, load_policy, AgentError, Algorithm, EliteConfig, HasacConfig, Precision, SacConfig, TrainSpec, EVAL_SEED,
 };
-use rapierworld_env::{Env, EnvConfig, FingerModel, Module, PhysicsConfig, Task};
+use rapierworld_env::{Env, EnvConfig, FingerModel, Module, ModuleVersion, PhysicsConfig, Task};
 
 /// A task name as `Task` parses it (RapierWorld's "drawer-open" or Meta-World's "drawer-open-v3"), stored
 /// as RapierWorld's name.
@@ -37,6 +37,10 @@ fn module_names(with_none: bool) -> PossibleValuesParser {
 
 fn finger_names() -> PossibleValuesParser {
     PossibleValuesParser::new(FingerModel::ALL.map(FingerModel::name))
+}
+
+fn module_version_names() -> PossibleValuesParser {
+    PossibleValuesParser::new(ModuleVersion::ALL.map(ModuleVersion::name))
 }
 
 #[derive(Parser)]
@@ -75,6 +79,10 @@ struct TrainArgs {
     /// contact-driven, kinematic-claws or compliant-claws (docs/design/physics.md).
     #[arg(long, value_parser = finger_names())]
     fingers: Option<String>,
+    /// The modules' definition: v2 (the default since 2026-12-24) or v1 (every run's before; docs/design/rewards.md,
+    /// "Module versions"). Only module envs differ: a --module, or hasac's module phases.
+    #[arg(long, value_parser = module_version_names())]
+    module_version: Option<String>,
     /// Env-step budget (for hasac per task, module steps included).
     #[arg(long)]
     steps: u64,
@@ -190,6 +198,9 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     if a.fingers.is_some() {
         spec.fingers = a.fingers;
     }
+    if a.module_version.is_some() {
+        spec.module_version = a.module_version;
+    }
     spec.preset = a.preset;
     spec.resume = a.resume;
     spec.overwrite = a.overwrite;
@@ -253,9 +264,9 @@ fn eval(a: EvalArgs) -> Result<(), AgentError> {
         Some(m) => Some(m.parse::<Module>()?),
         None => header.module.as_deref().map(str::parse::<Module>).transpose()?,
     };
-    // on the physics the networks trained on
-    let mut env =
-        EnvConfig::for_task(task).module(module).physics(PhysicsConfig::with_fingers(header.finger_model()?)).build()?;
+    // on the physics (and module definition) the networks trained on
+    let physics = PhysicsConfig::with_fingers(header.finger_model()?);
+    let mut env = EnvConfig::for_task(task).module(module).module_version(header.module_version()?).physics(physics).build()?;
     let r = evaluate(&mut env, policy.as_mut(), a.episodes, EVAL_SEED)?;
     println!(
         "{} ({} {}) on {}{}: success {:.2} over {} episodes, mean return {:.1}, mean first success {}",

@@ -4,7 +4,7 @@
 use std::fmt;
 use std::sync::Arc;
 
-use rapierworld_env::{Env, EnvConfig, Module, PhysicsConfig, Task};
+use rapierworld_env::{Env, EnvConfig, Module, ModuleVersion, PhysicsConfig, Task};
 
 use crate::checkpoint::ActionBounds;
 use crate::error::AgentError;
@@ -30,14 +30,16 @@ pub trait EnvSource: Send + Sync {
 }
 
 /// RapierWorld's own tasks: the task (and module) by name, with the env config's defaults but for the
-/// run's physics.
+/// run's physics and module version.
 struct RapierWorldEnvs {
     physics: PhysicsConfig,
+    module_version: ModuleVersion,
 }
 
 impl EnvSource for RapierWorldEnvs {
     fn build(&self, task: &str, module: Option<Module>, _: Purpose) -> Result<Box<dyn Env>, AgentError> {
-        Ok(Box::new(EnvConfig::for_task(task.parse::<Task>()?).module(module).physics(self.physics).build()?))
+        let config = EnvConfig::for_task(task.parse::<Task>()?).module(module).module_version(self.module_version);
+        Ok(Box::new(config.physics(self.physics).build()?))
     }
 }
 
@@ -49,9 +51,9 @@ pub struct Envs {
 }
 
 impl Envs {
-    /// RapierWorld's tasks and modules with `physics`.
-    pub fn rapierworld(physics: PhysicsConfig) -> Self {
-        Self { name: "rapierworld".into(), source: Arc::new(RapierWorldEnvs { physics }) }
+    /// RapierWorld's tasks and modules with `physics`, the modules of version `module_version`.
+    pub fn rapierworld(physics: PhysicsConfig, module_version: ModuleVersion) -> Self {
+        Self { name: "rapierworld".into(), source: Arc::new(RapierWorldEnvs { physics, module_version }) }
     }
 
     /// Envs from `source`, named `name` (e.g. the Gymnasium id it makes).

@@ -286,6 +286,17 @@ fn mid_phase(plan: &RunPlan, i: usize) -> Result<Option<MidPhase>, AgentError> {
             ),
         ));
     }
+    if module.is_some() && h.module_version()? != plan.module_version {
+        return Err(AgentError::checkpoint(
+            path,
+            format!(
+                "was trained on module version {}; this run has module version {} (resume with the same \
+                 --module-version, or start afresh with --overwrite)",
+                h.module_version()?.name(),
+                plan.module_version.name()
+            ),
+        ));
+    }
     if h.dims != plan.dims {
         return Err(AgentError::checkpoint(path, format!("holds networks for {:?}; this run's env has {:?}", h.dims, plan.dims)));
     }
@@ -341,6 +352,7 @@ fn train_phase(
         action_bounds: plan.envs.action_bounds(),
         ..Header::new(plan.agent, p.role, &plan.sac, dims, &p.task, p.module().map(Module::name), spec.seed)
             .on_fingers(plan.fingers)
+            .on_module_version(plan.module_version)
     };
     let (start, episodes_before) = match &resumed {
         Some(ck) => {

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use rapierworld_env::{FingerModel, Module, Task};
+use rapierworld_env::{FingerModel, Module, ModuleVersion, Task};
 
 use super::envs::Envs;
 use super::files;
@@ -179,6 +179,9 @@ pub struct RunPlan {
     /// The finger model of its RapierWorld envs (an external env: the one its spec names, kinematic where none), in
     /// every checkpoint's header, so that a resume cannot continue on other physics.
     pub fingers: FingerModel,
+    /// The module version of its RapierWorld module envs (v2, the default; v1 for runs before 2026-12-24), in the
+    /// header of every network a module phase trains, so that a resume cannot continue on another module definition.
+    pub module_version: ModuleVersion,
     /// The observation and action sizes of its envs (every env built is checked against them).
     pub dims: Dims,
     /// metrics.csv's `agent` column: the algorithm's name, or its ablation's ("sac-elite": SAC with the elite
@@ -213,7 +216,8 @@ impl RunPlan {
         }
         let task: Task = spec.task.parse()?;
         let module = spec.module.as_deref().map(str::parse::<Module>).transpose()?;
-        Self::single_on(spec, task.name(), module, Envs::rapierworld(spec.physics()?), Dims::RAPIERWORLD)
+        let envs = Envs::rapierworld(spec.physics()?, spec.module_version()?);
+        Self::single_on(spec, task.name(), module, envs, Dims::RAPIERWORLD)
     }
 
     /// SAC on `task` (an env's name; `module` RapierWorld's only) of `envs`, whose envs have sizes `dims`.
@@ -239,6 +243,7 @@ impl RunPlan {
             agent: Algorithm::Sac,
             envs,
             fingers: spec.finger_model()?,
+            module_version: spec.module_version()?,
             dims,
             label: spec.label.clone().unwrap_or_else(|| if spec.elite.is_some() { "sac-elite" } else { "sac" }.into()),
             config: serde_json::to_value(&sac).map_err(|e| AgentError::Config(e.to_string()))?,

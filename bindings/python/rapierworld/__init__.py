@@ -3,11 +3,12 @@ Gymnasium environments.
 
 ``import rapierworld`` registers:
 
-- ``RapierWorld/drawer-open-v1``, ``RapierWorld/drawer-close-v1``, ``RapierWorld/window-open-v1``,
-  ``RapierWorld/window-close-v1`` (max_episode_steps 500; kwargs module, reward_mode,
-  terminate_on_success, render_mode, fingers, ...; a native vector entry point for ``gymnasium.make_vec``);
-- the same tasks as ``-v0``: the kinematic finger model by default, the dynamics of every study before 2026-12-24
-  (``RapierWorldEnv``'s Version History);
+- ``RapierWorld/drawer-open-v2``, ``RapierWorld/drawer-close-v2``, ``RapierWorld/window-open-v2``,
+  ``RapierWorld/window-close-v2`` (max_episode_steps 500; kwargs module, reward_mode,
+  terminate_on_success, render_mode, fingers, module_version, ...; a native vector entry point for
+  ``gymnasium.make_vec``);
+- the same tasks as ``-v1`` (module version 1) and ``-v0`` (also the kinematic finger model): the defaults of the
+  runs before 2026-12-24 (``RapierWorldEnv``'s Version History);
 - ``RapierWorld/MT1`` (kwargs env_name, seed): a drop-in for ``Meta-World/MT1``.
 """
 
@@ -35,32 +36,39 @@ MODULES: tuple[str, ...] = tuple(_native.MODULES)
 REWARD_MODES: tuple[str, ...] = tuple(_native.REWARD_MODES)
 FINGER_MODELS: tuple[str, ...] = tuple(_native.FINGER_MODELS)  # the env's ``fingers`` (docs/design/physics.md)
 DEFAULT_FINGERS: str = _native.DEFAULT_FINGERS  # "compliant" since 2026-12-24 (before: "kinematic")
+MODULE_VERSIONS: tuple[str, ...] = tuple(_native.MODULE_VERSIONS)  # the env's ``module_version`` (docs/design/rewards.md)
+DEFAULT_MODULE_VERSION: str = _native.DEFAULT_MODULE_VERSION  # "v2" since 2026-12-24 (before: "v1")
 
 
-# The registered versions of the task ids and the finger model each defaults to: v0 the kinematic model, the default
-# until 2026-12-24 (its ids keep reproducing the runs made before), v1 the compliant model, the default since. A new
-# default model is a new version (python_tests/test_determinism.py checks the latest is the default).
-ENV_VERSIONS: dict[int, str] = {0: "kinematic", 1: "compliant"}
+# The registered versions of the task ids and the defaults each gives the env: v0 the kinematic finger model and module
+# version v1 (every run before 2026-12-24), v1 the compliant model (issue 19), v2 also module version v2 (issue 23). Each
+# keeps reproducing the runs made with it; a new default is a new version (python_tests/test_determinism.py checks
+# that the latest gives the defaults).
+ENV_VERSIONS: dict[int, dict[str, str]] = {
+    0: {"fingers": "kinematic", "module_version": "v1"},
+    1: {"fingers": "compliant", "module_version": "v1"},
+    2: {"fingers": "compliant", "module_version": "v2"},
+}
 ENV_VERSION: int = max(ENV_VERSIONS)
 
 
 def env_id(task: str, version: int = ENV_VERSION) -> str:
-    """The Gymnasium id of a task: ``env_id("drawer-open") == "RapierWorld/drawer-open-v1"``, the latest version
-    (``version=0``: the kinematic model's ids of the runs before 2026-12-24)."""
+    """The Gymnasium id of a task: ``env_id("drawer-open") == "RapierWorld/drawer-open-v2"``, the latest version
+    (``version=0`` or ``1``: the ids of the runs before 2026-12-24, ``ENV_VERSIONS``)."""
     if version not in ENV_VERSIONS:
         raise InvalidArgument(f"unknown version {version!r} of the task ids: expected one of {sorted(ENV_VERSIONS)}")
     return f"RapierWorld/{task}-v{version}"
 
 
-def scripted_action(task: str, obs, module: str | None = None):
-    """Meta-World's scripted controller for ``task`` (the reach controller for module "reach")."""
-    return _native.scripted_action(task, obs, module)
+def scripted_action(task: str, obs, module: str | None = None, module_version: str = DEFAULT_MODULE_VERSION):
+    """Meta-World's scripted controller for ``task`` (the reach controller for module "reach" of ``module_version``)."""
+    return _native.scripted_action(task, obs, module, module_version)
 
 
-def reach_point(task: str, obj):
-    """The reach module's target for ``task`` given the object point ``obj`` (obs[4:7]): where a successful reach
-    ends, the centre of its 5 cm success ball (docs/design/rewards.md, "Modules")."""
-    return _native.reach_point(task, obj)
+def reach_point(task: str, obj, module_version: str = DEFAULT_MODULE_VERSION):
+    """The reach module's target for ``task`` given the object point ``obj`` (obs[4:7]) in ``module_version``: where
+    a successful reach ends, the centre of its 5 cm success ball (docs/design/rewards.md, "Modules")."""
+    return _native.reach_point(task, obj, module_version)
 
 
 def mt1_task_vectors(env_name: str, seed: int):
@@ -70,7 +78,7 @@ def mt1_task_vectors(env_name: str, seed: int):
 
 def _register() -> None:
     for task in TASKS:
-        for version, fingers in ENV_VERSIONS.items():
+        for version, defaults in ENV_VERSIONS.items():
             if env_id(task, version) not in gymnasium.registry:
                 gymnasium.register(
                     id=env_id(task, version),
@@ -78,7 +86,8 @@ def _register() -> None:
                     vector_entry_point="rapierworld.vector:RapierWorldVectorEnv",
                     max_episode_steps=MAX_EPISODE_STEPS,
                     # the episode length is max_episode_steps alone (envs.py, "Arguments"); the version's finger model
-                    kwargs={"task": task, "horizon": None, "fingers": fingers},
+                    # and module version
+                    kwargs={"task": task, "horizon": None, **defaults},
                 )
     if "RapierWorld/MT1" not in gymnasium.registry:
         gymnasium.register(
@@ -107,6 +116,8 @@ __all__ = [
     "REWARD_MODES",
     "FINGER_MODELS",
     "DEFAULT_FINGERS",
+    "MODULE_VERSIONS",
+    "DEFAULT_MODULE_VERSION",
     "env_id",
     "ENV_VERSION",
     "ENV_VERSIONS",

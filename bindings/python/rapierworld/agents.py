@@ -65,7 +65,7 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
           net_arch: list[int] | None = None, label: str | None = None,
-          fingers: str = _native.DEFAULT_FINGERS) -> dict:
+          fingers: str = _native.DEFAULT_FINGERS, module_version: str = _native.DEFAULT_MODULE_VERSION) -> dict:
     """Trains a Rust agent and returns its summary (summary.json) as a dict.
 
     ``agent``: "sac" or "hasac". ``task``: a task name (HASAC also "all": the paper's task sequence).
@@ -76,6 +76,9 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     ``label``: metrics.csv's ``agent`` column, where it is not the algorithm's name (a comparison's arm).
     ``fingers``: the envs' finger model, one of ``FINGER_MODELS`` (docs/design/physics.md): ``DEFAULT_FINGERS``
     (``"compliant"``) unless named; ``"kinematic"`` is the model of every run before 2026-12-24.
+    ``module_version``: the modules' definition, one of ``MODULE_VERSIONS`` (docs/design/rewards.md, "Module
+    versions"): ``DEFAULT_MODULE_VERSION`` (``"v2"``) unless named; ``"v1"`` is every run's before 2026-12-24. Only
+    module envs differ (``module``, HASAC's module phases).
     ``out`` that already holds a run is refused (``InvalidArgument``, nothing changed) unless ``resume`` continues it
     or ``overwrite`` replaces it.
     """
@@ -88,7 +91,7 @@ def check(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
           net_arch: list[int] | None = None, label: str | None = None,
-          fingers: str = _native.DEFAULT_FINGERS) -> None:
+          fingers: str = _native.DEFAULT_FINGERS, module_version: str = _native.DEFAULT_MODULE_VERSION) -> None:
     """Checks what :func:`train` with these arguments would refuse before its first step (names, configs, budgets
     on the evaluation grid, with the nearest valid budgets named), without training: raises the same
     ``InvalidArgument``. A study checks every run with it before it starts any."""
@@ -100,9 +103,11 @@ def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
           eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
           checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
           progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None) -> dict:
+          net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None,
+          module_version: str | None = None) -> dict:
     """The TrainSpec (agents/src/spec.rs) of :func:`train`'s arguments, as a dict; bad arguments raise. ``fingers``
-    None leaves the spec without a finger model: an external env's (``SAC``) that is not one of RapierWorld's."""
+    None leaves the spec without a finger model: an external env's (``SAC``) that is not one of RapierWorld's;
+    ``module_version`` None leaves it at v1 (the files' reading of no version), which only module envs see."""
 
     if agent not in AGENTS:
         raise InvalidArgument(f"unknown agent {agent!r}: expected one of {AGENTS}")
@@ -130,6 +135,8 @@ def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
         spec["label"] = str(label)
     if fingers is not None:
         spec["fingers"] = str(fingers)
+    if module_version is not None:
+        spec["module_version"] = str(module_version)
     return spec
 
 

@@ -135,7 +135,7 @@ class RapierWorldEnv(gym.Env):
 
     ## Arguments
 
-    ``gymnasium.make("RapierWorld/<task>-v1", **kwargs)``:
+    ``gymnasium.make("RapierWorld/<task>-v2", **kwargs)``:
 
     | argument | default | meaning |
     |---|---|---|
@@ -146,6 +146,7 @@ class RapierWorldEnv(gym.Env):
     | ``width``, ``height`` | 480 | render size in pixels |
     | ``goal_observable`` | True | put the goal in obs[36:39] (Meta-World's MT1 does) |
     | ``fingers`` | ``DEFAULT_FINGERS`` (``"compliant"``) | the finger model, one of ``FINGER_MODELS`` (physics.md) |
+    | ``module_version`` | ``DEFAULT_MODULE_VERSION`` (``"v2"``) | ``"v1"`` or ``"v2"``, the modules' definition (rewards.md) |
     | ``max_episode_steps`` | 500 | the episode length: truncation after this many env steps |
 
     ``max_episode_steps`` is the one setting of the episode length, for ``gymnasium.make`` (Gymnasium's TimeLimit
@@ -155,6 +156,10 @@ class RapierWorldEnv(gym.Env):
 
     ## Version History
 
+    * v2 (2026-12-24, issue 23): the default module version is ``"v2"``: window-close's reach point 4 cm lower (at
+      window-open's height above the hand's floor) and the reach module's gripper held in the task's state (a₄
+      ignored), docs/design/rewards.md, "Module versions"; the whole tasks as v1. ``module_version="v1"`` gives v1's
+      module envs bit for bit.
     * v1 (2026-12-24, issue 19): the default finger model is ``"compliant"`` (contact-driven fingers on a gripper base
       that yields: the fidelity study's two fixes, docs/design/physics.md); everything else as v0.
     * v0: the four Meta-World v3 tasks and their reach and pull-lever modules on rapier, by default on the kinematic
@@ -180,6 +185,7 @@ class RapierWorldEnv(gym.Env):
         height: int = DEFAULT_RENDER_SIZE,
         goal_observable: bool = True,
         fingers: str = _native.DEFAULT_FINGERS,
+        module_version: str = _native.DEFAULT_MODULE_VERSION,
     ) -> None:
         _check_render(render_mode, width, height)
         if horizon is not None and (not isinstance(horizon, (int, np.integer)) or not 1 <= horizon < UNBOUNDED):
@@ -195,10 +201,12 @@ class RapierWorldEnv(gym.Env):
             UNBOUNDED if horizon is None else int(horizon),
             bool(goal_observable),
             str(fingers),
+            str(module_version),
         ))
         self.task = self._env.task
         self.module = self._env.module
         self.fingers = self._env.fingers
+        self.module_version = self._env.module_version
         self.reward_mode = reward_mode
         self.render_mode = render_mode
         self.width, self.height = int(width), int(height)

@@ -21,7 +21,7 @@ class RapierWorldVectorEnv(VectorEnv):
 
     ## Description
 
-    Built by ``gymnasium.make_vec("RapierWorld/<task>-v1", num_envs=N, vectorization_mode="vector_entry_point")``.
+    Built by ``gymnasium.make_vec("RapierWorld/<task>-v2", num_envs=N, vectorization_mode="vector_entry_point")``.
     Each sub-env is a :class:`rapierworld.RapierWorldEnv` (its action and observation tables, rewards and starting
     state); the spaces are batched: actions ``(N, 4)``, observations ``(N, 39)``.
 
@@ -64,6 +64,7 @@ class RapierWorldVectorEnv(VectorEnv):
         goal_observable: bool = True,
         horizon: int | None = None,
         fingers: str = _native.DEFAULT_FINGERS,
+        module_version: str = _native.DEFAULT_MODULE_VERSION,
     ) -> None:
         _check_render(render_mode, width, height)
         if horizon is not None:
@@ -78,11 +79,12 @@ class RapierWorldVectorEnv(VectorEnv):
             raise InvalidArgument(f"num_threads must be a positive integer or None, got {num_threads!r}")
         config = _native.EnvConfig(str(task), None if module is None else str(module), str(reward_mode),
                                    bool(terminate_on_success), int(max_episode_steps), bool(goal_observable),
-                                   str(fingers))
+                                   str(fingers), str(module_version))
         self._venv = _native.VecEnv(config, int(num_envs), 0 if num_threads is None else int(num_threads))
         self.task = self._venv.task
         self.module = self._venv.module
         self.fingers = self._venv.fingers
+        self.module_version = self._venv.module_version
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.width, self.height = int(width), int(height)

@@ -17,5 +17,6 @@ VARIANTS = {
 sac = agents.sac_config("sb3", hidden=64, layers=2, learning_starts=1000)
 hasac = dict(transfer=VARIANTS[variant], reach_fraction=0.3, pull_fraction=0.3)
 s = agents.train("hasac", "all", steps, 100, f"{out}/{variant}", sac=sac, hasac=hasac, eval_every=2500,
-                 eval_episodes=10, checkpoint_every=steps, progress=False, fingers="kinematic")
+                 eval_episodes=10, checkpoint_every=steps, progress=False, fingers="kinematic",
+                 module_version="v1")  # the pilot's model and modules (the defaults until 2026-12-24)
 print(variant, "done", s["wall_s"])

@@ -22,12 +22,14 @@ TASKS=${TASKS:-window-open window-close drawer-open drawer-close}
 EXTRA=${EXTRA:-}
 # the finger model the committed pilots ran on (the default until 2026-12-24; FINGERS=compliant for today's)
 FINGERS=${FINGERS:-kinematic}
+# the module version the committed pilots ran on (the default until 2026-12-24; MODULE_VERSION=v2 for today's)
+MODULE_VERSION=${MODULE_VERSION:-v1}
 train_one() { # task seed dir
   mkdir -p "$3"
   RAYON_NUM_THREADS=1 "$B" train --agent sac --task "$1" --module "$MODULE" --steps "$STEPS" --seed "$2" \
     --out "$3" --net-arch 64,64 --learning-starts 1000 --eval-every "$EVAL_EVERY" --eval-episodes 20 \
-    --checkpoint-every "$STEPS" --fingers "$FINGERS" $EXTRA 2> "$3/progress.log"
+    --checkpoint-every "$STEPS" --fingers "$FINGERS" --module-version "$MODULE_VERSION" $EXTRA 2> "$3/progress.log"
 }
-export B MODULE STEPS EVAL_EVERY EXTRA FINGERS
+export B MODULE STEPS EVAL_EVERY EXTRA FINGERS MODULE_VERSION
 source docs/data/pilot/pilot_jobs.sh
 run_jobs

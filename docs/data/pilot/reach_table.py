@@ -2,6 +2,9 @@
 
     python docs/data/pilot/reach_table.py reach/before reach/peak ...     per-run tables (success at 10k ... 50k)
     python docs/data/pilot/reach_table.py --summary reach/before ...      one row per variant: final success per seed
+    python docs/data/pilot/reach_table.py --versus reach/A reach/B        per task over the seeds both ran: runs first
+                                                                           at >= 0.9, at >= 0.9 at the end, and the
+                                                                           mean success at each fifth of the budget
 
 A variant is a folder docs/data/pilot/MODULE/LABEL holding TASK-sSEED runs (reach_pilot.sh writes them).
 """
@@ -60,10 +63,30 @@ def summary(variants: list[str]) -> None:
         print(f"| {variant} | " + " | ".join(cells) + f" | {solved}/{total} |")
 
 
+def versus(before: str, after: str) -> None:
+    print("| task | seeds | variant | first ≥ 0.9 | ≥ 0.9 at the end | mean success at each fifth of the budget |")
+    print("|---|---|---|---|---|---|")
+    for task in TASKS:
+        by_seed = [{r.name: curve(r) for r in runs(v, task)} for v in (before, after)]
+        seeds = sorted(set(by_seed[0]) & set(by_seed[1]))
+        if not seeds:
+            continue
+        for variant, curves in zip((before, after), by_seed):
+            cs = [curves[s] for s in seeds]
+            first = sum(any(c[s][0] >= 0.9 for s in c) for c in cs)
+            end = sum(c[max(c)][0] >= 0.9 for c in cs)
+            means = [sum(c[s][0] for c in cs) / len(cs) for s in grid(cs[0])]
+            label = f"{seeds[0].split('-s')[-1]}–{seeds[-1].split('-s')[-1]}"
+            cells = ", ".join(f"{m:.2f}" for m in means)
+            print(f"| {task} | {label} | `{variant}` | {first}/{len(cs)} | {end}/{len(cs)} | {cells} |")
+
+
 if __name__ == "__main__":
     args = sys.argv[1:]
     if args and args[0] == "--summary":
         summary(args[1:])
+    elif args and args[0] == "--versus":
+        versus(*args[1:3])
     else:
         for v in args or ["reach/before"]:
             table(v)

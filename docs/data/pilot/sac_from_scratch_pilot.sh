@@ -8,7 +8,7 @@ run() { # name task steps [module]
   [ -f $OUT/$1/summary.json ] && return
   local m=""; [ -n "$4" ] && m="--module $4"
   RAYON_NUM_THREADS=1 $B train --agent sac --task $2 $m --steps $3 --seed 100 --out $OUT/$1 --hidden 64 --layers 2 \
-    --learning-starts 1000 --eval-every 2500 --eval-episodes 10 --fingers kinematic --quiet
+    --learning-starts 1000 --eval-every 2500 --eval-episodes 10 --fingers kinematic --module-version v1 --quiet
 }
 for t in window-open window-close drawer-open; do run $t $t 40000; done
 for t in window-open window-close drawer-open drawer-close; do run reach-$t $t 20000 reach; done

@@ -15,7 +15,7 @@ import numpy as np
 
 from .curves import is_complete
 from .presets import hasac_overrides
-from .schema import atomic_write, job_fingers
+from .schema import atomic_write, job_fingers, job_module_version
 
 # The file whose presence says a run can resume, by engine; each is written after the files it depends on.
 MARKERS = {"sac": "checkpoint.safetensors", "hasac": "hasac/progress.json", "sb3": "sb3_state.json"}
@@ -212,6 +212,7 @@ def _train(job: dict, d: pathlib.Path) -> dict:
                   backend=job.get("backend", "local"), resumed_from=job.get("resumed_from"))
     if job["simulator"] == "rapier":
         record["fingers"] = job_fingers(job)
+        record["module_version"] = job_module_version(job)
     record.update({k: v for k, v in configs.items() if k != "sac" and v is not None})
     (d / "run.json").write_text(json.dumps(record, indent=2))
     t, cpu = time.perf_counter(), time.process_time()
@@ -255,7 +256,7 @@ def rust_run(job: dict, d: pathlib.Path) -> tuple[tuple, dict]:
     args = (job["engine"], job["task"] or "all", job["steps"], job["seed"], d)
     return args, dict(eval_every=job["eval_every"], eval_episodes=job["eval_episodes"],
                       checkpoint_every=checkpoint_every(job), progress=False, fingers=job_fingers(job),
-                      **agent_configs(job))
+                      module_version=job_module_version(job), **agent_configs(job))
 
 
 def rust_mt1_train(job: dict, d: pathlib.Path, resume: bool) -> dict:

@@ -8,7 +8,9 @@ module budget must be a multiple of eval_every). Optional: ``task_steps`` (a bud
 that runs on some of the tasks only) and ``checkpoints`` (per run, default 4; 1 makes a stopped run start again, so
 that a study over several sittings is as if run in one go) and ``fingers`` (RapierWorld's finger model of every arm that
 does not name its own, default ``rapierworld.DEFAULT_FINGERS``; the presets of the studies docs/ reports name
-"kinematic", the model they ran on). docs/reference/compare.md lists them with their measured cost."""
+"kinematic", the model they ran on) and ``module_version`` (of every RapierWorld arm's module envs, default
+``rapierworld.DEFAULT_MODULE_VERSION``; the reported studies' presets name "v1"). docs/reference/compare.md lists
+them with their measured cost."""
 
 from __future__ import annotations
 
@@ -19,9 +21,10 @@ from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS, net_arch, sh
 
 # the agents of the main studies: every one on the study's finger model
 ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier" and AGENT_KINDS[a].fingers is None]
-# The finger model of the studies reported in docs/ (every study until 2026-12-24, when the default became the
-# compliant model): their presets name it, so that they still reproduce their committed data
-REPORTED = dict(fingers="kinematic")
+# The finger model and module version of the studies reported in docs/ (every study until 2026-12-24, when the
+# defaults became the compliant model and module version v2): their presets name them, so that they still reproduce
+# their committed data
+REPORTED = dict(fingers="kinematic", module_version="v1")
 SMALL = dict(net_arch=[64, 64])
 # The fidelity preset's budgets, from its pilot (docs/studies/fidelity.md, "The first study", "Protocol"; raw data in
 # docs/data/pilot/fidelity-budget, seed 100): stable-baselines3 SAC 2 x 64 on MuJoCo's MT1 first reaches 100 % success
@@ -124,6 +127,7 @@ def preset(name: str) -> dict:
     cfg.setdefault("hasac", {})
     cfg.setdefault("entry", "task")
     cfg.setdefault("fingers", _native.DEFAULT_FINGERS)
+    cfg.setdefault("module_version", _native.DEFAULT_MODULE_VERSION)
     return cfg
 
 
@@ -154,6 +158,8 @@ def validate(cfg: dict) -> list[str]:
     bad = [f"unknown agent {a!r} (agents: {', '.join(AGENTS)})" for a in cfg["agents"] if a not in AGENT_KINDS]
     if cfg["fingers"] not in _native.FINGER_MODELS:
         bad.append(f"unknown finger model {cfg['fingers']!r} (finger models: {', '.join(_native.FINGER_MODELS)})")
+    if cfg["module_version"] not in _native.MODULE_VERSIONS:
+        bad.append(f"unknown module version {cfg['module_version']!r} (versions: {', '.join(_native.MODULE_VERSIONS)})")
     bad += [f"unknown task {t!r} (tasks: {', '.join(TASKS)})" for t in cfg["tasks"] if t not in TASKS]
     if cfg["entry"] not in ENTRIES:
         bad.append(f"unknown entry point {cfg['entry']!r} (entry points: {', '.join(ENTRIES)})")

@@ -35,7 +35,9 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
             for task in ([None] if sequence else agent_tasks(cfg, agent)):
                 d = run_dir(out, agent, seed, task)
                 fingers = (kind.fingers or cfg["fingers"]) if kind.simulator == "rapier" else None
+                module_version = cfg["module_version"] if kind.simulator == "rapier" else None
                 jobs.append(dict(agent=agent, engine=kind.engine, simulator=kind.simulator, fingers=fingers,
+                                 module_version=module_version,
                                  entry=cfg["entry"],
                                  task=task, tasks=cfg["tasks"] if task is None else [task], seed=seed,
                                  backend=cfg.get("backend", "local"),

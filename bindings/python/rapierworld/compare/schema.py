@@ -13,6 +13,8 @@ from .. import _native
 
 # The finger model a job without one ran on: every job planned before the model was a choice (its default then)
 LEGACY_FINGERS = "kinematic"
+# The module version of a study.json or job from before 2026-12-24, when it became a choice
+LEGACY_MODULE_VERSION = "v1"
 
 # The facts the Rust agents define, read from them (bindings/src/lib.rs): evaluation episodes start from seeds
 # EVAL_SEED + k for every agent; metrics.csv's columns; the paper's task order (HASAC's default sequence: window-open,
@@ -22,7 +24,7 @@ CSV_COLUMNS: list[str] = _native.CSV_HEADER.split(",")
 TASKS: tuple[str, ...] = tuple(_native.HASAC_TASKS)
 PRIMARY_TASK = "drawer-close"  # the paper's claim is strongest on the last task of the sequence
 PROTOCOLS = ("single", "sequence")
-# How the SAC arms (sb3 and Rust) meet a task (baseline.py): "task" = RapierWorld/<task>-v1 (with the run's fingers);
+# How the SAC arms (sb3 and Rust) meet a task (baseline.py): "task" = RapierWorld/<task>-v2 (with the run's fingers);
 # "mt1" = the MT1 entry point of each simulator (RapierWorld/MT1, Meta-World/MT1), whose MT1_TASKS task vectors per seed
 # are the same on both.
 ENTRIES = ("task", "mt1")
@@ -81,15 +83,21 @@ def curve_policy(agent: str, phase: str) -> str:
 
 
 def study_setup(record: dict) -> dict:
-    """A study.json's setup with what a file from before a key existed meant: the finger model, before 2026-12-24 not
-    recorded, was the kinematic one."""
-    return {"fingers": LEGACY_FINGERS, **record}
+    """A study.json's setup with what a file from before a key existed meant: the finger model and the module
+    version, before 2026-12-24 not recorded, were the kinematic model and v1."""
+    return {"fingers": LEGACY_FINGERS, "module_version": LEGACY_MODULE_VERSION, **record}
 
 
 def job_fingers(job: dict) -> str | None:
     """RapierWorld's finger model of a planned run (None for a MuJoCo run); a job planned before the model was a
     choice carries none and ran on the kinematic model."""
     return job.get("fingers", LEGACY_FINGERS) if job["simulator"] == "rapier" else None
+
+
+def job_module_version(job: dict) -> str | None:
+    """RapierWorld's module version of a planned run (None for a MuJoCo run); a job planned before the version was a
+    choice carries none and ran on v1."""
+    return job.get("module_version", LEGACY_MODULE_VERSION) if job["simulator"] == "rapier" else None
 
 
 def atomic_write(path: pathlib.Path, data: bytes | str) -> None:

@@ -39,11 +39,13 @@ from rapierworld.agents import SAC
 HERE = pathlib.Path(__file__).resolve().parent
 
 
-def run(task: str, seed: int, scale: float, steps: int, out: pathlib.Path, fingers: str = "kinematic") -> None:
+def run(task: str, seed: int, scale: float, steps: int, out: pathlib.Path, fingers: str = "kinematic",
+        module_version: str = "v1") -> None:
+    # the committed runs' module version v1 (the default until 2026-12-24), whatever the ids' latest default
     env_id = rapierworld.env_id(task)
-    train_env = gymnasium.wrappers.TransformReward(gymnasium.make(env_id, module="reach", fingers=fingers),
-                                                   lambda r: scale * r)
-    eval_env = gymnasium.make(env_id, module="reach", fingers=fingers)
+    kwargs = dict(module="reach", fingers=fingers, module_version=module_version)
+    train_env = gymnasium.wrappers.TransformReward(gymnasium.make(env_id, **kwargs), lambda r: scale * r)
+    eval_env = gymnasium.make(env_id, **kwargs)
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
