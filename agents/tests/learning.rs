@@ -92,7 +92,8 @@ fn sac_learns_window_closes_reach_on_the_defaults() {
     // Module version 2's lowered window-close reach point, on the compliant model: in its pilot every one of the 10
     // seeds (100-109, `peak-low4-holdgrip-compliant`; AMD Zen 3) is at 0.50-1.00 at 20 000 steps, as all 10 of the
     // lowered point's pilot without the held gripper (`peak-low4-compliant`), where all 10 on module version 1 are at
-    // 0 (`peak-compliant-zen3`): the one property every seed shares, so the assertion holds on either instruction set
+    // 0 (`peak-compliant-zen3`): the one property every seed shares, chosen so that it holds on AVX-512 too, where
+    // gemm rounds otherwise and these seeds train differently (not yet measured there)
     assert_eq!((FingerModel::default(), ModuleVersion::default()), DEFAULTS, "the pilot below is the defaults'");
     let curve = learn_on(DEFAULTS, "window-close", "reach", 20_000, EVAL_EVERY, 100);
     assert!(curve[0].1 <= 0.2, "the untrained policy already succeeds: {curve:?}");
@@ -101,7 +102,8 @@ fn sac_learns_window_closes_reach_on_the_defaults() {
 }
 
 /// Seeds (of 100-104) whose reach success first reached ≥ 0.9 within 50 000 steps in the pilot: `peak` (kinematic
-/// model, module version v1; AVX-512) and `peak-low4-holdgrip-compliant` (the defaults; AMD Zen 3, AVX2). The
+/// model, module version v1; AVX-512) and `peak-low4-holdgrip-compliant` (the defaults; AMD Zen 3, AVX2; not yet
+/// measured on AVX-512). The
 /// compliant model on module version v1 (`peak-py-compliant`, AVX-512: 3, 0, 5, 5; `peak-compliant-zen3`: 2, 1, 4, 5)
 /// is neither the studies' before 2026-12-24 nor the default, so it has no row.
 const PILOT_SOLVED: [(Defs, [(&str, usize); 4]); 2] = [
