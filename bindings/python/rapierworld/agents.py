@@ -231,6 +231,10 @@ class SAC:
         if self.eval_env.fingers != self.env.fingers:
             raise InvalidArgument(f"eval_env runs RapierWorld's {self.eval_env.fingers} finger model, env the "
                                   f"{self.env.fingers} one: evaluate on the physics the agent trains on")
+        if self.env.module and self.eval_env.module and self.env.module[0] == self.eval_env.module[0] \
+                and self.env.module[1] != self.eval_env.module[1]:
+            raise InvalidArgument(f"eval_env runs module version {self.eval_env.module[1]} of the {self.env.module[0]} "
+                                  f"module, env version {self.env.module[1]}: evaluate on the module the agent trains on")
         self.seed, self.eval_freq, self.n_eval_episodes = seed, eval_freq, n_eval_episodes
         self.checkpoint_every = checkpoint_every
         self.net_arch = net_arch

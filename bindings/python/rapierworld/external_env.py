@@ -49,6 +49,17 @@ def rapierworld_fingers(env: Any) -> str | None:
     return inner.fingers if isinstance(inner, (RapierWorldEnv, RapierWorldMT1Env)) else None
 
 
+def rapierworld_module(env: Any) -> tuple[str, str] | None:
+    """(module, module version) of one of RapierWorld's own module envs (under any wrappers), None for a whole task or
+    any other env: an agent trained on one is evaluated on the same module definition."""
+    from .envs import RapierWorldEnv
+
+    inner = getattr(env, "unwrapped", env)
+    if isinstance(inner, RapierWorldEnv) and inner.module is not None:
+        return inner.module, inner.module_version
+    return None
+
+
 def scale_to_bounds(action, low, high) -> np.ndarray:
     """An action in [-1, 1] per component rescaled to the bounds [low, high] (stable-baselines3's ``unscale_action``):
     ``low + (a + 1) / 2 * (high - low)``."""
@@ -86,6 +97,7 @@ class BoxEnvAdapter:
         self.env = env
         self.name = name or env_name(env)
         self.fingers = rapierworld_fingers(env)
+        self.module = rapierworld_module(env)
         self._obs_shape = tuple(obs_space.shape)
         self.obs_dim = int(np.prod(self._obs_shape, dtype=np.int64))
         self.act_dim = int(act_space.shape[0])
