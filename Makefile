@@ -11,7 +11,7 @@ help:
 	@echo "make test           the whole test suite (what CI runs): lint, Rust tests, then the Python tests in $(VENV)"
 	@echo "make lint           cargo fmt --check, clippy and rustdoc with warnings as errors, ruff (ruff.toml)"
 	@echo "make test-rust      cargo test --workspace --release"
-	@echo "make test-learning  the long learning tests: SAC learns reach on every task over 5 seeds, on two model sets (about 52 min)"
+	@echo "make test-learning  the long learning tests: SAC learns reach on every task over 5 seeds, on two model sets (26 min measured for the first)"
 	@echo "make test-python    build the rapierworld package into $(VENV) (created if missing) and run python_tests/"
 	@echo "make python         create $(VENV) with the rapierworld package and its test dependencies"
 	@echo "make compare        main job: stable-baselines3 SAC and Rust SAC learn drawer-close side by side (2 seeds,"
