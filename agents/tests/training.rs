@@ -43,6 +43,11 @@ fn actor_of(path: &Path) -> Vec<f32> {
 }
 
 /// Every file below `dir` with its bytes.
+/// A run's config.json.
+fn config_of(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap()
+}
+
 fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     let mut files: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
@@ -130,7 +135,7 @@ fn the_finger_model_is_part_of_a_run_and_a_resume_keeps_it() {
     let mut s = spec(Algorithm::Sac, "drawer-open", 800, &dir);
     s.fingers = Some("contact-driven".into());
     let contact = train(&s).unwrap();
-    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
+    let config = config_of(&dir);
     assert_eq!(config["spec"]["fingers"], "contact-driven");
     for f in ["checkpoint.safetensors", "policy.safetensors"] {
         assert_eq!(Loaded::read(&dir.join(f)).unwrap().header.fingers.as_deref(), Some("contact-driven"), "{f}");
@@ -138,7 +143,7 @@ fn the_finger_model_is_part_of_a_run_and_a_resume_keeps_it() {
     // the same run on the kinematic fingers: files that name no finger model, as every file before the choice
     let kin_dir = out("fingers-kinematic");
     let kinematic = train(&spec(Algorithm::Sac, "drawer-open", 800, &kin_dir).with_fingers(FingerModel::Kinematic)).unwrap();
-    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(kin_dir.join("config.json")).unwrap()).unwrap();
+    let config = config_of(&kin_dir);
     assert_eq!(config["spec"].get("fingers"), None);
     assert_eq!(Loaded::read(&kin_dir.join("policy.safetensors")).unwrap().header.fingers, None);
     assert_eq!((contact.env_steps, kinematic.env_steps), (800, 800));
@@ -164,7 +169,7 @@ fn the_module_version_is_part_of_a_module_run_and_a_resume_keeps_it() {
     let mut s = spec(Algorithm::Sac, "window-close", 800, &dir);
     s.module = Some("reach".into());
     train(&s).unwrap();
-    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
+    let config = config_of(&dir);
     assert_eq!(config["spec"]["module_version"], "v2");
     for f in ["checkpoint.safetensors", "policy.safetensors"] {
         assert_eq!(Loaded::read(&dir.join(f)).unwrap().header.module_version.as_deref(), Some("v2"), "{f}");
@@ -174,7 +179,7 @@ fn the_module_version_is_part_of_a_module_run_and_a_resume_keeps_it() {
     let mut v1 = spec(Algorithm::Sac, "window-close", 800, &v1_dir).with_module_version(ModuleVersion::V1);
     v1.module = Some("reach".into());
     train(&v1).unwrap();
-    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(v1_dir.join("config.json")).unwrap()).unwrap();
+    let config = config_of(&v1_dir);
     assert_eq!(config["spec"].get("module_version"), None);
     assert_eq!(Loaded::read(&v1_dir.join("policy.safetensors")).unwrap().header.module_version, None);
     let task_dir = out("module-version-task");
@@ -504,7 +509,7 @@ fn sac_with_elite_replay_fills_the_elite_buffer() {
     assert_eq!(plain.phases[0].evals[0], elite.phases[0].evals[0], "step 0 is before any update");
     let actor = |d: &Path| actor_of(&d.join("policy.safetensors"));
     assert_ne!(actor(&plain_dir), actor(&dir), "the elite buffer changed nothing");
-    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
+    let config = config_of(&dir);
     assert_eq!(config["spec"]["elite"]["fraction"], 0.25);
     // with the default quantile ζ nothing is elite before 1000 rewards are seen: at 900 steps the
     // two runs are the same run

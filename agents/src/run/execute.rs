@@ -290,8 +290,8 @@ fn mid_phase(plan: &RunPlan, i: usize) -> Result<Option<MidPhase>, AgentError> {
         return Err(AgentError::checkpoint(
             path,
             format!(
-                "was trained on module version {}; this run has module version {} (resume with the same \
-                 --module-version, or start afresh with --overwrite)",
+                "was trained on module version {}; this run has module version {} (resume on the same \
+                 module version, or start afresh with --overwrite)",
                 h.module_version()?.name(),
                 plan.module_version.name()
             ),
