@@ -131,12 +131,12 @@ def test_a_run_on_rapierworlds_gymnasium_env_records_its_finger_model(tmp_path):
         assert spec.get("fingers") == header.get("fingers")
         assert 0.0 <= model._policy.evaluate(task="drawer-close", episodes=1)["success_rate"] <= 1.0
     with pytest.raises(InvalidArgument, match="finger model"):
-        small(gym.make("RapierWorld/drawer-close-v2"), tmp_path / "mixed",
-              eval_env=gym.make("RapierWorld/drawer-close-v2", fingers="kinematic"))
+        small(gym.make("RapierWorld/drawer-close-v3"), tmp_path / "mixed",
+              eval_env=gym.make("RapierWorld/drawer-close-v3", fingers="kinematic"))
     # a module env evaluated on the other module version is refused too
     with pytest.raises(InvalidArgument, match="module version v1 of the reach module"):
-        small(gym.make("RapierWorld/window-close-v2", module="reach"), tmp_path / "mixed-modules",
-              eval_env=gym.make("RapierWorld/window-close-v2", module="reach", module_version="v1"))
+        small(gym.make("RapierWorld/window-close-v3", module="reach"), tmp_path / "mixed-modules",
+              eval_env=gym.make("RapierWorld/window-close-v3", module="reach", module_version="v1"))
 
 
 def test_save_and_load_round_trip_the_same_actions(tmp_path):

@@ -71,13 +71,17 @@ def test_python_env_equals_the_rust_rollout(task, module):
     for t in range(len(actions)):
         if t % 4:
             actions[t] = rapierworld.scripted_action(task, obs, module)
-        obs, *_ = env.step(actions[t])
+        obs, _, terminated, truncated, _ = env.step(actions[t])
+        if terminated or truncated:  # module version v3's reach ends at its first success
+            actions = actions[: t + 1]
+            break
     o_py, r_py, _ = rollout_python(task, 8, actions, module=module)
     o_rs, r_rs, term, trunc = _native.rollout(task, 8, actions, module=module)
-    assert o_rs.shape == (401, 39) and o_rs.dtype == np.float32
+    assert o_rs.shape == (len(actions) + 1, 39) and o_rs.dtype == np.float32
     assert o_py.tobytes() == o_rs.tobytes()
     assert r_py.tobytes() == r_rs.tobytes()
-    assert not term.any() and not trunc.any()
+    # the scripted reach gets there: only the reach module's episode ends, at its last step
+    assert not trunc.any() and not term[:-1].any() and term[-1] == (module == "reach")
 
 
 def test_python_reproduces_the_rust_crates_golden_trajectories():
@@ -127,7 +131,7 @@ def make_version(task: str, version: int) -> gym.Env:
 
 def test_the_task_ids_are_versioned_by_their_defaults():
     # v0 keeps the kinematic model and module version v1 every run before 2026-12-24 had, v1 the compliant model with
-    # module version v1; the latest version gives the defaults, so a new default needs a new version
+    # module version v1, v2 module version v2; the latest version gives the defaults, so a new default needs a new version
     assert rapierworld.ENV_VERSIONS[rapierworld.ENV_VERSION] == {
         "fingers": rapierworld.DEFAULT_FINGERS, "module_version": rapierworld.DEFAULT_MODULE_VERSION}
     assert rapierworld.env_id("window-open") == f"RapierWorld/window-open-v{rapierworld.ENV_VERSION}"
@@ -140,19 +144,29 @@ def test_the_task_ids_are_versioned_by_their_defaults():
                                 vectorization_mode="vector_entry_point")
         assert (venv.unwrapped.fingers, venv.unwrapped.module_version) == (defaults["fingers"], defaults["module_version"])
         venv.close()
-    # v1's reach module is v2's with module_version="v1", bit for bit, and v2's differs (window-close's reach point,
-    # the held gripper)
+    # each compliant version's reach module is the latest id's with its module_version named, bit for bit (observations
+    # and rewards), and the module versions differ from each other (v2: window-close's reach point and the held gripper;
+    # v3: the reward R_reach - 1)
     actions = random_actions(60, seed=4)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)
-        old_reach = gym.make(rapierworld.env_id("window-close", 1), module="reach")
-    new_reach = gym.make(rapierworld.env_id("window-close"), module="reach")
-    named_v1 = gym.make(rapierworld.env_id("window-close"), module="reach", module_version="v1")
-    runs = []
-    for env in (old_reach, named_v1, new_reach):
+
+    def reach_run(env):
         obs, _ = env.reset(seed=2)
-        runs.append(np.array([obs] + [env.step(a)[0] for a in actions]).tobytes())
-    assert runs[0] == runs[1] != runs[2]
+        steps = [env.step(a) for a in actions]
+        return np.array([obs] + [s[0] for s in steps]).tobytes() + np.array([s[1] for s in steps]).tobytes()
+
+    by_version = {}
+    for version, defaults in rapierworld.ENV_VERSIONS.items():
+        if defaults["fingers"] != rapierworld.DEFAULT_FINGERS:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            old = reach_run(gym.make(rapierworld.env_id("window-close", version), module="reach"))
+        named = reach_run(gym.make(rapierworld.env_id("window-close"), module="reach",
+                                   module_version=defaults["module_version"]))
+        assert old == named, version
+        by_version[defaults["module_version"]] = named
+    assert set(by_version) == set(rapierworld.MODULE_VERSIONS)
+    assert len(set(by_version.values())) == len(by_version)
     with pytest.raises(rapierworld.InvalidArgument, match="unknown module version"):
         rapierworld.RapierWorldEnv("window-close", module="reach", module_version="v7")
     # v0 is v1 with fingers="kinematic", bit for bit (drawer-open's scripted grip is where the models part)

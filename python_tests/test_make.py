@@ -28,17 +28,29 @@ def test_every_id_is_registered():
 
 
 def test_reach_point_is_where_the_reach_module_counts_success(task):
-    # the scripted reach controller drives the hand to r: reach_success is ||hand - r|| <= 5 cm at every step
-    env = make(task, module="reach")
+    # the scripted reach controller drives the hand to r: reach_success is ||hand - r|| <= 5 cm at every step (module
+    # version v2, whose episode runs on; v3's reach point is v2's)
+    env = make(task, module="reach", module_version="v2")
     obs, _ = env.reset(seed=3)
-    hits = 0
-    for _ in range(120):
-        obs, _, terminated, truncated, info = env.step(rapierworld.scripted_action(task, obs, "reach"))
-        d = np.linalg.norm(obs[:3].astype(np.float64) - rapierworld.reach_point(task, obs[4:7]))
+    hits, first_hit = 0, None
+    for t in range(120):
+        obs, _, terminated, truncated, info = env.step(rapierworld.scripted_action(task, obs, "reach", "v2"))
+        d = np.linalg.norm(obs[:3].astype(np.float64) - rapierworld.reach_point(task, obs[4:7], "v2"))
         if abs(d - 0.05) > 1e-5:  # float32 observations: skip steps on the ball's edge
             assert bool(info["reach_success"]) == (d <= 0.05), (d, info["reach_success"])
         hits += bool(info["reach_success"])
+        first_hit = t if first_hit is None and info["reach_success"] else first_hit
+        assert not terminated
     assert hits > 20
+    assert np.array_equal(rapierworld.reach_point(task, obs[4:7]), rapierworld.reach_point(task, obs[4:7], "v2"))
+    # the default (v3): the same steps, each reward R_reach - 1, and the episode terminated at the first success
+    env = make(task, module="reach")
+    obs, _ = env.reset(seed=3)
+    for t in range(first_hit + 1):
+        obs, reward, terminated, truncated, info = env.step(rapierworld.scripted_action(task, obs, "reach"))
+        assert reward == info["reach_reward"] - 1.0 and terminated == (t == first_hit) and not truncated, t
+    with pytest.raises(rapierworld.EpisodeOver):
+        env.step(np.zeros(4, np.float32))
     with pytest.raises(rapierworld.InvalidArgument, match="finite"):
         rapierworld.reach_point(task, [0.0, np.nan, 0.1])
     with pytest.raises(rapierworld.InvalidAction, match="shape"):
@@ -68,12 +80,15 @@ def test_make_every_task_and_module(task, module):
         assert set(info) == set(INFO_FLOATS) | {"active_module"}
         assert all(type(info[k]) is float for k in INFO_FLOATS)
         assert info["active_module"] in ("reach", "pull-lever")
-        if module is not None:
-            assert info["active_module"] == module
-            # both module rewards live in [0, 1]
-            assert 0.0 <= reward <= 1.0
+        if module == "reach":
+            # module version v3's reach pays R_reach - 1 and ends at its first success
+            assert info["active_module"] == module and reward == info["reach_reward"] - 1.0
+        elif module is not None:
+            assert info["active_module"] == module and 0.0 <= reward <= 1.0
         else:
             assert 0.0 <= reward <= 10.0 and reward == info["unscaled_reward"]
+        if terminated or truncated:
+            break
 
 
 def test_episode_is_truncated_at_500_steps(task):

@@ -60,19 +60,19 @@ def test_render_errors():
         rapierworld.RapierWorldEnv("drawer-open", render_mode="rgb_array", width=0)
 
 
-@pytest.mark.parametrize(("env_id", "kwargs"), [("RapierWorld/window-close-v2", {}),
+@pytest.mark.parametrize(("env_id", "kwargs"), [("RapierWorld/window-close-v3", {}),
                                                  ("RapierWorld/MT1", {"env_name": "window-close-v3", "seed": 1})])
 def test_make_refuses_human_rendering_at_construction(env_id, kwargs):
     # Gymnasium would otherwise swap in its HumanRendering wrapper, which fails only at reset() without pygame
     with pytest.raises(rapierworld.InvalidArgument, match="'human' is not supported.*'rgb_array'.*HumanRendering"):
         gym.make(env_id, render_mode="human", **kwargs)
     with pytest.raises(rapierworld.InvalidArgument, match="render_mode must be None or 'rgb_array'"):
-        gym.make_vec("RapierWorld/window-close-v2", num_envs=2, vectorization_mode="vector_entry_point",
+        gym.make_vec("RapierWorld/window-close-v3", num_envs=2, vectorization_mode="vector_entry_point",
                      render_mode="human")
 
 
 def test_make_collects_frames_with_rgb_array_list():
-    env = gym.make("RapierWorld/drawer-close-v2", render_mode="rgb_array_list", width=24, height=16)
+    env = gym.make("RapierWorld/drawer-close-v3", render_mode="rgb_array_list", width=24, height=16)
     env.reset(seed=0)
     for _ in range(3):
         env.step(env.action_space.sample())

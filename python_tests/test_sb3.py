@@ -18,9 +18,10 @@ def test_sac_learn_runs_on_rapierworld(tmp_path):
     model.learn(total_timesteps=2500)
     assert model.num_timesteps == 2500
     assert model.replay_buffer.size() == 2500
-    # rewards the buffer saw are reach-module rewards in [0, 1], observations stayed inside the space
+    # rewards the buffer saw are reach-module rewards, R_reach - 1 in [-1, 0] (module version v3), observations stayed
+    # inside the space
     rewards = model.replay_buffer.rewards[:2500]
-    assert np.all((rewards >= 0) & (rewards <= 1))
+    assert np.all((rewards >= -1) & (rewards <= 0))
     obs = model.replay_buffer.observations[:2500, 0]
     assert np.all(obs >= env.observation_space.low) and np.all(obs <= env.observation_space.high)
     model.save(tmp_path / "sac")

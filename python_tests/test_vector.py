@@ -12,7 +12,7 @@ import rapierworld
 
 
 def test_make_vec_returns_the_native_vector_env():
-    venv = gym.make_vec("RapierWorld/drawer-open-v2", num_envs=3, vectorization_mode="vector_entry_point")
+    venv = gym.make_vec("RapierWorld/drawer-open-v3", num_envs=3, vectorization_mode="vector_entry_point")
     assert isinstance(venv, gym.vector.VectorEnv)
     assert isinstance(venv.unwrapped, rapierworld.RapierWorldVectorEnv)
     assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP

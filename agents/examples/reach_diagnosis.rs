@@ -8,7 +8,8 @@
 //! Per episode (deterministic actions; start seeds 1 000 000 + k as in training evaluations, then as
 //! many fresh starts from seeds 2 000 000 + k): success at any step, first success step, closest and
 //! final distance ‖hand − r‖, the final offset hand − r (cm), the hand's final speed, and the steps
-//! in contact with static geometry (table, frame, case) and with the moving object.
+//! in contact with static geometry (table, frame, case) and with the moving object. An episode ends where the
+//! env ends it: at the horizon, and in module version v3 also at the first success (so "final" is there).
 use rapierworld_agents::load_policy;
 use rapierworld_env::{nominal_start_hand, Env, EnvConfig, Module, ModuleVersion, PhysicsConfig, Task};
 use rapierworld_env::{reach_point, ModuleConstants, ModuleRewards};
@@ -89,6 +90,9 @@ fn main() {
                 let v = scene.hand_vel();
                 last_speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
                 obs = step.obs;
+                if step.terminated || step.truncated {
+                    break;
+                }
             }
             let fin = (last_off[0].powi(2) + last_off[1].powi(2) + last_off[2].powi(2)).sqrt();
             successes += u32::from(first.is_some());

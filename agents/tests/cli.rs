@@ -138,17 +138,17 @@ fn the_finger_model_is_chosen_by_name_compliant_by_default_and_config_json_names
 }
 
 #[test]
-fn the_module_version_is_chosen_by_name_v2_by_default_and_eval_runs_a_module_policy_on_its_own() {
+fn the_module_version_is_chosen_by_name_v3_by_default_and_eval_runs_a_module_policy_on_its_own() {
     let bad = train("window-close", &out("mv-bad"), &["--module", "reach", "--module-version", "v9"]);
     assert_eq!(bad.status.code(), Some(2));
-    assert!(stderr(&bad).contains("v1") && stderr(&bad).contains("v2"), "{}", stderr(&bad));
-    let (v1, v2) = (out("mv-v1"), out("mv-v2"));
+    assert!(stderr(&bad).contains("v1") && stderr(&bad).contains("v3"), "{}", stderr(&bad));
+    let (v1, v3) = (out("mv-v1"), out("mv-v3"));
     assert!(train("window-close", &v1, &["--module", "reach", "--module-version", "v1"]).status.success());
-    assert!(train("window-close", &v2, &["--module", "reach"]).status.success());
+    assert!(train("window-close", &v3, &["--module", "reach"]).status.success());
     let config = |d: &Path| std::fs::read_to_string(d.join("config.json")).unwrap();
-    assert!(config(&v2).contains("\"module_version\": \"v2\"") && !config(&v1).contains("module_version"));
+    assert!(config(&v3).contains("\"module_version\": \"v3\"") && !config(&v1).contains("module_version"));
     // `eval` meets the definition each policy trained on: the same returns as the run's own last evaluation
-    for d in [&v1, &v2] {
+    for d in [&v1, &v3] {
         let policy = d.join("policy.safetensors");
         let eval = rapierworld(&["eval", "--checkpoint", policy.to_str().unwrap(), "--episodes", "1"]);
         assert!(eval.status.success(), "{}", stderr(&eval));
@@ -159,7 +159,7 @@ fn the_module_version_is_chosen_by_name_v2_by_default_and_eval_runs_a_module_pol
         let printed = String::from_utf8_lossy(&eval.stdout).to_string();
         assert!(printed.contains(&format!("mean return {ret:.1}")), "{}: {printed} (metrics: {ret})", d.display());
     }
-    for d in [v1, v2] {
+    for d in [v1, v3] {
         let _ = std::fs::remove_dir_all(&d);
     }
 }

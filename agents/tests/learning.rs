@@ -6,9 +6,10 @@
 //! episodes), so each run repeats one run of the committed pilot (`docs/data/pilot/reach/peak`, seeds
 //! 100-104) bit for bit on the machine that measured it. The pilot ran on the kinematic finger model and module
 //! version v1, the defaults until 2026-12-24, so these runs name them; the defaults since, the compliant model and
-//! module version v2 (window-close's reach point 4 cm lower, the reach module's gripper held in the task's state), have
-//! their own pilot (`docs/data/pilot/reach/peak-low4-holdgrip-compliant`, AMD Zen 3, AVX2; docs/design/rewards.md,
-//! "Module versions") and their own runs below.
+//! module version v3 (window-close's reach point 4 cm lower, the reach module's gripper held in the task's state, its
+//! reward R_reach − 1 and its episode ended at the first success), have their own pilot
+//! (`docs/data/pilot/reach/v2-cost-terminal`, AMD Zen 3, AVX2; docs/design/rewards.md, "Module versions") and their own
+//! runs below.
 //!
 //! * `make test`: the reach module of every task, one pilot seed each, for as many steps as that seed
 //!   needed in the pilot to reach the success it is asserted to reach. The numbers depend on the
@@ -37,8 +38,8 @@ const EVAL_EVERY: u64 = 5000;
 type Defs = (FingerModel, ModuleVersion);
 /// The kinematic model and module version v1, which the `peak` pilot measured.
 const PEAK: Defs = (FingerModel::Kinematic, ModuleVersion::V1);
-/// The defaults since 2026-12-24: the compliant model and module version v2.
-const DEFAULTS: Defs = (FingerModel::Compliant, ModuleVersion::V2);
+/// The defaults since 2026-12-24: the compliant model and module version v3.
+const DEFAULTS: Defs = (FingerModel::Compliant, ModuleVersion::V3);
 
 /// Success rate at each evaluation (step, rate) of a SAC run on a module, the studies' settings, on the kinematic model
 /// and module version v1 the pilot measured.
@@ -89,11 +90,11 @@ fn sac_learns_the_reach_module_of_every_task() {
 
 #[test]
 fn sac_learns_window_closes_reach_on_the_defaults() {
-    // Module version 2's lowered window-close reach point, on the compliant model: in its pilot every one of the 10
-    // seeds (100-109, `peak-low4-holdgrip-compliant`; AMD Zen 3) is at 0.50-1.00 at 20 000 steps, as all 10 of the
-    // lowered point's pilot without the held gripper (`peak-low4-compliant`), where all 10 on module version 1 are at
-    // 0 (`peak-compliant-zen3`): the one property every seed shares, chosen so that it holds on AVX-512 too, where
-    // gemm rounds otherwise and these seeds train differently (not yet measured there)
+    // The lowered window-close reach point (module versions 2 and 3), on the compliant model: in the pilots every one
+    // of the 10 seeds (100-109; AMD Zen 3) is at 0.50-1.00 at 20 000 steps, on version 3 (`v2-cost-terminal`), on
+    // version 2 (`peak-low4-holdgrip-compliant`) and on the lowered point alone (`peak-low4-compliant`), where all 10
+    // on module version 1 are at 0 (`peak-compliant-zen3`): the one property every seed shares, chosen so that it
+    // holds on AVX-512 too, where gemm rounds otherwise and these seeds train differently (not yet measured there)
     assert_eq!((FingerModel::default(), ModuleVersion::default()), DEFAULTS, "the pilot below is the defaults'");
     let curve = learn_on(DEFAULTS, "window-close", "reach", 20_000, EVAL_EVERY, 100);
     assert!(curve[0].1 <= 0.2, "the untrained policy already succeeds: {curve:?}");
@@ -102,13 +103,13 @@ fn sac_learns_window_closes_reach_on_the_defaults() {
 }
 
 /// Seeds (of 100-104) whose reach success first reached ≥ 0.9 within 50 000 steps in the pilot: `peak` (kinematic
-/// model, module version v1; AVX-512) and `peak-low4-holdgrip-compliant` (the defaults; AMD Zen 3, AVX2; not yet
-/// measured on AVX-512). The
-/// compliant model on module version v1 (`peak-py-compliant`, AVX-512: 3, 0, 5, 5; `peak-compliant-zen3`: 2, 1, 4, 5)
-/// is neither the studies' before 2026-12-24 nor the default, so it has no row.
+/// model, module version v1; AVX-512) and `v2-cost-terminal` (the defaults, module version v3; AMD Zen 3, AVX2; not
+/// yet measured on AVX-512). The compliant model on module version v1 (`peak-py-compliant`, AVX-512: 3, 0, 5, 5;
+/// `peak-compliant-zen3`: 2, 1, 4, 5) and on v2 (`peak-low4-holdgrip-compliant`: 4, 2, 5, 5) is neither the studies'
+/// before 2026-12-24 nor the default, so it has no row.
 const PILOT_SOLVED: [(Defs, [(&str, usize); 4]); 2] = [
     (PEAK, [("window-open", 5), ("window-close", 3), ("drawer-open", 4), ("drawer-close", 5)]),
-    (DEFAULTS, [("window-open", 4), ("window-close", 2), ("drawer-open", 5), ("drawer-close", 5)]),
+    (DEFAULTS, [("window-open", 5), ("window-close", 5), ("drawer-open", 5), ("drawer-close", 5)]),
 ];
 
 #[test]

@@ -164,15 +164,15 @@ fn the_finger_model_is_part_of_a_run_and_a_resume_keeps_it() {
 
 #[test]
 fn the_module_version_is_part_of_a_module_run_and_a_resume_keeps_it() {
-    // a reach-module run on the default version (v2): config.json and the module networks' headers name it
+    // a reach-module run on the default version (v3): config.json and the module networks' headers name it
     let dir = out("module-version");
     let mut s = spec(Algorithm::Sac, "window-close", 800, &dir);
     s.module = Some("reach".into());
     train(&s).unwrap();
     let config = config_of(&dir);
-    assert_eq!(config["spec"]["module_version"], "v2");
+    assert_eq!(config["spec"]["module_version"], "v3");
     for f in ["checkpoint.safetensors", "policy.safetensors"] {
-        assert_eq!(Loaded::read(&dir.join(f)).unwrap().header.module_version.as_deref(), Some("v2"), "{f}");
+        assert_eq!(Loaded::read(&dir.join(f)).unwrap().header.module_version.as_deref(), Some("v3"), "{f}");
     }
     // v1: files that name no version, as every file before the choice; a whole task's networks name none either
     let v1_dir = out("module-version-v1");
@@ -194,7 +194,7 @@ fn the_module_version_is_part_of_a_module_run_and_a_resume_keeps_it() {
     s.steps = 1200;
     s.resume = true;
     let e = train(&s).unwrap_err().to_string();
-    assert!(e.contains("was trained on module version v2; this run has module version v1"), "{e}");
+    assert!(e.contains("was trained on module version v3; this run has module version v1"), "{e}");
     assert_eq!(snapshot(&dir), before);
     // an unknown name is refused before anything runs
     s.module_version = Some("v9".into());

@@ -150,7 +150,7 @@ impl PyEnv {
         self.env.config().physics.fingers.name()
     }
 
-    /// The module version's name ("v1" or "v2"; only module envs differ between them).
+    /// The module version's name ("v1", "v2" or "v3"; only module envs differ between them).
     #[getter]
     fn module_version(&self) -> &'static str {
         self.env.config().module_version.name()

@@ -57,7 +57,7 @@ impl PyVecEnv {
         self.config.physics.fingers.name()
     }
 
-    /// The module version's name ("v1" or "v2").
+    /// The module version's name ("v1", "v2" or "v3").
     #[getter]
     fn module_version(&self) -> &'static str {
         self.config.module_version.name()

@@ -240,9 +240,10 @@ impl FromStr for FingerModel {
 }
 
 /// Which definition of the "reach" and "pull-lever" modules an environment uses (docs/design/rewards.md, "Module
-/// versions"). The whole tasks are the same in both; only module environments (and the scripted reach controller)
-/// differ. `V1` is the definition every run before 2026-12-24 trained on (files that name no version read as it, so
-/// they reproduce their data); `V2`, the default since, is issue 23's redesign after the pilot on the compliant model.
+/// versions"). The whole tasks are the same in every version; only module environments (and the scripted reach
+/// controller) differ. `V1` is the definition every run before 2026-12-24 trained on (files that name no version read
+/// as it, so they reproduce their data); `V2` and `V3` are issue 23's redesigns after the pilots on the compliant
+/// model, `V3` the default since 2026-12-24.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ModuleVersion {
     /// The reach point r is the task's handle pose (drawer-open: 20 cm above it); the reach module's gripper follows
@@ -251,18 +252,23 @@ pub enum ModuleVersion {
     /// As `V1`, except: window-close's reach point lies 4 cm below the handle pose, at window-open's height above
     /// the hand's floor; and the reach module holds the gripper in the task's state (a₄ ignored), the state the
     /// pull-lever module starts in.
-    #[default]
     V2,
+    /// As `V2`, except that the reach module is a shortest-path problem: its reward is the reach term less one
+    /// (R_reach − 1 ∈ [−1, 0]), and its episode terminates at the first success, where the module's job, handing
+    /// over to pull-lever, is done.
+    #[default]
+    V3,
 }
 
 impl ModuleVersion {
-    pub const ALL: [ModuleVersion; 2] = [ModuleVersion::V1, ModuleVersion::V2];
+    pub const ALL: [ModuleVersion; 3] = [ModuleVersion::V1, ModuleVersion::V2, ModuleVersion::V3];
 
-    /// `"v1"` or `"v2"`.
+    /// `"v1"`, `"v2"` or `"v3"`.
     pub fn name(self) -> &'static str {
         match self {
             ModuleVersion::V1 => "v1",
             ModuleVersion::V2 => "v2",
+            ModuleVersion::V3 => "v3",
         }
     }
 
@@ -271,15 +277,25 @@ impl ModuleVersion {
         Self::ALL.map(Self::name).join(", ")
     }
 
+    /// Whether window-close's reach point lies 4 cm below its handle pose (`Task::reach_pose_offset`).
+    pub fn lowers_window_close_reach(self) -> bool {
+        self != ModuleVersion::V1
+    }
+
     /// Whether the reach module holds the gripper in the task's state whatever a₄ says.
     pub fn reach_holds_gripper(self) -> bool {
-        self == ModuleVersion::V2
+        self != ModuleVersion::V1
+    }
+
+    /// Whether the reach module's reward is R_reach − 1 and its episode terminates at the first reach success.
+    pub fn reach_ends_at_success(self) -> bool {
+        self == ModuleVersion::V3
     }
 }
 
 impl FromStr for ModuleVersion {
     type Err = EnvError;
-    /// `"v1"`, `"v2"` (or `"1"`, `"2"`), whatever the case.
+    /// `"v1"`, `"v2"`, `"v3"` (or `"1"`, `"2"`, `"3"`), whatever the case.
     fn from_str(s: &str) -> Result<Self, EnvError> {
         let key = s.trim().to_ascii_lowercase();
         let key = key.strip_prefix('v').unwrap_or(&key);

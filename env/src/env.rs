@@ -295,7 +295,12 @@ impl Env for RapierWorldEnv {
                 RewardMode::Modular => (m.modular_reward(), mw.success, m.stage),
             },
         };
-        let terminated = self.config.terminate_on_success && success > 0.0;
+        // Version 3's reach module is a shortest-path problem: R_reach − 1 ∈ [−1, 0] a step until the first success,
+        // which ends the episode, so reaching the ball once is the whole job and holding there earns nothing
+        // (docs/design/rewards.md, "Module versions").
+        let ends_at_success = self.config.module == Some(Module::Reach) && self.config.module_version.reach_ends_at_success();
+        let reward = if ends_at_success { reward - 1.0 } else { reward };
+        let terminated = (self.config.terminate_on_success || ends_at_success) && success > 0.0;
         let truncated = ep.steps >= self.config.horizon;
         if terminated {
             ep.over = Some("terminated on success");

@@ -88,7 +88,7 @@ impl ModuleConstants {
 }
 
 /// The "reach" module's target in module version `version`: r = o + Δ_task (the handle pose; drawer-open's
-/// pre-grasp pose; in `V2` window-close's 4 cm lower).
+/// pre-grasp pose; from `V2` on window-close's 4 cm lower).
 pub fn reach_point(task: Task, version: ModuleVersion, obj: [f64; 3]) -> [f64; 3] {
     offset(obj, task.reach_pose_offset(version))
 }
@@ -171,14 +171,14 @@ mod tests {
             assert!(!m.reach_success, "{task}: {m:?}");
             assert!((m.joint_reward - 0.1).abs() < 1e-9, "{task}: {m:?}");
             assert_eq!(m.stage, Module::Reach);
-            // At the reach point: reach success; at the handle pose (the same point except in drawer-open and V2's
+            // At the reach point: reach success; at the handle pose (the same point except in drawer-open and V2/V3's
             // window-close): pull stage, reward above any reach-stage value.
             let r = reach_point(task, version, obj0);
             let h = handle_pose(task, obj0);
             let descent = dist(r, h);
             let expected_descent = match (task, version) {
                 (Task::DrawerOpen, _) => 0.2,
-                (Task::WindowClose, ModuleVersion::V2) => 0.04,
+                (Task::WindowClose, v) if v.lowers_window_close_reach() => 0.04,
                 _ => 0.0,
             };
             assert!((descent - expected_descent).abs() < 1e-9, "{task} {version:?}: ‖r − h‖ = {descent}");

@@ -131,7 +131,7 @@ impl Task {
     /// jams there); SAC does not learn it (docs/reference/agents.md, "Learning"). Meta-World's scripted
     /// drawer-open policy also first goes above the handle (30 cm), then descends.
     ///
-    /// [`ModuleVersion::V2`] lowers window-close's by 4 cm (r = o + (0.03, −0.03, −0.12)): window-close's window
+    /// [`ModuleVersion::V2`] and later lower window-close's by 4 cm (r = o + (0.03, −0.03, −0.12)): window-close's window
     /// stands 4 cm higher than window-open's (W_z 0.20 against 0.16), so its handle pose is 7.4 cm above the lowest
     /// hand position the mocap box allows (z 0.046), where policies that lose the reach park the hand, against
     /// window-open's 3.4 cm, inside the 5 cm success ball. Lowered, it is at window-open's height, and the gripper
@@ -140,7 +140,7 @@ impl Task {
     pub fn reach_pose_offset(self, version: ModuleVersion) -> [f64; 3] {
         match (self, version) {
             (Task::DrawerOpen, _) => [0.0, 0.0, 0.18],
-            (Task::WindowClose, ModuleVersion::V2) => [0.03, -0.03, -0.12],
+            (Task::WindowClose, v) if v.lowers_window_close_reach() => [0.03, -0.03, -0.12],
             _ => self.handle_pose_offset(),
         }
     }

@@ -5,6 +5,7 @@ use common::*;
 use rapierworld_env::Rng;
 use rapierworld_env::{Env, EnvConfig, Module, Step, VecEnv};
 
+/// Up to `n` steps, fewer where the episode ends first (module version 3's reach ends at its first success).
 fn random_rollout(task: rapierworld_env::Task, module: Option<Module>, seed: u64, n: usize) -> (Vec<f32>, Vec<Step>) {
     let mut env = env(task, module);
     let obs = env.reset(Some(seed)).unwrap().to_vec();
@@ -18,7 +19,12 @@ fn random_rollout(task: rapierworld_env::Task, module: Option<Module>, seed: u64
             let last = steps.last().map_or_else(|| obs.clone(), |s: &Step| s.obs.clone());
             controller(task, module, &last)
         };
-        steps.push(env.step(&a).unwrap());
+        let s = env.step(&a).unwrap();
+        let end = s.terminated || s.truncated;
+        steps.push(s);
+        if end {
+            break;
+        }
     }
     (obs, steps)
 }

@@ -49,11 +49,14 @@ proptest! {
             prop_assert!(s.obs.iter().all(|x| x.is_finite()));
             prop_assert!(env.observation_space().contains(&s.obs), "obs outside the space: {:?}", s.obs);
             prop_assert!(s.reward.is_finite());
-            let max_reward = match module {
-                Some(Module::Reach) | Some(Module::PullLever) => 1.0,
-                None => 10.0,
+            // module version 3's reach pays R_reach − 1 ∈ [−1, 0]
+            let shortest_path = module == Some(Module::Reach) && env.config().module_version.reach_ends_at_success();
+            let range = match module {
+                Some(Module::Reach) if shortest_path => -1.0..=0.0,
+                Some(Module::Reach) | Some(Module::PullLever) => 0.0..=1.0,
+                None => 0.0..=10.0,
             };
-            prop_assert!((0.0..=max_reward).contains(&s.reward), "reward {}", s.reward);
+            prop_assert!(range.contains(&s.reward), "reward {}", s.reward);
             let q = env.slide().unwrap();
             prop_assert!(q >= lo - HARD_STOP_MARGIN - 0.01 && q <= hi + HARD_STOP_MARGIN + 0.01, "slide {q}");
             let f = env.scene().unwrap().fingers;
@@ -65,6 +68,9 @@ proptest! {
                 prop_assert!((0.0..=1.0).contains(&x));
             }
             prop_assert!((0.0..=1.0).contains(&s.info.reach_reward), "{:?}", s.info);
+            if s.terminated || s.truncated {
+                break;
+            }
         }
     }
 }

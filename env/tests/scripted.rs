@@ -49,16 +49,26 @@ fn module_environments_are_solvable() {
             let mut solved = 0;
             for seed in 0..20 {
                 let steps = scripted_episode(&mut env, seed);
+                // version 3's reach pays R_reach − 1 and ends at its first success
+                let shortest_path = module == Module::Reach && version.reach_ends_at_success();
+                let shift = if shortest_path { 1.0 } else { 0.0 };
                 for s in &steps {
-                    assert!((0.0..=1.0).contains(&s.reward), "{task}/{module}: reward {}", s.reward);
+                    assert!((0.0..=1.0).contains(&(s.reward + shift)), "{task}/{module}: reward {}", s.reward);
+                    let term = if module == Module::Reach { s.info.reach_reward } else { s.info.pull_reward };
+                    assert!((s.reward + shift - term).abs() < 1e-12, "{task}/{module}: reward {} against {term}", s.reward);
                     assert_eq!(s.info.active_module, module);
                 }
                 if steps.iter().any(|s| s.info.success > 0.0) {
                     solved += 1;
                     let last = steps.iter().find(|s| s.info.success > 0.0).unwrap();
+                    if shortest_path {
+                        assert!(std::ptr::eq(last, steps.last().unwrap()), "{task}/{module} ({version:?}): not the last step");
+                    }
                     if module == Module::Reach {
                         // the peaked term 5 cm from r (the success radius) is above 0.3 for every margin here
-                        assert!(last.reward > 0.3 && last.reward < 1.0, "{task}/{module}: reward at success {}", last.reward);
+                        let term = last.reward + shift;
+                        assert!(term > 0.3 && term < 1.0, "{task}/{module}: reward at success {}", last.reward);
+                        assert_eq!(last.terminated, shortest_path, "{task}/{module} ({version:?})");
                     } else {
                         assert_eq!(last.reward, 1.0, "{task}/{module}: reward at success");
                     }
@@ -172,6 +182,28 @@ fn terminate_on_success_ends_the_episode() {
 }
 
 #[test]
+fn version_three_reach_is_a_shortest_path_that_ends_at_success() {
+    // The same scripted reach in versions 2 and 3: one trajectory, step for step, with version 3's reward one less,
+    // until the first success, which terminates version 3's episode (stepping on is refused) and not version 2's.
+    use rapierworld_env::EnvError;
+    for task in TASKS {
+        let mut v3 = versioned_env(task, Some(Module::Reach), ModuleVersion::V3);
+        let shortest = scripted_episode(&mut v3, 4);
+        let last = shortest.last().unwrap();
+        assert!(last.terminated && !last.truncated && last.info.reach_success > 0.0, "{task}");
+        assert!(shortest[..shortest.len() - 1].iter().all(|s| s.info.reach_success == 0.0 && !s.terminated), "{task}");
+        assert!(matches!(v3.step(&[0.0; 4]), Err(EnvError::EpisodeOver { .. })), "{task}");
+        let mut v2 = versioned_env(task, Some(Module::Reach), ModuleVersion::V2);
+        let held = scripted_episode(&mut v2, 4);
+        assert!(held.len() > shortest.len() && !held[shortest.len() - 1].terminated, "{task}");
+        for (a, b) in shortest.iter().zip(&held) {
+            assert_eq!((&a.obs, a.info.reach_success, a.info.reach_reward), (&b.obs, b.info.reach_success, b.reward), "{task}");
+            assert_eq!(a.reward, b.reward - 1.0, "{task}");
+        }
+    }
+}
+
+#[test]
 fn version_two_reach_holds_the_gripper_in_the_tasks_state() {
     // The same moves with a₄ at −1 and at +1: one trajectory in version 2's reach module (the gripper held as the task
     // holds it), two in version 1's and in the whole task, where a₄ drives the fingers (obs 3 is their opening).
@@ -183,6 +215,7 @@ fn version_two_reach_holds_the_gripper_in_the_tasks_state() {
         };
         let reach = Some(Module::Reach);
         assert_eq!(run(reach, ModuleVersion::V2, -1.0), run(reach, ModuleVersion::V2, 1.0), "{task}: version 2");
+        assert_eq!(run(reach, ModuleVersion::V3, -1.0), run(reach, ModuleVersion::V3, 1.0), "{task}: version 3");
         let held = run(reach, ModuleVersion::V2, task.gripper_effort() as f32);
         assert_eq!(held, run(reach, ModuleVersion::V1, task.gripper_effort() as f32), "{task}: a₄ = the task's effort");
         assert_ne!(run(reach, ModuleVersion::V1, -1.0), run(reach, ModuleVersion::V1, 1.0), "{task}: version 1");

@@ -3,12 +3,12 @@ Gymnasium environments.
 
 ``import rapierworld`` registers:
 
-- ``RapierWorld/drawer-open-v2``, ``RapierWorld/drawer-close-v2``, ``RapierWorld/window-open-v2``,
-  ``RapierWorld/window-close-v2`` (max_episode_steps 500; kwargs module, reward_mode,
+- ``RapierWorld/drawer-open-v3``, ``RapierWorld/drawer-close-v3``, ``RapierWorld/window-open-v3``,
+  ``RapierWorld/window-close-v3`` (max_episode_steps 500; kwargs module, reward_mode,
   terminate_on_success, render_mode, fingers, module_version, ...; a native vector entry point for
   ``gymnasium.make_vec``);
-- the same tasks as ``-v1`` (module version 1) and ``-v0`` (also the kinematic finger model): the defaults of the
-  runs before 2026-12-24 (``RapierWorldEnv``'s Version History);
+- the same tasks as ``-v2`` (module version 2), ``-v1`` (module version 1) and ``-v0`` (also the kinematic finger
+  model): the defaults of the runs before module version 3 (``RapierWorldEnv``'s Version History);
 - ``RapierWorld/MT1`` (kwargs env_name, seed): a drop-in for ``Meta-World/MT1``.
 """
 
@@ -37,24 +37,26 @@ REWARD_MODES: tuple[str, ...] = tuple(_native.REWARD_MODES)
 FINGER_MODELS: tuple[str, ...] = tuple(_native.FINGER_MODELS)  # the env's ``fingers`` (docs/design/physics.md)
 DEFAULT_FINGERS: str = _native.DEFAULT_FINGERS  # "compliant" since 2026-12-24 (before: "kinematic")
 MODULE_VERSIONS: tuple[str, ...] = tuple(_native.MODULE_VERSIONS)  # the env's ``module_version`` (docs/design/rewards.md)
-DEFAULT_MODULE_VERSION: str = _native.DEFAULT_MODULE_VERSION  # "v2" since 2026-12-24 (before: "v1")
+DEFAULT_MODULE_VERSION: str = _native.DEFAULT_MODULE_VERSION  # "v3" since 2026-12-24 (before: "v2", "v1")
 
 
 # The registered versions of the task ids and the defaults each gives the env: v0 the kinematic finger model and module
-# version v1 (every run before 2026-12-24), v1 the compliant model (issue 19), v2 also module version v2 (issue 23). Each
+# version v1 (every run before 2026-12-24), v1 the compliant model (issue 19), v2 also module version v2 and v3 module
+# version v3 (issue 23). Each
 # keeps reproducing the runs made with it; a new default is a new version (python_tests/test_determinism.py checks
 # that the latest gives the defaults).
 ENV_VERSIONS: dict[int, dict[str, str]] = {
     0: {"fingers": "kinematic", "module_version": "v1"},
     1: {"fingers": "compliant", "module_version": "v1"},
     2: {"fingers": "compliant", "module_version": "v2"},
+    3: {"fingers": "compliant", "module_version": "v3"},
 }
 ENV_VERSION: int = max(ENV_VERSIONS)
 
 
 def env_id(task: str, version: int = ENV_VERSION) -> str:
-    """The Gymnasium id of a task: ``env_id("drawer-open") == "RapierWorld/drawer-open-v2"``, the latest version
-    (``version=0`` or ``1``: the ids of the runs before 2026-12-24, ``ENV_VERSIONS``)."""
+    """The Gymnasium id of a task: ``env_id("drawer-open") == "RapierWorld/drawer-open-v3"``, the latest version
+    (``version=0``, ``1`` or ``2``: the ids of the runs before module version v3, ``ENV_VERSIONS``)."""
     if version not in ENV_VERSIONS:
         raise InvalidArgument(f"unknown version {version!r} of the task ids: expected one of {sorted(ENV_VERSIONS)}")
     return f"RapierWorld/{task}-v{version}"

@@ -77,7 +77,7 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     ``fingers``: the envs' finger model, one of ``FINGER_MODELS`` (docs/design/physics.md): ``DEFAULT_FINGERS``
     (``"compliant"``) unless named; ``"kinematic"`` is the model of every run before 2026-12-24.
     ``module_version``: the modules' definition, one of ``MODULE_VERSIONS`` (docs/design/rewards.md, "Module
-    versions"): ``DEFAULT_MODULE_VERSION`` (``"v2"``) unless named; ``"v1"`` is every run's before 2026-12-24. Only
+    versions"): ``DEFAULT_MODULE_VERSION`` (``"v3"``) unless named; ``"v1"`` is every run's before 2026-12-24. Only
     module envs differ (``module``, HASAC's module phases).
     ``out`` that already holds a run is refused (``InvalidArgument``, nothing changed) unless ``resume`` continues it
     or ``overwrite`` replaces it.

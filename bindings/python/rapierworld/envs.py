@@ -118,7 +118,8 @@ class RapierWorldEnv(gym.Env):
 
     ``reward_mode="metaworld"``: Meta-World v3's reward of the task, in [0, 10] (drawer-open 5 (R_cage + R_open);
     drawer-close 10 at success else 10·H(R_reach, R_place); the windows 10·H(R_reach, R_place), H the Hamacher
-    product); for a module, the module's dense reward (both in [0, 1]). ``"modular"``: the staged reach-then-pull
+    product); for a module, the module's dense reward (both in [0, 1]; module version v3's reach: R_reach − 1, in
+    [−1, 0]). ``"modular"``: the staged reach-then-pull
     reward of the whole task, in [0, 10]. Every formula is in docs/design/rewards.md.
 
     ## Starting State
@@ -130,12 +131,13 @@ class RapierWorldEnv(gym.Env):
     ## Episode End
 
     Truncation after ``max_episode_steps`` env steps (500, Meta-World's ``max_path_length``); with
-    ``terminate_on_success`` the episode terminates at the first success. ``info["success"]`` is Meta-World's
+    ``terminate_on_success`` the episode terminates at the first success, as module version v3's reach module always
+    does. ``info["success"]`` is Meta-World's
     success test (1.0 or 0.0).
 
     ## Arguments
 
-    ``gymnasium.make("RapierWorld/<task>-v2", **kwargs)``:
+    ``gymnasium.make("RapierWorld/<task>-v3", **kwargs)``:
 
     | argument | default | meaning |
     |---|---|---|
@@ -146,7 +148,7 @@ class RapierWorldEnv(gym.Env):
     | ``width``, ``height`` | 480 | render size in pixels |
     | ``goal_observable`` | True | put the goal in obs[36:39] (Meta-World's MT1 does) |
     | ``fingers`` | ``DEFAULT_FINGERS`` (``"compliant"``) | the finger model, one of ``FINGER_MODELS`` (physics.md) |
-    | ``module_version`` | ``DEFAULT_MODULE_VERSION`` (``"v2"``) | ``"v1"`` or ``"v2"``, the modules' definition (rewards.md) |
+    | ``module_version`` | ``DEFAULT_MODULE_VERSION`` (``"v3"``) | the modules' definition, one of ``MODULE_VERSIONS`` |
     | ``max_episode_steps`` | 500 | the episode length: truncation after this many env steps |
 
     ``max_episode_steps`` is the one setting of the episode length, for ``gymnasium.make`` (Gymnasium's TimeLimit
@@ -156,6 +158,10 @@ class RapierWorldEnv(gym.Env):
 
     ## Version History
 
+    * v3 (2026-12-24, issue 23): the default module version is ``"v3"``: as v2, and the reach module is a
+      shortest-path problem, reward R_reach − 1 in [−1, 0] a step and the episode terminated at the first reach
+      success (docs/design/rewards.md, "Module versions"); the whole tasks as v1. ``module_version="v2"`` gives v2's
+      module envs bit for bit.
     * v2 (2026-12-24, issue 23): the default module version is ``"v2"``: window-close's reach point 4 cm lower (at
       window-open's height above the hand's floor) and the reach module's gripper held in the task's state (a₄
       ignored), docs/design/rewards.md, "Module versions"; the whole tasks as v1. ``module_version="v1"`` gives v1's
@@ -291,6 +297,10 @@ class RapierWorldMT1Env(RapierWorldEnv):
 
     ## Version History
 
+    * v3 (2026-12-24, issue 23): the default module version is ``"v3"``: as v2, and the reach module is a
+      shortest-path problem, reward R_reach − 1 in [−1, 0] a step and the episode terminated at the first reach
+      success (docs/design/rewards.md, "Module versions"); the whole tasks as v1. ``module_version="v2"`` gives v2's
+      module envs bit for bit.
     * v0 (``RapierWorld/MT1``): Meta-World v3's MT1 for the four tasks.
     """
 

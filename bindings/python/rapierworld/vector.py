@@ -21,7 +21,7 @@ class RapierWorldVectorEnv(VectorEnv):
 
     ## Description
 
-    Built by ``gymnasium.make_vec("RapierWorld/<task>-v2", num_envs=N, vectorization_mode="vector_entry_point")``.
+    Built by ``gymnasium.make_vec("RapierWorld/<task>-v3", num_envs=N, vectorization_mode="vector_entry_point")``.
     Each sub-env is a :class:`rapierworld.RapierWorldEnv` (its action and observation tables, rewards and starting
     state); the spaces are batched: actions ``(N, 4)``, observations ``(N, 39)``.
 

@@ -3,7 +3,7 @@
 
 Two entry points (docs/reference/compare.md, "Entry points"):
 
-- ``task``: ``RapierWorld/<task>-v2`` (with the run's ``fingers``), a fresh task vector per episode; evaluation
+- ``task``: ``RapierWorld/<task>-v3`` (with the run's ``fingers``), a fresh task vector per episode; evaluation
   episode k resets an env of the task with seed EVAL_SEED + k.
 - ``mt1``: ``RapierWorld/MT1`` or ``Meta-World/MT1`` with ``seed`` = the run's seed, so both simulators train on the
   same 50 task vectors, drawn in the same order; evaluation episode k runs task vector k of those 50 (k <

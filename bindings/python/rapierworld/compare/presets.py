@@ -22,7 +22,7 @@ from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS, net_arch, sh
 # the agents of the main studies: every one on the study's finger model
 ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier" and AGENT_KINDS[a].fingers is None]
 # The finger model and module version of the studies reported in docs/ (every study until 2026-12-24, when the
-# defaults became the compliant model and module version v2): their presets name them, so that they still reproduce
+# defaults became the compliant model and module version v2, then v3): their presets name them, so that they still reproduce
 # their committed data
 REPORTED = dict(fingers="kinematic", module_version="v1")
 SMALL = dict(net_arch=[64, 64])

@@ -24,7 +24,7 @@ CSV_COLUMNS: list[str] = _native.CSV_HEADER.split(",")
 TASKS: tuple[str, ...] = tuple(_native.HASAC_TASKS)
 PRIMARY_TASK = "drawer-close"  # the paper's claim is strongest on the last task of the sequence
 PROTOCOLS = ("single", "sequence")
-# How the SAC arms (sb3 and Rust) meet a task (baseline.py): "task" = RapierWorld/<task>-v2 (with the run's fingers);
+# How the SAC arms (sb3 and Rust) meet a task (baseline.py): "task" = RapierWorld/<task>-v3 (with the run's fingers);
 # "mt1" = the MT1 entry point of each simulator (RapierWorld/MT1, Meta-World/MT1), whose MT1_TASKS task vectors per seed
 # are the same on both.
 ENTRIES = ("task", "mt1")
