@@ -22,7 +22,8 @@ TASKS=${TASKS:-window-open window-close drawer-open drawer-close}
 EXTRA=${EXTRA:-}
 # the finger model the committed pilots ran on (the default until 2026-12-24; FINGERS=compliant for today's)
 FINGERS=${FINGERS:-kinematic}
-# the module version the committed pilots ran on (the default until 2026-12-24; MODULE_VERSION=v2 for today's)
+# the module version most committed pilots ran on (the default until 2026-12-24; MODULE_VERSION=v3 for today's,
+# v2 for the runs of peak-low4-holdgrip-compliant and v2-cost-terminal)
 MODULE_VERSION=${MODULE_VERSION:-v1}
 train_one() { # task seed dir
   mkdir -p "$3"
