@@ -5,7 +5,7 @@ policy hands over?
 
 R*, P*: run folders of `rapierworld train --module reach` / `--module pull-lever` (their policy.safetensors). For every
 pair (R, P) and evaluation start k (seeds 1 000 000 + k, the training evaluations' starts), the whole task (default
-fingers) runs deterministically: R acts until the hand is in the reach success ball (‖hand − r‖ ≤ 0.05, r =
+fingers) runs deterministically: R acts until the hand is in the reach success ball (info["reach_success"]: ‖hand − r‖ ≤ 0.05, r =
 `rapierworld.reach_point`), with a4 held at the task's gripper state as the reach module held it (closed, +1, for the
 windows and drawer-close; open, -1, for drawer-open), then P acts for the rest of the 500 steps. Recorded: whether and
 when the hand-off happened, the hand's speed then, task success at any step. Controls: each P from the task's own
@@ -26,17 +26,17 @@ import rapierworld
 from rapierworld import agents
 
 EVAL_SEED = 1_000_000
-DT = 0.0125  # one env step (s)
-HORIZON = 500
+# the task's gripper state, the one the reach module holds (Rust's Task::gripper_effort, not exposed to Python)
 GRIP = {"drawer-open": -1.0, "drawer-close": 1.0, "window-open": 1.0, "window-close": 1.0}
 
 
 def episode(task: str, reach, pull, seed: int) -> dict:
     """One whole-task episode: `reach` ("scripted", a policy, or None for no reach) until the hand-off, then `pull`."""
     env = rapierworld.RapierWorldEnv(task)
+    dt = 1.0 / env.metadata["render_fps"]  # one env step (s)
     obs, _ = env.reset(seed=seed)
     handoff, speed, success_at = (0, 0.0, None) if reach is None else (None, None, None)
-    for t in range(1, HORIZON + 1):
+    for t in range(1, rapierworld.MAX_EPISODE_STEPS + 1):
         reaching = handoff is None
         if reaching:
             a = (rapierworld.scripted_action(task, obs, "reach") if reach == "scripted"
@@ -45,9 +45,9 @@ def episode(task: str, reach, pull, seed: int) -> dict:
         else:
             a = rapierworld.scripted_action(task, obs, "pull-lever") if pull == "scripted" else pull.act(obs)
         obs, _, terminated, truncated, info = env.step(a)
-        if reaching and np.linalg.norm(obs[:3].astype(np.float64) - rapierworld.reach_point(task, obs[4:7])) <= 0.05:
+        if reaching and info["reach_success"]:  # the reach module's own test, ‖hand − r‖ ≤ 0.05
             handoff = t
-            speed = float(np.linalg.norm(obs[0:3] - obs[18:21]) / DT)
+            speed = float(np.linalg.norm(obs[0:3] - obs[18:21]) / dt)
         if info["success"] and success_at is None:
             success_at = t
         if terminated or truncated:
