@@ -5,22 +5,25 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 
-.PHONY: help lint test test-rust test-learning test-python python compare compare-sequence compare-quick compare-fidelity demo bench bench-anchors bench-python bench-train clean
+.PHONY: help lint check check-rust check-python test test-rust test-learning test-python python wheel compare compare-sequence compare-quick compare-fidelity demo bench bench-anchors bench-python bench-train clean
 
 help:
-	@echo "make test           the whole test suite (what CI runs): lint, Rust tests, then the Python tests in $(VENV)"
+	@echo "make test           the whole test suite (what CI runs): lint, every Rust test, then every Python test in $(VENV)"
+	@echo "make check          the contributors' fast lane: lint and the tests that take under a few seconds each"
+	@echo "                    (not those marked slow, ray or mujoco; README.md, For contributors)"
 	@echo "make lint           cargo fmt --check, clippy and rustdoc with warnings as errors, ruff (ruff.toml)"
-	@echo "make test-rust      cargo test --workspace --release"
-	@echo "make test-learning  the long learning tests: SAC learns reach on every task over 5 seeds, on two model sets (26 min measured for the first)"
-	@echo "make test-python    build the rapierworld package into $(VENV) (created if missing) and run python_tests/"
+	@echo "make test-rust      cargo test --workspace --release, the slow (#[ignore]d) tests included"
+	@echo "make test-learning  the long learning tests: SAC learns reach on every task over 5 seeds, on two model sets"
+	@echo "make test-python    build the wheel, install it into $(VENV) (created if missing) and run python_tests/"
+	@echo "make wheel          the Python wheel (abi3, manylinux), built by maturin from the release build: $(WHEEL_DIR)/"
 	@echo "make python         create $(VENV) with the rapierworld package and its test dependencies"
 	@echo "make compare        main job: stable-baselines3 SAC and Rust SAC learn drawer-close side by side (2 seeds,"
-	@echo "                    30 000 env steps, about 4 min); writes results/demo/report.md and its plots"
+	@echo "                    30 000 env steps); writes results/demo/report.md and its plots"
 	@echo "make compare-sequence  the paper's study at this machine's scale: HASAC over the four-task sequence vs SAC"
-	@echo "                    from scratch, with the ablations (about an hour on 2 cores): results/sequence-quick/"
-	@echo "make compare-quick  the single-task study on drawer-open (14.8 min measured on 2 cores): results/quick/report.md"
+	@echo "                    from scratch, with the ablations: results/sequence-quick/"
+	@echo "make compare-quick  the single-task study on drawer-open: results/quick/report.md"
 	@echo "make compare-fidelity  stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World (MT1), drawer-close"
-	@echo "                    and window-open, 3 seeds (about an hour on 2 cores): results/fidelity/, docs/studies/fidelity.md"
+	@echo "                    and window-open, 3 seeds: results/fidelity/, docs/studies/fidelity.md"
 	@echo "make demo           run Meta-World's scripted controllers on the four tasks and print their results"
 	@echo "make bench          criterion benchmarks of step/reset (env crate)"
 	@echo "make bench-anchors  Rust env throughput vs Meta-World (MuJoCo) and envpool, same machine, same run"
@@ -29,58 +32,74 @@ help:
 
 test: lint test-rust test-python
 
-# The linter, pinned so that a fresh machine checks with the same rules (ruff.toml).
+check: lint check-rust check-python
+
+# The virtual environment's base: pip, the pinned linter (ruff.toml's rules) and maturin, the wheel's build backend
+# (bindings/pyproject.toml), so that a fresh machine checks and builds with the same tools.
 RUFF_VERSION := 0.17.7
-$(VENV)/.ruff:
+MATURIN_VERSION := 1.16.0
+$(VENV)/.base:
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PIP) install -q "ruff==$(RUFF_VERSION)"
+	$(PIP) install -q --upgrade pip
+	$(PIP) install -q "ruff==$(RUFF_VERSION)" "maturin==$(MATURIN_VERSION)"
 	touch $@
 
 # Formatting, lints (warnings are errors) and docs (broken links are errors) of the Rust crates; ruff over the Python.
-lint: $(VENV)/.ruff
+lint: $(VENV)/.base
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 	$(VENV)/bin/ruff check .
 
+# Every Rust test: the slow ones are #[ignore]d (with the reason "slow") so that `check-rust` leaves them out.
 test-rust:
+	$(CARGO) test --workspace --release -- --include-ignored
+
+check-rust:
 	$(CARGO) test --workspace --release
 
-# Not in `make test`: learning over several seeds at the pilot's budgets (agents/tests/learning.rs).
+# Not in `make test`: learning over several seeds at the pilot's budgets (agents/tests/learning_seeds.rs).
 test-learning:
-	$(CARGO) test --release -p rapierworld-agents --test learning -- --ignored --nocapture
+	$(CARGO) test --release -p rapierworld-agents --test learning_seeds -- --nocapture
 
-# The virtual environment: the package's dependencies and the test extras (torch comes with
-# stable-baselines3: a few minutes and ~6 GB the first time). Rebuilt when pyproject.toml changes.
-$(VENV)/.deps: bindings/pyproject.toml
-	$(PYTHON) -m venv $(VENV)
-	$(PIP) install -q --upgrade pip
-	$(PIP) install -q "./bindings[test]"
-	touch $@ $(VENV)/.wheel-built  # that install built the wheel from the current sources
+# The wheel: maturin builds it from the workspace's release build, the one `cargo test --workspace --release` and
+# the CLI use (so after `make test-rust` only the bindings crate is compiled), abi3 for CPython >= 3.10 and tagged
+# manylinux where the build machine's glibc allows. Rebuilt when a source it is built from changed.
+WHEEL_DIR := target/wheels
+WHEEL_SOURCES := $(shell find env/src agents/src bindings/src bindings/python -type f -not -path '*/__pycache__/*') \
+	Cargo.toml Cargo.lock env/Cargo.toml agents/Cargo.toml bindings/Cargo.toml bindings/pyproject.toml
+$(WHEEL_DIR)/.built: $(VENV)/.base $(WHEEL_SOURCES)
+	rm -f $(WHEEL_DIR)/rapierworld-*.whl
+	cd bindings && ../$(VENV)/bin/maturin build --release --out ../$(WHEEL_DIR)
+	touch $@
+wheel: $(WHEEL_DIR)/.built
+
+# The package's dependencies and the test extras, read from the wheel's metadata (torch comes with stable-baselines3:
+# a few minutes and ~6 GB the first time). Installed again when pyproject.toml changes.
+$(VENV)/.deps: bindings/pyproject.toml | $(WHEEL_DIR)/.built
+	$(PIP) install -q "$$(ls $(WHEEL_DIR)/rapierworld-*.whl)[test]"
+	touch $@
 
 # The anchors of the speed comparisons (Meta-World, envpool).
 $(VENV)/.bench: $(VENV)/.deps
-	$(PIP) install -q "./bindings[bench]"
-	touch $@ $(VENV)/.wheel-built
+	$(PIP) install -q "$$(ls $(WHEEL_DIR)/rapierworld-*.whl)[bench]"
+	touch $@
 
-# The wheel is rebuilt (about 3.6 min) only when a source it is built from changed since the last install, and not
-# right after an install of the package with its extras (.wheel-built: that built it from the sources of its time, so
-# it counts only while no source is newer than it: a source edited after `make bench-anchors` still rebuilds).
-WHEEL_SOURCES := $(shell find env/src agents/src bindings/src bindings/python -type f -not -path '*/__pycache__/*') \
-	Cargo.toml Cargo.lock env/Cargo.toml agents/Cargo.toml bindings/Cargo.toml bindings/pyproject.toml
-$(VENV)/.wheel: $(VENV)/.deps $(WHEEL_SOURCES)
-	if [ -f $(VENV)/.wheel-built ] && [ -z "$$(find $(WHEEL_SOURCES) -newer $(VENV)/.wheel-built)" ]; then \
-		rm $(VENV)/.wheel-built; \
-	else \
-		rm -f $(VENV)/.wheel-built; $(PIP) install -q --no-deps --force-reinstall ./bindings; \
-	fi
+# The package itself, installed from the wheel whenever the wheel is newer than the last install.
+$(VENV)/.wheel: $(VENV)/.deps $(WHEEL_DIR)/.built
+	$(PIP) install -q --no-deps --force-reinstall $(WHEEL_DIR)/rapierworld-*.whl
 	touch $@
 
 python: $(VENV)/.wheel
 
-# Under `make test` (and CI) a test requirement that is missing fails its tests instead of skipping them.
+# Under `make test` (and CI) a test requirement that is missing fails its tests instead of skipping them, and the
+# wheel test installs $(WHEEL_DIR)'s wheel into a new virtual environment without cargo (python_tests/test_wheel.py).
+PYTEST := cd python_tests && RAPIERWORLD_TEST_REQUIRE_ALL=1 ../$(PY) -m pytest -q -p no:cacheprovider
 test-python: python
-	cd python_tests && RAPIERWORLD_TEST_REQUIRE_ALL=1 ../$(PY) -m pytest -q -p no:cacheprovider .
+	$(PYTEST) --durations=15 .
+
+check-python: python
+	$(PYTEST) -m "not slow and not ray and not mujoco" .
 
 compare: python
 	$(PY) -m rapierworld.compare run --preset demo --out results/demo --jobs 2
@@ -107,8 +126,8 @@ bench:
 	$(CARGO) bench -p rapierworld-env --bench step
 
 bench-anchors: $(VENV)/.bench
-	$(CARGO) build --profile dist -p rapierworld-env --examples
-	$(PY) benches/env_anchors.py --rust target/dist/examples/speed
+	$(CARGO) build --release -p rapierworld-env --examples
+	$(PY) benches/env_anchors.py --rust target/release/examples/speed
 
 bench-python: $(VENV)/.bench python
 	$(PY) benches/python_anchors.py

@@ -2,7 +2,7 @@
 MetaWorld v3, in one run on this machine. Prints a table of medians and ratios (markdown, for docs/studies/benchmarks.md).
 
     make bench-anchors          # or:
-    python benches/env_anchors.py --rust target/dist/examples/speed
+    python benches/env_anchors.py --rust target/release/examples/speed
 
 Protocol (docs/reference/metaworld.md, Speed protocol): process pinned to one core, 2000 steps of pre-sampled uniform random
 actions after an untimed first reset, automatic resets every 500 steps inside the timed loop, median of 5 runs.

@@ -23,6 +23,29 @@ MODULES = (None, "reach", "pull-lever")
 REQUIRE_ALL = os.environ.get("RAPIERWORLD_TEST_REQUIRE_ALL") == "1"
 
 
+#: The test lanes (README.md, "For contributors"): `make check` runs the tests with none of these markers, `make test`
+#: runs them all.
+MARKERS = {
+    "slow": "trains, runs a study or a subprocess for more than a few seconds (make test runs it, make check does not)",
+    "ray": "starts a real Ray cluster on 127.0.0.1 (make test runs it, make check does not)",
+    "mujoco": "runs MuJoCo Meta-World beside RapierWorld (make test runs it, make check does not)",
+}
+#: A test that uses one of these fixtures pays for what the fixture runs, so it gets the fixture's marker.
+FIXTURE_MARKERS = {"smoke_results": "slow", "results": "slow", "sequence": "slow", "cluster": "ray"}
+
+
+def pytest_configure(config):
+    for name, doc in MARKERS.items():
+        config.addinivalue_line("markers", f"{name}: {doc}")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        for fixture, marker in FIXTURE_MARKERS.items():
+            if fixture in getattr(item, "fixturenames", ()):
+                item.add_marker(marker)
+
+
 def requirement(name: str):
     """The package ``name``, one of the test requirements (bindings/pyproject.toml, ``test``): a test module that
     needs it is skipped where it is missing, except under REQUIRE_ALL, where the ImportError fails it."""

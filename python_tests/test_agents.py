@@ -72,6 +72,7 @@ def test_the_gil_measurement_fails_on_a_gil_holding_call():
     assert stall > 0.9 * duration > GIL_STALL_S, (duration, stall)
 
 
+@pytest.mark.slow
 def test_training_releases_the_gil(tmp_path):
     result = {}
 

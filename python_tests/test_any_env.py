@@ -71,11 +71,14 @@ def rows(out):
 
 
 @pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.slow
 def test_sac_learns_pendulum_with_the_zoo_settings(tmp_path, seed):
-    # rl-baselines3-zoo's hyperparams/sac.yml for Pendulum-v1: 20 000 steps, learning rate 1e-3, the rest
-    # stable-baselines3's defaults (net_arch [256, 256], batch 256, learning_starts 100)
-    model = SAC("Pendulum-v1", learning_rate=1e-3, seed=seed, eval_freq=20_000, out=tmp_path / "p")
-    model.learn(20_000)
+    # rl-baselines3-zoo's hyperparams/sac.yml for Pendulum-v1 (learning rate 1e-3, the rest stable-baselines3's
+    # defaults: net_arch [256, 256], batch 256, learning_starts 100), for 8 000 of the zoo's 20 000 steps: in the
+    # measured curves (docs/data/tests/pendulum/, seeds 0-3) every evaluation from 6 000 steps on is at -160 or above,
+    # so 8 000 leaves a margin of 2 000 steps over the -300 asserted below
+    model = SAC("Pendulum-v1", learning_rate=1e-3, seed=seed, eval_freq=8_000, out=tmp_path / "p")
+    model.learn(8_000)
     env = gym.make("Pendulum-v1")
     returns = []
     for k in range(10):
@@ -104,6 +107,7 @@ def test_actions_are_rescaled_to_the_env_bounds_and_truncation_is_a_time_limit(t
     assert s["env_steps"] == 300 and s["phases"][0]["episodes"] == 6  # 50-step episodes, truncated each
 
 
+@pytest.mark.mujoco
 def test_mt1_trains_and_evaluates_end_to_end_into_the_common_schema(tmp_path):
     requirement("metaworld")  # registers Meta-World/MT1
     env = gym.make("Meta-World/MT1", env_name="drawer-close-v3", seed=5)
@@ -197,6 +201,7 @@ def test_an_env_exception_reaches_the_caller_and_the_run_resumes_to_the_same_row
         [[r[k] for k in same] for r in b if int(r["step"]) <= 400]
 
 
+@pytest.mark.slow
 def test_training_takes_the_gil_only_while_the_python_env_steps(tmp_path):
     # learning with the GIL held would stall this thread for the whole call; taking it for each env step only
     # leaves it running (the negative control is test_agents.py's). This spinning thread gives the GIL up only at

@@ -325,6 +325,7 @@ def test_cost_of_a_preset_matches_its_measured_wall_clock():
     assert f"| 8 x 16 | {hasac_run_h:.2f} |" in p
 
 
+@pytest.mark.slow
 def test_the_local_backend_prints_progress_while_runs_are_in_flight(tmp_path, monkeypatch):
     # a line per finished run, and between them a line at a steady interval (30 s; 0.2 s here)
     from rapierworld.compare import presets, runner
@@ -359,6 +360,7 @@ def stopped_smoke_run(tmp_path, steps_done: int):
     return cfg, d
 
 
+@pytest.mark.slow
 def test_a_stopped_local_run_resumes_from_its_checkpoint(tmp_path):
     # stopped half-way through the run
     from rapierworld.compare import runner
@@ -375,6 +377,7 @@ def test_a_stopped_local_run_resumes_from_its_checkpoint(tmp_path):
     assert record["complete"] and record["resumed_from"] == 1000
 
 
+@pytest.mark.slow
 def test_with_one_checkpoint_per_run_a_stopped_run_starts_again_and_matches_one_trained_in_one_go(tmp_path):
     # checkpoints=1 (sequence-solved's setting): a run's only checkpoint is its last step, so a run stopped part-way
     # has none and trains again from step 0, with the rows of a run that was never stopped
@@ -482,6 +485,7 @@ def test_compare_modules_have_no_import_cycle():
     assert "runner" not in graph["distributed"] and "runner" not in graph["jobs"]
 
 
+@pytest.mark.slow
 def test_an_off_grid_budget_is_refused_before_any_run_starts(tmp_path):
     # sequence-smoke's HASAC splits 150 steps into modules of 38: off its 100-step evaluation grid
     out = tmp_path / "bad"
@@ -499,6 +503,7 @@ def test_an_off_grid_budget_is_refused_before_any_run_starts(tmp_path):
     assert json.loads((tmp_path / "ok" / "study.json").read_text())["eval_every"] == 300
 
 
+@pytest.mark.slow
 def test_a_run_stopped_after_its_last_checkpoint_is_finished_from_it(tmp_path):
     # the run trained to its end (checkpoint at 2 000 of 2 000) and was stopped before its final files
     from rapierworld.compare import runner
@@ -530,6 +535,7 @@ def test_a_run_finished_since_the_study_was_planned_is_not_trained_again(tmp_pat
     assert {p.name: p.read_bytes() for p in d.iterdir()} == before
 
 
+@pytest.mark.slow
 def test_stop_by_starts_only_the_runs_expected_to_finish_and_leaves_the_rest(tmp_path):
     import calendar
     import time
@@ -612,6 +618,7 @@ def test_a_run_lock_keeps_two_runners_off_one_run_and_a_dead_runners_lock_is_tak
     assert jobs.holder(d) == "pid 1 on elsewhere since now"
 
 
+@pytest.mark.slow
 def test_a_second_runner_of_a_study_skips_the_run_the_first_is_training(tmp_path):
     from rapierworld.compare import jobs
 

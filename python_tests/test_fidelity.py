@@ -18,7 +18,8 @@ from rapierworld.compare import baseline, report
 from rapierworld.compare.schema import CSV_COLUMNS
 
 requirement("metaworld")
-pytestmark = pytest.mark.filterwarnings("ignore:.*WARN:")  # Meta-World's observations leave its declared bounds
+# Meta-World's observations leave its declared bounds
+pytestmark = [pytest.mark.mujoco, pytest.mark.filterwarnings("ignore:.*WARN:")]
 
 
 def run_cli(*args, timeout=600):

@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 from conftest import requirement
 
+pytestmark = [pytest.mark.mujoco]
+
 metaworld = requirement("metaworld")
 
 

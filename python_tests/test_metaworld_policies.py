@@ -21,7 +21,7 @@ from rapierworld.compare.baseline import make_envs  # noqa: E402
 
 # Meta-World's own warnings: its observations leave its declared bounds (docs/design/differences.md), and its policies'
 # gains exceed the action range (the env clips; so does first_successes)
-pytestmark = [pytest.mark.filterwarnings("ignore:.*WARN:"), pytest.mark.filterwarnings("ignore:Constant")]
+pytestmark = [pytest.mark.mujoco, pytest.mark.filterwarnings("ignore:.*WARN:"), pytest.mark.filterwarnings("ignore:Constant")]
 
 EPISODES = 20
 MIN_SUCCESSES = 19

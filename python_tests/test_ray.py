@@ -21,6 +21,8 @@ import time
 import pytest
 from conftest import requirement
 
+pytestmark = [pytest.mark.ray]
+
 requirement("ray")
 
 RAY = pathlib.Path(sys.executable).with_name("ray")

@@ -25,7 +25,16 @@ def test_readme_python_example_runs(capsys):
     assert capsys.readouterr().out.startswith("1.0 (480, 480, 3)")
 
 
-@pytest.mark.parametrize("doc", [d for d in DOCS if d.name != "README.md" and python_blocks(d)], ids=lambda d: d.name)
+def trains(code: str) -> bool:
+    """Whether a block trains an agent (``.learn(`` or ``train(``): seconds to minutes, so its doc's test is slow."""
+    return re.search(r"\.learn\(|\btrain\(", code) is not None
+
+
+DOCS_WITH_PYTHON = [pytest.param(d, marks=[pytest.mark.slow] if any(map(trains, python_blocks(d))) else [], id=d.name)
+                    for d in DOCS if d.name != "README.md" and python_blocks(d)]
+
+
+@pytest.mark.parametrize("doc", DOCS_WITH_PYTHON)
 def test_docs_python_blocks_run_as_written(doc, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # examples write their runs/ here
     for i, code in enumerate(python_blocks(doc)):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch
 from conftest import make
 from stable_baselines3 import SAC
@@ -10,6 +11,7 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 
 
+@pytest.mark.slow
 def test_sac_learn_runs_on_rapierworld(tmp_path):
     torch.set_num_threads(1)
     env = make("drawer-open", module="reach")

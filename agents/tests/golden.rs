@@ -1,21 +1,22 @@
 //! Golden runs: tiny SAC and HASAC runs whose files must stay the same, bit for bit, across
-//! refactors of the run code (the run contract, issue 21). What a run writes is compared with
-//! `tests/data/golden/<run>.json`, recorded before the refactor:
+//! refactors of the run code (the run contract). What a run writes is compared with
+//! `tests/data/golden/<isa>/<run>.json`:
 //! - metrics.csv in full, less its `wall_s` column;
 //! - every JSON file (summary.json, config.json, evaluations.json, hasac/progress.json) in full, less
 //!   its wall-clock fields (`wall_s`, `train_steps_per_s`), with the output path written `<out>`;
 //! - every checkpoint as the FNV-1a hash of its bytes (weights, optimiser states, replay, header).
 //!
 //! The numbers depend on the instruction set that `gemm` picks at run time (another one sums in another
-//! order and rounds differently), so each has its own record, `tests/data/golden/<isa>/`: `x86-64-v4`
-//! (AVX-512, recorded on Intel Sapphire Rapids) and `x86-64-v3` (AVX2 + FMA, recorded on AMD Zen 3 at
-//! the same code). A machine of another instruction set fails with the command that records its set;
-//! comparing each set only with itself keeps the test exact. A change of behaviour that is meant
-//! re-records the files (on a machine of each set): `RAPIERWORLD_BLESS=1 cargo test --release -p
-//! rapierworld-agents --test golden`, and the commit says why the numbers moved. The runs name the kinematic
-//! finger model and module version v1, the ones they were recorded on (the defaults until 2026-12-24): they pin the run
-//! code, not the physics or the module definitions (env/tests/golden.rs pins every finger model's physics; the env's
-//! module tests pin both module versions).
+//! order and rounds differently), so each recorded set has its own record: `x86-64-v4` (AVX-512) and
+//! `x86-64-v3` (AVX2 + FMA). On those the comparison is exact. On any other (gemm's portable kernels, NEON on
+//! ARM), the test says so and compares what rounding cannot change with the `x86-64-v3` record: the same files, every
+//! string, integer and flag equal (configs, step counts, episode counts, phase and policy names, the CSV's rows), and
+//! every float within [`RTOL`] of the record's (the two recorded sets differ by at most 1.1 %); the checkpoints' hashes
+//! are not comparable there. A change of behaviour that is meant re-records the files (on a machine of each recorded
+//! set): `RAPIERWORLD_BLESS=1 cargo test --release -p rapierworld-agents --test golden`, and the commit says why the
+//! numbers moved. The runs name the kinematic finger model and module version v1, the ones they were recorded on: they
+//! pin the run code, not the physics or the module definitions (env/tests/golden.rs pins every finger model's physics;
+//! the env's module tests pin every module version).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -104,7 +105,8 @@ fn fingerprint(dir: &Path) -> BTreeMap<String, serde_json::Value> {
 }
 
 /// The instruction set of `gemm`'s kernels on this machine, as pulp (gemm's dispatch) names its levels:
-/// x86-64-v4 needs AVX-512 F, BW, CD, DQ and VL; x86-64-v3 AVX2 and FMA.
+/// x86-64-v4 needs AVX-512 F, BW, CD, DQ and VL; x86-64-v3 AVX2 and FMA; below that gemm's portable kernels run
+/// ("x86-64-portable"); another architecture is named as Rust names it (aarch64: NEON).
 fn isa() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     {
@@ -115,29 +117,53 @@ fn isa() -> &'static str {
         if has!("avx2") && has!("fma") {
             return "x86-64-v3";
         }
+        // below x86-64-v3 gemm runs its portable kernels
+        "x86-64-portable"
     }
+    #[cfg(not(target_arch = "x86_64"))]
     std::env::consts::ARCH
 }
 
-/// Compares a run's files with its golden record (or records them under RAPIERWORLD_BLESS=1).
+/// Where no record of this machine's instruction set exists, floats may differ from the reference record's by this
+/// fraction of the larger magnitude (plus [`ATOL`]). Measured: the x86-64-v3 and x86-64-v4 records differ by at most
+/// 1.03 % (the SAC run's last evaluation returns, after 580 gradient steps) and mostly by under 1e-5.
+const RTOL: f64 = 0.05;
+/// The absolute part of the tolerance, for values near 0.
+const ATOL: f64 = 1e-6;
+/// The record an unrecorded instruction set is compared with (within [`RTOL`]).
+const REFERENCE_ISA: &str = "x86-64-v3";
+
+type Record = BTreeMap<String, serde_json::Value>;
+
+fn record(isa: &str, name: &str) -> Record {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden").join(isa).join(format!("{name}.json"));
+    serde_json::from_str(&std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()
+}
+
+/// Compares a run's files with its golden record (or records them under RAPIERWORLD_BLESS=1): exactly on a recorded
+/// instruction set, within [`RTOL`] of the reference record on any other.
 fn check(name: &str, dir: &Path) {
     let got = fingerprint(dir);
     let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden").join(isa());
-    let path = set.join(format!("{name}.json"));
-    assert!(
-        set.is_dir() || std::env::var_os("RAPIERWORLD_BLESS").is_some(),
-        "no golden record for this machine's instruction set ({}): record one at a commit whose behaviour the \
-         existing sets pin, with RAPIERWORLD_BLESS=1 cargo test --release -p rapierworld-agents --test golden",
-        isa()
-    );
     if std::env::var_os("RAPIERWORLD_BLESS").is_some() {
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        let path = set.join(format!("{name}.json"));
+        std::fs::create_dir_all(&set).unwrap();
         std::fs::write(&path, serde_json::to_string_pretty(&got).unwrap() + "\n").unwrap();
         return;
     }
-    let want: BTreeMap<String, serde_json::Value> =
-        serde_json::from_str(&std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap();
-    let names = |m: &BTreeMap<String, serde_json::Value>| m.keys().cloned().collect::<Vec<_>>();
+    if !set.is_dir() {
+        eprintln!(
+            "{name}: no golden record for this machine's instruction set ({}): compared with the {REFERENCE_ISA} record \
+             within {RTOL} relative (files, strings, integers exact; checkpoint hashes not compared)",
+            isa()
+        );
+        if let Err(e) = compare_within_tolerance(&got, &record(REFERENCE_ISA, name)) {
+            panic!("{name}: {e} (against the {REFERENCE_ISA} record, on the unrecorded {})", isa());
+        }
+        return;
+    }
+    let want = record(isa(), name);
+    let names = |m: &Record| m.keys().cloned().collect::<Vec<_>>();
     assert_eq!(names(&got), names(&want), "{name}: the run's files");
     for (file, w) in &want {
         let g = &got[file];
@@ -152,13 +178,116 @@ fn check(name: &str, dir: &Path) {
         };
         let line = gs.lines().zip(ws.lines()).position(|(a, b)| a != b).unwrap_or(0);
         panic!(
-            "{name}: {file} differs from {}, first at line {}:\n  got:  {}\n  want: {}",
-            path.display(),
+            "{name}: {file} differs from the {} record, first at line {}:\n  got:  {}\n  want: {}",
+            isa(),
             line + 1,
             gs.lines().nth(line).unwrap_or("<end>"),
             ws.lines().nth(line).unwrap_or("<end>")
         );
     }
+}
+
+/// What rounding cannot change, compared exactly, and every float within [`RTOL`]: the first difference, or Ok.
+fn compare_within_tolerance(got: &Record, want: &Record) -> Result<(), String> {
+    let names = |m: &Record| m.keys().cloned().collect::<Vec<_>>();
+    if names(got) != names(want) {
+        return Err(format!("the run's files differ: {:?} against {:?}", names(got), names(want)));
+    }
+    for (file, w) in want {
+        let g = &got[file];
+        match (g.as_str(), w.as_str()) {
+            // a checkpoint's hash: every weight's last bits differ on another instruction set
+            (Some(a), Some(b)) if a.starts_with("fnv1a64:") && b.starts_with("fnv1a64:") => {}
+            (Some(a), Some(b)) => csv_within_tolerance(a, b).map_err(|e| format!("{file}: {e}"))?,
+            _ => json_within_tolerance(g, w, "").map_err(|e| format!("{file}: {e}"))?,
+        }
+    }
+    Ok(())
+}
+
+fn floats_close(a: f64, b: f64) -> bool {
+    (a.is_nan() && b.is_nan()) || a == b || (a - b).abs() <= RTOL * a.abs().max(b.abs()) + ATOL
+}
+
+/// metrics.csv: the same header and rows, every cell equal as text or, where both are floats, within tolerance.
+fn csv_within_tolerance(got: &str, want: &str) -> Result<(), String> {
+    let (g, w): (Vec<&str>, Vec<&str>) = (got.lines().collect(), want.lines().collect());
+    if g.len() != w.len() || g.first() != w.first() {
+        return Err(format!("{} rows with header {:?}, the record {} with {:?}", g.len(), g.first(), w.len(), w.first()));
+    }
+    for (i, (gl, wl)) in g.iter().zip(&w).enumerate().skip(1) {
+        let cells = gl.split(',').zip(wl.split(','));
+        let same = gl.split(',').count() == wl.split(',').count()
+            && cells.into_iter().all(|(a, b)| match (a.parse::<f64>(), b.parse::<f64>()) {
+                (Ok(x), Ok(y)) if a.contains('.') || b.contains('.') => floats_close(x, y),
+                _ => a == b,
+            });
+        if !same {
+            return Err(format!("row {i} is {gl:?}, the record's {wl:?}"));
+        }
+    }
+    Ok(())
+}
+
+/// A JSON value: the same structure, strings, flags and integers, floats within tolerance.
+fn json_within_tolerance(got: &serde_json::Value, want: &serde_json::Value, at: &str) -> Result<(), String> {
+    use serde_json::Value as V;
+    let differ = || Err(format!("{at}: {got} against the record's {want}"));
+    match (got, want) {
+        (V::Object(g), V::Object(w)) => {
+            if g.keys().ne(w.keys()) {
+                return differ();
+            }
+            g.iter().try_for_each(|(k, v)| json_within_tolerance(v, &w[k], &format!("{at}/{k}")))
+        }
+        (V::Array(g), V::Array(w)) if g.len() == w.len() => {
+            g.iter().zip(w).enumerate().try_for_each(|(i, (a, b))| json_within_tolerance(a, b, &format!("{at}[{i}]")))
+        }
+        (V::Number(g), V::Number(w)) if g.is_f64() || w.is_f64() => {
+            if floats_close(g.as_f64().unwrap(), w.as_f64().unwrap()) {
+                Ok(())
+            } else {
+                differ()
+            }
+        }
+        _ if got == want => Ok(()),
+        _ => differ(),
+    }
+}
+
+#[test]
+fn the_tolerant_comparison_accepts_the_other_recorded_set_and_rejects_real_changes() {
+    // the two recorded sets are two instruction sets' runs of the same code: each passes the other's tolerant check
+    for name in ["sac", "sac-elite", "hasac", "curriculum"] {
+        let (v3, v4) = (record("x86-64-v3", name), record("x86-64-v4", name));
+        assert_ne!(v3, v4, "{name}: the sets differ in their last bits");
+        compare_within_tolerance(&v4, &v3).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    let want = record("x86-64-v3", "sac");
+    // a return 10 % off, a changed step count, a config change, a missing file: each is refused
+    let csv = want["metrics.csv"].as_str().unwrap();
+    let row: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
+    let ret: f64 = row[3].parse().unwrap();
+    let changes: [(&str, Change); 4] = [
+        ("a return 10 % off", Box::new(|r| edit_csv(r, row[3], &format!("{}", ret * 1.1)))),
+        ("another step", Box::new(|r| edit_csv(r, &format!("\n{},", row[0]), "\n201,"))),
+        ("another batch size", Box::new(|r| r.get_mut("config.json").unwrap()["sac"]["batch_size"] = 17.into())),
+        ("a missing file", Box::new(|r| drop(r.remove("policy.safetensors")))),
+    ];
+    for (what, change) in changes {
+        let mut got = want.clone();
+        change(&mut got);
+        assert_ne!(got, want, "{what}: the change took");
+        assert!(compare_within_tolerance(&got, &want).is_err(), "{what} passed the tolerant comparison");
+    }
+}
+
+/// An edit of a record, for the test of the tolerant comparison.
+type Change<'a> = Box<dyn Fn(&mut Record) + 'a>;
+
+fn edit_csv(r: &mut Record, from: &str, to: &str) {
+    let csv = r["metrics.csv"].as_str().unwrap().replacen(from, to, 1);
+    r.insert("metrics.csv".into(), csv.into());
 }
 
 #[test]

@@ -546,6 +546,7 @@ mod tests {
     /// within bf16's bound: |Σ a b − Σ ã b̃| ≤ (2u + u²) Σ |a b| with u = 2⁻⁸ (each operand's rounding),
     /// plus fp32 summation, ≤ k 2⁻²³ Σ |a b|.
     #[test]
+    #[ignore = "slow (every GEMM shape of a 3 x 256 step): make test runs it, make check does not"]
     fn every_gemm_shape_of_a_step_is_within_bf16s_bound() {
         let kernels = available_kernels();
         if kernels.is_empty() {
