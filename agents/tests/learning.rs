@@ -1,75 +1,85 @@
-//! SAC learns: seeded runs on modules within CI-sized budgets (docs/design/rewards.md, "Why this reach", and
-//! docs/reference/agents.md, "Learning", have the measurements these assertions are drawn from).
+//! SAC learns: one seeded run per module and task on the defaults (the compliant finger model, module version v3),
+//! within a CI-sized budget, with the studies' settings (SAC 2×64, stable-baselines3's defaults, `learning_starts`
+//! 1 000) and the module pilot's evaluation (every 5 000 env steps, 20 deterministic episodes). Each run repeats the
+//! first steps of one run of the committed pilot, bit for bit on the instruction set that measured it.
 //!
-//! Every run here uses the studies' settings: SAC 2×64, stable-baselines3's defaults (lr 3e-4),
-//! `learning_starts` 1 000, and the reach pilot's evaluation (every 5 000 env steps, 20 deterministic
-//! episodes), so each run repeats one run of the committed pilot (`docs/data/pilot/reach/peak`, seeds
-//! 100-104) bit for bit on the machine that measured it. The pilot ran on the kinematic finger model and module
-//! version v1, the defaults until 2026-12-24, so these runs name them; the defaults since, the compliant model and
-//! module version v3 (window-close's reach point 4 cm lower, the reach module's gripper held in the task's state, its
-//! reward R_reach − 1 and its episode ended at the first success), have their own pilot
-//! (`docs/data/pilot/reach/v2-cost-terminal`, AMD Zen 3, AVX2; docs/design/rewards.md, "Module versions") and their own
-//! runs below.
+//! A run's numbers depend on the instruction set of the matrix products (gemm's AVX-512, AVX2 + FMA, portable or NEON
+//! kernels round differently, and the rounding changes a run as much as another seed does). So each assertion is a
+//! property that every pilot run of the module met on both measured instruction sets, not the curve of one run: it
+//! then holds for a run whose rounding is new. The reach module's pilot is seeds 100-109 on AVX2 (AMD Zen 3,
+//! `docs/data/pilot/reach/v2-cost-terminal`, which module version v3 repeats bit for bit) and seeds 100-104 (105 on
+//! three tasks) on AVX-512 (AMD Zen 5, `docs/data/pilot/reach/v3-avx512`); its lowest best success by each budget,
+//! over those 16 (window-close, window-open, drawer-open) and 15 (drawer-close) runs:
 //!
-//! * `make test`: the reach module of every task, one pilot seed each, for as many steps as that seed
-//!   needed in the pilot to reach the success it is asserted to reach. The numbers depend on the
-//!   instruction set of the matrix products (gemm's AVX-512 or AVX2 kernels round differently), so
-//!   each budget is the larger of the two measured: window-open seed 103 reached ≥ 0.9 at 25 000 env
-//!   steps on AVX-512 (Sapphire Rapids) and 30 000 on AVX2 (Zen 3), drawer-open seed 100 at 15 000 and
-//!   drawer-close seed 102 at 25 000 on both. window-close does not meet issue 23's goal (3 of 5 pilot
-//!   seeds reach 0.9, none holds it): every seed finds the ball by 15 000 steps (0.25–0.55 on AVX-512,
-//!   seed 101 0.40 on AVX2) and loses it by 20 000, so its short test asserts what holds, ≥ 0.25 by
-//!   15 000. Seeds differ a lot at this budget (the pilot table), so one seed per task shows that the
-//!   module is learnable and that nothing in the agent or the env broke it; the 5-seed picture is
-//!   `make test-learning` (learning_seeds.rs).
-//! * drawer-close "pull-lever" (from anywhere clear in the reach success ball in front of the handle;
-//!   push the drawer shut): the pilot's seed 101 solved it (1.0) at 6 000 steps
-//!   (`docs/data/pilot/pull-lever/peak/`; the windows' pull-lever, now started over the 5 cm ball, takes
-//!   longer and is reported in docs/design/rewards.md).
+//! | task | budget | AVX2 | AVX-512 | asserted |
+//! |---|---|---|---|---|
+//! | window-open | 40 000 | 0.90 | 0.65 | ≥ 0.6 |
+//! | window-close | 20 000 | 0.50 | 0.50 | ≥ 0.5 |
+//! | drawer-open | 50 000 | 0.75 | 0.65 | ≥ 0.6 |
+//! | drawer-close | 40 000 | 1.00 | 0.90 | ≥ 0.9 |
+//!
+//! Window-close's reach success sits at 0.50-0.55 from 20 000 steps in every run until a seed leaves it (the half of
+//! its starts whose straight path is clear), so its assertion is that plateau.
+//!
+//! The pull-lever module is asserted on drawer-close, the task whose pull-lever is learned soonest, but no single-seed
+//! property holds there at a CI budget: of its 10 pilot runs (seeds 100-109, AVX2: `docs/data/pilot/pull-lever/
+//! v3-handoff` and `v3-ci`; not measured on AVX-512) 5 are at ≥ 0.9 by 10 000 steps, 9 at ≥ 0.8 by 30 000, and seed
+//! 104 at 0 throughout. So its test trains two seeds and asserts that one of them reaches 0.8 within 30 000 steps,
+//! which every pair of pilot runs does. `make test-learning` (learning_seeds.rs) is the five-seed picture of reach.
 
 mod learning_support;
 
-use learning_support::{learn, learn_on, DEFAULTS, EVAL_EVERY};
+use learning_support::{best_success, learn_on, DEFAULTS, EVAL_EVERY};
 use rapierworld_env::{FingerModel, ModuleVersion};
 
-/// (task, pilot seed, env steps, the success that seed reached within them at some evaluation in the pilot).
-const SHORT_RUNS: [(&str, u64, u64, f64); 4] = [
-    ("window-open", 103, 30_000, 0.9),
-    ("window-close", 101, 15_000, 0.25),
-    ("drawer-open", 100, 15_000, 0.9),
-    ("drawer-close", 102, 25_000, 0.9),
-];
+/// The success curve of SAC on `module` of `task` for `steps` env steps on the defaults, asserting that the untrained
+/// policy does not succeed.
+fn learn_from_scratch(task: &str, module: &str, steps: u64, seed: u64) -> Vec<(u64, f64)> {
+    assert_eq!((FingerModel::default(), ModuleVersion::default()), DEFAULTS, "the pilot is the defaults'");
+    let curve = learn_on(DEFAULTS, task, module, steps, EVAL_EVERY, seed);
+    // on stderr (shown with --nocapture) to compare with the pilot's metrics.csv of this task and seed
+    eprintln!("{task} {module}, seed {seed}: {curve:?}");
+    assert!(curve[0].1 <= 0.2, "{task} {module}, seed {seed}: the untrained policy already succeeds: {curve:?}");
+    curve
+}
 
-#[test]
-#[ignore = "slow (a learning run): make test runs it, make check does not"]
-fn sac_learns_the_reach_module_of_every_task() {
-    for (task, seed, steps, need) in SHORT_RUNS {
-        let curve = learn(task, "reach", steps, EVAL_EVERY, seed);
-        assert!(curve[0].1 <= 0.2, "{task} seed {seed}: the untrained policy already succeeds: {curve:?}");
-        let best = curve.iter().map(|(_, s)| *s).fold(0.0, f64::max);
-        assert!(best >= need, "{task} seed {seed}: success not at {need} within {steps} steps: {curve:?}");
-    }
+/// Asserts that SAC on the reach module of `task`, pilot seed 100, reaches `need` at some evaluation within `steps`.
+fn assert_learns_reach(task: &str, steps: u64, need: f64) {
+    let curve = learn_from_scratch(task, "reach", steps, 100);
+    assert!(best_success(&curve) >= need, "{task} reach, seed 100: success not at {need} within {steps} env steps");
 }
 
 #[test]
 #[ignore = "slow (a learning run): make test runs it, make check does not"]
-fn sac_learns_window_closes_reach_on_the_defaults() {
-    // The lowered window-close reach point (module versions 2 and 3), on the compliant model: in the pilots every one
-    // of the 10 seeds (100-109; AMD Zen 3) is at 0.50-1.00 at 20 000 steps, on version 3 (`v2-cost-terminal`), on
-    // version 2 (`peak-low4-holdgrip-compliant`) and on the lowered point alone (`peak-low4-compliant`), where all 10
-    // on module version 1 are at 0 (`peak-compliant-zen3`): the one property every seed shares, chosen so that it
-    // holds on AVX-512 too, where gemm rounds otherwise and these seeds train differently (not yet measured there)
-    assert_eq!((FingerModel::default(), ModuleVersion::default()), DEFAULTS, "the pilot below is the defaults'");
-    let curve = learn_on(DEFAULTS, "window-close", "reach", 20_000, EVAL_EVERY, 100);
-    assert!(curve[0].1 <= 0.2, "the untrained policy already succeeds: {curve:?}");
-    let best = curve.iter().map(|(_, s)| *s).fold(0.0, f64::max);
-    assert!(best >= 0.5, "window-close reach on the defaults: success not at 0.5 within 20 000 steps: {curve:?}");
+fn sac_learns_window_opens_reach() {
+    assert_learns_reach("window-open", 40_000, 0.6);
 }
 
 #[test]
 #[ignore = "slow (a learning run): make test runs it, make check does not"]
-fn sac_learns_the_drawer_close_pull_lever_module() {
-    let curve = learn("drawer-close", "pull-lever", 6000, 2000, 101);
-    assert!(curve[0].1 <= 0.2, "the untrained policy already succeeds: {curve:?}");
-    assert!(curve.last().unwrap().1 >= 0.9, "SAC did not learn pull-lever in 6000 steps: {curve:?}");
+fn sac_learns_window_closes_reach() {
+    assert_learns_reach("window-close", 20_000, 0.5);
+}
+
+#[test]
+#[ignore = "slow (a learning run): make test runs it, make check does not"]
+fn sac_learns_drawer_opens_reach() {
+    assert_learns_reach("drawer-open", 50_000, 0.6);
+}
+
+#[test]
+#[ignore = "slow (a learning run): make test runs it, make check does not"]
+fn sac_learns_drawer_closes_reach() {
+    assert_learns_reach("drawer-close", 40_000, 0.9);
+}
+
+#[test]
+#[ignore = "slow (a learning run): make test runs it, make check does not"]
+fn sac_learns_drawer_closes_pull_lever() {
+    let bests: Vec<f64> =
+        [100, 101].map(|seed| best_success(&learn_from_scratch("drawer-close", "pull-lever", 30_000, seed))).to_vec();
+    assert!(
+        bests.iter().any(|&b| b >= 0.8),
+        "drawer-close pull-lever: neither seed reached 0.8 within 30 000 env steps: {bests:?}"
+    );
 }

@@ -10,18 +10,11 @@ pub const EVAL_EVERY: u64 = 5000;
 
 /// The finger model and module version a run is on.
 pub type Defs = (FingerModel, ModuleVersion);
-/// The kinematic model and module version v1, which the `peak` pilot measured.
-pub const PEAK: Defs = (FingerModel::Kinematic, ModuleVersion::V1);
-/// The defaults since 2026-12-24: the compliant model and module version v3.
+/// The defaults: the compliant model and module version v3.
 pub const DEFAULTS: Defs = (FingerModel::Compliant, ModuleVersion::V3);
 
-/// Success rate at each evaluation (step, rate) of a SAC run on a module, the studies' settings, on the kinematic model
-/// and module version v1 the pilot measured.
-pub fn learn(task: &str, module: &str, steps: u64, eval_every: u64, seed: u64) -> Vec<(u64, f64)> {
-    learn_on(PEAK, task, module, steps, eval_every, seed)
-}
-
-/// [`learn`] on the finger model and module version `defs`.
+/// Success rate at each evaluation (step, rate) of a SAC run on a module with the studies' settings, on the finger
+/// model and module version `defs`.
 pub fn learn_on(defs: Defs, task: &str, module: &str, steps: u64, eval_every: u64, seed: u64) -> Vec<(u64, f64)> {
     let (fingers, version) = defs;
     let name = format!("rw-learning-{task}-{module}-{seed}-{}-{}-{}", fingers.name(), version.name(), std::process::id());
@@ -37,6 +30,11 @@ pub fn learn_on(defs: Defs, task: &str, module: &str, steps: u64, eval_every: u6
     let s = train(&spec).unwrap();
     let _ = std::fs::remove_dir_all(&out);
     s.phases[0].evals.iter().map(|(step, e)| (*step, e.success_rate)).collect()
+}
+
+/// The highest success rate of any evaluation after the untrained one.
+pub fn best_success(curve: &[(u64, f64)]) -> f64 {
+    curve.iter().skip(1).map(|(_, s)| *s).fold(0.0, f64::max)
 }
 
 /// The first evaluation step with success ≥ 0.9.
