@@ -64,10 +64,11 @@ test-learning:
 
 # The wheel: maturin builds it from the workspace's release build, the one `cargo test --workspace --release` and
 # the CLI use (so after `make test-rust` only the bindings crate is compiled), abi3 for CPython >= 3.10 and tagged
-# manylinux where the build machine's glibc allows. Rebuilt when a source it is built from changed.
+# manylinux where the build machine's glibc allows. Rebuilt when a source it is built from changed (bindings/build.rs
+# records the commit of the same list, CODE, for every run.json).
 WHEEL_DIR := target/wheels
 WHEEL_SOURCES := $(shell find env/src agents/src bindings/src bindings/python -type f -not -path '*/__pycache__/*') \
-	Cargo.toml Cargo.lock env/Cargo.toml agents/Cargo.toml bindings/Cargo.toml bindings/pyproject.toml
+	bindings/build.rs Cargo.toml Cargo.lock env/Cargo.toml agents/Cargo.toml bindings/Cargo.toml bindings/pyproject.toml
 $(WHEEL_DIR)/.built: $(VENV)/.base $(WHEEL_SOURCES)
 	rm -f $(WHEEL_DIR)/rapierworld-*.whl
 	cd bindings && ../$(VENV)/bin/maturin build --release --out ../$(WHEEL_DIR)

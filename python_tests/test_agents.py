@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import json
+import pathlib
+import subprocess
 
 import numpy as np
 import pytest
@@ -190,3 +192,21 @@ def test_any_net_arch_trains_and_round_trips(tmp_path):
         assert p.header["config"]["net_arch"] == arch
         obs = np.linspace(-1, 1, 39, dtype=np.float32)
         assert np.array_equal(p.act(obs), agents.load_policy(out / "checkpoint.safetensors").act(obs))
+
+
+def test_the_build_records_the_commit_it_was_made_from():
+    # run.json's machine.code: the commit of the code that ran and whether it had uncommitted changes (bindings/build.rs)
+    root = pathlib.Path(__file__).resolve().parent.parent
+    git = lambda *args: subprocess.run(["git", *args], cwd=root, capture_output=True, text=True)
+    commit, dirty = rapierworld.BUILD["commit"], rapierworld.BUILD["dirty"]
+    if git("rev-parse", "HEAD").returncode != 0:  # not a git checkout: built without git
+        assert (commit, dirty) == ("unknown", None)
+        return
+    assert git("cat-file", "-e", f"{commit}^{{commit}}").returncode == 0, f"{commit} is no commit of this repository"
+    if dirty is False:
+        # the installed build is that commit's code, and the tree's code is still that (the wheel is rebuilt on change)
+        code = ["env/src", "agents/src", "bindings/src", "bindings/python", "bindings/build.rs", "Cargo.toml", "Cargo.lock",
+                "env/Cargo.toml", "agents/Cargo.toml", "bindings/Cargo.toml", "bindings/pyproject.toml"]
+        assert git("diff", "--quiet", commit, "--", *code).returncode == 0, f"the code differs from {commit}'s"
+    else:
+        assert dirty is True

@@ -4,6 +4,7 @@ plots, report numbers), the report's per-task split and both x-axes on fabricate
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import math
 import os
@@ -11,11 +12,13 @@ import pathlib
 import socket
 import subprocess
 import sys
+from fractions import Fraction
 
 import numpy as np
 import pytest
 from scipy import stats as sstats
 
+import rapierworld
 from rapierworld import compare
 from rapierworld.compare import curves, metrics, report, stats
 from rapierworld.compare.presets import PRESETS
@@ -80,6 +83,13 @@ def test_every_run_logs_the_common_schema_and_records_its_setup(results):
             assert summary["eval_return"]["initial"] == float(rs[0]["eval_return"])
             config = json.loads((d / "config.json").read_text())
             assert (config.get("sac") or config["hasac"]["sac"])["net_arch"] == [64, 64]
+            # the record is what ran: HASAC's SAC config as the agents crate wrote it (config.json, which leaves out
+            # the options at their defaults)
+            if "hasac" in run:
+                ran = config["hasac"]["sac"]
+                assert {k: run["hasac"]["sac"][k] for k in ran} == ran, (run["hasac"]["sac"], ran)
+            # the code that ran: a commit and whether the code had uncommitted changes
+            assert run["machine"]["code"] == rapierworld.BUILD
             # metrics.csv names the agent, ablations included
             assert {r["agent"] for r in rs} == {agent}
     # the same evaluation schedule for SAC and stable-baselines3
@@ -236,6 +246,11 @@ def test_per_task_split_and_both_axes_match_hand_computed_values(tmp_path):
     # thresholds on both axes: 50 % is first reached at task-local 25 = cumulative 175
     assert metrics.time_to(curves.curve(h, "drawer-close", "task-local"), 0.5) == 25
     assert metrics.time_to(curves.curve(h, "drawer-close", "cumulative"), 0.5) == 175
+    # each env step once, at a boundary the next phase's evaluation: a module phase's last evaluation at 0.6 and the
+    # task stage's first at 0.1 on the same step do not count as reaching 50 % there
+    edge = curves.Curve(np.array([0, 25, 50, 50, 75]), np.array([0.0, 0.2, 0.6, 0.1, 0.7]), np.arange(5.0), np.zeros(5))
+    assert metrics.time_to(edge, 0.5) == 75 and metrics.summary(edge).time_to_50 == 75
+    assert metrics.summary(edge).average_reward == pytest.approx(np.mean([0, 1, 3, 4]))
     # module ends and jumpstarts, from the report's numbers
     tm = report.task_metrics(curves.by_task_agent(runs)["drawer-close"], "drawer-close")
     m = tm["hasac"][0]
@@ -297,6 +312,15 @@ def test_statistics_come_from_scipy():
     assert d.value == pytest.approx(0.9333, abs=1e-3) and d.lo > 0
     # exact permutation test: the most extreme of C(6, 3) = 20 splits, two-sided
     assert d.p == pytest.approx(0.1) == pytest.approx(stats.smallest_p(3, 3))
+    # ties (success rates take few values): the exact p, every split of the ten values enumerated in exact arithmetic
+    for a, b in [([1.0, 1.0, 1.0, 0.9, 1.0], [1.0, 0.9, 1.0, 1.0, 1.0]),      # the same values: p = 1 exactly
+                 ([1.0, 0.95, 1.0, 0.9, 1.0], [1.0, 1.0, 0.95, 0.9, 0.85]),
+                 ([0.7, 0.8, 0.9, 0.6, 0.6], [0.1, 0.9, 0.8, 0.3, 0.7])]:
+        values = [Fraction(str(x)) for x in a + b]
+        observed = abs(sum(values[:5]) - sum(values[5:]))
+        splits = list(itertools.combinations(range(10), 5))
+        extreme = sum(abs(2 * sum(values[i] for i in s) - sum(values)) >= observed for s in splits)
+        assert stats.difference(a, b).p == pytest.approx(extreme / len(splits), abs=1e-12), (a, b, extreme)
     # one seed in an arm: the difference is printed without an interval or a p (never "p = nan")
     one = stats.difference([0.9], [0.0, 0.1, 0.0])
     assert math.isnan(one.p) and one.fmt() == "+0.87 (n = 1: no interval, no p)"

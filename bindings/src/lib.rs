@@ -49,6 +49,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CSV_HEADER", rapierworld_agents::CSV_HEADER)?;
     m.add("EVAL_SEED", rapierworld_agents::EVAL_SEED)?;
     m.add("HASAC_TASKS", rapierworld_agents::HasacConfig::default().tasks)?;
+    // the code this module is built from (build.rs): every run.json records it
+    m.add("BUILD_COMMIT", env!("RAPIERWORLD_BUILD_COMMIT"))?;
+    m.add("BUILD_DIRTY", env!("RAPIERWORLD_BUILD_DIRTY"))?;
     m.add_class::<PyEnvConfig>()?;
     m.add_class::<PyEnv>()?;
     m.add_class::<PyVecEnv>()?;

@@ -30,6 +30,8 @@ from .errors import (
 from .vector import RapierWorldVectorEnv
 
 __version__ = _native.__version__
+# The code this build is made from: git's commit and whether the code had uncommitted changes (None: built without git)
+BUILD: dict = dict(commit=_native.BUILD_COMMIT, dirty={"true": True, "false": False}.get(_native.BUILD_DIRTY))
 
 TASKS: tuple[str, ...] = tuple(_native.TASKS)
 MODULES: tuple[str, ...] = tuple(_native.MODULES)

@@ -65,8 +65,8 @@ def machine() -> dict:
 
     cpu = _cpuinfo()  # read once for both fields
     info = dict(python=platform.python_version(), platform=platform.platform(), processor=cpu_model(cpu),
-                cpu=cpu_id(cpu), cpus=os.cpu_count(), rapierworld=rapierworld.__version__, gymnasium=gymnasium.__version__,
-                numpy=np.__version__)
+                cpu=cpu_id(cpu), cpus=os.cpu_count(), rapierworld=rapierworld.__version__, code=rapierworld.BUILD,
+                gymnasium=gymnasium.__version__, numpy=np.__version__)
     try:
         import stable_baselines3
         import torch
@@ -244,10 +244,13 @@ def agent_configs(job: dict) -> dict:
     (the sac-elite ablation); None where the run has none."""
     from rapierworld import agents
 
-    hasac = (agents.hasac_config(**hasac_overrides(job["agent"], job["hasac"]), tasks=job["tasks"])
+    sac = agents.sac_config("sb3", **job["sac"])
+    # HASAC trains its networks with the run's SAC config (the agents crate sets its `sac` to the spec's), so its
+    # record holds that one, not HASAC's default
+    hasac = (dict(agents.hasac_config(**hasac_overrides(job["agent"], job["hasac"]), tasks=job["tasks"]), sac=sac)
              if job["engine"] == "hasac" else None)
     elite = agents.hasac_config()["elite"] if job["agent"] == "sac-elite" else None
-    return dict(sac=agents.sac_config("sb3", **job["sac"]), hasac=hasac, elite=elite)
+    return dict(sac=sac, hasac=hasac, elite=elite)
 
 
 def rust_run(job: dict, d: pathlib.Path) -> tuple[tuple, dict]:

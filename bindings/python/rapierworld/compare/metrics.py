@@ -36,8 +36,16 @@ def until(c: Curve, end: float) -> Curve:
     return Curve(c.x[keep], c.success[keep], c.ret[keep], c.first[keep])
 
 
+def each_step_once(c: Curve) -> Curve:
+    """The curve with each env step once: at a phase boundary a curve holds the end of one phase and the start of the
+    next at the same step, and the later one (the policy the curve goes on with) is kept."""
+    once = np.r_[c.x[1:] != c.x[:-1], True] if len(c) else np.zeros(0, dtype=bool)
+    return Curve(c.x[once], c.success[once], c.ret[once], c.first[once])
+
+
 def time_to(c: Curve, threshold: float) -> float:
-    """The first x with success ≥ threshold; NaN if never."""
+    """The first x with success ≥ threshold, each step once (:func:`each_step_once`); NaN if never."""
+    c = each_step_once(c)
     t = curve_metrics(c.x, c.success, threshold)["time_to_threshold"]
     return math.nan if t is None else float(t)
 
@@ -75,27 +83,26 @@ def held(c: Curve, first: float, threshold: float) -> float:
 
 
 def summary(c: Curve) -> CurveSummary:
-    """Rust's curve metrics of a curve's success and return, its final values and its average reward."""
-    success, ret = curve_metrics(c.x, c.success, 0.9), curve_metrics(c.x, c.ret)
-    half = curve_metrics(c.x, c.success, 0.5)["time_to_threshold"]
+    """Rust's curve metrics of a curve's success and return, its final values and its average reward. The average
+    reward, the steps to a threshold and what is held after it count each env step once (:func:`each_step_once`);
+    the areas keep both evaluations of a boundary step, each bounding the span of its own phase."""
+    success, ret = curve_metrics(c.x, c.success), curve_metrics(c.x, c.ret)
+    once = each_step_once(c)
 
     def nan(v) -> float:
         return math.nan if v is None else float(v)
 
-    # each env step once: at a phase boundary a curve holds the end of one phase and the start of the next at the
-    # same step; the later one (the policy the curve goes on with) is kept
-    once = np.r_[c.x[1:] != c.x[:-1], True] if len(c) else np.zeros(0, dtype=bool)
-    to_90 = nan(success["time_to_threshold"])
+    half, to_90 = time_to(once, 0.5), time_to(once, 0.9)
     return CurveSummary(
-        average_reward=float(np.nanmean(c.ret[once])),
+        average_reward=float(np.nanmean(once.ret)),
         final_success=float(c.success[-1]),
         final_return=float(c.ret[-1]),
         asymptotic_success=nan(success["asymptotic"]),
         asymptotic_return=nan(ret["asymptotic"]),
         auc_success=nan(success["auc_mean"]),
         auc_return=nan(ret["auc_mean"]),
-        time_to_50=nan(half),
+        time_to_50=half,
         time_to_90=to_90,
-        held_90=held(c, to_90, 0.9),
+        held_90=held(once, to_90, 0.9),
         first_success=float(c.first[-1]),
     )

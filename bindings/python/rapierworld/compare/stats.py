@@ -92,6 +92,11 @@ class Difference:
         return f"{self.value:+.{digits}f} [{self.lo:+.{digits}f}, {self.hi:+.{digits}f}], p = {self.p:.2f}"
 
 
+# Decimals a difference of means is rounded to before the permutation test compares it (far above float noise, far
+# below any difference a success rate or a return can show)
+STAT_DECIMALS = 9
+
+
 def difference(a, b, seed: int = 0) -> Difference:
     a, b = _finite(a), _finite(b)
     if a.size == 0 or b.size == 0:
@@ -101,13 +106,19 @@ def difference(a, b, seed: int = 0) -> Difference:
     def stat(x, y, axis=-1):
         return np.mean(x, axis=axis) - np.mean(y, axis=axis)
 
+    def rounded_stat(x, y, axis=-1):
+        # the permutation test's: relabellings whose difference is the same number give the same float (unrounded,
+        # the sums' last bits follow the order of the values, and ties, which success rates have many of, count as
+        # more or less extreme than they are: a p of 0.97 where the exact one is 1)
+        return np.round(stat(x, y, axis), STAT_DECIMALS)
+
     if np.ptp(np.concatenate([a, b])) == 0:
         return Difference(d, d, d, 1.0, int(a.size), int(b.size))
     if a.size < 2 or b.size < 2:  # no interval and no test from one seed
         return Difference(d, d, d, math.nan, int(a.size), int(b.size))
     lo, hi = _bootstrap((a, b), stat, seed)
     # exact when the number of distinct relabellings is below n_resamples (always, at a few seeds per arm)
-    p = float(stats.permutation_test((a, b), stat, permutation_type="independent", alternative="two-sided",
+    p = float(stats.permutation_test((a, b), rounded_stat, permutation_type="independent", alternative="two-sided",
                                      vectorized=True, n_resamples=RESAMPLES,
                                      random_state=np.random.default_rng(seed)).pvalue)
     return Difference(d, lo, hi, p, int(a.size), int(b.size))
