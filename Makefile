@@ -96,8 +96,10 @@ python: $(VENV)/.wheel
 # Under `make test` (and CI) a test requirement that is missing fails its tests instead of skipping them, and the
 # wheel test installs $(WHEEL_DIR)'s wheel into a new virtual environment without cargo (python_tests/test_wheel.py).
 PYTEST := cd python_tests && RAPIERWORLD_TEST_REQUIRE_ALL=1 ../$(PY) -m pytest -q -p no:cacheprovider
+# Two workers (pytest-xdist), one file at a time on each, so a file's session fixtures (a smoke study, a Ray
+# cluster) are made once per worker that runs it.
 test-python: python
-	$(PYTEST) --durations=15 .
+	$(PYTEST) -n 2 --dist loadfile --durations=15 .
 
 check-python: python
 	$(PYTEST) -m "not slow and not ray and not mujoco" .

@@ -70,14 +70,13 @@ def rows(out):
         return list(csv.DictReader(f))
 
 
-@pytest.mark.parametrize("seed", [0, 1])
 @pytest.mark.slow
-def test_sac_learns_pendulum_with_the_zoo_settings(tmp_path, seed):
+def test_sac_learns_pendulum_with_the_zoo_settings(tmp_path):
     # rl-baselines3-zoo's hyperparams/sac.yml for Pendulum-v1 (learning rate 1e-3, the rest stable-baselines3's
     # defaults: net_arch [256, 256], batch 256, learning_starts 100), for 8 000 of the zoo's 20 000 steps: in the
     # measured curves (docs/data/tests/pendulum/, seeds 0-3) every evaluation from 6 000 steps on is at -160 or above,
-    # so 8 000 leaves a margin of 2 000 steps over the -300 asserted below
-    model = SAC("Pendulum-v1", learning_rate=1e-3, seed=seed, eval_freq=8_000, out=tmp_path / "p")
+    # so 8 000 leaves a margin of 2 000 steps over the -300 asserted below; one seed, since all four meet it
+    model = SAC("Pendulum-v1", learning_rate=1e-3, seed=0, eval_freq=8_000, out=tmp_path / "p")
     model.learn(8_000)
     env = gym.make("Pendulum-v1")
     returns = []
@@ -89,8 +88,8 @@ def test_sac_learns_pendulum_with_the_zoo_settings(tmp_path, seed):
             obs, r, term, trunc, _ = env.step(action)
             ret, done = ret + r, term or trunc
         returns.append(ret)
-    print(f"Pendulum-v1 seed {seed}: mean return {np.mean(returns):.1f} over 10 deterministic episodes")
-    assert np.mean(returns) > -300, f"seed {seed}: mean return {np.mean(returns):.0f} over 10 episodes: {returns}"
+    print(f"Pendulum-v1 seed 0: mean return {np.mean(returns):.1f} over 10 deterministic episodes")
+    assert np.mean(returns) > -300, f"seed 0: mean return {np.mean(returns):.0f} over 10 episodes: {returns}"
 
 
 def test_actions_are_rescaled_to_the_env_bounds_and_truncation_is_a_time_limit(tmp_path):

@@ -20,7 +20,7 @@ from scipy import stats as sstats
 
 import rapierworld
 from rapierworld import compare
-from rapierworld.compare import curves, metrics, report, stats
+from rapierworld.compare import continual, curves, metrics, report, stats
 from rapierworld.compare.presets import PRESETS
 from rapierworld.compare.schema import CSV_COLUMNS, TASKS
 
@@ -223,6 +223,30 @@ def fabricated(tmp_path, sac_grid=(0, 50, 100)):
     (out / "study.json").write_text(json.dumps(dict(preset="fab", protocol="sequence", tasks=tasks, seeds=2,
                                                     steps=100, eval_every=25, eval_episodes=1, sac={}, hasac={})))
     return out
+
+
+def test_continual_world_metrics_match_hand_computed_values(tmp_path):
+    # the fabricated sequence: HASAC's drawer-close curve (cumulative, every sample) is 0.1 over its module stages, then
+    # 0.2, 0.6, 1.0 in its task stage: area 2.5 + 2.5 + 10 + 20 = 35 over a span of 100; SAC's seeds 0 and 0.25 (areas 0
+    # and 25 over 100)
+    out = fabricated(tmp_path)
+    # rho^T after the sequence (evaluations.json): 0.1 on drawer-open, whose task stage it ended at 0.3; 1.0 on the last
+    evaluations = [[f"hyper_actor_task:{t}", dict(episodes=1, success_rate=v, mean_return=0.0, mean_first_success=None)]
+                   for t, v in (("drawer-open", 0.1), ("drawer-close", 1.0))]
+    (out / "sequence" / "hasac" / "seed0" / "evaluations.json").write_text(json.dumps(evaluations))
+    r = report.study_result(out)
+    (close,) = r.continual["drawer-close"]
+    reference = np.mean([0.0, 0.25])
+    assert close.agent == "hasac" and close.forward_transfer.value == pytest.approx((0.35 - reference) / (1 - reference))
+    assert close.forgetting is None  # the last task: nothing after it to forget in
+    (open_,) = r.continual["drawer-open"]
+    assert open_.forgetting.value == pytest.approx(0.3 - 0.1) and open_.forgetting.n == 1
+    # drawer-open's curve: 0 over the modules, then 0.2, 0.6, 1.0: area 10 + 20 = 30
+    assert open_.forward_transfer.value == pytest.approx((0.30 - reference) / (1 - reference))
+    # a reference solved from its first evaluation leaves nothing to transfer: undefined, not a division by zero
+    assert math.isnan(continual.forward_transfer(1.0, 1.0)) and continual.forward_transfer(0.5, 0.0) == 0.5
+    text = report.render(r, [])
+    assert "## Continual World's metrics" in text and "| drawer-open | hasac |" in text
 
 
 def test_per_task_split_and_both_axes_match_hand_computed_values(tmp_path):

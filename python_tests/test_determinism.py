@@ -165,8 +165,17 @@ def test_the_task_ids_are_versioned_by_their_defaults():
                                    module_version=defaults["module_version"]))
         assert old == named, version
         by_version[defaults["module_version"]] = named
-    assert set(by_version) == set(rapierworld.MODULE_VERSIONS)
     assert len(set(by_version.values())) == len(by_version)
+    # the one module version no id gives yet, v4, is v3 but drawer-open's reach point: window-close's reach module is
+    # v3's bit for bit, drawer-open's is not
+    assert set(rapierworld.MODULE_VERSIONS) - set(by_version) == {"v4"}
+    assert reach_run(gym.make(rapierworld.env_id("window-close"), module="reach", module_version="v4")) == by_version["v3"]
+    def first_rewards(version, n=5):
+        env = gym.make(rapierworld.env_id("drawer-open"), module="reach", module_version=version)
+        env.reset(seed=2)
+        return [env.step(a)[1] for a in actions[:n]]  # the lower reach point ends v4's episode sooner: n steps only
+
+    assert first_rewards("v3") != first_rewards("v4")
     with pytest.raises(rapierworld.InvalidArgument, match="unknown module version"):
         rapierworld.RapierWorldEnv("window-close", module="reach", module_version="v7")
     # v0 is v1 with fingers="kinematic", bit for bit (drawer-open's scripted grip is where the models part)

@@ -24,8 +24,8 @@
 //! The pull-lever module is asserted on drawer-close, the task whose pull-lever is learned soonest, but no single-seed
 //! property holds there at a CI budget: of its 10 pilot runs (seeds 100-109, AVX2: `docs/data/pilot/pull-lever/
 //! v3-handoff` and `v3-ci`; not measured on AVX-512) 5 are at ≥ 0.9 by 10 000 steps, 9 at ≥ 0.8 by 30 000, and seed
-//! 104 at 0 throughout. So its test trains two seeds and asserts that one of them reaches 0.8 within 30 000 steps,
-//! which every pair of pilot runs does. `make test-learning` (learning_seeds.rs) is the five-seed picture of reach.
+//! 104 at 0 throughout. So its test asserts that one of two seeds reaches 0.8 within 30 000 steps, which every pair
+//! of pilot runs does (the second trains only where the first does not). `make test-learning` (learning_seeds.rs) is the five-seed picture of reach.
 
 mod learning_support;
 
@@ -76,10 +76,7 @@ fn sac_learns_drawer_closes_reach() {
 #[test]
 #[ignore = "slow (a learning run): make test runs it, make check does not"]
 fn sac_learns_drawer_closes_pull_lever() {
-    let bests: Vec<f64> =
-        [100, 101].map(|seed| best_success(&learn_from_scratch("drawer-close", "pull-lever", 30_000, seed))).to_vec();
-    assert!(
-        bests.iter().any(|&b| b >= 0.8),
-        "drawer-close pull-lever: neither seed reached 0.8 within 30 000 env steps: {bests:?}"
-    );
+    // seed 101 trains only where seed 100 does not get there (`any` stops at the first that does)
+    let reaches = |seed| best_success(&learn_from_scratch("drawer-close", "pull-lever", 30_000, seed)) >= 0.8;
+    assert!([100, 101].into_iter().any(reaches), "drawer-close pull-lever: neither seed reached 0.8 within 30 000 env steps");
 }

@@ -243,7 +243,7 @@ impl FromStr for FingerModel {
 /// versions"). The whole tasks are the same in every version; only module environments (and the scripted reach
 /// controller) differ. `V1` is the definition every run before 2026-12-24 trained on (files that name no version read
 /// as it, so they reproduce their data); `V2` and `V3` are issue 23's redesigns after the pilots on the compliant
-/// model, `V3` the default since 2026-12-24.
+/// model, `V3` the default since 2026-12-24; `V4` moves drawer-open's reach point onto the handle (issue 39's pilot).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ModuleVersion {
     /// The reach point r is the task's handle pose (drawer-open: 20 cm above it); the reach module's gripper follows
@@ -258,17 +258,22 @@ pub enum ModuleVersion {
     /// over to pull-lever, is done.
     #[default]
     V3,
+    /// As `V3`, except that drawer-open's reach point is 5 cm above the handle pose instead of 20 cm: the reach
+    /// module makes the move down onto the handle bar, and pull-lever starts within reach of it (from 20 cm above,
+    /// pull-lever is not learned in 50 000 steps; docs/design/rewards.md, "Module versions").
+    V4,
 }
 
 impl ModuleVersion {
-    pub const ALL: [ModuleVersion; 3] = [ModuleVersion::V1, ModuleVersion::V2, ModuleVersion::V3];
+    pub const ALL: [ModuleVersion; 4] = [ModuleVersion::V1, ModuleVersion::V2, ModuleVersion::V3, ModuleVersion::V4];
 
-    /// `"v1"`, `"v2"` or `"v3"`.
+    /// `"v1"` … `"v4"`.
     pub fn name(self) -> &'static str {
         match self {
             ModuleVersion::V1 => "v1",
             ModuleVersion::V2 => "v2",
             ModuleVersion::V3 => "v3",
+            ModuleVersion::V4 => "v4",
         }
     }
 
@@ -289,13 +294,18 @@ impl ModuleVersion {
 
     /// Whether the reach module's reward is R_reach − 1 and its episode terminates at the first reach success.
     pub fn reach_ends_at_success(self) -> bool {
-        self == ModuleVersion::V3
+        matches!(self, ModuleVersion::V3 | ModuleVersion::V4)
+    }
+
+    /// Whether drawer-open's reach point is 5 cm above its handle pose rather than 20 cm (`Task::reach_pose_offset`).
+    pub fn lowers_drawer_open_reach(self) -> bool {
+        self == ModuleVersion::V4
     }
 }
 
 impl FromStr for ModuleVersion {
     type Err = EnvError;
-    /// `"v1"`, `"v2"`, `"v3"` (or `"1"`, `"2"`, `"3"`), whatever the case.
+    /// `"v1"` … `"v4"` (or `"1"` … `"4"`), whatever the case.
     fn from_str(s: &str) -> Result<Self, EnvError> {
         let key = s.trim().to_ascii_lowercase();
         let key = key.strip_prefix('v').unwrap_or(&key);

@@ -3,8 +3,8 @@
 //!
 //! * reach point r = o + Δ_task, where o is the object point (obs 4-6) and Δ_task the hand pose the
 //!   Meta-World scripted controller takes before it pulls or pushes ([`Task::handle_pose_offset`]),
-//!   except drawer-open: the pre-grasp pose 20 cm above it, and in module version 2 (the default,
-//!   [`ModuleVersion`]) window-close: 4 cm below it ([`Task::reach_pose_offset`]).
+//!   except drawer-open: the pre-grasp pose 20 cm above it (5 cm in module version 4), and from module version 2 on
+//!   ([`ModuleVersion`]) window-close: 4 cm below it ([`Task::reach_pose_offset`]).
 //! * R_reach = T(‖hand − r‖; [0, 0], m_reach, long-tail) (in [0, 1]), success ‖hand − r‖ ≤ 0.05,
 //!   Meta-World reach-v3's radius. m_reach = max(‖hand₀ − r₀‖, 0.05) measured from the task's nominal
 //!   start (so the term is 0.1 there). The term peaks at r itself, so it still pulls the hand
@@ -18,8 +18,8 @@
 //!   where the gripper touches nothing (drawn at reset), with the fingers as the task's scripted
 //!   policy holds them. Its job is to take the hand from r to the handle pose
 //!   h = o + [`Task::handle_pose_offset`] and work the joint. For every task but drawer-open (and
-//!   version 2's window-close) r = h; drawer-open's r is 20 cm above h (window-close's 4 cm below), so
-//!   the move onto the handle belongs to pull-lever.
+//!   version 2's window-close) r = h; drawer-open's r is 20 cm above h (5 cm in version 4; window-close's 4 cm
+//!   below), so the move onto the handle belongs to pull-lever.
 //! * R_joint = T(q; I_success, m_pull, long-tail): q is the slide joint, I_success the task's success
 //!   interval in joint terms, m_pull the distance from the initial slide position to I_success.
 //! * R_pull (the pull-lever module's reward, in [0, 1]) = R_joint where r = h. Where r ≠ h
@@ -171,12 +171,13 @@ mod tests {
             assert!(!m.reach_success, "{task}: {m:?}");
             assert!((m.joint_reward - 0.1).abs() < 1e-9, "{task}: {m:?}");
             assert_eq!(m.stage, Module::Reach);
-            // At the reach point: reach success; at the handle pose (the same point except in drawer-open and V2/V3's
+            // At the reach point: reach success; at the handle pose (the same point except in drawer-open and V2-V4's
             // window-close): pull stage, reward above any reach-stage value.
             let r = reach_point(task, version, obj0);
             let h = handle_pose(task, obj0);
             let descent = dist(r, h);
             let expected_descent = match (task, version) {
+                (Task::DrawerOpen, v) if v.lowers_drawer_open_reach() => 0.05,
                 (Task::DrawerOpen, _) => 0.2,
                 (Task::WindowClose, v) if v.lowers_window_close_reach() => 0.04,
                 _ => 0.0,

@@ -131,6 +131,12 @@ impl Task {
     /// jams there); SAC does not learn it (docs/reference/agents.md, "Learning"). Meta-World's scripted
     /// drawer-open policy also first goes above the handle (30 cm), then descends.
     ///
+    /// [`ModuleVersion::V4`] lowers drawer-open's to 5 cm above the handle pose (hand z = o_z + 0.03, where the
+    /// fingertips are 1.5 cm below the object point, so a hand over the handle has the bar between its open fingers).
+    /// From 20 cm above, pull-lever must descend onto a bar that can only be entered from above before any joint
+    /// reward comes, and SAC does not learn it in 50 000 steps; from 5 cm it learns it in 10 000, and the reach module
+    /// to the lower point is learned as well (docs/design/rewards.md, "Module versions").
+    ///
     /// [`ModuleVersion::V2`] and later lower window-close's by 4 cm (r = o + (0.03, −0.03, −0.12)): window-close's window
     /// stands 4 cm higher than window-open's (W_z 0.20 against 0.16), so its handle pose is 7.4 cm above the lowest
     /// hand position the mocap box allows (z 0.046), where policies that lose the reach park the hand, against
@@ -139,6 +145,7 @@ impl Task {
     /// window-open's height").
     pub fn reach_pose_offset(self, version: ModuleVersion) -> [f64; 3] {
         match (self, version) {
+            (Task::DrawerOpen, v) if v.lowers_drawer_open_reach() => [0.0, 0.0, 0.03],
             (Task::DrawerOpen, _) => [0.0, 0.0, 0.18],
             (Task::WindowClose, v) if v.lowers_window_close_reach() => [0.03, -0.03, -0.12],
             _ => self.handle_pose_offset(),

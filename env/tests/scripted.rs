@@ -111,7 +111,8 @@ fn pull_lever_starts_where_reach_ends_and_reach_starts_at_task_start() {
             if descent > 0.0 {
                 // ½ T(‖g − h‖; [0, 0], descent, LT) with ‖g − h‖ within the ball's radius of the descent: below ½
                 // (drawer-open's 20 cm: 0.02-0.11), unless the start is already at the handle pose (within 2 cm:
-                // engaged, ½ + ½ R_joint), as a start in version 2's window-close ball (4 cm below h) can be
+                // engaged, ½ + ½ R_joint), as a start in version 2's window-close ball (4 cm below h) or version 4's
+                // drawer-open ball (5 cm above h) can be
                 assert!((dist(h) - descent).abs() <= REACH_SUCCESS_RADIUS + 0.005, "{task}: {} from the handle pose", dist(h));
                 let p = s.info.pull_reward;
                 if dist(h) > HANDLE_TOLERANCE + 0.001 {
@@ -119,7 +120,7 @@ fn pull_lever_starts_where_reach_ends_and_reach_starts_at_task_start() {
                 } else if dist(h) < HANDLE_TOLERANCE - 0.001 {
                     assert!(p >= 0.5, "{task} {version:?}: engaged at the start, {:?}", s.info);
                 }
-                if task == Task::DrawerOpen {
+                if task == Task::DrawerOpen && !version.lowers_drawer_open_reach() {
                     assert!(p > 0.02 && p < 0.11, "{task}: descent term, {:?}", s.info);
                 }
             } else {

@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from . import metrics, stats
+from .continual import ContinualRow, continual_rows
 from .curves import AXES, Run, by_task_agent, curve, load, module_end, stage_start
 from .presets import budget_text
 from .schema import AGENT_KINDS, PRIMARY_TASK, study_setup
@@ -330,6 +331,8 @@ class StudyResult:
     multi_task: dict[str, list[float]] | None = None
     # the sequence protocol's spread over seeds against SAC's (the paper's lower-variance claim): task -> rows
     spread: dict[str, list[SpreadRow]] | None = None
+    # the sequence protocol's Continual World metrics (continual.py): task -> forward transfer and ρ^T's forgetting
+    continual: dict[str, list[ContinualRow]] | None = None
 
     @property
     def has_sequence(self) -> bool:
@@ -428,6 +431,9 @@ def study_result(out: pathlib.Path) -> StudyResult:
     sequence = study.get("protocol") == "sequence"
     multi = multi_task_success(by_task, seq) if sequence and len(tasks) > 1 else None
     spread = {task: spread_rows(by_task[task], finals[task]) for task in tasks} if sequence else None
+    continual = ({task: continual_rows(task, {a: [m["cumulative"].auc_success for m in ms]
+                                              for a, ms in by_task[task].metrics.items()}, data[task])
+                  for task in tasks} if sequence else None)
     n = sorted({len(rs) for t in data.values() for rs in t.values()})
     return StudyResult(out.name, study, runs, tasks, sorted({r.agent for r in runs}), n, by_task, finals, prim, rho_t,
-                       multi, spread)
+                       multi, spread, continual)

@@ -30,20 +30,22 @@ EVAL_SEED = 1_000_000
 GRIP = {"drawer-open": -1.0, "drawer-close": 1.0, "window-open": 1.0, "window-close": 1.0}
 
 
-def episode(task: str, reach, pull, seed: int) -> dict:
-    """One whole-task episode: `reach` ("scripted", a policy, or None for no reach) until the hand-off, then `pull`."""
-    env = rapierworld.RapierWorldEnv(task)
+def episode(task: str, reach, pull, seed: int, module_version: str) -> dict:
+    """One whole-task episode: `reach` ("scripted", a policy, or None for no reach) until the hand-off, then `pull`;
+    the hand-off point is `module_version`'s reach point."""
+    env = rapierworld.RapierWorldEnv(task, module_version=module_version)
     dt = 1.0 / env.metadata["render_fps"]  # one env step (s)
     obs, _ = env.reset(seed=seed)
     handoff, speed, success_at = (0, 0.0, None) if reach is None else (None, None, None)
     for t in range(1, rapierworld.MAX_EPISODE_STEPS + 1):
         reaching = handoff is None
         if reaching:
-            a = (rapierworld.scripted_action(task, obs, "reach") if reach == "scripted"
+            a = (rapierworld.scripted_action(task, obs, "reach", module_version) if reach == "scripted"
                  else reach.act(obs)).astype(np.float32)
             a[3] = GRIP[task]
         else:
-            a = rapierworld.scripted_action(task, obs, "pull-lever") if pull == "scripted" else pull.act(obs)
+            a = (rapierworld.scripted_action(task, obs, "pull-lever", module_version) if pull == "scripted"
+                 else pull.act(obs))
         obs, _, terminated, truncated, info = env.step(a)
         if reaching and info["reach_success"]:  # the reach module's own test, ‖hand − r‖ ≤ 0.05
             handoff = t
@@ -74,6 +76,8 @@ def main() -> None:
     ap.add_argument("--reach", nargs="+", required=True)
     ap.add_argument("--pull", nargs="+", required=True)
     ap.add_argument("--episodes", type=int, default=20)
+    ap.add_argument("--module-version", default=rapierworld.DEFAULT_MODULE_VERSION,
+                    help="the module version the policies trained on (its reach point is the hand-off)")
     a = ap.parse_args()
     seeds = [EVAL_SEED + k for k in range(a.episodes)]
     reach = {Path(r).name: agents.load_policy(Path(r) / "policy.safetensors") for r in a.reach}
@@ -82,10 +86,10 @@ def main() -> None:
     rows, raw = [], {}
     for pname, p in pull.items():
         for rname, r in [("none (task start)", None), ("scripted", "scripted"), *reach.items()]:
-            eps = [episode(a.task, r, p, s) for s in seeds]
+            eps = [episode(a.task, r, p, s, a.module_version) for s in seeds]
             raw[f"{rname} -> {pname}"] = eps
             rows.append(summarize(f"{rname} → {pname}", eps, r))
-    print(f"{a.task}, {a.episodes} evaluation starts per pair\n")
+    print(f"{a.task}, module version {a.module_version}, {a.episodes} evaluation starts per pair\n")
     print("| reach → pull-lever | handed over | median hand speed at hand-off (cm/s) | task success | success after a hand-off |")
     print("|---|---|---|---|---|")
     print("\n".join(rows))
