@@ -24,8 +24,8 @@ ROWS = [
     ("pull-lever", "drawer-close", ["pull-lever/v3-handoff"], 50_000),
     ("pull-lever", "drawer-open", ["pull-lever/v3-handoff"], 50_000),
     ("pull-lever", "drawer-open", ["pull-lever/v3-200k", "pull-lever/v3-200k-avx2"], 200_000),
-    ("reach", "drawer-open", ["reach/do-z0.03"], 50_000),
-    ("pull-lever", "drawer-open", ["pull-lever/do-z0.03"], 50_000),
+    ("reach", "drawer-open", ["reach/v4"], 50_000),
+    ("pull-lever", "drawer-open", ["pull-lever/v4"], 50_000),
 ]
 
 
