@@ -243,7 +243,7 @@ impl FromStr for FingerModel {
 /// versions"). The whole tasks are the same in every version; only module environments (and the scripted reach
 /// controller) differ. `V1` is the definition every run before 2026-12-24 trained on (files that name no version read
 /// as it, so they reproduce their data); `V2` and `V3` are issue 23's redesigns after the pilots on the compliant
-/// model, `V3` the default since 2026-12-24; `V4` moves drawer-open's reach point onto the handle (issue 39's pilot).
+/// model, `V3` the default; `V4` moves drawer-open's reach point onto the handle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ModuleVersion {
     /// The reach point r is the task's handle pose (drawer-open: 20 cm above it); the reach module's gripper follows
