@@ -16,8 +16,16 @@ threads). sbx runs with its own defaults but the same net_arch and batch. The ra
 steps W + S and W + S + N with a callback; Rust as N / (T(W + S + N) - T(W + S)) from two runs with the same seed (the
 start-up and the evaluation at step 0 cancel).
 Median of --runs repetitions, the agents interleaved within each.
+
+The roofline: before each repetition the core's fp32 peak is measured (`rapierworld._native.fp32_peak`: the widest
+FMA the CPU has on 12 independent registers, the best of five slices), and every agent's rate is also given in GFLOP/s
+(its env steps/s times the FLOPs of one SAC gradient step at that shape, `_native.sac_step_flops`: the matrix products
+of the step, which every agent computes) and as a fraction of the peak of the cores it runs on (--threads of them).
+--threads 1 runs every agent on one thread: torch.set_num_threads(1), XLA's CPU client on one thread, and rayon's
+pool of one (RAYON_NUM_THREADS, so Rust's critics run one after the other).
 """
 import argparse
+import os
 import statistics
 import tempfile
 import time
@@ -29,7 +37,7 @@ from stable_baselines3 import SAC
 from stable_baselines3.common.callbacks import BaseCallback
 
 import rapierworld
-from rapierworld import agents
+from rapierworld import _native, agents
 
 
 class Clock(BaseCallback):
@@ -100,15 +108,39 @@ AGENTS = {  # name: (label, rate(env, task, warmup, settle, n, net_arch, seed))
 }
 
 
-def table(rates, arch):
-    """One net_arch's markdown table: medians, the runs, and the ratios to stable-baselines3 and to Rust fp32."""
+def table(rates, arch, flops, peak, threads):
+    """One net_arch's markdown table: medians, the runs, GFLOP/s and the fraction of the cores' measured peak, and the
+    ratios to stable-baselines3 and to Rust fp32."""
     med = {a: statistics.median(r) for a, r in rates.items()}
-    rows = ["| agent | env steps/s (median) | runs | vs stable-baselines3 | vs Rust fp32 |", "|---|---|---|---|---|"]
+    rows = ["| agent | env steps/s (median) | runs | GFLOP/s | fraction of peak | vs stable-baselines3 | vs Rust fp32 |",
+            "|---|---|---|---|---|---|---|"]
     for a, r in rates.items():
         vs_sb3 = f"{med[a] / med['sb3']:.2f}x" if "sb3" in med else "-"
         vs_rust = f"{med[a] / med['rust']:.2f}x" if "rust" in med else "-"
-        rows.append(f"| {AGENTS[a][0]} | {med[a]:.1f} | {', '.join(f'{x:.1f}' for x in r)} | {vs_sb3} | {vs_rust} |")
-    return f"net_arch {arch}\n\n" + "\n".join(rows)
+        gflops = med[a] * flops / 1e9
+        rows.append(f"| {AGENTS[a][0]} | {med[a]:.1f} | {', '.join(f'{x:.1f}' for x in r)} | {gflops:.1f} | "
+                    f"{gflops / (peak * threads):.0%} | {vs_sb3} | {vs_rust} |")
+    return f"net_arch {arch} ({flops / 1e6:.1f} MFLOP a gradient step)\n\n" + "\n".join(rows)
+
+
+def shape_ratios(medians):
+    """Rust fp32's smaller networks against its largest: the ratio of env steps/s and of FLOP rates."""
+    if len(medians) < 2:
+        return ""
+    big = max(medians, key=lambda a: medians[a][1])
+    lines = []
+    for arch, (rate, flops) in medians.items():
+        if arch != big:
+            big_rate, big_flops = medians[big]
+            lines.append(f"Rust fp32, net_arch {arch} against {big}: env steps/s {rate / big_rate:.1f}x, FLOP rate "
+                         f"{rate * flops / (big_rate * big_flops):.0%} of it")
+    return "\n".join(lines)
+
+
+def peak_line(peaks):
+    gflops = [g for g, _ in peaks]
+    return (f"fp32 peak of one core ({peaks[0][1]}): {statistics.median(gflops):.1f} GFLOP/s, median of {len(gflops)} "
+            f"measurements interleaved with the runs ({min(gflops):.1f}-{max(gflops):.1f})")
 
 
 def main():
@@ -132,17 +164,29 @@ def main():
     unknown = sorted(set(chosen) - set(AGENTS))
     if unknown:
         p.error(f"unknown agents {unknown}: choose from {', '.join(AGENTS)}")
+    # before any Rust training or JAX import: both read their thread counts once
+    os.environ["RAYON_NUM_THREADS"] = str(args.threads)
+    if args.threads == 1:
+        os.environ["XLA_FLAGS"] = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
     torch.set_num_threads(args.threads)
     archs = [[int(w) for w in a.split(",")] for a in (args.net_arch or ["64,64", "256,256", "256,256,256"])]
     print(f"env {args.env}, task {args.task}, batch 256, 1 gradient step per env step, {args.steps} measured steps "
           f"after {args.warmup} random and {args.settle} learning ones, torch {torch.__version__} on {args.threads} "
           f"threads{versions(chosen)}, median of {args.runs}; repetitions interleave the agents\n", flush=True)
+    peaks, rust = [], {}
     for arch in archs:
         rates = {a: [] for a in chosen}
         for r in range(args.runs):
+            peaks.append(_native.fp32_peak(0.5))
             for a in chosen:
                 rates[a].append(AGENTS[a][1](args.env, args.task, args.warmup, args.settle, args.steps, arch, r))
-        print(table(rates, arch) + "\n", flush=True)
+        flops = _native.sac_step_flops(arch, 256)
+        peak = statistics.median(g for g, _ in peaks)
+        print(table(rates, arch, flops, peak, args.threads) + "\n", flush=True)
+        if "rust" in rates:
+            rust[str(arch)] = (statistics.median(rates["rust"]), flops)
+    print(peak_line(peaks))
+    print(shape_ratios(rust))
 
 
 def versions(chosen):

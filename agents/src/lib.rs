@@ -8,7 +8,7 @@
 //!
 //! | layer | modules | what |
 //! |---|---|---|
-//! | numerics | `nn` | network layouts and PyTorch's initialisation, fused MLP passes, Adam, the squashed Gaussian |
+//! | numerics | `nn`, `roofline` | network layouts and PyTorch's initialisation, fused MLP passes, Adam, the squashed Gaussian; the core's measured fp32 peak and a SAC step's FLOPs |
 //! | data | `error`, `config`, `replay`, `metrics`, `checkpoint` | errors, hyperparameters, replay and elite buffers, metrics.csv and curve metrics, checkpoint files (serialisation only) |
 //! | phase | `policy`, `phase`, `spec` | the `Agent`/`Policy` traits, one training phase with evaluation and progress, what a run is asked and reports |
 //! | learner | `sac` | SAC's learner, loss passes and state files; HASAC's hyper-actor |
@@ -25,6 +25,7 @@ mod nn;
 mod phase;
 mod policy;
 mod replay;
+mod roofline;
 mod run;
 mod sac;
 mod spec;
@@ -41,6 +42,7 @@ pub use nn::{Dims, Precision};
 pub use phase::{evaluate, EvalPolicy, EvalResult, Phase, PhaseReport, EVAL_SEED};
 pub use policy::{act_checked, load_policy, ActorPolicy, Agent, Policy, UpdateStats};
 pub use replay::{EliteThreshold, Transition};
+pub use roofline::{fp32_peak, sac_step_flops, Peak};
 pub use run::{
     dims_of, execute, ActorFrom, EnvSource, Envs, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval,
     PhasePlan, Purpose, RunPlan, Save, Seeds, Subject,

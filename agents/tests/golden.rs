@@ -7,12 +7,13 @@
 //! - every checkpoint as the FNV-1a hash of its bytes (weights, optimiser states, replay, header).
 //!
 //! The numbers depend on the instruction set that `gemm` picks at run time (another one sums in another
-//! order and rounds differently), so each recorded set has its own record: `x86-64-v4` (AVX-512) and
-//! `x86-64-v3` (AVX2 + FMA). On those the comparison is exact. On any other (gemm's portable kernels, NEON on
+//! order and rounds differently), so each recorded set has its own record, `tests/data/golden/<isa>/`: today
+//! `x86-64-v3` (AVX2 + FMA), where the comparison is exact. On any other (AVX-512, gemm's portable kernels, NEON on
 //! ARM), the test says so and compares what rounding cannot change with the `x86-64-v3` record: the same files, every
 //! string, integer and flag equal (configs, step counts, episode counts, phase and policy names, the CSV's rows), and
-//! every float within [`RTOL`] of the record's (the two recorded sets differ by at most 1.1 %); the checkpoints' hashes
-//! are not comparable there. A change of behaviour that is meant re-records the files (on a machine of each recorded
+//! every float within [`RTOL`] of the record's (two instruction sets' runs of one build differ by at most 1.1 %,
+//! `tests/data/golden/tolerance/`); the checkpoints' hashes are not comparable there. An AVX-512 machine adds its
+//! exact record with the command below (the `x86-64-v4` directory it writes is then compared exactly). A change of behaviour that is meant re-records the files (on a machine of each recorded
 //! set): `RAPIERWORLD_BLESS=1 cargo test --release -p rapierworld-agents --test golden`, and the commit says why the
 //! numbers moved. The runs name the kinematic finger model and module version v1, the ones they were recorded on: they
 //! pin the run code, not the physics or the module definitions (env/tests/golden.rs pins every finger model's physics;
@@ -125,8 +126,9 @@ fn isa() -> &'static str {
 }
 
 /// Where no record of this machine's instruction set exists, floats may differ from the reference record's by this
-/// fraction of the larger magnitude (plus [`ATOL`]). Measured: the x86-64-v3 and x86-64-v4 records differ by at most
-/// 1.03 % (the SAC run's last evaluation returns, after 580 gradient steps) and mostly by under 1e-5.
+/// fraction of the larger magnitude (plus [`ATOL`]). Measured: the x86-64-v3 and x86-64-v4 runs of one build
+/// (`tolerance/`) differ by at most 1.03 % (the SAC run's last evaluation returns, after 580 gradient steps) and
+/// mostly by under 1e-5.
 const RTOL: f64 = 0.05;
 /// The absolute part of the tolerance, for values near 0.
 const ATOL: f64 = 1e-6;
@@ -256,10 +258,11 @@ fn json_within_tolerance(got: &serde_json::Value, want: &serde_json::Value, at: 
 }
 
 #[test]
-fn the_tolerant_comparison_accepts_the_other_recorded_set_and_rejects_real_changes() {
-    // the two recorded sets are two instruction sets' runs of the same code: each passes the other's tolerant check
+fn the_tolerant_comparison_accepts_another_instruction_sets_run_and_rejects_real_changes() {
+    // `tolerance/` holds two instruction sets' runs of one earlier build (x86-64-v3 and x86-64-v4, recorded on the
+    // same commit): each passes the other's tolerant check
     for name in ["sac", "sac-elite", "hasac", "curriculum"] {
-        let (v3, v4) = (record("x86-64-v3", name), record("x86-64-v4", name));
+        let (v3, v4) = (record("tolerance/x86-64-v3", name), record("tolerance/x86-64-v4", name));
         assert_ne!(v3, v4, "{name}: the sets differ in their last bits");
         compare_within_tolerance(&v4, &v3).unwrap_or_else(|e| panic!("{name}: {e}"));
     }

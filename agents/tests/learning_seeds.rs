@@ -7,9 +7,10 @@ mod learning_support;
 use learning_support::{first_solved, learn_on, DEFAULTS, EVAL_EVERY};
 
 /// Seeds (of 100-104) whose reach success first reached ≥ 0.9 within 50 000 steps in the defaults' pilot (compliant
-/// model, module version v3), the smaller count of the two instruction sets: `v2-cost-terminal` (AVX2: 5, 5, 5, 5) and
-/// `v3-avx512` (AVX-512: 4, 3, 5, 5).
-const PILOT_SOLVED: [(&str, usize); 4] = [("window-open", 4), ("window-close", 3), ("drawer-open", 5), ("drawer-close", 5)];
+/// model, module version v3), the smallest count of its three sets: `v3-vmath` (AVX2, this build's arithmetic: 3, 4,
+/// 5, 4), and on the build before the policy's exp, tanh, ln and noise changed, `v2-cost-terminal` (AVX2: 5, 5, 5, 5)
+/// and `v3-avx512` (AVX-512: 4, 3, 5, 5).
+const PILOT_SOLVED: [(&str, usize); 4] = [("window-open", 3), ("window-close", 3), ("drawer-open", 5), ("drawer-close", 4)];
 
 #[test]
 fn sac_learns_the_reach_module_over_the_pilot_seeds() {

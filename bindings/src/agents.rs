@@ -7,7 +7,7 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
 use rapierworld_env::panic_to_error;
-use rapierworld_env::{EnvConfig, Module, ModuleVersion, PhysicsConfig, Task};
+use rapierworld_env::{EnvConfig, Module, ModuleVersion, PhysicsConfig, Task, ACT_DIM, OBS_DIM};
 
 use crate::convert::{parse, read_f32};
 use crate::errors::{env_err, guarded, InvalidArgument, PhysicsDiverged};
@@ -69,6 +69,37 @@ pub(crate) fn curve_policy(phase: &str, hyper_actors: bool) -> PyResult<&'static
     guarded(|| {
         let phase: rapierworld_agents::Phase = phase.parse().map_err(agent_err)?;
         Ok(rapierworld_agents::curve_policy(phase, hyper_actors).name())
+    })
+}
+
+/// The calling thread's core's fp32 peak, measured for about `seconds` (the roofline of
+/// `make bench-train`): (GFLOP/s, the instructions it was measured with).
+#[pyfunction]
+#[pyo3(signature = (seconds=0.5))]
+pub(crate) fn fp32_peak(py: Python<'_>, seconds: f64) -> PyResult<(f64, &'static str)> {
+    guarded(|| {
+        if !(seconds.is_finite() && seconds > 0.0 && seconds <= 60.0) {
+            return Err(InvalidArgument::new_err(format!("seconds must be in (0, 60], got {seconds}")));
+        }
+        let peak = py.detach(|| rapierworld_agents::fp32_peak(seconds));
+        Ok((peak.gflops, peak.isa))
+    })
+}
+
+/// Floating-point operations of one SAC gradient step with hidden widths `net_arch` on a batch of
+/// `batch` rows, for observations of `obs_dim` and actions of `act_dim` components (RapierWorld's
+/// by default): the matrix products, 2 per multiply-add.
+#[pyfunction]
+#[pyo3(signature = (net_arch, batch, obs_dim=OBS_DIM, act_dim=ACT_DIM))]
+pub(crate) fn sac_step_flops(net_arch: Vec<usize>, batch: usize, obs_dim: usize, act_dim: usize) -> PyResult<f64> {
+    guarded(|| {
+        if net_arch.is_empty() || net_arch.contains(&0) || batch == 0 || obs_dim == 0 || act_dim == 0 {
+            return Err(InvalidArgument::new_err(format!(
+                "net_arch needs at least one positive width, batch, obs_dim and act_dim positive values \
+                 (got {net_arch:?}, {batch}, {obs_dim}, {act_dim})"
+            )));
+        }
+        Ok(rapierworld_agents::sac_step_flops(rapierworld_agents::Dims { obs: obs_dim, act: act_dim }, &net_arch, batch))
     })
 }
 

@@ -19,7 +19,10 @@ use pyo3::prelude::*;
 
 use rapierworld_env::{FingerModel, Module, ModuleVersion, RewardMode, Task, ACT_DIM, OBS_DIM};
 
-use agents::{check_train_json, curve_metrics_json, curve_policy, hasac_config_json, sac_config_json, train_json, PyPolicy};
+use agents::{
+    check_train_json, curve_metrics_json, curve_policy, fp32_peak, hasac_config_json, sac_config_json, sac_step_flops,
+    train_json, PyPolicy,
+};
 use env::{PyEnv, PyEnvConfig};
 use errors::{_hold_gil_for_test, _panic_for_test};
 use external::train_external_json;
@@ -69,5 +72,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(curve_metrics_json, m)?)?;
     m.add_function(wrap_pyfunction!(check_train_json, m)?)?;
     m.add_function(wrap_pyfunction!(curve_policy, m)?)?;
+    m.add_function(wrap_pyfunction!(fp32_peak, m)?)?;
+    m.add_function(wrap_pyfunction!(sac_step_flops, m)?)?;
     Ok(())
 }

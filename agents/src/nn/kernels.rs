@@ -59,10 +59,13 @@ simd_fn! {
 }
 
 simd_fn! {
-    /// g ← g where y > 0, else 0 (the ReLU's backward pass, from its output).
-    pub fn relu_mask(g: &mut [f32], y: &[f32]) {
-        for (g, y) in g.iter_mut().zip(y) {
-            *g = if *y > 0.0 { *g } else { 0.0 };
+    /// out ← g where y > 0, else 0 (the ReLU's backward pass, from its output).
+    ///
+    /// Out of place on purpose: in place, the compiler turns the loop into masked stores of the
+    /// zeros (`vmaskmovps`), which AMD's cores microcode; that took 8 % of a 2 × 64 SAC step.
+    pub fn relu_mask(g: &[f32], y: &[f32], out: &mut [f32]) {
+        for ((o, g), y) in out.iter_mut().zip(g).zip(y) {
+            *o = if *y > 0.0 { *g } else { 0.0 };
         }
     }
 }

@@ -118,8 +118,7 @@ pub fn backward(
     let h = l.last_width();
     let last = &acts.hidden[last_i][r0 * h..r1 * h];
     // heads: ∂L/∂(last hidden) = Σ_h dhead_h W_h; their weight gradients dhead_hᵀ · last
-    let Scratch { a, b, bf16: w } = s;
-    let (mut d, mut prev) = (a, b);
+    let Scratch { a: d, b: dz, bf16: w } = s;
     for (k, (hd, dy)) in l.heads.iter().zip(dheads).enumerate() {
         assert!(dy.len() >= n * hd.out, "head gradient too short");
         product(prec, n, h, hd.out, d, k > 0, View::rows(dy, hd.out), View::rows(&p[hd.w..hd.b], h), w);
@@ -132,21 +131,21 @@ pub fn backward(
     for i in (0..=last_i).rev() {
         let dl = &l.trunk[i];
         let width = dl.out;
-        // through the ReLU: its output is positive exactly where its input was
-        relu_mask(&mut d[..n * width], &acts.hidden[i][r0 * width..r1 * width]);
+        // through the ReLU (its output is positive exactly where its input was): `d` holds ∂L/∂(layer i's
+        // output), `dz` receives ∂L/∂(its pre-activation), and `d` then ∂L/∂(layer i's input)
+        relu_mask(&d[..n * width], &acts.hidden[i][r0 * width..r1 * width], &mut dz[..n * width]);
         let input = layer_in(i);
         if let Some(g) = grad.as_deref_mut() {
-            product(prec, dl.out, dl.inp, n, &mut g[dl.w..dl.b], false, View::t(d, width), View::rows(input, dl.inp), w);
-            col_sum(&d[..n * width], &mut g[dl.b..dl.b + dl.out]);
+            product(prec, dl.out, dl.inp, n, &mut g[dl.w..dl.b], false, View::t(dz, width), View::rows(input, dl.inp), w);
+            col_sum(&dz[..n * width], &mut g[dl.b..dl.b + dl.out]);
         }
         if i > 0 {
-            product(prec, n, dl.inp, width, prev, false, View::rows(d, width), View::rows(&p[dl.w..dl.b], dl.inp), w);
-            std::mem::swap(&mut d, &mut prev);
+            product(prec, n, dl.inp, width, d, false, View::rows(dz, width), View::rows(&p[dl.w..dl.b], dl.inp), w);
         } else if let Some((buf, cols)) = dx.take() {
             assert!(cols <= dl.inp && buf.len() >= n * cols, "input gradient buffer too small");
             // W restricted to its first `cols` columns: element (o, j) at o·inp + j
             let rhs = View { data: &p[dl.w..dl.b], rs: dl.inp, cs: 1 };
-            product(prec, n, cols, width, buf, false, View::rows(d, width), rhs, w);
+            product(prec, n, cols, width, buf, false, View::rows(dz, width), rhs, w);
         }
     }
 }

@@ -7,6 +7,7 @@ mod gaussian;
 mod kernels;
 mod layout;
 mod mlp;
+mod vmath;
 
 pub use adam::{Adam, ScalarAdam};
 pub use gaussian::{act, fill_normal, squash, LOG_STD_MAX, LOG_STD_MIN, TANH_EPS};

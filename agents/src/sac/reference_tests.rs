@@ -154,7 +154,7 @@ fn critic_and_actor_gradients_in_bf16_match_dfdx_within_bf16s_precision() {
     for (k, arch) in BF16_SHAPES.iter().enumerate() {
         let tol = bf16_tolerance(arch.len() + 1);
         critic_loss_check(arch, Precision::Bf16, f64::from(tol), tol);
-        actor_loss_check(arch, [0.0; ACT_DIM], 6 + k as u64, Precision::Bf16, tol);
+        actor_loss_check(arch, [0.0; ACT_DIM], 2.0, 6 + k as u64, Precision::Bf16, tol);
     }
 }
 
@@ -181,8 +181,9 @@ fn critic_loss_check(arch: &[usize], precision: Precision, tol_loss: f64, tol_gr
 }
 
 /// The actor loss mean_b [α log π(a_b|s_b) − min_i Q_i(s_b, a_b)] and its gradient, by dfdx, with
-/// the log σ head's bias shifted by `log_std_shift` per action dimension (to push it past the clamp).
-fn actor_loss_check(arch: &[usize], log_std_shift: [f32; ACT_DIM], seed: u64, precision: Precision, tol: f32) {
+/// the log σ head's bias shifted by `log_std_shift` per action dimension (to push it past the clamp)
+/// and the noise ε uniform in ±`eps_bound`.
+fn actor_loss_check(arch: &[usize], log_std_shift: [f32; ACT_DIM], eps_bound: f64, seed: u64, precision: Precision, tol: f32) {
     let dev = Dev::default();
     let mut rng = Rng::seed_from_u64(seed);
     let n = 48;
@@ -195,7 +196,7 @@ fn actor_loss_check(arch: &[usize], log_std_shift: [f32; ACT_DIM], seed: u64, pr
     }
     let critics = [cl.init(&mut rng), cl.init(&mut rng)];
     let obs = uniform(&mut rng, n * OBS_DIM, -1.0, 1.0);
-    let eps = uniform(&mut rng, n * ACT_DIM, -2.0, 2.0);
+    let eps = uniform(&mut rng, n * ACT_DIM, -eps_bound, eps_bound);
 
     // dfdx: one graph through actor, squash and both critics (inputs (a, s))
     let anet = DfdxNet::new(&dev, &al, &actor);
@@ -242,15 +243,18 @@ fn actor_loss_check(arch: &[usize], log_std_shift: [f32; ACT_DIM], seed: u64, pr
 #[test]
 fn actor_loss_gradient_matches_dfdx_through_both_critics_for_every_shape() {
     for (k, arch) in SHAPES.iter().enumerate() {
-        actor_loss_check(arch, [0.0; ACT_DIM], 6 + k as u64, Precision::Fp32, 0.0);
+        actor_loss_check(arch, [0.0; ACT_DIM], 2.0, 6 + k as u64, Precision::Fp32, 0.0);
     }
 }
 
 #[test]
 fn the_clamp_branch_of_the_log_std_gradient_matches_dfdx() {
-    // log σ far above LOG_STD_MAX, far below LOG_STD_MIN, and two dimensions inside the clamp
+    // log σ far above LOG_STD_MAX, far below LOG_STD_MIN, and two dimensions inside the clamp. ε
+    // within ±0.3, so that σ = e² keeps |u| below about 3: beyond, 1 − tanh(u)² is a few f32 ulp
+    // of 1, and log π moves by percent with a one-ulp difference between two tanh implementations
+    // (the agents' and dfdx's), which would test rounding, not the clamp
     for arch in [&[64, 64][..], &[48, 96, 24]] {
-        actor_loss_check(arch, [500.0, -500.0, 0.0, 1.0], 11, Precision::Fp32, 0.0);
+        actor_loss_check(arch, [500.0, -500.0, 0.0, 1.0], 0.3, 11, Precision::Fp32, 0.0);
     }
 }
 
