@@ -23,6 +23,13 @@ MODULES = (None, "reach", "pull-lever")
 REQUIRE_ALL = os.environ.get("RAPIERWORLD_TEST_REQUIRE_ALL") == "1"
 
 
+def smoke_runs() -> int:
+    """The smoke preset's runs: every RapierWorld agent x its seeds on drawer-open."""
+    from rapierworld.compare.presets import PRESETS
+
+    return len(PRESETS["smoke"]["agents"]) * PRESETS["smoke"]["seeds"]
+
+
 #: The test lanes (README.md, "For contributors"): `make check` runs the tests with none of these markers, `make test`
 #: runs them all.
 MARKERS = {
@@ -96,7 +103,7 @@ def smoke_results(tmp_path_factory):
     r = subprocess.run([sys.executable, "-m", "rapierworld.compare", "run", "--preset", "smoke", "--out", str(out),
                         "--jobs", "2"], capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "10 runs (0 already complete)" in r.stdout and "estimated" in r.stdout and "ETA" in r.stdout
+    assert f"{smoke_runs()} runs (0 already complete)" in r.stdout and "estimated" in r.stdout and "ETA" in r.stdout
     return out
 
 

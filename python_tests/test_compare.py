@@ -127,7 +127,7 @@ def test_report_tables_hold_numbers_computed_from_the_csvs(results):
 
 def test_run_skips_complete_runs_and_rejects_unknown_agents_and_changed_setups(results):
     r = run_cli("run", "--preset", "smoke", "--out", str(results), timeout=120)
-    assert r.returncode == 0 and "10 already complete" in r.stdout
+    assert r.returncode == 0 and f"{len(PRESETS['smoke']['agents']) * PRESETS['smoke']['seeds']} already complete" in r.stdout
     bad = run_cli("run", "--agents", "ppo", "--out", str(results), timeout=60)
     assert bad.returncode == 2 and "unknown agent" in bad.stderr
     changed = run_cli("run", "--preset", "smoke", "--steps", "4000", "--out", str(results), timeout=60)
@@ -177,6 +177,15 @@ def test_sequence_protocol_trains_hasac_once_over_all_tasks_with_every_policy(se
         for task in TASKS:
             rs = rows(sequence / task / agent / "seed0" / "metrics.csv")
             assert [int(r["step"]) for r in rs] == [0, 100, 200, 300, 400]
+    # HASAC's parts without transfer: its modules and task stage on each task alone, hyper-actors included, with the
+    # same per-task budget as the sequence's
+    for task in TASKS:
+        rs = rows(sequence / task / "hasac-single" / "seed0" / "metrics.csv")
+        assert {r["task"] for r in rs} == {task} and int(rs[-1]["step"]) == 400
+        assert {r["policy"] for r in rs if r["phase"].startswith("module:")} == MODULE_POLICIES
+        assert {r["policy"] for r in rs if r["phase"] == "task"} == TASK_POLICIES
+        run = json.loads((sequence / task / "hasac-single" / "seed0" / "run.json").read_text())
+        assert run["hasac"]["hyper_actors"] is True and run["hasac"]["tasks"] == [task]
     rep = (sequence / "report.md").read_text()
     assert "## Primary endpoint: drawer-close" in rep and "ρ^T on every task" in rep
     assert rep.index("Primary endpoint") < rep.index("## window-open")

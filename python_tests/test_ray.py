@@ -19,14 +19,13 @@ import sys
 import time
 
 import pytest
-from conftest import requirement
+from conftest import requirement, smoke_runs
 
 pytestmark = [pytest.mark.ray]
 
 requirement("ray")
 
 RAY = pathlib.Path(sys.executable).with_name("ray")
-SMOKE_RUNS = 10  # the smoke preset: 5 agents x 2 seeds on drawer-open
 
 
 def free_port() -> int:
@@ -141,10 +140,11 @@ def test_smoke_preset_on_ray_gives_the_local_backends_numbers(cluster, smoke_res
     out = tmp_path / "ray"
     r = run_cli("run", "--preset", "smoke", "--out", str(out), "--backend", "ray", "--address", cluster)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert f"{SMOKE_RUNS} runs (0 already complete)" in r.stdout
-    assert f"runs {SMOKE_RUNS}/{SMOKE_RUNS} done, 0 running, 0 failed" in r.stdout + r.stderr
+    n = smoke_runs()
+    assert f"{n} runs (0 already complete)" in r.stdout
+    assert f"runs {n}/{n} done, 0 running, 0 failed" in r.stdout + r.stderr
     runs = sorted(p.parent for p in out.glob("*/*/seed*/run.json"))
-    assert len(runs) == SMOKE_RUNS
+    assert len(runs) == n
     for d in runs:
         rel = d.relative_to(out)
         rec = json.loads((d / "run.json").read_text())
@@ -156,7 +156,7 @@ def test_smoke_preset_on_ray_gives_the_local_backends_numbers(cluster, smoke_res
         assert any((d / f).exists() for f in ("policy.safetensors", "sb3_model.zip", "hasac/progress.json")), rel
     # a second start skips every complete run
     again = run_cli("run", "--preset", "smoke", "--out", str(out), "--backend", "ray", "--address", cluster)
-    assert again.returncode == 0 and f"{SMOKE_RUNS} already complete" in again.stdout
+    assert again.returncode == 0 and f"{smoke_runs()} already complete" in again.stdout
 
 
 def test_a_killed_worker_is_retried_and_resumes_from_its_checkpoint(cluster, tmp_path):

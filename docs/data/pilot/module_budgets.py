@@ -26,6 +26,12 @@ ROWS = [
     ("pull-lever", "drawer-open", ["pull-lever/v3-200k", "pull-lever/v3-200k-avx2"], 200_000),
     ("reach", "drawer-open", ["reach/v4"], 50_000),
     ("pull-lever", "drawer-open", ["pull-lever/v4"], 50_000),
+    # the build with the vectorized squash and the ziggurat noise (the study's)
+    ("reach", "window-open", ["reach/v3-vmath"], 50_000),
+    ("reach", "window-close", ["reach/v3-vmath"], 50_000),
+    ("reach", "window-close", ["reach/v3-vmath-100k"], 100_000),
+    ("reach", "drawer-open", ["reach/v3-vmath"], 50_000),
+    ("reach", "drawer-close", ["reach/v3-vmath"], 50_000),
 ]
 
 

@@ -54,7 +54,8 @@ PRESETS: dict[str, dict] = {
                   eval_every=2500, eval_episodes=10, sac=dict(net_arch=[256, 256], learning_starts=1000), **REPORTED),
     # the paper's protocol at a budget this machine runs in about 75 minutes with 2 jobs (docs/studies/results.md); module
     # fractions from the pilot of docs/design/hasac.md: reach is the slowest module, so it gets the most
-    "sequence-quick": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=3, steps=60_000,
+    "sequence-quick": dict(protocol="sequence", tasks=list(TASKS),
+                           agents=["sb3", "sac", "sac-elite", "curriculum", "hasac"], seeds=3, steps=60_000,
                            eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000),
                            hasac=dict(reach_fraction=0.375, pull_fraction=0.25), **REPORTED),
     # fidelity (docs/studies/fidelity.md): stable-baselines3 SAC on RapierWorld and on MuJoCo Meta-World v3, both through
@@ -97,6 +98,21 @@ PRESETS: dict[str, dict] = {
                           seeds=5, steps=max(FIDELITY_FULL_STEPS.values()), task_steps=FIDELITY_FULL_STEPS,
                           eval_every=10_000, eval_episodes=20, sac=dict(SMALL, learning_starts=1000), checkpoints=1,
                           **REPORTED),
+    # the paper's question where the modules are learned (docs/studies/sequence-learned.md, whose endpoints and
+    # comparisons are fixed before the first run): the compliant model and module version v4, on which the module pilot
+    # (seeds 100-119, which this study does not use) learns the reach module within 100 000 env steps and pull-lever
+    # within 50 000; sequence-solved's budget (500 000 env steps per task, HASAC's modules included); every part of
+    # HASAC separated (hasac-single: its modules and task stage on each task alone); 20 evaluation episodes; one
+    # checkpoint per run, so that a run a session's end stops starts again and every run is as if trained in one go;
+    # 20 seeds, what about 30 hours of this machine's two cores allow (`compare cost`). The primary endpoint is the mean
+    # success over each task's last `final_window` evaluations, `comparisons` the primary family (Holm-corrected)
+    "sequence-learned": dict(protocol="sequence", tasks=list(TASKS),
+                             agents=["sac", "sac-elite", "hasac", "hasac-single", "curriculum"], seeds=20,
+                             steps=500_000, eval_every=10_000, eval_episodes=20, sac=dict(SMALL, learning_starts=1000),
+                             hasac=dict(reach_fraction=0.2, pull_fraction=0.1), checkpoints=1,
+                             fingers="compliant", module_version="v4", final_window=5,
+                             comparisons=[["hasac", "sac"], ["hasac", "hasac-single"], ["hasac", "curriculum"],
+                                          ["sac-elite", "sac"], ["hasac-single", "sac"]]),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
     "paper": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=5, steps=500_000,
                   eval_every=10_000, eval_episodes=10, sac=dict(net_arch=[256, 256, 256], learning_starts=10_000),
@@ -186,7 +202,7 @@ def validate(cfg: dict) -> list[str]:
 def hasac_overrides(agent: str, hasac: dict) -> dict:
     """HASAC's config overrides for an agent: the curriculum ablation is HASAC without hyper-actors."""
     out = dict(hasac)
-    if agent == "curriculum":
+    if not AGENT_KINDS[agent].hyper_actors:
         out["hyper_actors"] = False
     return out
 

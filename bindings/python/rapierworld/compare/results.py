@@ -291,7 +291,7 @@ def task_result(task: str, by_agent: dict[str, list[Run]]) -> TaskResult:
         transfer.append(TransferRow(
             a, stats.estimate([j.success for j in rho]) if rho else None,
             stats.estimate([j.ret for j in rho]) if rho else None,
-            "no hyper-actors" if a == "curriculum" else "first task: ρ^T untrained",
+            "first task: ρ^T untrained" if AGENT_KINDS[a].hyper_actors else "no hyper-actors",
             stats.estimate([m.jumpstart_actor.success for m in ms]), stats.estimate([m.jumpstart_actor.ret for m in ms]),
             stats.estimate([m.transfer_ratio for m in ms]),
             mean(m.modules["reach"]["success"] for m in ms if "reach" in m.modules),

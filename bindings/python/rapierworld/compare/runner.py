@@ -44,8 +44,11 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
                                  steps=task_steps(cfg, task), eval_every=cfg["eval_every"],
                                  eval_episodes=cfg["eval_episodes"], sac=cfg["sac"], hasac=cfg.get("hasac", {}),
                                  checkpoints=cfg.get("checkpoints", 4), dir=str(d), done=is_complete(d)))
-    # longest first, so that the pool is not left waiting for one long sequence run at the end
-    jobs.sort(key=lambda j: -len(j["tasks"]))
+    # seed by seed, so that the runs of one seed (every arm's) run close together, on the machine of one sitting: the
+    # CPU, whose instruction set moves a run as much as a seed does (docs/studies/sequence-learned.md, the module
+    # pilot), then varies between seeds, not between arms; within a seed longest first, so that the pool is not left
+    # waiting for one long sequence run at the end
+    jobs.sort(key=lambda j: (j["seed"], -len(j["tasks"])))
     return jobs
 
 
@@ -100,15 +103,15 @@ STOP_BY_MARGIN = 1.2
 
 def next_run(queue: list[dict], cfg: dict, rates: dict[str, float], stop_by: float | None,
              now: float | None = None) -> dict | None:
-    """The queued run to start next: without a deadline the first in plan order; with ``stop_by`` the longest of those
-    expected to finish by then with a margin of STOP_BY_MARGIN (longest first packs a sitting best: the short runs fill
-    what is left at its end), None if none fits."""
+    """The queued run to start next: without a deadline the first in plan order; with ``stop_by``, of those expected
+    to finish by then with a margin of STOP_BY_MARGIN, the longest of the lowest seed (seed by seed as the plan, and
+    longest first packs a sitting best: the short runs fill what is left at its end), None if none fits."""
     if stop_by is None:
         return queue[0] if queue else None
     now = time.time() if now is None else now
     fitting = [(expected_seconds(j, cfg, rates), k, j) for k, j in enumerate(queue)]
     fitting = [(s, k, j) for s, k, j in fitting if now + STOP_BY_MARGIN * s <= stop_by]
-    return max(fitting, key=lambda x: (x[0], -x[1]))[2] if fitting else None
+    return max(fitting, key=lambda x: (-x[2].get("seed", 0), x[0], -x[1]))[2] if fitting else None
 
 # Seconds between the progress lines printed while runs are in flight.
 PROGRESS_EVERY_S = 30.0

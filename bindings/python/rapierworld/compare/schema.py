@@ -44,6 +44,8 @@ class AgentKind:
     # "contact-driven" is the drawer-close fix, "compliant" adds the window-open one (a gripper base that yields); None:
     # the study's own (its preset's ``fingers``), the MuJoCo arms' too (MuJoCo's fingers are its own)
     fingers: str | None = None
+    # HASAC's engine only: whether the curriculum trains its hyper-actors (the curriculum ablation does not)
+    hyper_actors: bool = False
 
 
 AGENT_KINDS = {a.name: a for a in (
@@ -66,7 +68,9 @@ AGENT_KINDS = {a.name: a for a in (
               fingers="compliant-claws"),
     AgentKind("sac-elite", "sac", False, "ablation: Rust SAC with HASAC's elite replay only, each task from scratch"),
     AgentKind("curriculum", "hasac", True, "ablation: HASAC's module curriculum and transfer, no hyper-actors"),
-    AgentKind("hasac", "hasac", True, "HASAC: modules, transfer, hyper-actors, elite replay"),
+    AgentKind("hasac-single", "hasac", False, "ablation: HASAC's modules and task stage on each task alone, from "
+              "scratch (same-task modules, no transfer from earlier tasks)", hyper_actors=True),
+    AgentKind("hasac", "hasac", True, "HASAC: modules, transfer, hyper-actors, elite replay", hyper_actors=True),
 )}
 AGENTS = tuple(AGENT_KINDS)
 SEQUENCE_DIR = "sequence"  # out/sequence/<agent>/seed<k>: one run over all tasks
@@ -79,7 +83,7 @@ def curve_policy(agent: str, phase: str) -> str:
     kind = AGENT_KINDS[agent]
     if kind.engine != "hasac":
         return "agent"
-    return _native.curve_policy(phase, agent == "hasac")
+    return _native.curve_policy(phase, kind.hyper_actors)
 
 
 def study_setup(record: dict) -> dict:
