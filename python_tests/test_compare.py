@@ -188,6 +188,11 @@ def test_sequence_protocol_trains_hasac_once_over_all_tasks_with_every_policy(se
         assert run["hasac"]["hyper_actors"] is True and run["hasac"]["tasks"] == [task]
     rep = (sequence / "report.md").read_text()
     assert "## Primary endpoint: drawer-close" in rep and "ρ^T on every task" in rep
+    # the preset's pre-registered comparisons, the secondary families (speed, average reward on both axes) included
+    assert "## Pre-registered comparisons" in rep and "| hasac − hasac-single | 2 v 2 |" in rep
+    for row in ("| hasac − sac | env steps to 90 % (cumulative) |", "| hasac − hasac-single | env steps to 90 % (cumulative) |",
+                "| hasac − sac | average reward (task-local) |", "| hasac − sac | final success |"):
+        assert row in rep, row
     assert rep.index("Primary endpoint") < rep.index("## window-open")
     for task in TASKS:
         png = sequence / "plots" / f"{task}_success.png"
@@ -702,3 +707,54 @@ def test_a_second_runner_of_a_study_skips_the_run_the_first_is_training(tmp_path
     r = run_cli(*args, timeout=300)
     assert r.returncode == 0 and "runs 1/1 done, 0 running, 0 failed" in r.stdout, r.stdout + r.stderr
     assert json.loads((held / "run.json").read_text())["complete"] and not (held / jobs.LOCK).exists()
+
+
+def test_pre_registered_comparisons_match_hand_computed_values(tmp_path):
+    from rapierworld.compare import protocol
+
+    # two from-scratch arms on two tasks, 3 seeds, evaluations at 0, 25, ..., 100; final window 2 (steps 75 and 100):
+    # sac's seed k ends at 0.1 k on both tasks, sac-elite's at 0.5 + 0.1 k
+    out = tmp_path / "pre"
+    tasks = ["drawer-open", "drawer-close"]
+    for agent, base in (("sac", 0.0), ("sac-elite", 0.5)):
+        for seed in range(3):
+            for task in tasks:
+                end = base + 0.1 * seed
+                rows_ = [dict(step=s, task=task, phase="task", policy="agent", ret=s, succ=end if s >= 75 else 0.0)
+                         for s in (0, 25, 50, 75, 100)]
+                cpu = dict(family="AMD", simd=["avx2", "fma"] if seed < 2 else ["avx2", "fma", "avx512f"])
+                write_run(out / task / agent / f"seed{seed}", agent, [task], 100, rows_, dict(seed=seed, machine=dict(cpu=cpu)))
+    (out / "study.json").write_text(json.dumps(dict(
+        preset="pre", protocol="sequence", tasks=tasks, seeds=3, steps=100, eval_every=25, eval_episodes=1, sac={},
+        hasac={}, final_window=2, comparisons=[["sac-elite", "sac"]])))
+    r = report.study_result(out)
+    p = protocol.protocol_result(r, curves.by_task_agent(r.runs))
+    (t,) = p.primary
+    # the mean final success per seed: [0.5, 0.6, 0.7] against [0, 0.1, 0.2]; the exact permutation p of a complete
+    # separation at 3 against 3 is 2 / C(6, 3) = 0.1, and Holm over a family of one changes nothing
+    assert (t.a, t.b, t.scope) == ("sac-elite", "sac", protocol.PRIMARY_SCOPE)
+    assert t.diff.value == pytest.approx(0.5) and t.diff.p == pytest.approx(0.1) and t.p_holm == pytest.approx(0.1)
+    assert not t.claimed
+    assert [x.scope for x in p.per_task] == tasks and all(x.diff.value == pytest.approx(0.5) for x in p.per_task)
+    # Holm's corrected p over the two tasks: both p = 0.1, so min(1, 2 x 0.1) for the first, the same for the second
+    assert [x.p_holm for x in p.per_task] == pytest.approx([0.2, 0.2])
+    assert p.speed == [] and p.reward == [] and p.most_on_drawer_close is None  # no hasac arm
+    assert p.isa == {"sac": {"avx2": 4, "avx512": 2}, "sac-elite": {"avx2": 4, "avx512": 2}}
+    # Holm against hand-computed values: p (0.01, 0.04, 0.03) -> (0.03, 0.06, 0.06)
+    tests = [protocol.Test("a", "b", "e", "s", stats.Difference(0.1, 0.0, 0.2, q, 5, 5), math.nan)
+             for q in (0.01, 0.04, 0.03)]
+    assert [x.p_holm for x in protocol.holm(tests)] == pytest.approx([0.03, 0.06, 0.06])
+    assert tests[0].claimed and not tests[1].claimed
+    # a run that never reaches 90 % counts at its end plus one evaluation interval; one that does, at its first step
+    never = curves.Curve(np.array([0, 25, 50]), np.array([0.0, 0.5, 0.8]), np.zeros(3), np.zeros(3))
+    assert protocol.censored_time_to_90(never, 25) == 75
+    assert protocol.censored_time_to_90(curves.Curve(np.array([0, 25]), np.array([0.0, 0.95]), np.zeros(2), np.zeros(2)),
+                                        25) == 25
+    text = report.render(r, [])
+    assert "## Pre-registered comparisons" in text and "| sac-elite − sac | 3 v 3 | +0.50 [" in text
+    assert "`sac` avx2 4, avx512 2" in text
+    # a study without the keys has no such section
+    study = json.loads((out / "study.json").read_text())
+    del study["comparisons"]
+    (out / "study.json").write_text(json.dumps(study))
+    assert "## Pre-registered comparisons" not in report.render(report.study_result(out), [])

@@ -45,7 +45,8 @@ PRESETS: dict[str, dict] = {
                   eval_episodes=2, sac=dict(SMALL, learning_starts=200, batch_size=64)),
     # the sequence protocol end to end on tiny budgets (tests)
     "sequence-smoke": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=2, steps=400,
-                           eval_every=100, eval_episodes=1, sac=dict(SMALL, learning_starts=50, batch_size=32)),
+                           eval_every=100, eval_episodes=1, sac=dict(SMALL, learning_starts=50, batch_size=32),
+                           final_window=2, comparisons=[["hasac", "sac"], ["hasac", "hasac-single"]]),
     # the README's main job: SAC learns drawer-close, side by side with stable-baselines3 (docs/reference/compare.md)
     "demo": dict(protocol="single", tasks=["drawer-close"], agents=["sb3", "sac"], seeds=2, steps=30_000,
                  eval_every=2500, eval_episodes=10, sac=dict(SMALL, learning_starts=1000)),

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import plots, stats
 from .curves import by_task_agent
+from .protocol import protocol_result
 from .results import VS_SAC_COLUMNS, StudyResult, study_result, task_metrics
 from .schema import AGENT_KINDS, PRIMARY_TASK, net_arch, shape_label
 
@@ -55,6 +56,7 @@ def render(r: StudyResult, plot_files: list[pathlib.Path]) -> str:
     """report.md's text."""
     final_agents = sorted({a for t in r.finals.values() for a in t})
     return _template().render(r=r, plots=plot_files, final_agents=final_agents, primary_task=PRIMARY_TASK,
+                              protocol=protocol_result(r, by_task_agent(r.runs)),
                               fidelity_plot=plots.fidelity_plot, engine_name=engine_name, estimate=stats.estimate,
                               difference=stats.difference, vs_sac_columns=list(VS_SAC_COLUMNS),
                               shape_label=shape_label,
