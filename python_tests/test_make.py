@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import rapierworld
+from rapierworld.errors import InvalidArgument
 
 INFO_FLOATS = (
     "success", "near_object", "grasp_success", "grasp_reward", "in_place_reward", "obj_to_target",
@@ -190,3 +191,22 @@ def test_max_episode_steps_is_the_one_episode_length():
         gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point", horizon=600)
     assert rapierworld.RapierWorldEnv("drawer-close", horizon=600).reset(seed=0)[0].shape == (39,)
 
+
+
+def test_a_task_keyword_that_contradicts_the_id_is_refused():
+    # the id names the task: another task under it would record drawer-open for a window-open env
+    with pytest.raises(InvalidArgument, match=r"drawer-open task's, but task='window-open'.*env_id\('window-open'\)"):
+        gym.make(rapierworld.env_id("drawer-open"), task="window-open")
+    with pytest.raises(InvalidArgument, match="drawer-open task's"):
+        gym.make_vec(rapierworld.env_id("drawer-open"), num_envs=2, vectorization_mode="vector_entry_point",
+                     task="window-open")
+    # the id's own task, by its name or Meta-World's, is the same env
+    for name in ("drawer-open", "drawer-open-v3"):
+        env = gym.make(rapierworld.env_id("drawer-open"), task=name)
+        assert env.unwrapped.task == "drawer-open" and env.spec.id == rapierworld.env_id("drawer-open")
+        env.close()
+    venv = gym.make_vec(rapierworld.env_id("window-close"), num_envs=2, vectorization_mode="vector_entry_point")
+    assert venv.task == "window-close"
+    venv.close()
+    # built directly, the class takes any task
+    assert rapierworld.RapierWorldEnv(task="window-open").task == "window-open"

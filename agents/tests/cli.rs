@@ -163,3 +163,19 @@ fn the_module_version_is_chosen_by_name_v3_by_default_and_eval_runs_a_module_pol
         let _ = std::fs::remove_dir_all(&d);
     }
 }
+
+#[test]
+fn train_help_states_the_defaults_the_runs_use() {
+    use rapierworld_env::{FingerModel, ModuleVersion};
+    let help = rapierworld(&["train", "--help"]);
+    assert!(help.status.success());
+    let text = String::from_utf8_lossy(&help.stdout);
+    let fingers = format!("[default: {}]", FingerModel::default().name());
+    let version = format!("[default: {}]", ModuleVersion::default().name());
+    assert!(text.contains(&fingers) && text.contains(&version), "{text}");
+    for v in ModuleVersion::ALL {
+        assert!(text.contains(v.name()), "--module-version's help names {}: {text}", v.name());
+    }
+    // the help says what the flags are, not when they changed
+    assert!(!text.contains("since 20") && !text.contains("before;"), "{text}");
+}

@@ -43,6 +43,21 @@ fn module_version_names() -> PossibleValuesParser {
     PossibleValuesParser::new(ModuleVersion::ALL.map(ModuleVersion::name))
 }
 
+/// `--fingers`' help, its default read from the env crate (the flag stays optional, so that a resumed run keeps
+/// its recorded model unless the flag names one).
+fn fingers_help() -> String {
+    format!("The envs' finger model (docs/design/physics.md) [default: {}]", FingerModel::default().name())
+}
+
+/// `--module-version`'s help, its default read from the env crate (optional for the same reason as `--fingers`).
+fn module_version_help() -> String {
+    format!(
+        "The modules' definition (docs/design/rewards.md, \"Module versions\"); only module envs differ: a --module, \
+         or hasac's module phases [default: {}]",
+        ModuleVersion::default().name()
+    )
+}
+
 #[derive(Parser)]
 #[command(
     name = "rapierworld",
@@ -75,13 +90,9 @@ struct TrainArgs {
     /// SAC only: train one module as its own environment.
     #[arg(long, value_parser = module_names(false))]
     module: Option<String>,
-    /// The envs' finger model: compliant (the default since 2026-12-24), kinematic (every run's before),
-    /// contact-driven, kinematic-claws or compliant-claws (docs/design/physics.md).
-    #[arg(long, value_parser = finger_names())]
+    #[arg(long, value_parser = finger_names(), help = fingers_help())]
     fingers: Option<String>,
-    /// The modules' definition: v2 (the default since 2026-12-24) or v1 (every run's before; docs/design/rewards.md,
-    /// "Module versions"). Only module envs differ: a --module, or hasac's module phases.
-    #[arg(long, value_parser = module_version_names())]
+    #[arg(long, value_parser = module_version_names(), help = module_version_help())]
     module_version: Option<String>,
     /// Env-step budget (for hasac per task, module steps included).
     #[arg(long)]

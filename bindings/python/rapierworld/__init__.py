@@ -90,8 +90,9 @@ def _register() -> None:
                     vector_entry_point="rapierworld.vector:RapierWorldVectorEnv",
                     max_episode_steps=MAX_EPISODE_STEPS,
                     # the episode length is max_episode_steps alone (envs.py, "Arguments"); the version's finger model
-                    # and module version
-                    kwargs={"task": task, "horizon": None, **defaults},
+                    # and module version; id_task, the task the id names, so that a task keyword that contradicts the
+                    # id is refused (envs.check_id_task)
+                    kwargs={"task": task, "id_task": task, "horizon": None, **defaults},
                 )
     if "RapierWorld/MT1" not in gymnasium.registry:
         gymnasium.register(

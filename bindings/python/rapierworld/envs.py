@@ -68,9 +68,27 @@ def _built_by_make(cls: type[gym.Env], kwargs: dict[str, Any]) -> gym.Env:
     return cls(**kwargs)
 
 
+def check_id_task(id_task: str | None, env_task: str) -> None:
+    """Refuses an env whose task (``env_task``, the Rust side's name for it) is not the one its Gymnasium id names
+    (``id_task``, registered with the id): ``gymnasium.make("RapierWorld/drawer-open-v3", task="window-open")`` would
+    otherwise be window-open under drawer-open's id, and every record that names the task by the id would be wrong."""
+    if id_task is not None and env_task != id_task:
+        raise InvalidArgument(
+            f"this id is the {id_task} task's, but task={env_task!r} was passed: make the {env_task} task by its own id, "
+            f"gymnasium.make(rapierworld.env_id({env_task!r}))")
+
+
 def task_env_from_make(**kwargs: Any) -> gym.Env:
-    """The entry point of ``RapierWorld/<task>-v<N>``: :class:`RapierWorldEnv` (see :func:`_built_by_make`)."""
-    return _built_by_make(RapierWorldEnv, kwargs)
+    """The entry point of ``RapierWorld/<task>-v<N>``: :class:`RapierWorldEnv` (see :func:`_built_by_make`), of the
+    task the id names."""
+    id_task = kwargs.pop("id_task", None)
+    env = _built_by_make(RapierWorldEnv, kwargs)
+    try:
+        check_id_task(id_task, env.unwrapped.task)
+    except InvalidArgument:
+        env.close()
+        raise
+    return env
 
 
 def mt1_env_from_make(**kwargs: Any) -> gym.Env:

@@ -12,7 +12,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _native
-from .envs import DEFAULT_RENDER_SIZE, RENDER_FPS, _check_options, _check_render
+from .envs import DEFAULT_RENDER_SIZE, RENDER_FPS, _check_options, _check_render, check_id_task
 from .errors import InvalidArgument
 
 
@@ -40,6 +40,7 @@ class RapierWorldVectorEnv(VectorEnv):
     | ``num_envs`` | | number of sub-envs |
     | ``max_episode_steps`` | 500 | the episode length of every sub-env (``make_vec`` fills it in from the registration) |
     | ``num_threads`` | None | Rust worker threads: one per available core, never more than ``num_envs`` |
+    | ``id_task`` | None | the task the Gymnasium id names (``make_vec`` fills it in); a ``task`` other than it is refused |
     | others | | :class:`RapierWorldEnv`'s (``task``, ``module``, ``reward_mode``, ``render_mode``, ...) |
 
     ## Version History
@@ -65,6 +66,7 @@ class RapierWorldVectorEnv(VectorEnv):
         horizon: int | None = None,
         fingers: str = _native.DEFAULT_FINGERS,
         module_version: str = _native.DEFAULT_MODULE_VERSION,
+        id_task: str | None = None,
     ) -> None:
         _check_render(render_mode, width, height)
         if horizon is not None:
@@ -82,6 +84,7 @@ class RapierWorldVectorEnv(VectorEnv):
                                    str(fingers), str(module_version))
         self._venv = _native.VecEnv(config, int(num_envs), 0 if num_threads is None else int(num_threads))
         self.task = self._venv.task
+        check_id_task(id_task, self.task)
         self.module = self._venv.module
         self.fingers = self._venv.fingers
         self.module_version = self._venv.module_version
