@@ -179,3 +179,35 @@ fn train_help_states_the_defaults_the_runs_use() {
     // the help says what the flags are, not when they changed
     assert!(!text.contains("since 20") && !text.contains("before;"), "{text}");
 }
+
+#[test]
+fn a_hasac_config_files_sac_block_is_what_trains_and_the_flags_override_it_one_by_one() {
+    use rapierworld_agents::HasacConfig;
+    let dir = out("hasac-config");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut hc = HasacConfig::default();
+    (hc.reach_fraction, hc.pull_fraction) = (0.25, 0.25);
+    (hc.sac.net_arch, hc.sac.learning_starts) = (vec![24, 24], 150);
+    let file = dir.join("hasac.json");
+    std::fs::write(&file, serde_json::to_string(&hc).unwrap()).unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let d = dir.join(name);
+        let mut args = vec!["train", "--agent", "hasac", "--task", "drawer-close", "--steps", "400", "--eval-every", "100"];
+        args.extend(["--eval-episodes", "1", "--quiet", "--hasac-config", file.to_str().unwrap(), "--out"]);
+        args.push(d.to_str().unwrap());
+        args.extend(extra);
+        (rapierworld(&args), d)
+    };
+    let (o, d) = run("file", &["--batch-size", "32"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let config: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("config.json")).unwrap()).unwrap();
+    let sac = &config["hasac"]["sac"];
+    // the file's networks and warm-up, the flag's batch size
+    assert_eq!(sac["net_arch"], serde_json::json!([24, 24]), "{config}");
+    assert_eq!((sac["learning_starts"].as_u64(), sac["batch_size"].as_u64()), (Some(150), Some(32)), "{config}");
+    // --preset and a sac block both set SAC's hyperparameters: refused, naming both, before anything is written
+    let (o, d) = run("preset", &["--preset", "sb3"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--preset") && stderr(&o).contains("sac"), "{}", stderr(&o));
+    assert!(!d.exists());
+}

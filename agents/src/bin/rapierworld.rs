@@ -159,8 +159,10 @@ struct TrainArgs {
     /// SAC only: replay with HASAC's elite buffer (default elite settings; the "SAC + elite" ablation).
     #[arg(long)]
     elite: bool,
-    /// HASAC only: a JSON file with a complete HASAC config (`python -c "from rapierworld import agents;
-    /// print(agents.hasac_config())"` prints the defaults): module fractions, transfer options, hyper-actors.
+    /// HASAC only: a JSON file with a HASAC config (`python -c "from rapierworld import agents;
+    /// print(agents.hasac_config())"` prints the defaults): module fractions, transfer options, hyper-actors, and
+    /// in its `sac` block SAC's hyperparameters, which the SAC flags above override one by one (with --preset:
+    /// refused, both would set them).
     #[arg(long)]
     hasac_config: Option<PathBuf>,
     /// No progress bar.
@@ -220,7 +222,22 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     spec.checkpoint_every = a.checkpoint_every;
     spec.progress = !a.quiet;
     spec.success_threshold = a.success_threshold;
-    let mut cfg: SacConfig = spec.sac_config()?;
+    // HASAC's config file: its `sac` block, where it has one, is the base of SAC's hyperparameters (the flags below
+    // still override what they name), so that a file written by `agents.hasac_config()` trains what it says
+    let hasac = a.hasac_config.as_deref().map(read_hasac_config).transpose()?;
+    let file_sac = hasac.as_ref().and_then(|(hc, has_sac)| has_sac.then(|| hc.sac.clone()));
+    if file_sac.is_some() && spec.preset.is_some() {
+        return Err(AgentError::Config(
+            "--preset and the `sac` block of --hasac-config both set SAC's hyperparameters: drop one".into(),
+        ));
+    }
+    let mut cfg: SacConfig = match file_sac {
+        Some(c) => {
+            c.validate()?;
+            c
+        }
+        None => spec.sac_config()?,
+    };
     if let Some(arch) = a.net_arch {
         cfg.net_arch = arch;
     }
@@ -246,12 +263,7 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
     if a.elite {
         spec.elite = Some(EliteConfig::default());
     }
-    if let Some(path) = &a.hasac_config {
-        let text = std::fs::read_to_string(path).map_err(|e| AgentError::io(path, e))?;
-        let hc: HasacConfig = serde_json::from_str(&text)
-            .map_err(|e| AgentError::Config(format!("{}: not a HASAC config: {e}", path.display())))?;
-        spec.hasac = Some(hc);
-    }
+    spec.hasac = hasac.map(|(hc, _)| hc);
     let s = rapierworld_agents::train(&spec)?;
     println!(
         "{} on {}: {} env steps in {:.1} s ({:.1} train steps/s); final eval success {:.2}, return {:.1}; outputs in {}",
@@ -265,6 +277,15 @@ fn train(a: TrainArgs) -> Result<(), AgentError> {
         a.out.display()
     );
     Ok(())
+}
+
+/// A HASAC config file, and whether it has a `sac` block of its own (absent, the defaults fill it in).
+fn read_hasac_config(path: &std::path::Path) -> Result<(HasacConfig, bool), AgentError> {
+    let text = std::fs::read_to_string(path).map_err(|e| AgentError::io(path, e))?;
+    let not_config = |e: serde_json::Error| AgentError::Config(format!("{}: not a HASAC config: {e}", path.display()));
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(not_config)?;
+    let has_sac = value.get("sac").is_some();
+    Ok((serde_json::from_value(value).map_err(not_config)?, has_sac))
 }
 
 fn eval(a: EvalArgs) -> Result<(), AgentError> {
