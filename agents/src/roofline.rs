@@ -22,7 +22,7 @@ const CHAINS: usize = 12;
 /// Multiply-adds per accumulator per timed call.
 const ROUNDS: usize = 4096;
 
-/// The fp32 peak of the calling thread's core: the widest multiply-add the CPU has, on [`CHAINS`]
+/// The fp32 peak of the calling thread's core: the widest multiply-add the CPU has, on 12 (`CHAINS`)
 /// independent registers, timed for about `seconds` and the best of five slices kept (a slice a
 /// scheduler interrupted is slower, never faster).
 pub fn fp32_peak(seconds: f64) -> Peak {
