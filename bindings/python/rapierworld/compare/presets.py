@@ -115,7 +115,8 @@ PRESETS: dict[str, dict] = {
                              comparisons=[["hasac", "sac"], ["hasac", "hasac-single"], ["hasac", "curriculum"],
                                           ["sac-elite", "sac"], ["hasac-single", "sac"]]),
     # the paper-scale study: the paper's networks, 5 seeds (docs/reference/distributed.md for a cluster)
-    "paper": dict(protocol="sequence", tasks=list(TASKS), agents=ALL_AGENTS, seeds=5, steps=500_000,
+    "paper": dict(protocol="sequence", tasks=list(TASKS), agents=["sb3", "sac", "sac-elite", "curriculum", "hasac"],
+                  seeds=5, steps=500_000,
                   eval_every=10_000, eval_episodes=10, sac=dict(net_arch=[256, 256, 256], learning_starts=10_000),
                   hasac=dict(reach_fraction=0.2, pull_fraction=0.2)),
 }
