@@ -257,9 +257,10 @@ def rust_run(job: dict, d: pathlib.Path) -> tuple[tuple, dict]:
     """``agents.train``'s arguments for the Rust run of ``job`` into ``d``: its configs and schedule (resume and
     overwrite are the caller's)."""
     args = (job["engine"], job["task"] or "all", job["steps"], job["seed"], d)
+    # label: metrics.csv's agent column names the arm (hasac-single trains HASAC's engine, whose own name is "hasac")
     return args, dict(eval_every=job["eval_every"], eval_episodes=job["eval_episodes"],
                       checkpoint_every=checkpoint_every(job), progress=False, fingers=job_fingers(job),
-                      module_version=job_module_version(job), **agent_configs(job))
+                      module_version=job_module_version(job), label=job["agent"], **agent_configs(job))
 
 
 def rust_mt1_train(job: dict, d: pathlib.Path, resume: bool) -> dict:
