@@ -44,7 +44,7 @@ def plan(cfg: dict, out: pathlib.Path) -> list[dict]:
                                  steps=task_steps(cfg, task), eval_every=cfg["eval_every"],
                                  eval_episodes=cfg["eval_episodes"], sac=cfg["sac"], hasac=cfg.get("hasac", {}),
                                  checkpoints=cfg.get("checkpoints", 4), dir=str(d), done=is_complete(d)))
-    # seed by seed, so that the runs of one seed (every arm's) run close together, on the machine of one sitting: the
+    # seed by seed, so that the runs of one seed (every arm's) run close together, on the machine of one session: the
     # CPU, whose instruction set moves a run as much as a seed does (docs/studies/sequence-learned.md, the module
     # pilot), then varies between seeds, not between arms; within a seed longest first, so that the pool is not left
     # waiting for one long sequence run at the end
@@ -105,7 +105,7 @@ def next_run(queue: list[dict], cfg: dict, rates: dict[str, float], stop_by: flo
              now: float | None = None) -> dict | None:
     """The queued run to start next: without a deadline the first in plan order; with ``stop_by``, of those expected
     to finish by then with a margin of STOP_BY_MARGIN, the longest of the lowest seed (seed by seed as the plan, and
-    longest first packs a sitting best: the short runs fill what is left at its end), None if none fits."""
+    longest first packs a session best: the short runs fill what is left at its end), None if none fits."""
     if stop_by is None:
         return queue[0] if queue else None
     now = time.time() if now is None else now
