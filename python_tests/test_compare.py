@@ -16,6 +16,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from conftest import smoke_runs
 from scipy import stats as sstats
 
 import rapierworld
@@ -127,7 +128,7 @@ def test_report_tables_hold_numbers_computed_from_the_csvs(results):
 
 def test_run_skips_complete_runs_and_rejects_unknown_agents_and_changed_setups(results):
     r = run_cli("run", "--preset", "smoke", "--out", str(results), timeout=120)
-    assert r.returncode == 0 and f"{len(PRESETS['smoke']['agents']) * PRESETS['smoke']['seeds']} already complete" in r.stdout
+    assert r.returncode == 0 and f"{smoke_runs()} already complete" in r.stdout
     bad = run_cli("run", "--agents", "ppo", "--out", str(results), timeout=60)
     assert bad.returncode == 2 and "unknown agent" in bad.stderr
     changed = run_cli("run", "--preset", "smoke", "--steps", "4000", "--out", str(results), timeout=60)

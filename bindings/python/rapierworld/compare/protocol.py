@@ -90,10 +90,6 @@ def holm(tests: list[Test]) -> list[Test]:
     return tests
 
 
-def per_seed(runs: list[Run], value) -> dict[int, float]:
-    return {r.seed: value(r) for r in runs}
-
-
 def instruction_set(run: Run) -> str:
     """The widest SIMD set of the run's CPU (run.json's machine.cpu), as gemm picks its kernels."""
     try:
@@ -155,6 +151,6 @@ def protocol_result(result: StudyResult, data: dict[str, dict[str, list[Run]]]) 
         most = dc.claimed and all(dc.diff.value >= t.diff.value for t in hs)
     isa: dict[str, dict[str, int]] = {}
     for r in result.runs:
-        counts = isa.setdefault(r.agent, {})
-        counts[instruction_set(r)] = counts.get(instruction_set(r), 0) + 1
+        counts, key = isa.setdefault(r.agent, {}), instruction_set(r)
+        counts[key] = counts.get(key, 0) + 1
     return ProtocolResult(window, primary, per_task, speed_tests, reward_tests, most, isa)
