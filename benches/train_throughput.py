@@ -80,7 +80,7 @@ def sb3_rate(env, task, warmup, settle, n, net_arch, seed, sbx=False):
 def rust_time(env, task, steps, warmup, net_arch, seed, precision):
     with tempfile.TemporaryDirectory() as out:
         if env == "mt1":
-            model = agents.SAC(make_env(env, task), eval_env=make_env(env, task), net_arch=list(net_arch),
+            model = agents.SAC("MlpPolicy", make_env(env, task), eval_env=make_env(env, task), net_arch=list(net_arch),
                                learning_starts=warmup, seed=seed, precision=precision, eval_freq=10**9,
                                n_eval_episodes=1, checkpoint_every=10**9, out=out)
             t = time.perf_counter()

@@ -62,7 +62,7 @@ def small(env, tmp_path, name="run", **kw):
     args = dict(net_arch=[16, 16], batch_size=16, learning_starts=50, eval_freq=100, n_eval_episodes=2,
                 checkpoint_every=100, seed=3, out=tmp_path / name)
     args.update(kw)
-    return SAC(env, **args)
+    return SAC("MlpPolicy", env, **args)
 
 
 def rows(out):
@@ -76,7 +76,7 @@ def test_sac_learns_pendulum_with_the_zoo_settings(tmp_path):
     # defaults: net_arch [256, 256], batch 256, learning_starts 100), for 8 000 of the zoo's 20 000 steps: in the
     # measured curves (docs/data/tests/pendulum/, seeds 0-3) every evaluation from 6 000 steps on is at -160 or above,
     # so 8 000 leaves a margin of 2 000 steps over the -300 asserted below; one seed, since all four meet it
-    model = SAC("Pendulum-v1", learning_rate=1e-3, seed=0, eval_freq=8_000, out=tmp_path / "p")
+    model = SAC("MlpPolicy", "Pendulum-v1", learning_rate=1e-3, seed=0, eval_freq=8_000, out=tmp_path / "p")
     model.learn(8_000)
     env = gym.make("Pendulum-v1")
     returns = []
@@ -98,9 +98,9 @@ def test_actions_are_rescaled_to_the_env_bounds_and_truncation_is_a_time_limit(t
     acts = np.concatenate(env.actions)
     # SAC acts in [-1, 1]; the env sees [-2, 2] (uniform warm-up actions span it)
     assert acts.min() < -1.5 and acts.max() > 1.5 and np.all(np.abs(acts) <= 2.0)
-    action, _ = model.predict(np.zeros(3, np.float32))
+    action, _ = model.predict(np.zeros(3, np.float32), deterministic=True)
     assert action.shape == (1,) and -2.0 <= action[0] <= 2.0
-    batch, _ = model.predict(np.zeros((5, 3), np.float32))
+    batch, _ = model.predict(np.zeros((5, 3), np.float32), deterministic=True)
     assert batch.shape == (5, 1)
     s = model.summary
     assert s["env_steps"] == 300 and s["phases"][0]["episodes"] == 6  # 50-step episodes, truncated each
@@ -147,7 +147,8 @@ def test_save_and_load_round_trip_the_same_actions(tmp_path):
     model.save(tmp_path / "toy.safetensors")
     back = SAC.load(tmp_path / "toy.safetensors")
     for obs in np.random.default_rng(0).uniform(-1, 1, (20, 3)).astype(np.float32):
-        np.testing.assert_array_equal(model.predict(obs)[0], back.predict(obs)[0])
+        np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0],
+                                      back.predict(obs, deterministic=True)[0])
     # without an env it predicts and saves (the same file) but refuses to train, by name
     back.save(tmp_path / "again.safetensors")
     assert (tmp_path / "again.safetensors").read_bytes() == (tmp_path / "toy.safetensors").read_bytes()
@@ -168,7 +169,7 @@ def test_save_and_load_round_trip_the_same_actions(tmp_path):
 ])
 def test_spaces_that_are_not_boxes_are_refused_by_name(make_env, words):
     with pytest.raises(InvalidArgument, match=words):
-        SAC(make_env(), eval_env=make_env())
+        SAC("MlpPolicy", make_env(), eval_env=make_env())
 
 
 @pytest.mark.parametrize(("fault", "words"), [
@@ -215,13 +216,102 @@ def test_training_takes_the_gil_only_while_the_python_env_steps(tmp_path):
 
 def test_bad_arguments_are_refused_at_construction(tmp_path):
     with pytest.raises(InvalidArgument, match="ent_coef"):
-        SAC(Toy(), eval_env=Toy(), ent_coef="sometimes")
+        SAC("MlpPolicy", Toy(), eval_env=Toy(), ent_coef="sometimes")
     with pytest.raises(InvalidArgument, match="no spec"):
-        SAC(Toy())
+        SAC("MlpPolicy", Toy())
     env = Toy()
     with pytest.raises(InvalidArgument, match="another env"):
-        SAC(env, eval_env=env)
+        SAC("MlpPolicy", env, eval_env=env)
     with pytest.raises(InvalidArgument, match="before learn"):
         small(Toy(), tmp_path, eval_env=Toy()).predict(np.zeros(3))
     with pytest.raises(InvalidArgument, match="total_timesteps"):
         small(Toy(), tmp_path, eval_env=Toy()).learn(0)
+
+
+def test_stable_baselines3s_readme_example_runs_as_written(tmp_path, monkeypatch, capfd):
+    # stable-baselines3's README example for SAC (Pendulum-v1), with the import and the step count changed: the
+    # policy string, verbose, learn's log_interval, save/load by a name without suffix, predict's (action, state)
+    monkeypatch.chdir(tmp_path)
+    env = gym.make("Pendulum-v1")
+    model = SAC("MlpPolicy", env, verbose=1, policy_kwargs=dict(net_arch=[16, 16]), learning_starts=50,
+                batch_size=16, eval_freq=200, n_eval_episodes=1)
+    model.learn(total_timesteps=200, log_interval=4)
+    assert "200/200 steps" in capfd.readouterr().err, "verbose=1 prints the progress line"
+    model.save("sac_pendulum")
+    assert (tmp_path / "sac_pendulum.safetensors").exists()
+    del model
+    model = SAC.load("sac_pendulum")
+    obs, info = env.reset()
+    action, _states = model.predict(obs, deterministic=True)
+    assert action.shape == (1,) and _states is None
+    obs, reward, terminated, truncated, info = env.step(action)
+
+
+def test_predict_samples_unless_deterministic_as_in_stable_baselines3(tmp_path):
+    model = small(Toy(), tmp_path, eval_env=Toy()).learn(200)
+    obs = np.zeros(3, np.float32)
+    sampled = {float(model.predict(obs)[0][0]) for _ in range(20)}
+    mean = {float(model.predict(obs, deterministic=True)[0][0]) for _ in range(20)}
+    assert len(sampled) > 1 and len(mean) == 1, (sampled, mean)
+    # state and episode_start (recurrent policies') pass through
+    assert model.predict(obs, state="s", episode_start=np.array([True]))[1] == "s"
+
+
+def test_seed_none_draws_a_seed_that_config_json_keeps(tmp_path):
+    a = small(Toy(), tmp_path, "a", eval_env=Toy(), seed=None)
+    b = small(Toy(), tmp_path, "b", eval_env=Toy(), seed=None)
+    assert isinstance(a.seed, int) and a.seed >= 0 and a.seed != b.seed
+    a.learn(100)
+    assert json.loads((tmp_path / "a" / "config.json").read_text())["spec"]["seed"] == a.seed
+
+
+def test_without_out_the_run_lives_in_a_temporary_directory_deleted_with_the_model(tmp_path, monkeypatch):
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    with pytest.raises(InvalidArgument, match="eval_every"):
+        SAC("MlpPolicy", Toy(), eval_env=Toy(), eval_freq=0)
+    model = SAC("MlpPolicy", Toy(), eval_env=Toy(), policy_kwargs={"net_arch": [8]}, learning_starts=20,
+                batch_size=8, eval_freq=100, n_eval_episodes=1, checkpoint_every=100)
+    assert list(tmp_path.iterdir()) == [], "nothing is written before learn, nor by a constructor that fails"
+    model.learn(100)
+    out = model.out
+    assert os.path.exists(os.path.join(out, "metrics.csv"))
+    del model
+    import gc
+
+    gc.collect()
+    assert not os.path.exists(out) and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("kwargs", "words"), [
+    (dict(policy="CnnPolicy"), "policy 'CnnPolicy' is not supported"),
+    (dict(policy="Pendulum-v1"), "first argument is the policy, 'MlpPolicy'"),
+    (dict(use_sde=True), "use_sde=True is not supported"),
+    (dict(action_noise=object()), "action_noise=.* is not supported"),
+    (dict(tensorboard_log="tb"), "tensorboard_log='tb' is not supported"),
+    (dict(device="cuda"), "device='cuda' is not supported"),
+    (dict(train_freq=(1, "episode")), "train_freq=\\(1, 'episode'\\) is not supported"),
+    (dict(learning_rate=lambda progress: 1e-3 * progress), "schedule"),
+])
+def test_stable_baselines3_arguments_without_a_counterpart_are_refused_by_name(kwargs, words):
+    kwargs = dict(kwargs)
+    policy = kwargs.pop("policy", "MlpPolicy")
+    with pytest.raises(InvalidArgument, match=words):
+        SAC(policy, Toy(), eval_env=Toy(), **kwargs)
+    # their defaults, spelled out as stable-baselines3 code may, are accepted; (n, "step") is train_freq n
+    SAC("MlpPolicy", Toy(), eval_env=Toy(), action_noise=None, use_sde=False, sde_sample_freq=-1, device="cpu",
+        tensorboard_log=None, train_freq=(1, "step"), n_steps=1, optimize_memory_usage=False)
+
+
+def test_vector_envs_are_refused_with_the_fix(tmp_path):
+    for venv in (gym.make_vec("RapierWorld/drawer-open-v3", num_envs=2),
+                 gym.make_vec("Pendulum-v1", num_envs=2, vectorization_mode="sync")):
+        with pytest.raises(InvalidArgument, match="vector env of 2 envs.*pass one env"):
+            SAC("MlpPolicy", venv)
+
+
+def test_learn_refuses_a_callback(tmp_path):
+    with pytest.raises(InvalidArgument, match="callback is not supported"):
+        small(Toy(), tmp_path, eval_env=Toy()).learn(100, callback=lambda *a: True)
+    assert not (tmp_path / "run").exists()

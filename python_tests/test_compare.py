@@ -388,6 +388,24 @@ def test_cost_of_a_preset_matches_its_measured_wall_clock():
     assert f"| 8 x 16 | {hasac_run_h:.2f} |" in p
 
 
+@pytest.mark.parametrize("args", [("--nodes", "0"), ("--nodes", "1,-2"), ("--cores", "0"), ("--nodes", "two")])
+def test_cost_refuses_a_machine_count_below_one(args):
+    from rapierworld.compare.cli import main
+
+    with pytest.raises(SystemExit) as e:
+        main(["cost", *args])
+    assert e.value.code == 2  # argparse's usage error, naming the option
+
+
+def test_run_and_cost_state_their_default_preset(capsys):
+    from rapierworld.compare.cli import main
+
+    for command, default in (("run", "smoke"), ("cost", "paper")):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        assert f"(default: {default}" in " ".join(capsys.readouterr().out.split()), command
+
+
 @pytest.mark.slow
 def test_the_local_backend_prints_progress_while_runs_are_in_flight(tmp_path, monkeypatch):
     # a line per finished run, and between them a line at a steady interval (30 s; 0.2 s here)

@@ -185,12 +185,20 @@ def test_max_episode_steps_is_the_one_episode_length():
             *_, truncated, _ = venv.step(np.zeros((2, 4), np.float32))
             assert list(truncated) == [t == n] * 2, (n, t)
     # horizon is direct construction's argument: under make and make_vec the error names the setting to use
-    with pytest.raises(rapierworld.InvalidArgument, match="pass max_episode_steps=600, not horizon=600"):
-        gym.make(env_id, horizon=600).reset(seed=0)
+    for make_id, kwargs in ((env_id, {}), ("RapierWorld/MT1", dict(env_name="drawer-close-v3"))):
+        with pytest.raises(rapierworld.InvalidArgument, match="pass max_episode_steps=600, not horizon=600"):
+            gym.make(make_id, horizon=600, **kwargs)  # at make, not at the first reset
     with pytest.raises(rapierworld.InvalidArgument, match="pass max_episode_steps=600, not horizon=600"):
         gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point", horizon=600)
     assert rapierworld.RapierWorldEnv("drawer-close", horizon=600).reset(seed=0)[0].shape == (39,)
 
+
+
+def test_mt1_needs_env_name_as_meta_worlds_does():
+    with pytest.raises(InvalidArgument, match="RapierWorld/MT1 needs env_name.*drawer-open-v3"):
+        gym.make("RapierWorld/MT1")
+    with pytest.raises(TypeError):
+        rapierworld.RapierWorldMT1Env()
 
 
 def test_a_task_keyword_that_contradicts_the_id_is_refused():

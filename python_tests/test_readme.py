@@ -25,20 +25,39 @@ def test_readme_python_example_runs(capsys):
     assert capsys.readouterr().out.startswith("1.0 (480, 480, 3)")
 
 
-def trains(code: str) -> bool:
-    """Whether a block trains an agent (``.learn(`` or ``train(``): seconds to minutes, so its doc's test is slow."""
-    return re.search(r"\.learn\(|\btrain\(", code) is not None
+def sh_blocks(path: pathlib.Path) -> list[str]:
+    return re.findall(r"^```(?:sh|bash|console)\n(.*?)^```", path.read_text(), flags=re.S | re.M)
 
 
-DOCS_WITH_PYTHON = [pytest.param(d, marks=[pytest.mark.slow] if any(map(trains, python_blocks(d))) else [], id=d.name)
-                    for d in DOCS if d.name != "README.md" and python_blocks(d)]
+def run_dirs_written(path: pathlib.Path) -> list[str]:
+    """The run directories a doc's examples train into, in reading order: ``rapierworld train ... --out DIR`` in its
+    shell blocks, ``out="DIR"`` and ``agents.train``'s fifth positional argument in its Python blocks."""
+    dirs = [m for block in sh_blocks(path) for line in block.splitlines() if "rapierworld train" in line
+            for m in re.findall(r"--out (\S+)", line)]
+    for block in python_blocks(path):
+        dirs += re.findall(r"\bout=\"([^\"]+)\"", block)
+        dirs += re.findall(r"\btrain\(\"[^\"]+\", \"[^\"]+\", [\d_]+, \d+, \"([^\"]+)\"", block)
+    return dirs
 
 
-@pytest.mark.parametrize("doc", DOCS_WITH_PYTHON)
-def test_docs_python_blocks_run_as_written(doc, tmp_path, monkeypatch):
+def test_no_two_examples_of_the_docs_train_into_the_same_directory():
+    # a reader who copies the docs' commands in order meets no "already holds a run": every example trains into a
+    # directory of its own (the shell commands are too long to run here; the Python blocks run in order below)
+    named = [(d, doc.name) for doc in DOCS for d in run_dirs_written(doc)]
+    assert len(named) >= 8, named  # the regular expressions still find the examples
+    seen: dict[str, str] = {}
+    for d, doc in named:
+        assert d not in seen, f"{d} is trained into by {seen[d]} and again by {doc}"
+        seen[d] = doc
+
+
+@pytest.mark.slow
+def test_the_docs_python_blocks_run_in_reading_order_in_one_directory(tmp_path, monkeypatch):
+    # as a reader copies them: README.md, then every doc, block by block, in one working directory
     monkeypatch.chdir(tmp_path)  # examples write their runs/ here
-    for i, code in enumerate(python_blocks(doc)):
-        exec(compile(code, f"{doc.name} block {i + 1}", "exec"), {})
+    for doc in DOCS:
+        for i, code in enumerate(python_blocks(doc)):
+            exec(compile(code, f"{doc.name} block {i + 1}", "exec"), {})
 
 
 def test_every_doc_with_python_is_checked():

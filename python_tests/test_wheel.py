@@ -40,7 +40,7 @@ for _ in range(20):
     obs, reward, terminated, truncated, _ = venv.step(venv.action_space.sample())
 assert obs.shape == (4, 39) and np.isfinite(obs).all() and reward.shape == (4,)
 
-model = SAC(gym.make("RapierWorld/drawer-close-v3"), net_arch=[16, 16], batch_size=16, learning_starts=50,
+model = SAC("MlpPolicy", gym.make("RapierWorld/drawer-close-v3"), net_arch=[16, 16], batch_size=16, learning_starts=50,
             eval_freq=200, n_eval_episodes=1, seed=0, out="sac-run")
 model.learn(400)
 action, _ = model.predict(obs[0], deterministic=True)

@@ -78,10 +78,22 @@ def check_id_task(id_task: str | None, env_task: str) -> None:
             f"gymnasium.make(rapierworld.env_id({env_task!r}))")
 
 
+def check_no_horizon(kwargs: dict[str, Any]) -> None:
+    """Refuses ``horizon`` under ``gymnasium.make``: there the episode length is ``max_episode_steps`` alone
+    (Gymnasium's TimeLimit truncates), and a horizon of the caller's would disagree with it. The registered kwargs
+    carry ``horizon=None``, so a value here is the caller's."""
+    horizon = kwargs.get("horizon")
+    if horizon is not None:
+        raise InvalidArgument(
+            f"under gymnasium.make the episode length is max_episode_steps (Gymnasium's TimeLimit): pass "
+            f"max_episode_steps={horizon!r}, not horizon={horizon!r}")
+
+
 def task_env_from_make(**kwargs: Any) -> gym.Env:
     """The entry point of ``RapierWorld/<task>-v<N>``: :class:`RapierWorldEnv` (see :func:`_built_by_make`), of the
     task the id names."""
     id_task = kwargs.pop("id_task", None)
+    check_no_horizon(kwargs)
     env = _built_by_make(RapierWorldEnv, kwargs)
     try:
         check_id_task(id_task, env.unwrapped.task)
@@ -93,6 +105,11 @@ def task_env_from_make(**kwargs: Any) -> gym.Env:
 
 def mt1_env_from_make(**kwargs: Any) -> gym.Env:
     """The entry point of ``RapierWorld/MT1``: :class:`RapierWorldMT1Env` (see :func:`_built_by_make`)."""
+    check_no_horizon(kwargs)
+    if "env_name" not in kwargs:
+        names = ", ".join(f"{t}-v3" for t in _native.TASKS)
+        raise InvalidArgument(f"RapierWorld/MT1 needs env_name, the task ({names}), as Meta-World/MT1 does: "
+                              "gymnasium.make('RapierWorld/MT1', env_name='drawer-open-v3')")
     return _built_by_make(RapierWorldMT1Env, kwargs)
 
 
@@ -172,7 +189,7 @@ class RapierWorldEnv(gym.Env):
     ``max_episode_steps`` is the one setting of the episode length, for ``gymnasium.make`` (Gymnasium's TimeLimit
     truncates; the Rust env keeps no limit of its own) and ``gymnasium.make_vec`` (the Rust sub-envs truncate)
     alike. ``horizon`` belongs to direct construction, ``RapierWorldEnv(horizon=N)`` (default 500; a step past it
-    raises ``EpisodeOver``); under ``gymnasium.make`` it is refused at ``reset()`` with ``InvalidArgument``.
+    raises ``EpisodeOver``); ``gymnasium.make`` refuses it with ``InvalidArgument``.
 
     ## Version History
 
@@ -187,7 +204,7 @@ class RapierWorldEnv(gym.Env):
     * v1 (2026-12-24, issue 19): the default finger model is ``"compliant"`` (contact-driven fingers on a gripper base
       that yields: the fidelity study's two fixes, docs/design/physics.md); everything else as v0.
     * v0: the four Meta-World v3 tasks and their reach and pull-lever modules on rapier, by default on the kinematic
-      finger model (``fingers="kinematic"``, which v1 and direct construction take too).
+      finger model (``fingers="kinematic"``).
       Since 2026-12-15 (issue 23) the reach module is Meta-World's reach within a 5 cm ball (before: 2 cm,
       reward in [0, 2]) and pull-lever starts anywhere clear in that ball; the whole tasks are unchanged.
       Direct construction (``RapierWorldEnv(...)``, ``RapierWorldVectorEnv(...)``) and ``RapierWorld/MT1`` follow the
@@ -214,9 +231,8 @@ class RapierWorldEnv(gym.Env):
         _check_render(render_mode, width, height)
         if horizon is not None and (not isinstance(horizon, (int, np.integer)) or not 1 <= horizon < UNBOUNDED):
             raise InvalidArgument(f"horizon must be a positive integer (or None), got {horizon!r}")
-        # the registered ids pass horizon=None: under gymnasium.make the episode length is max_episode_steps alone
-        # (Gymnasium's TimeLimit truncates), the Rust env keeps no limit of its own
-        self._horizon_kwarg = horizon
+        # the registered ids pass horizon=None (check_no_horizon refuses another): under gymnasium.make the episode
+        # length is max_episode_steps alone (Gymnasium's TimeLimit truncates), the Rust env keeps no limit of its own
         self._env = _native.Env(_native.EnvConfig(
             str(task),
             None if module is None else str(module),
@@ -243,17 +259,8 @@ class RapierWorldEnv(gym.Env):
         ``np_random``); without it the env's generator continues."""
         _check_options(options)
         _check_seed(seed)
-        self._check_horizon_under_make()
         super().reset(seed=seed)
         return self._env.reset(seed), {}
-
-    def _check_horizon_under_make(self) -> None:
-        """``gymnasium.make`` sets ``spec`` (after construction, hence here): there a ``horizon`` of the caller's
-        would disagree with Gymnasium's TimeLimit, which alone sets the episode length."""
-        if self.spec is not None and self._horizon_kwarg is not None:
-            raise InvalidArgument(
-                f"under gymnasium.make the episode length is max_episode_steps (Gymnasium's TimeLimit): pass "
-                f"max_episode_steps={self._horizon_kwarg}, not horizon={self._horizon_kwarg}")
 
     def step(self, action):
         return self._env.step(action)
@@ -309,7 +316,7 @@ class RapierWorldMT1Env(RapierWorldEnv):
 
     | argument | default | meaning |
     |---|---|---|
-    | ``env_name`` | ``"drawer-open-v3"`` | the task, Meta-World's name (the ``-v3`` suffix is optional) |
+    | ``env_name`` | (required) | the task, Meta-World's name (the ``-v3`` suffix is optional), as ``Meta-World/MT1`` requires it |
     | ``seed`` | None | the task vectors' and the task choice's seed, an integer in [0, 2³²) |
     | others | | :class:`RapierWorldEnv`'s (``module``, ``reward_mode``, ``render_mode``, ...) |
 
@@ -324,7 +331,7 @@ class RapierWorldMT1Env(RapierWorldEnv):
 
     NUM_TASKS = 50
 
-    def __init__(self, env_name: str = "drawer-open-v3", seed: int | None = None, **kwargs: Any) -> None:
+    def __init__(self, env_name: str, seed: int | None = None, **kwargs: Any) -> None:
         if "task" in kwargs:
             raise InvalidArgument("MT1 takes env_name (e.g. 'drawer-open-v3'), not task")
         if seed is not None and (not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**32):
@@ -342,7 +349,6 @@ class RapierWorldMT1Env(RapierWorldEnv):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         options = _check_options(options, allowed=("task_index",))
         _check_seed(seed)
-        self._check_horizon_under_make()
         gym.Env.reset(self, seed=seed)
         if "task_index" in options:
             k = options["task_index"]

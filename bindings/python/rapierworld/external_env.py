@@ -70,14 +70,20 @@ def scale_to_bounds(action, low, high) -> np.ndarray:
 def _box(space: Any, what: str):
     from gymnasium import spaces
 
-    if not isinstance(space, spaces.Box):
-        kind = type(space).__name__
+    if isinstance(space, spaces.Box):
+        return space
+    kind = type(space).__name__
+    if what == "action":
+        # SAC's policy is a squashed Gaussian over a continuous action: no wrapper turns a discrete action into one
         raise InvalidArgument(
-            f"the env's {what} space is {kind}: the Rust agents (SAC, as stable-baselines3's) need Box observation and "
-            f"action spaces; wrap a {kind} space into a Box first (e.g. gymnasium.wrappers.FlattenObservation for "
-            "Dict observations)"
+            f"the env's action space is {kind}: SAC (the Rust one, as stable-baselines3's) acts in a continuous Box "
+            "action space only; for discrete actions use an algorithm made for them (e.g. stable-baselines3's DQN or "
+            "PPO)"
         )
-    return space
+    raise InvalidArgument(
+        f"the env's observation space is {kind}: the Rust agents need a Box observation space; flatten it into one "
+        "first (gymnasium.wrappers.FlattenObservation)"
+    )
 
 
 class BoxEnvAdapter:

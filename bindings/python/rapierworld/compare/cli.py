@@ -32,6 +32,22 @@ def stop_by_time(text: str, now: float) -> float:
     return float(when)
 
 
+def positive_int(text: str) -> int:
+    """An argparse type: an integer of at least 1 (argparse names the option in its error)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {n}")
+    return n
+
+
+def positive_list(text: str) -> list[int]:
+    """An argparse type: comma-separated integers of at least 1."""
+    return [positive_int(n) for n in text.split(",")]
+
+
 def cmd_run(args) -> int:
     if args.backend == "ray":
         try:
@@ -111,7 +127,8 @@ def main(argv: list[str] | None = None) -> int:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="train every run of a preset; skips complete runs")
-    r.add_argument("--preset", choices=sorted(PRESETS), default="smoke")
+    r.add_argument("--preset", choices=sorted(PRESETS), default="smoke", help="the study (default: %(default)s; "
+                   "docs/reference/compare.md lists them)")
     r.add_argument("--out", required=True)
     r.add_argument("--protocol", choices=PROTOCOLS, help="single or sequence (default: the preset's)")
     r.add_argument("--entry", choices=ENTRIES, help="how the sb3 arms meet a task: task or mt1 (default: the "
@@ -135,13 +152,16 @@ def main(argv: list[str] | None = None) -> int:
                    "cores over --jobs, which oversubscribes the cores when something else runs beside the study")
     rep = sub.add_parser("report", help="plots, report.md and report.json from a results directory")
     rep.add_argument("results")
-    c = sub.add_parser("cost", help="a preset's core-hours per agent at this machine's measured rates, and its wall "
-                       "clock on N nodes of C cores (docs/reference/distributed.md)")
-    c.add_argument("--preset", choices=sorted(PRESETS), default="paper")
-    c.add_argument("--nodes", default="1,2,4,8", help="comma-separated node counts")
-    c.add_argument("--cores", type=int, default=16, help="cores per node (one run per core)")
+    c = sub.add_parser("cost", help="a preset's core-hours per agent at the env steps/s measured on the project's "
+                       "2-core machine (presets.RATES), and its wall clock on N nodes of C cores "
+                       "(docs/reference/distributed.md)")
+    c.add_argument("--preset", choices=sorted(PRESETS), default="paper", help="the study (default: %(default)s)")
+    c.add_argument("--nodes", type=positive_list, default="1,2,4,8",
+                   help="comma-separated node counts, each at least 1 (default: %(default)s)")
+    c.add_argument("--cores", type=positive_int, default=16,
+                   help="cores per node, one run per core (default: %(default)s)")
     args = p.parse_args(argv)
     if args.command == "cost":
-        print("\n".join(cost_lines(args.preset, [int(n) for n in args.nodes.split(",")], args.cores)))
+        print("\n".join(cost_lines(args.preset, args.nodes, args.cores)))
         return 0
     return cmd_run(args) if args.command == "run" else cmd_report(args)

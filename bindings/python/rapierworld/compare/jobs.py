@@ -272,10 +272,10 @@ def rust_mt1_train(job: dict, d: pathlib.Path, resume: bool) -> dict:
 
     env, eval_env, reset_eval = make_envs(job["simulator"], "mt1", job["task"], job["seed"], job["eval_episodes"],
                                           fingers=job_fingers(job))
-    model = agents.SAC(env, eval_env=eval_by_index(eval_env, reset_eval), **agents.sac_kwargs(agent_configs(job)["sac"]),
-                       seed=job["seed"], eval_freq=job["eval_every"], n_eval_episodes=job["eval_episodes"],
-                       checkpoint_every=checkpoint_every(job), out=d, name=job["task"], label=job["agent"],
-                       overwrite=not resume)
+    model = agents.SAC("MlpPolicy", env, eval_env=eval_by_index(eval_env, reset_eval),
+                       **agents.sac_kwargs(agent_configs(job)["sac"]), seed=job["seed"], eval_freq=job["eval_every"],
+                       n_eval_episodes=job["eval_episodes"], checkpoint_every=checkpoint_every(job), out=d,
+                       name=job["task"], label=job["agent"], overwrite=not resume)
     return model.learn(job["steps"]).summary
 
 

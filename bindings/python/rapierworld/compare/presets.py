@@ -233,7 +233,8 @@ def estimate_hours(cfg: dict, jobs: int, todo: list[dict]) -> float:
 
 
 def run_hours(cfg: dict) -> list[tuple[str, float]]:
-    """(agent, core-hours) of every run of a study at this machine's measured rates, one thread per run."""
+    """(agent, core-hours) of every run of a study at RATES (measured on the project's 2-core machine), one thread
+    per run."""
     out = []
     for agent in cfg["agents"]:
         sequence = cfg["protocol"] == "sequence" and AGENT_KINDS[agent].sequential

@@ -218,7 +218,7 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
 
         threads = threads or 1
         log(f"{head}, on Ray ({address or 'a local instance on 127.0.0.1'}), {threads} thread(s) per run; "
-            f"{estimate_hours(cfg, 1, todo):.2f} core-hours at this machine's rates")
+            f"{estimate_hours(cfg, 1, todo):.2f} core-hours at the rates measured on the project's 2-core machine")
         runner = RayBackend(out, address, threads)
     else:
         # the cores shared among the jobs, unless told: beside another study a job should take what that one leaves
@@ -238,7 +238,7 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
             elif (pathlib.Path(j["dir"]) / "metrics.csv").exists():
                 log(f"{j['run']}: stopped before its first checkpoint, starts again from step 0")
         log(f"{head}, {jobs_in_parallel} parallel jobs of {threads} thread(s); estimated "
-            f"{estimate_hours(cfg, jobs_in_parallel, todo):.2f} h on this machine")
+            f"{estimate_hours(cfg, jobs_in_parallel, todo):.2f} h at the rates measured on the project's 2-core machine")
         runner = LocalBackend(jobs_in_parallel)
     for j in todo:
         j["threads"] = threads

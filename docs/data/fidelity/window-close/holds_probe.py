@@ -52,7 +52,8 @@ def episode(policy, env, obs) -> tuple[bool, bool]:
 
 
 train_env = gym.make("RapierWorld/MT1", env_name=f"{TASK}-v3", seed=SEED, fingers=KINEMATIC)
-model = SAC(train_env, net_arch=[64, 64], learning_starts=1000, seed=SEED, eval_freq=10 ** 9, checkpoint_every=10 ** 9)
+model = SAC("MlpPolicy", train_env, net_arch=[64, 64], learning_starts=1000, seed=SEED, eval_freq=10 ** 9,
+            checkpoint_every=10 ** 9)
 sims = {s: make_envs(s, "mt1", TASK, SEED, EPISODES, KINEMATIC if s == "rapier" else None)[1:] for s in ("rapier", "mujoco")}
 out = pathlib.Path(__file__).with_name(f"holds_probe-s{SEED}.csv")
 rows, t0 = [], time.time()

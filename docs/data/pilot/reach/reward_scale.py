@@ -49,7 +49,7 @@ def run(task: str, seed: int, scale: float, steps: int, out: pathlib.Path, finge
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
-    model = SAC(train_env, eval_env=eval_env, net_arch=[64, 64], learning_starts=1000, seed=seed, eval_freq=5000,
+    model = SAC("MlpPolicy", train_env, eval_env=eval_env, net_arch=[64, 64], learning_starts=1000, seed=seed, eval_freq=5000,
                 n_eval_episodes=20, checkpoint_every=steps, out=out / "run", name=task, label=f"sac-reach-x{scale:g}")
     with open(out / "progress.log", "w") as log:
         fd = os.dup(2)

@@ -13,7 +13,8 @@ from rapierworld.agents import SAC
 
 for seed in map(int, sys.argv[1:]):
     with tempfile.TemporaryDirectory() as out:
-        SAC("Pendulum-v1", learning_rate=1e-3, seed=seed, eval_freq=1000, n_eval_episodes=10, out=f"{out}/run").learn(20_000)
+        SAC("MlpPolicy", "Pendulum-v1", learning_rate=1e-3, seed=seed, eval_freq=1000, n_eval_episodes=10,
+            out=f"{out}/run").learn(20_000)
         with open(f"{out}/run/metrics.csv") as f:
             for r in csv.DictReader(f):
                 print(f"{seed},{r['step']},{r['eval_return']},{r['wall_s']}")
