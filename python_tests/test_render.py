@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pathlib
 import re
 import subprocess
 import sys
@@ -11,7 +12,7 @@ import gymnasium as gym
 import imageio.v2 as imageio
 import numpy as np
 import pytest
-from conftest import make
+from conftest import make, requirement
 
 import rapierworld
 
@@ -109,3 +110,48 @@ def test_video_command_counts_the_frames_the_gif_holds(tmp_path):
     written = re.search(r"(\d+) in the file", r.stdout)
     assert rendered == 251 and "first success at step" in r.stdout, r.stdout
     assert len(imageio.mimread(out)) == (int(written.group(1)) if written else rendered), r.stdout
+
+
+def test_video_writes_mp4_through_imageio_ffmpeg(tmp_path):
+    requirement("imageio_ffmpeg")
+    out = tmp_path / "episode.mp4"
+    r = subprocess.run([sys.executable, "-m", "rapierworld.video", "--task", "window-open", "--steps", "20",
+                        "--size", "48", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    frames = imageio.mimread(out)
+    assert len(frames) == 11 and frames[0].shape == (48, 48, 3)
+    assert not (tmp_path / "episode.part.mp4").exists()
+
+
+def test_video_refuses_what_it_cannot_write_before_rendering(tmp_path, monkeypatch):
+    # MP4 without imageio-ffmpeg, an unwritable place, a bad suffix: refused before any episode is rendered, and
+    # nothing is left behind
+    from rapierworld import video
+
+    def no_rendering(*args, **kwargs):
+        raise AssertionError("rendered before refusing")
+
+    monkeypatch.setattr(video, "_record_into", no_rendering)
+    monkeypatch.setattr(video, "ffmpeg_available", lambda: False)
+    with pytest.raises(ValueError, match="MP4 needs ffmpeg through imageio-ffmpeg.*pip install imageio-ffmpeg"):
+        video.record("drawer-open", tmp_path / "a.mp4")
+    with pytest.raises(ValueError, match="cannot write /proc/a.gif"):
+        video.record("drawer-open", pathlib.Path("/proc/a.gif"))
+    with pytest.raises(ValueError, match="must end in .gif or .mp4"):
+        video.record("drawer-open", tmp_path / "a.png")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_video_leaves_an_existing_file_as_it_was(tmp_path, monkeypatch):
+    from rapierworld import video
+
+    out = tmp_path / "keep.gif"
+    out.write_bytes(b"the earlier video")
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("the renderer broke")
+
+    monkeypatch.setattr(video, "_record_into", broken)
+    with pytest.raises(RuntimeError, match="renderer broke"):
+        video.record("drawer-open", out)
+    assert out.read_bytes() == b"the earlier video" and sorted(tmp_path.iterdir()) == [out]

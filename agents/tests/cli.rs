@@ -67,6 +67,64 @@ fn bad_eval_and_budget_arguments_name_the_fix() {
     assert!(!h.exists(), "a refused run leaves no directory behind");
     let unknown = rapierworld(&["train", "--agent", "sac", "--task", "door-open", "--steps", "10", "--out", "x"]);
     assert!(stderr(&unknown).contains("expected one of drawer-open"), "{}", stderr(&unknown));
+    // a negative count is a bad value of its option, not an unexpected argument
+    for (flag, words) in [("--steps", "positive"), ("--eval-every", "positive"), ("--seed", "non-negative")] {
+        let mut args = vec!["train", "--agent", "sac", "--task", "drawer-open", "--out", "x", flag, "-5"];
+        if flag != "--steps" {
+            args.extend(["--steps", "10"]);
+        }
+        let e = stderr(&rapierworld(&args));
+        assert!(
+            e.contains(&format!("invalid value '-5' for '{flag}")) && e.contains(&format!("expected a {words} integer")),
+            "{e}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `eval --video`: the suffix picks GIF or MP4 (through ffmpeg: IMAGEIO_FFMPEG_EXE, else PATH), and whatever would
+/// refuse the file (the suffix, no ffmpeg, an unwritable place) is found before the episodes run, leaving nothing.
+#[test]
+fn eval_video_writes_gif_or_mp4_through_ffmpeg_and_refuses_before_rendering() {
+    let dir = out("video");
+    assert!(train("drawer-close", &dir, &[]).status.success());
+    let policy = dir.join("policy.safetensors");
+    let eval = |video: &Path, ffmpeg: Option<&Path>| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_rapierworld"));
+        c.args(["eval", "--checkpoint", policy.to_str().unwrap(), "--episodes", "1", "--video-size", "16", "--video"]);
+        c.arg(video).env("PATH", "/nonexistent").env_remove("IMAGEIO_FFMPEG_EXE");
+        if let Some(f) = ffmpeg {
+            c.env("IMAGEIO_FFMPEG_EXE", f);
+        }
+        c.output().unwrap()
+    };
+    let gif = dir.join("a.gif");
+    let o = eval(&gif, None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
+    // MP4 without an ffmpeg: refused with the fix, before the evaluation (nothing printed), nothing written
+    let mp4 = dir.join("a.mp4");
+    let o = eval(&mp4, None);
+    let e = stderr(&o);
+    assert!(o.status.code() == Some(2) && e.contains("MP4 needs ffmpeg") && e.contains("pip install imageio-ffmpeg"), "{e}");
+    assert!(o.stdout.is_empty() && !mp4.exists() && !dir.join("a.part.mp4").exists());
+    // with one (a stand-in that stores what it is fed): every frame goes to it as raw 16 x 16 RGB, and its output
+    // becomes the file
+    let fake = dir.join("ffmpeg");
+    std::fs::write(&fake, "#!/bin/sh\nfor last; do :; done\n/bin/cat > \"$last\"\n").unwrap();
+    std::process::Command::new("chmod").args(["+x", fake.to_str().unwrap()]).status().unwrap();
+    let o = eval(&mp4, Some(&fake));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let frames: usize =
+        String::from_utf8_lossy(&o.stdout).split("rendered").next().unwrap().rsplit(' ').nth(1).unwrap().parse().unwrap();
+    assert_eq!(std::fs::metadata(&mp4).unwrap().len() as usize, frames * 16 * 16 * 3);
+    assert!(!dir.join("a.part.mp4").exists());
+    // another suffix, an unwritable place: refused before the evaluation
+    for (bad, words) in [(dir.join("a.png"), "must end in .gif or .mp4"), (PathBuf::from("/proc/a.gif"), "cannot write there")] {
+        let o = eval(&bad, None);
+        assert!(o.status.code() == Some(2) && stderr(&o).contains(words) && o.stdout.is_empty(), "{}", stderr(&o));
+        assert!(!bad.exists());
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -126,7 +126,8 @@ fn sac_run_writes_its_outputs_and_resume_continues_the_step_count() {
     s.sac = Some(SacConfig { learning_rate: 1e-3, ..small() });
     s.steps = 3000;
     let e = train(&s).unwrap_err().to_string();
-    assert!(e.contains("config differs"), "{e}");
+    // the error names the field that differs, with both values, and only that field
+    assert!(e.contains("another SAC config: learning_rate 0.0003 in the checkpoint, 0.001 in this run ("), "{e}");
 }
 
 #[test]

@@ -74,6 +74,11 @@ pub enum EvalPolicy {
 }
 
 impl EvalPolicy {
+    /// Whether this is the phase's learner evaluated on the phase's own env (not a hyper-actor, not on the task).
+    pub fn is_phase_learner(self) -> bool {
+        matches!(self, EvalPolicy::Agent | EvalPolicy::ModuleActor | EvalPolicy::TaskActor)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             EvalPolicy::Agent => "agent",

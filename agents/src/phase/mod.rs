@@ -174,9 +174,8 @@ pub fn run_phase(
             obs = env.reset(None)?;
         }
         if i % cfg.eval_every == 0 || i == cfg.steps {
-            book.evaluate(agent, step)?;
-            let last = &book.evals.last().expect("just pushed").1;
-            display.message(format!("return {:.0} success {:.2} α {:.3}", last.mean_return, last.success_rate, agent.ent_coef()));
+            let results = book.evaluate(agent, step)?;
+            display.message(progress_message(&results, agent.ent_coef()));
         }
         if let Some(path) = &cfg.checkpoint {
             if i % cfg.checkpoint_every == 0 || i == cfg.steps {
@@ -230,8 +229,8 @@ impl Bookkeeping<'_> {
         self.recent.push(ep_return);
     }
 
-    /// Evaluates every policy of interest at run step `step`: one metrics.csv row each.
-    fn evaluate(&mut self, agent: &mut dyn Agent, step: u64) -> Result<(), AgentError> {
+    /// Evaluates every policy of interest at run step `step`: one metrics.csv row each; returns the results.
+    fn evaluate(&mut self, agent: &mut dyn Agent, step: u64) -> Result<Evaluations, AgentError> {
         let t = Instant::now();
         let results = (self.eval)(agent)?;
         self.eval_time += t.elapsed().as_secs_f64();
@@ -254,9 +253,41 @@ impl Bookkeeping<'_> {
                 policy: policy.name().into(),
             })?;
         }
-        let primary = results.into_iter().next().ok_or_else(|| AgentError::Config("an evaluation evaluated no policy".into()))?;
-        self.evals.push((step, primary.1));
+        let primary = results.first().ok_or_else(|| AgentError::Config("an evaluation evaluated no policy".into()))?;
+        self.evals.push((step, primary.1.clone()));
         self.ent_coef.push((step, agent.ent_coef()));
-        Ok(())
+        Ok(results)
+    }
+}
+
+/// The progress line's message after an evaluation: the phase's own policy (the learner on the phase's env: a
+/// module's actor on its module, the task stage's actor, SAC's agent) named as metrics.csv's `policy` column names
+/// it, with α. The primary policy, which the curves follow, can be another (a HASAC module phase's is the
+/// hyper-actor on the whole task), and a return on the task read as the module's would mislead.
+fn progress_message(results: &Evaluations, ent_coef: f64) -> String {
+    let own = results.iter().find(|(p, _)| p.is_phase_learner()).or(results.first());
+    own.map_or_else(String::new, |(p, r)| {
+        format!("{}: return {:.0} success {:.2} α {:.3}", p.name(), r.mean_return, r.success_rate, ent_coef)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(mean_return: f64, success_rate: f64) -> EvalResult {
+        EvalResult { mean_return, success_rate, ..EvalResult::default() }
+    }
+
+    #[test]
+    fn the_progress_line_shows_the_phases_own_policy_by_name() {
+        // a HASAC module phase: the hyper-actor on the whole task first (the curve's policy), the module's actor after
+        let module_phase =
+            vec![(EvalPolicy::HyperActorModule, result(1004.0, 0.0)), (EvalPolicy::ModuleActor, result(-444.0, 0.2))];
+        assert_eq!(progress_message(&module_phase, 0.1), "module_actor: return -444 success 0.20 α 0.100");
+        let sac = vec![(EvalPolicy::Agent, result(12.0, 1.0))];
+        assert_eq!(progress_message(&sac, 0.05), "agent: return 12 success 1.00 α 0.050");
+        let task_stage = vec![(EvalPolicy::HyperActorTask, result(900.0, 0.5)), (EvalPolicy::TaskActor, result(800.0, 0.4))];
+        assert!(progress_message(&task_stage, 0.1).starts_with("task_actor: return 800"));
     }
 }

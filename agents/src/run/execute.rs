@@ -303,7 +303,11 @@ fn mid_phase(plan: &RunPlan, i: usize) -> Result<Option<MidPhase>, AgentError> {
     if h.config != plan.sac {
         return Err(AgentError::checkpoint(
             path,
-            "its config differs from this run's (same preset and options needed to resume)",
+            format!(
+                "was trained with another SAC config: {} (resume with the same preset and options, or start afresh \
+                 with --overwrite)",
+                config_differences(&h.config, &plan.sac).join("; ")
+            ),
         ));
     }
     if h.run_step > p.end() {
@@ -312,6 +316,22 @@ fn mid_phase(plan: &RunPlan, i: usize) -> Result<Option<MidPhase>, AgentError> {
     // at the phase's end: the run was stopped after its last checkpoint, before its final files; it is finished
     // from the checkpoint without training
     Ok(Some(MidPhase { index: i, ck }))
+}
+
+/// The fields in which two SAC configs differ, each as "field: checkpoint's value, this run's value".
+fn config_differences(checkpoint: &SacConfig, run: &SacConfig) -> Vec<String> {
+    let (a, b) = (serde_json::to_value(checkpoint), serde_json::to_value(run));
+    let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) = (a, b) else {
+        return vec!["(the configs could not be compared field by field)".into()];
+    };
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let show = |v: Option<&serde_json::Value>| v.map_or("none".to_string(), |v| v.to_string());
+    keys.into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| format!("{k} {} in the checkpoint, {} in this run", show(a.get(k)), show(b.get(k))))
+        .collect()
 }
 
 /// "drawer-open" or "drawer-open, module reach": what a run trains, in an error message.

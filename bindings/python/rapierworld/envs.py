@@ -316,7 +316,7 @@ class RapierWorldMT1Env(RapierWorldEnv):
 
     | argument | default | meaning |
     |---|---|---|
-    | ``env_name`` | (required) | the task, Meta-World's name (the ``-v3`` suffix is optional), as ``Meta-World/MT1`` requires it |
+    | ``env_name`` | (required, as in ``Meta-World/MT1``) | the task, Meta-World's name (the ``-v3`` suffix is optional) |
     | ``seed`` | None | the task vectors' and the task choice's seed, an integer in [0, 2³²) |
     | others | | :class:`RapierWorldEnv`'s (``module``, ``reward_mode``, ``render_mode``, ...) |
 

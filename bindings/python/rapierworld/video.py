@@ -1,4 +1,8 @@
-"""Writes a GIF (or MP4, with imageio-ffmpeg installed) of a scripted episode, rendered in Rust.
+"""Writes a GIF or an MP4 of a scripted episode, rendered in Rust.
+
+The rule of ``rapierworld eval --video`` too: the suffix picks the format, MP4 needs an ffmpeg (here through
+imageio-ffmpeg, ``pip install imageio-ffmpeg``, which finds its own or the one ``IMAGEIO_FFMPEG_EXE`` names), and
+whatever would refuse the file (the suffix, no ffmpeg, a place that takes no file) is found before rendering.
 
     python -m rapierworld.video --task drawer-open --out drawer-open.gif
     python -m rapierworld.video --task window-close --module reach --steps 120 --size 320 --out reach.gif
@@ -18,19 +22,55 @@ from .envs import RENDER_FPS, RapierWorldEnv
 FORMATS = (".gif", ".mp4")
 
 
+def ffmpeg_available() -> bool:
+    """Whether imageio can write MP4: imageio-ffmpeg is installed."""
+    import importlib.util
+
+    return importlib.util.find_spec("imageio_ffmpeg") is not None
+
+
+def part_file(out: pathlib.Path) -> pathlib.Path:
+    """Where the frames are written first (``name.part.gif`` for ``name.gif``), renamed to ``out`` once complete:
+    creating it before rendering shows that the place takes a file, and a failure leaves ``out`` as it was."""
+    part = out.with_suffix(".part" + out.suffix)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        part.touch()
+    except OSError as e:
+        raise ValueError(f"cannot write {out}: {e}") from e
+    return part
+
+
 def record(task: str, out: pathlib.Path, *, module: str | None = None, seed: int = 0, steps: int = 500,
            size: int = 320, every: int = 2, fps: int | None = None) -> dict:
     """Runs the scripted controller for `steps` env steps (default: the whole 500-step episode), keeps every
     `every`-th frame and writes them to `out` (.gif or .mp4). Returns a summary: frames rendered, frames the file
     holds (a GIF stores a run of identical frames, the hand at rest, as one longer frame), first success step
     (None if none)."""
-    from . import scripted_action
-
     if steps < 1 or every < 1:
         raise ValueError("steps and every must be positive")
-    if out.suffix.lower() not in FORMATS:
+    suffix = out.suffix.lower()
+    if suffix not in FORMATS:
         raise ValueError(f"the output file must end in {' or '.join(FORMATS)}, got {out.name!r}")
+    if suffix == ".mp4" and not ffmpeg_available():
+        raise ValueError("MP4 needs ffmpeg through imageio-ffmpeg, which is not installed: pip install imageio-ffmpeg; "
+                         "or write a .gif")
     env = RapierWorldEnv(task, module=module, render_mode="rgb_array", width=size, height=size)
+    part = part_file(out)
+    try:
+        summary = _record_into(env, task, module, seed, steps, every, fps, part, suffix)
+    except BaseException:
+        part.unlink(missing_ok=True)
+        raise
+    part.replace(out)
+    return dict(summary, path=str(out))
+
+
+def _record_into(env: RapierWorldEnv, task: str, module: str | None, seed: int, steps: int, every: int,
+                 fps: int | None, part: pathlib.Path, suffix: str) -> dict:
+    """The episode's frames written to ``part`` in the format of ``suffix``; the summary without the path."""
+    from . import scripted_action
+
     obs, _ = env.reset(seed=seed)
     frames = [env.render()]
     first_success = None
@@ -43,23 +83,19 @@ def record(task: str, out: pathlib.Path, *, module: str | None = None, seed: int
         if terminated or truncated:
             break
     fps = fps or max(1, RENDER_FPS // every)
-    out.parent.mkdir(parents=True, exist_ok=True)
     frames = [np.asarray(f) for f in frames]
     written = len(frames)
-    if out.suffix.lower() == ".gif":
-        imageio.mimsave(out, frames, duration=1000 / fps, loop=0)
+    if suffix == ".gif":
+        imageio.mimsave(part, frames, duration=1000 / fps, loop=0)
         # the GIF writer (Pillow) merges a run of identical frames into one longer frame: count what the file holds
         from PIL import Image
 
-        with Image.open(out) as gif:
+        with Image.open(part) as gif:
             written = gif.n_frames
     else:
-        try:
-            imageio.mimsave(out, frames, fps=fps)
-        except Exception as e:  # noqa: BLE001 - imageio reports a missing backend with various types
-            raise RuntimeError(f"cannot write {out.suffix} (for MP4 install imageio-ffmpeg): {e}") from e
-    return {"frames": len(frames), "frames_written": written, "first_success": first_success, "steps": t + 1,
-            "path": str(out)}
+        # H.264 in yuv420p, which every player reads (an odd size is scaled to the even one yuv420p needs)
+        imageio.mimsave(part, frames, fps=fps, codec="libx264", pixelformat="yuv420p", macro_block_size=2)
+    return {"frames": len(frames), "frames_written": written, "first_success": first_success, "steps": t + 1}
 
 
 def main(argv: list[str] | None = None) -> int:

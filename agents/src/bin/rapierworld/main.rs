@@ -11,10 +11,30 @@ use rapierworld_agents::{
 };
 use rapierworld_env::{Env, EnvConfig, FingerModel, Module, ModuleVersion, PhysicsConfig, Task};
 
+mod video;
+use video::VideoFile;
+
 /// A task name as `Task` parses it (RapierWorld's "drawer-open" or Meta-World's "drawer-open-v3"), stored
 /// as RapierWorld's name.
 fn parse_task(s: &str) -> Result<String, String> {
     s.parse::<Task>().map(|t| t.name().to_string()).map_err(|e| e.to_string())
+}
+
+/// A count of at least 1 (env steps, an interval). Negative numbers reach it as values (the commands allow them),
+/// so `--steps -5` says what is wrong with -5 instead of calling it an unexpected argument.
+fn positive(s: &str) -> Result<u64, String> {
+    match s.parse::<i128>() {
+        Ok(v) if (1..=u64::MAX as i128).contains(&v) => Ok(v as u64),
+        _ => Err(format!("expected a positive integer, got '{s}'")),
+    }
+}
+
+/// A count or seed of 0 or more.
+fn non_negative(s: &str) -> Result<u64, String> {
+    match s.parse::<i128>() {
+        Ok(v) if (0..=u64::MAX as i128).contains(&v) => Ok(v as u64),
+        _ => Err(format!("expected a non-negative integer, got '{s}'")),
+    }
 }
 
 /// A task name, or "all" (HASAC's sequence).
@@ -78,6 +98,7 @@ enum Command {
 }
 
 #[derive(Parser)]
+#[command(allow_negative_numbers = true)]
 struct TrainArgs {
     /// The algorithm.
     #[arg(long, value_enum)]
@@ -95,10 +116,10 @@ struct TrainArgs {
     #[arg(long, value_parser = module_version_names(), help = module_version_help())]
     module_version: Option<String>,
     /// Env-step budget (for hasac per task, module steps included).
-    #[arg(long)]
+    #[arg(long, value_parser = positive)]
     steps: u64,
     /// Seed of networks, exploration, replay sampling and training episodes.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = non_negative)]
     seed: u64,
     /// Output directory.
     #[arg(long)]
@@ -115,19 +136,19 @@ struct TrainArgs {
     #[arg(long)]
     overwrite: bool,
     /// Env steps between evaluations.
-    #[arg(long, default_value_t = TrainSpec::EVAL_EVERY)]
+    #[arg(long, default_value_t = TrainSpec::EVAL_EVERY, value_parser = positive)]
     eval_every: u64,
     /// Deterministic episodes per evaluation (fixed start seeds, the same for every agent).
     #[arg(long, default_value_t = TrainSpec::EVAL_EPISODES)]
     eval_episodes: usize,
     /// Env steps between checkpoints.
-    #[arg(long, default_value_t = TrainSpec::CHECKPOINT_EVERY)]
+    #[arg(long, default_value_t = TrainSpec::CHECKPOINT_EVERY, value_parser = positive)]
     checkpoint_every: u64,
     /// Override: hidden-layer widths of actor and critics, as stable-baselines3's net_arch (e.g. 400,300).
     #[arg(long, value_delimiter = ',', num_args = 1..)]
     net_arch: Option<Vec<usize>>,
     /// Override: env steps of random actions before learning.
-    #[arg(long)]
+    #[arg(long, value_parser = non_negative)]
     learning_starts: Option<u64>,
     /// Override: minibatch size.
     #[arg(long)]
@@ -147,7 +168,7 @@ struct TrainArgs {
     ent_coef_min: Option<f64>,
     /// Override: gradient steps during which the learned α stays at its initial value (`--ent-coef auto_<init>`)
     /// before it is tuned (not in stable-baselines3; default none).
-    #[arg(long)]
+    #[arg(long, value_parser = non_negative)]
     ent_coef_hold: Option<u64>,
     /// The matrix products of training: fp32, or bf16 operands with fp32 sums on AMX (opt-in; refused where the
     /// CPU or Linux lacks AMX; docs/reference/agents.md, "bf16").
@@ -184,6 +205,7 @@ fn parse_ent_coef(s: &str) -> Result<(bool, f64), String> {
 }
 
 #[derive(Parser)]
+#[command(allow_negative_numbers = true)]
 struct EvalArgs {
     /// A .safetensors checkpoint written by `train` (agent, task actor or hyper-actor).
     #[arg(long)]
@@ -197,7 +219,7 @@ struct EvalArgs {
     /// Module to evaluate on (default: the checkpoint's module; "none" for the whole task).
     #[arg(long, value_parser = module_names(true))]
     module: Option<String>,
-    /// Write a GIF of the first episode.
+    /// Write the first episode as a video: .gif, or .mp4 through ffmpeg (IMAGEIO_FFMPEG_EXE, else ffmpeg on PATH).
     #[arg(long)]
     video: Option<PathBuf>,
     /// Video frame size in pixels.
@@ -290,6 +312,8 @@ fn read_hasac_config(path: &std::path::Path) -> Result<(HasacConfig, bool), Agen
 
 fn eval(a: EvalArgs) -> Result<(), AgentError> {
     let (mut policy, header) = load_policy(&a.checkpoint, 0)?;
+    // what would refuse the video file (its format, ffmpeg, the place) is found before anything runs
+    let video = a.video.as_deref().map(VideoFile::create).transpose().map_err(AgentError::InvalidInput)?;
     let task: Task = a.task.as_deref().unwrap_or(&header.task).parse()?;
     let module = match a.module.as_deref() {
         Some("none") => None,
@@ -312,7 +336,7 @@ fn eval(a: EvalArgs) -> Result<(), AgentError> {
         r.mean_return,
         r.mean_first_success.map_or("-".into(), |t| format!("{t:.1}")),
     );
-    if let Some(path) = a.video {
+    if let Some(video) = video {
         let n = a.video_size;
         let mut obs = env.reset(Some(EVAL_SEED))?;
         let mut frames = vec![env.render(n, n)?];
@@ -327,31 +351,12 @@ fn eval(a: EvalArgs) -> Result<(), AgentError> {
             }
         }
         let rendered = frames.len();
-        let written = write_gif(&path, n, &frames).map_err(|e| AgentError::io(&path, e))?;
-        println!(
-            "wrote {} ({written} frames: {rendered} rendered, one every 2nd env step; runs of identical frames are one longer frame)",
-            path.display()
-        );
+        let path = video.path().display().to_string();
+        let written = video.write(n, &frames).map_err(AgentError::InvalidInput)?;
+        let merged = if written == rendered { "" } else { "; runs of identical frames are one longer frame" };
+        println!("wrote {path} ({written} frames: {rendered} rendered, one every 2nd env step{merged})");
     }
     Ok(())
-}
-
-/// Writes the frames as an endless GIF in real time (3/100 s per rendered frame, every 2nd env
-/// step) and returns how many frames the file holds: a run of identical frames (the hand at rest
-/// after success) is written once with the run's whole duration, as GIF readers would merge them
-/// anyway.
-fn write_gif(path: &std::path::Path, n: usize, frames: &[rapierworld_env::Image]) -> std::io::Result<usize> {
-    let file = std::fs::File::create(path)?;
-    let mut enc = gif::Encoder::new(file, n as u16, n as u16, &[]).map_err(std::io::Error::other)?;
-    enc.set_repeat(gif::Repeat::Infinite).map_err(std::io::Error::other)?;
-    let mut written = 0;
-    for run in frames.chunk_by(|a, b| a.rgb == b.rgb) {
-        let mut frame = gif::Frame::from_rgb_speed(n as u16, n as u16, &run[0].rgb, 10);
-        frame.delay = (3 * run.len()).min(u16::MAX as usize) as u16; // 1/100 s units
-        enc.write_frame(&frame).map_err(std::io::Error::other)?;
-        written += 1;
-    }
-    Ok(written)
 }
 
 fn main() -> ExitCode {
