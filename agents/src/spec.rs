@@ -49,9 +49,8 @@ pub struct TrainSpec {
     pub label: Option<String>,
     /// The finger model of RapierWorld's envs in this run (one of `FingerModel::ALL`'s names,
     /// docs/design/physics.md; [`TrainSpec::new`] names the default, `FingerModel::default()`). None is the
-    /// kinematic model, the one every run had before this field existed (and the default until 2026-12-24);
-    /// config.json names the model only where it is not the kinematic one, so that earlier files read as what they
-    /// were. An external env's spec ([`crate::train_on`]) has None: its physics is its own.
+    /// kinematic model, the one of every file that predates this field; config.json names the model only where it
+    /// is not the kinematic one, so that those files read as what they were. An external env's spec ([`crate::train_on`]) has None: its physics is its own.
     #[serde(default, skip_serializing_if = "names_kinematic")]
     pub fingers: Option<String>,
     /// The module version of RapierWorld's module envs in this run (one of `ModuleVersion::ALL`'s names,

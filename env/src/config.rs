@@ -161,8 +161,8 @@ impl PhysicsConfig {
 /// How the gripper responds to what it touches (the fingers, and with `Compliant` the base too). `Compliant`, the
 /// default, carries both measured fixes of the fidelity study (docs/studies/fidelity.md, "What remains"): contact-driven
 /// fingers (drawer-close's gap, item 3) on a gripper base that yields (how far the hand gets into the window,
-/// window-open's gap, item 1). `Kinematic` is the model every study before 2026-12-24 ran on (the comparison's
-/// committed presets pin it, so that they still reproduce their data); `ContactDriven` is the first fix alone.
+/// window-open's gap, item 1). `Kinematic` is the model of the committed studies that name no finger model (their
+/// presets pin it, so that they reproduce their data); `ContactDriven` is the first fix alone.
 /// `KinematicClaws` and `CompliantClaws` are `Kinematic` and `Compliant` with each finger split into Meta-World's claw
 /// and pad, the claw with its own lower friction: the candidate fix of the jam at the window frame's base (the same
 /// page, "What remains" 4), which changed nothing measurable.
@@ -241,9 +241,9 @@ impl FromStr for FingerModel {
 
 /// Which definition of the "reach" and "pull-lever" modules an environment uses (docs/design/rewards.md, "Module
 /// versions"). The whole tasks are the same in every version; only module environments (and the scripted reach
-/// controller) differ. `V1` is the definition every run before 2026-12-24 trained on (files that name no version read
-/// as it, so they reproduce their data); `V2` and `V3` are issue 23's redesigns after the pilots on the compliant
-/// model, `V3` the default; `V4` moves drawer-open's reach point onto the handle.
+/// controller) differ. `V1` is the definition of files that name no version (they read as it, so they reproduce
+/// their data); `V2` and `V3` redesign the modules for the compliant model (docs/design/rewards.md says what each
+/// changes and why), `V3` the default; `V4` moves drawer-open's reach point onto the handle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ModuleVersion {
     /// The reach point r is the task's handle pose (drawer-open: 20 cm above it); the reach module's gripper follows

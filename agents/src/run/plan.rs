@@ -179,7 +179,8 @@ pub struct RunPlan {
     /// The finger model of its RapierWorld envs (an external env: the one its spec names, kinematic where none), in
     /// every checkpoint's header, so that a resume cannot continue on other physics.
     pub fingers: FingerModel,
-    /// The module version of its RapierWorld module envs (v2, the default; v1 for runs before 2026-12-24), in the
+    /// The module version of its RapierWorld module envs (`ModuleVersion::default()` unless the spec names one; v1
+    /// for files that name none), in the
     /// header of every network a module phase trains, so that a resume cannot continue on another module definition.
     pub module_version: ModuleVersion,
     /// The observation and action sizes of its envs (every env built is checked against them).

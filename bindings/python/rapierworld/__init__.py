@@ -37,16 +37,15 @@ TASKS: tuple[str, ...] = tuple(_native.TASKS)
 MODULES: tuple[str, ...] = tuple(_native.MODULES)
 REWARD_MODES: tuple[str, ...] = tuple(_native.REWARD_MODES)
 FINGER_MODELS: tuple[str, ...] = tuple(_native.FINGER_MODELS)  # the env's ``fingers`` (docs/design/physics.md)
-DEFAULT_FINGERS: str = _native.DEFAULT_FINGERS  # "compliant" since 2026-12-24 (before: "kinematic")
+DEFAULT_FINGERS: str = _native.DEFAULT_FINGERS  # the finger model of an env that names none
 MODULE_VERSIONS: tuple[str, ...] = tuple(_native.MODULE_VERSIONS)  # the env's ``module_version`` (docs/design/rewards.md)
-DEFAULT_MODULE_VERSION: str = _native.DEFAULT_MODULE_VERSION  # "v3" since 2026-12-24 (before: "v2", "v1")
+DEFAULT_MODULE_VERSION: str = _native.DEFAULT_MODULE_VERSION  # the module version of an env that names none
 
 
 # The registered versions of the task ids and the defaults each gives the env: v0 the kinematic finger model and module
-# version v1 (every run before 2026-12-24), v1 the compliant model (issue 19), v2 also module version v2 and v3 module
-# version v3 (issue 23). Each
-# keeps reproducing the runs made with it; a new default is a new version (python_tests/test_determinism.py checks
-# that the latest gives the defaults).
+# version v1, v1 the compliant model, v2 also module version v2, v3 module version v3 (RapierWorldEnv's "Version
+# History" says what each changed). Each keeps reproducing the runs made with it; a new default is a new version
+# (python_tests/test_determinism.py checks that the latest gives the defaults).
 ENV_VERSIONS: dict[int, dict[str, str]] = {
     0: {"fingers": "kinematic", "module_version": "v1"},
     1: {"fingers": "compliant", "module_version": "v1"},

@@ -75,9 +75,9 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     ``net_arch``: hidden-layer widths of actor and critics (e.g. ``[400, 300]``), shorthand for ``sac["net_arch"]``.
     ``label``: metrics.csv's ``agent`` column, where it is not the algorithm's name (a comparison's arm).
     ``fingers``: the envs' finger model, one of ``FINGER_MODELS`` (docs/design/physics.md): ``DEFAULT_FINGERS``
-    (``"compliant"``) unless named; ``"kinematic"`` is the model of every run before 2026-12-24.
+    (``"compliant"``) unless named; ``"kinematic"`` is the model of the committed studies that name none.
     ``module_version``: the modules' definition, one of ``MODULE_VERSIONS`` (docs/design/rewards.md, "Module
-    versions"): ``DEFAULT_MODULE_VERSION`` (``"v3"``) unless named; ``"v1"`` is every run's before 2026-12-24. Only
+    versions"): ``DEFAULT_MODULE_VERSION`` (``"v3"``) unless named; ``"v1"`` is that of files that name none. Only
     module envs differ (``module``, HASAC's module phases).
     ``out`` that already holds a run is refused (``InvalidArgument``, nothing changed) unless ``resume`` continues it
     or ``overwrite`` replaces it.
@@ -164,6 +164,8 @@ def load_policy(path: str | os.PathLike, seed: int = 0) -> Policy:
     return Policy(path, seed)
 
 
+#: The agents crate's SAC defaults, stable-baselines3's ("sb3" preset): the defaults of :class:`SAC`'s arguments.
+_SB3 = sac_config()
 #: stable-baselines3 SAC's arguments that have no counterpart here, with the one value each accepts (stable-baselines3's
 #: default, under which the algorithm is the one trained here) and why another is refused.
 SB3_ONLY = {
@@ -224,20 +226,24 @@ class SAC:
     ``learn`` continues from it.
     """
 
-    def __init__(self, policy: str, env: Any, learning_rate: float = 3e-4, buffer_size: int = 1_000_000,
-                 learning_starts: int = 100, batch_size: int = 256, tau: float = 0.005, gamma: float = 0.99,
-                 train_freq: int | tuple[int, str] = 1, gradient_steps: int = 1, action_noise: Any = None,
+    def __init__(self, policy: str, env: Any, learning_rate: float = _SB3["learning_rate"],
+                 buffer_size: int = _SB3["buffer_size"], learning_starts: int = _SB3["learning_starts"],
+                 batch_size: int = _SB3["batch_size"], tau: float = _SB3["tau"], gamma: float = _SB3["gamma"],
+                 train_freq: int | tuple[int, str] = _SB3["train_freq"],
+                 gradient_steps: int = _SB3["gradient_steps"], action_noise: Any = None,
                  replay_buffer_class: Any = None, replay_buffer_kwargs: dict | None = None,
                  optimize_memory_usage: bool = False, n_steps: int = 1, ent_coef: str | float = "auto",
-                 target_update_interval: int = 1, target_entropy: str | float = "auto", use_sde: bool = False,
+                 target_update_interval: int = _SB3["target_update_interval"], target_entropy: str | float = "auto",
+                 use_sde: bool = False,
                  sde_sample_freq: int = -1, use_sde_at_warmup: bool = False, stats_window_size: int = 100,
                  tensorboard_log: str | None = None, policy_kwargs: dict | None = None, verbose: int = 0,
                  seed: int | None = None, device: str = "auto", _init_setup_model: bool = True, *,
                  net_arch: list[int] | None = None, eval_env: Any = None, eval_freq: int = _DEFAULTS["eval_every"],
                  n_eval_episodes: int = _DEFAULTS["eval_episodes"],
                  checkpoint_every: int = _DEFAULTS["checkpoint_every"], out: str | os.PathLike | None = None,
-                 name: str | None = None, label: str | None = None, overwrite: bool = False, precision: str = "fp32",
-                 ent_coef_min: float | None = None, ent_coef_hold: int | None = None) -> None:
+                 name: str | None = None, label: str | None = None, overwrite: bool = False,
+                 precision: str = _SB3["precision"], ent_coef_min: float | None = _SB3["ent_coef_min"],
+                 ent_coef_hold: int | None = _SB3["ent_coef_hold"]) -> None:
         from .external_env import BoxEnvAdapter
 
         given = locals()
@@ -455,10 +461,11 @@ def sac_kwargs(config: dict) -> dict:
 
 
 def _ent_coef(ent_coef: str | float) -> tuple[bool, float]:
-    """stable-baselines3's ``ent_coef``: "auto" (learned, from 1.0), "auto_<init>" or a fixed number."""
+    """stable-baselines3's ``ent_coef``: "auto" (learned, from the default initial value, 1.0), "auto_<init>" or a
+    fixed number."""
     if isinstance(ent_coef, str) and (ent_coef == "auto" or ent_coef.startswith("auto_")):
         try:
-            return True, 1.0 if ent_coef == "auto" else float(ent_coef[5:])
+            return True, _SB3["ent_coef_init"] if ent_coef == "auto" else float(ent_coef[5:])
         except ValueError:
             pass
     elif isinstance(ent_coef, (int, float)) and not isinstance(ent_coef, bool):

@@ -193,20 +193,19 @@ class RapierWorldEnv(gym.Env):
 
     ## Version History
 
-    * v3 (2026-12-24, issue 23): the default module version is ``"v3"``: as v2, and the reach module is a
+    * v3: the default module version is ``"v3"``: as v2, and the reach module is a
       shortest-path problem, reward R_reach − 1 in [−1, 0] a step and the episode terminated at the first reach
       success (docs/design/rewards.md, "Module versions"); the whole tasks as v1. ``module_version="v2"`` gives v2's
       module envs bit for bit.
-    * v2 (2026-12-24, issue 23): the default module version is ``"v2"``: window-close's reach point 4 cm lower (at
+    * v2: the default module version is ``"v2"``: window-close's reach point 4 cm lower (at
       window-open's height above the hand's floor) and the reach module's gripper held in the task's state (a₄
       ignored), docs/design/rewards.md, "Module versions"; the whole tasks as v1. ``module_version="v1"`` gives v1's
       module envs bit for bit.
-    * v1 (2026-12-24, issue 19): the default finger model is ``"compliant"`` (contact-driven fingers on a gripper base
+    * v1: the default finger model is ``"compliant"`` (contact-driven fingers on a gripper base
       that yields: the fidelity study's two fixes, docs/design/physics.md); everything else as v0.
     * v0: the four Meta-World v3 tasks and their reach and pull-lever modules on rapier, by default on the kinematic
-      finger model (``fingers="kinematic"``).
-      Since 2026-12-15 (issue 23) the reach module is Meta-World's reach within a 5 cm ball (before: 2 cm,
-      reward in [0, 2]) and pull-lever starts anywhere clear in that ball; the whole tasks are unchanged.
+      finger model (``fingers="kinematic"``). In every version the reach module succeeds within a 5 cm ball around
+      its reach point and pull-lever starts anywhere clear in that ball.
       Direct construction (``RapierWorldEnv(...)``, ``RapierWorldVectorEnv(...)``) and ``RapierWorld/MT1`` follow the
       default model, ``DEFAULT_FINGERS``; ``fingers="kinematic"`` gives v0's dynamics bit for bit (the golden
       trajectories pin every model).
@@ -322,7 +321,7 @@ class RapierWorldMT1Env(RapierWorldEnv):
 
     ## Version History
 
-    * v3 (2026-12-24, issue 23): the default module version is ``"v3"``: as v2, and the reach module is a
+    * v3: the default module version is ``"v3"``: as v2, and the reach module is a
       shortest-path problem, reward R_reach − 1 in [−1, 0] a step and the episode terminated at the first reach
       success (docs/design/rewards.md, "Module versions"); the whole tasks as v1. ``module_version="v2"`` gives v2's
       module envs bit for bit.

@@ -1,4 +1,4 @@
-//! bf16 matrix products with fp32 accumulation (issue 20's opt-in precision): the operands are
+//! bf16 matrix products with fp32 accumulation (the opt-in `Precision::Bf16`): the operands are
 //! rounded to bf16 (round to nearest, ties to even), the products summed in fp32, on this CPU's AMX
 //! tiles (`TDPBF16PS`, the `amx` submodule) or, where AMX is missing, AVX-512-BF16 (`VDPBF16PS`, the
 //! `avx512` submodule). The same contract as [`super::matmul`]: dst (`m×n`, row-major) = lhs (`m×k`) ·

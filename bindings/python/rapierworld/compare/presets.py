@@ -21,9 +21,8 @@ from .schema import AGENT_KINDS, AGENTS, ENTRIES, MT1_TASKS, TASKS, net_arch, sh
 
 # the agents of the main studies: every one on the study's finger model
 ALL_AGENTS = [a for a in AGENTS if AGENT_KINDS[a].simulator == "rapier" and AGENT_KINDS[a].fingers is None]
-# The finger model and module version of the studies reported in docs/ (every study until 2026-12-24, when the
-# defaults became the compliant model and module version v2, then v3): their presets name them, so that they still reproduce
-# their committed data
+# The finger model and module version of the studies reported in docs/ that ran before either was a choice: their
+# presets name them, so that they reproduce their committed data
 REPORTED = dict(fingers="kinematic", module_version="v1")
 SMALL = dict(net_arch=[64, 64])
 # The fidelity preset's budgets, from its pilot (docs/studies/fidelity.md, "The first study", "Protocol"; raw data in
@@ -123,7 +122,7 @@ PRESETS: dict[str, dict] = {
 
 # Training env steps/s of one run with one thread on this project's 2-core machine while another job runs beside it
 # (evaluations included), per engine and network shape (net_arch), for the cost estimate printed before a
-# study starts. 2 x 64: the sequence-quick study of 2026-12-14 (docs/studies/results.md: per-run env steps/s);
+# study starts. 2 x 64: the sequence-quick study (docs/studies/results.md: per-run env steps/s);
 # 2 x 256: the quick study (docs/studies/results.md); 3 x 256: make bench-train's ratios applied to the 2 x 256 rates.
 # the sb3 arm on MuJoCo Meta-World (sb3-mujoco): MuJoCo's step is slower than rapier's, the learner the same
 RATES = {
@@ -210,8 +209,8 @@ def hasac_overrides(agent: str, hasac: dict) -> dict:
 
 
 # bf16's speed against fp32 per network shape: training env steps/s of Rust SAC, bf16 over fp32 in one run
-# (docs/studies/benchmarks.md, "Training throughput": `make bench-train`, medians of 3, 2026-12-15, RapierWorld
-# drawer-open, 2 threads). A run's env steps/s in bf16 is estimated as its fp32 rate times this; a shape not measured
+# (docs/studies/benchmarks.md, "Training throughput": `make bench-train`, medians of 3, RapierWorld drawer-open,
+# 2 threads). A run's env steps/s in bf16 is estimated as its fp32 rate times this; a shape not measured
 # counts as fp32's.
 BF16_SPEEDUP = {(64, 64): 1.15, (256, 256): 1.88, (256, 256, 256): 1.95}
 

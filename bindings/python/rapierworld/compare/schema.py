@@ -13,7 +13,7 @@ from .. import _native
 
 # The finger model a job without one ran on: every job planned before the model was a choice (its default then)
 LEGACY_FINGERS = "kinematic"
-# The module version of a study.json or job from before 2026-12-24, when it became a choice
+# The module version of a study.json or job that names none (every one planned before it was a choice)
 LEGACY_MODULE_VERSION = "v1"
 
 # The facts the Rust agents define, read from them (bindings/src/lib.rs): evaluation episodes start from seeds
@@ -87,8 +87,8 @@ def curve_policy(agent: str, phase: str) -> str:
 
 
 def study_setup(record: dict) -> dict:
-    """A study.json's setup with what a file from before a key existed meant: the finger model and the module
-    version, before 2026-12-24 not recorded, were the kinematic model and v1."""
+    """A study.json's setup with what a file from before a key existed meant: a file that records no finger model or
+    module version ran the kinematic model and v1."""
     return {"fingers": LEGACY_FINGERS, "module_version": LEGACY_MODULE_VERSION, **record}
 
 
