@@ -23,3 +23,16 @@ def test_the_source_names_no_dates_and_no_issue_numbers():
              for n, line in enumerate(p.read_text().splitlines(), 1) for m in HISTORY.finditer(line)]
     assert sum(1 for _ in source_files()) > 50  # the walk finds the sources
     assert found == [], "\n".join(found)
+
+
+def test_the_packages_run_file_names_come_from_the_agents_crate():
+    # one place for a run's file names (agents/src/run/files.rs, read through _native.RUN_FILES): a quoted copy in
+    # the package would drift from what the Rust runs write
+    import rapierworld._native as native
+
+    names = [n for n in native.RUN_FILES.values() if "." in n]  # file names; "hasac", a directory, is a common word
+    assert len(names) >= 6
+    copies = [f"{p.relative_to(ROOT)}:{n}: {name}" for p in source_files() if p.suffix == ".py"
+              for n, line in enumerate(p.read_text().splitlines(), 1) for name in names
+              if f'"{name}"' in line or f"'{name}'" in line]
+    assert copies == [], "\n".join(copies)

@@ -94,7 +94,7 @@ pub fn curriculum(spec: &TrainSpec) -> Result<RunPlan, AgentError> {
         elite: Some(hc.elite.clone()),
         hypers,
         phases,
-        progress_file: Some(b.dir.join("progress.json")),
+        progress_file: Some(b.dir.join(files::HASAC_PROGRESS)),
         finals,
         // HASAC's final evaluation: the last task's task actor
         final_eval: FinalEval::Output(output_key(Role::TaskActor, last)),

@@ -43,6 +43,7 @@ pub use phase::{evaluate, EvalPolicy, EvalResult, Phase, PhaseReport, EVAL_SEED}
 pub use policy::{act_checked, load_policy, ActorPolicy, Agent, Policy, UpdateStats};
 pub use replay::{EliteThreshold, Transition};
 pub use roofline::{fp32_peak, sac_step_flops, Peak};
+pub use run::files;
 pub use run::{
     dims_of, execute, ActorFrom, EnvSource, Envs, EvalEnv, FinalEval, FinalOutput, HyperId, LearnerFrom, Output, PhaseEval,
     PhasePlan, Purpose, RunPlan, Save, Seeds, Subject,

@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 
 use rapierworld_env::mt1_task_vectors;
 use rapierworld_env::{reach_point as module_reach_point, scripted_policy, FingerModel, Module, ModuleVersion, Task};
-use rapierworld_env::{ACT_DIM, OBS_DIM};
+use rapierworld_env::{ACT_DIM, MAX_EPISODE_STEPS, OBS_DIM};
 
 use crate::convert::{f32_rows, parse, read_f32};
 use crate::env::PyEnvConfig;
@@ -70,7 +70,7 @@ pub(crate) fn reach_point<'py>(
 /// Returns (obs (T+1) × 39, rewards T, terminated T, truncated T). For checking that the Python
 /// classes reproduce the Rust trajectory, and as the no-Python-overhead speed reference.
 #[pyfunction]
-#[pyo3(signature = (task, seed, actions, module=None, reward_mode="metaworld", horizon=500))]
+#[pyo3(signature = (task, seed, actions, module=None, reward_mode="metaworld", horizon=MAX_EPISODE_STEPS))]
 #[allow(clippy::type_complexity)]
 pub(crate) fn rollout<'py>(
     py: Python<'py>,

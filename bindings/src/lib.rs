@@ -17,7 +17,9 @@ mod vec_env;
 
 use pyo3::prelude::*;
 
-use rapierworld_env::{FingerModel, Module, ModuleVersion, RewardMode, Task, ACT_DIM, OBS_DIM};
+use rapierworld_env::{
+    FingerModel, Module, ModuleVersion, RewardMode, Task, ACT_DIM, ENV_DT, MAX_EPISODE_STEPS, MT1_TASKS, OBS_DIM,
+};
 
 use agents::{
     check_train_json, curve_metrics_json, curve_policy, fp32_peak, hasac_config_json, sac_config_json, sac_step_flops,
@@ -42,6 +44,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DEFAULT_FINGERS", FingerModel::default().name())?;
     m.add("MODULE_VERSIONS", ModuleVersion::ALL.map(ModuleVersion::name))?;
     m.add("DEFAULT_MODULE_VERSION", ModuleVersion::default().name())?;
+    // the episode's length and step time (the render rate is 1 / ENV_DT), MT1's task vectors per task
+    m.add("MAX_EPISODE_STEPS", MAX_EPISODE_STEPS)?;
+    m.add("ENV_DT", ENV_DT)?;
+    m.add("MT1_TASKS", MT1_TASKS)?;
     // training's defaults, metrics.csv's columns, the evaluation seeds and HASAC's task sequence: from the agents crate
     let defaults = pyo3::types::PyDict::new(m.py());
     defaults.set_item("eval_every", rapierworld_agents::TrainSpec::EVAL_EVERY)?;
@@ -52,6 +58,22 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CSV_HEADER", rapierworld_agents::CSV_HEADER)?;
     m.add("EVAL_SEED", rapierworld_agents::EVAL_SEED)?;
     m.add("HASAC_TASKS", rapierworld_agents::HasacConfig::default().tasks)?;
+    // the names of a run's files (agents/src/run/files.rs), by what each holds
+    use rapierworld_agents::files;
+    let run_files = pyo3::types::PyDict::new(m.py());
+    for (what, name) in [
+        ("metrics", files::METRICS),
+        ("config", files::CONFIG),
+        ("summary", files::SUMMARY),
+        ("evaluations", files::EVALUATIONS),
+        ("checkpoint", files::SAC_CHECKPOINT),
+        ("policy", files::SAC_POLICY),
+        ("hasac_dir", files::HASAC_DIR),
+        ("hasac_progress", files::HASAC_PROGRESS),
+    ] {
+        run_files.set_item(what, name)?;
+    }
+    m.add("RUN_FILES", run_files)?;
     // the code this module is built from (build.rs): every run.json records it
     m.add("BUILD_COMMIT", env!("RAPIERWORLD_BUILD_COMMIT"))?;
     m.add("BUILD_DIRTY", env!("RAPIERWORLD_BUILD_DIRTY"))?;

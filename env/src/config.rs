@@ -136,6 +136,9 @@ impl FromStr for RewardMode {
 /// Simulated time of one env step, s (docs/reference/metaworld.md, Simulation: 5 × 0.0025 s).
 pub const ENV_DT: f64 = 0.0125;
 
+/// Meta-World's episode length (`max_path_length`), in env steps: the default horizon.
+pub const MAX_EPISODE_STEPS: u32 = 500;
+
 /// Physics resolution and model choices. The defaults are the documented, tested choice (docs/design/physics.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhysicsConfig {
@@ -352,7 +355,7 @@ impl EnvConfig {
             task,
             module: None,
             reward_mode: RewardMode::MetaWorld,
-            horizon: 500,
+            horizon: MAX_EPISODE_STEPS,
             terminate_on_success: false,
             goal_observable: true,
             physics: PhysicsConfig::default(),

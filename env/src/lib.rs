@@ -42,12 +42,12 @@ mod vec_env;
 // scripted controllers and MT1 task vectors, and the formulas and constants a user checks against (rewards, module
 // points, physics limits).
 pub use api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM, OBS_DIM};
-pub use config::{EnvConfig, FingerModel, Module, ModuleVersion, PhysicsConfig, RewardMode, Task, ENV_DT};
+pub use config::{EnvConfig, FingerModel, Module, ModuleVersion, PhysicsConfig, RewardMode, Task, ENV_DT, MAX_EPISODE_STEPS};
 pub use env::{nominal_start_hand, RapierWorldEnv};
 pub use error::{panic_to_error, EnvError};
 pub use fingers::{FingerLoad, Fingers, FINGER_FRICTION, FINGER_RANGE, TCP_BELOW_HAND};
 pub use modules::{handle_pose, reach_point, ModuleConstants, ModuleRewards, HANDLE_TOLERANCE, REACH_SUCCESS_RADIUS};
-pub use mt1::mt1_task_vectors;
+pub use mt1::{mt1_task_vectors, MT1_TASKS};
 pub use reward::{metaworld_reward, RewardConstants, RewardInput};
 pub use rng::Rng;
 pub use rollout::{rollout, Rollout};

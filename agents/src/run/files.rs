@@ -13,8 +13,10 @@ pub const EVALUATIONS: &str = "evaluations.json";
 pub const SAC_CHECKPOINT: &str = "checkpoint.safetensors";
 /// SAC: the final actor, as a policy file.
 pub const SAC_POLICY: &str = "policy.safetensors";
-/// HASAC: the directory of its phases' files and progress.json.
+/// HASAC: the directory of its phases' files and of [`HASAC_PROGRESS`].
 pub const HASAC_DIR: &str = "hasac";
+/// HASAC: the phases finished so far, in [`HASAC_DIR`] (what `--resume` continues from).
+pub const HASAC_PROGRESS: &str = "progress.json";
 
 /// Where any of these is, a run is: `train` refuses such a directory unless told to resume or
 /// overwrite. Other files are not the run's and are never touched.

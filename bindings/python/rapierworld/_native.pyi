@@ -16,10 +16,15 @@ FINGER_MODELS: list[str]
 DEFAULT_FINGERS: str              # the finger model where none is named
 MODULE_VERSIONS: list[str]
 DEFAULT_MODULE_VERSION: str       # the module version where none is named
+MAX_EPISODE_STEPS: int            # Meta-World's episode length (max_path_length), the default horizon
+ENV_DT: float                     # simulated seconds per env step
+MT1_TASKS: int                    # task vectors per MT1 task
 TRAIN_DEFAULTS: dict[str, float]  # eval_every, eval_episodes, checkpoint_every, success_threshold
 CSV_HEADER: str                   # metrics.csv's header line
 EVAL_SEED: int                    # evaluation episodes start from seeds EVAL_SEED + k
 HASAC_TASKS: list[str]            # HASAC's default task sequence (the paper's order)
+RUN_FILES: dict[str, str]         # a run's file names by what each holds: metrics, config, summary, evaluations,
+                                  # checkpoint, policy, hasac_dir, hasac_progress
 
 Info = dict[str, float | str | None]
 

@@ -26,6 +26,8 @@ from .errors import InvalidArgument
 AGENTS = ("sac", "hasac")
 # The defaults of a run (evaluation interval and episodes, checkpoint interval, success threshold): the agents crate's
 _DEFAULTS = _native.TRAIN_DEFAULTS
+# The names of a run's files (agents/src/run/files.rs), by what each holds
+FILES: dict[str, str] = _native.RUN_FILES
 
 
 def sac_config(preset: str = "sb3", **overrides: Any) -> dict:
@@ -330,12 +332,12 @@ class SAC:
         if not isinstance(total_timesteps, (int, np.integer)) or total_timesteps < 1:
             raise InvalidArgument(f"total_timesteps must be a positive integer, got {total_timesteps!r}")
         out = self._run_dir()
-        resume = os.path.exists(os.path.join(out, "checkpoint.safetensors"))
+        resume = os.path.exists(os.path.join(out, FILES["checkpoint"]))
         progress = bool(progress_bar) or self.verbose >= 1
         spec = _spec(**self._spec_args(self.num_timesteps + int(total_timesteps), resume, progress))
         self.summary = json.loads(_native.train_external_json(json.dumps(spec), self.env, self.eval_env))
         self.num_timesteps, self._overwrite = self.summary["env_steps"], False  # a next learn() continues this run
-        self._policy = Policy(os.path.join(out, "policy.safetensors"), self.seed)
+        self._policy = Policy(os.path.join(out, FILES["policy"]), self.seed)
         return self
 
     def predict(self, observation, state: Any = None, episode_start: Any = None,
@@ -366,7 +368,7 @@ class SAC:
         ``SAC.load`` reads it."""
         import shutil
 
-        src = self._loaded_from or (self.out and os.path.join(self.out, "checkpoint.safetensors"))
+        src = self._loaded_from or (self.out and os.path.join(self.out, FILES["checkpoint"]))
         if not src or not os.path.exists(src):
             raise InvalidArgument("save() before learn(): nothing trained to save")
         shutil.copyfile(src, _agent_file(path))
@@ -503,6 +505,6 @@ def _continue_from(path: str | os.PathLike, header: dict, model: SAC) -> None:
         raise InvalidArgument(f"{os.fspath(path)} was trained on {header['task']}, not on {model.env.name}")
     out = model._run_dir()
     os.makedirs(out, exist_ok=True)
-    shutil.copyfile(os.fspath(path), os.path.join(out, "checkpoint.safetensors"))
-    with open(os.path.join(out, "metrics.csv"), "w") as f:
+    shutil.copyfile(os.fspath(path), os.path.join(out, FILES["checkpoint"]))
+    with open(os.path.join(out, FILES["metrics"]), "w") as f:
         f.write(_native.CSV_HEADER + "\n")

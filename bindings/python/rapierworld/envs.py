@@ -13,15 +13,15 @@ from gymnasium.utils import seeding
 from . import _native
 from .errors import InvalidArgument
 
-#: Env steps per second of simulated time (one env step is 0.0125 s, as in Meta-World).
-RENDER_FPS = 80
+#: Env steps per second of simulated time (one env step is ``_native.ENV_DT``, 0.0125 s, as in Meta-World).
+RENDER_FPS = round(1 / _native.ENV_DT)
 #: Meta-World's default render size.
 DEFAULT_RENDER_SIZE = 480
 #: The Rust env's horizon when it keeps no limit of its own (``horizon=None``): the largest u32.
 UNBOUNDED = 2**32 - 1
 
 #: Meta-World's episode length (``max_path_length``), the default of ``max_episode_steps``.
-MAX_EPISODE_STEPS = 500
+MAX_EPISODE_STEPS: int = _native.MAX_EPISODE_STEPS
 
 
 def _check_seed(seed: Any) -> None:
@@ -328,7 +328,7 @@ class RapierWorldMT1Env(RapierWorldEnv):
     * v0 (``RapierWorld/MT1``): Meta-World v3's MT1 for the four tasks.
     """
 
-    NUM_TASKS = 50
+    NUM_TASKS = _native.MT1_TASKS
 
     def __init__(self, env_name: str, seed: int | None = None, **kwargs: Any) -> None:
         if "task" in kwargs:

@@ -12,7 +12,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _native
-from .envs import DEFAULT_RENDER_SIZE, RENDER_FPS, _check_options, _check_render, check_id_task
+from .envs import DEFAULT_RENDER_SIZE, MAX_EPISODE_STEPS, RENDER_FPS, _check_options, _check_render, check_id_task
 from .errors import InvalidArgument
 
 
@@ -58,7 +58,7 @@ class RapierWorldVectorEnv(VectorEnv):
         reward_mode: str = "metaworld",
         terminate_on_success: bool = False,
         render_mode: str | None = None,
-        max_episode_steps: int = 500,
+        max_episode_steps: int = MAX_EPISODE_STEPS,
         num_threads: int | None = None,
         width: int = DEFAULT_RENDER_SIZE,
         height: int = DEFAULT_RENDER_SIZE,

@@ -24,7 +24,7 @@ import warnings
 import numpy as np
 
 from .._native import DEFAULT_FINGERS
-from .schema import CSV_COLUMNS, EVAL_SEED, MT1_TASKS, atomic_write, fmt, net_arch
+from .schema import CSV_COLUMNS, EVAL_SEED, MT1_TASKS, RUN_FILES, atomic_write, fmt, net_arch
 
 METAWORLD_MISSING = ("the sb3-mujoco agent trains on MuJoCo Meta-World, which is not installed: "
                      "pip install \"./bindings[fidelity]\" (or pip install metaworld)")
@@ -166,7 +166,7 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
     fingers = run_fingers(simulator, fingers)
     env, eval_env, reset_eval = make_envs(simulator, entry, task, seed, eval_episodes, fingers)
     start = time.perf_counter()
-    metrics = out / "metrics.csv"
+    metrics = out / RUN_FILES["metrics"]
     state = json.loads((out / STATE).read_text()) if resume else dict(step=0, episodes=0, recent=[])
     wall_offset = _metrics_until(metrics, state["step"]) if resume else 0.0
     f = open(metrics, "a" if resume else "w", newline="")
@@ -234,7 +234,7 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
     if fingers not in (None, "kinematic"):
         # as the Rust runs' config.json: the model is named where it is not the kinematic one (every earlier file's)
         spec["fingers"] = fingers
-    atomic_write(out / "config.json", json.dumps(dict(spec=spec, sac=sac), indent=2))
+    atomic_write(out / RUN_FILES["config"], json.dumps(dict(spec=spec, sac=sac), indent=2))
     try:
         model.learn(total_timesteps=steps - state["step"], callback=log, reset_num_timesteps=not resume)
     finally:
@@ -243,7 +243,7 @@ def sb3_train(task: str, seed: int, steps: int, sac: dict, eval_every: int, eval
     wall = time.perf_counter() - start
     summary = _summary(metrics, spec, sac, wall_offset + wall, (steps - state["step"]) / max(wall - log.eval_s, 1e-9),
                        log.last_eval)
-    atomic_write(out / "summary.json", json.dumps(summary, indent=2))
+    atomic_write(out / RUN_FILES["summary"], json.dumps(summary, indent=2))
     return summary
 
 

@@ -13,7 +13,7 @@ from . import report
 from .distributed import require_ray
 from .presets import PRESETS, cost_lines, preset, validate
 from .runner import check_setup, run_all
-from .schema import AGENTS, ENTRIES, PROTOCOLS, study_setup
+from .schema import AGENTS, ENTRIES, PROTOCOLS, STUDY_RECORD, study_setup
 
 
 def stop_by_time(text: str, now: float) -> float:
@@ -89,7 +89,7 @@ def cmd_run(args) -> int:
         print("error: " + "; ".join(bad), file=sys.stderr)
         return 2
     out.mkdir(parents=True, exist_ok=True)
-    study = out / "study.json"
+    study = out / STUDY_RECORD
     record = dict(cfg, jobs=args.jobs)
     if study.exists():
         old = study_setup(json.loads(study.read_text()))

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .schema import AGENT_KINDS, SEQUENCE_DIR, curve_policy, num, read_csv
+from .schema import AGENT_KINDS, RUN_FILES, RUN_RECORD, SEQUENCE_DIR, curve_policy, num, read_csv
 
 AXES = ("task-local", "cumulative")
 AXIS_LABELS = {
@@ -59,7 +59,7 @@ class Curve:
 
 def is_complete(d: pathlib.Path) -> bool:
     try:
-        return bool(json.loads((d / "run.json").read_text()).get("complete", False))
+        return bool(json.loads((d / RUN_RECORD).read_text()).get("complete", False))
     except (OSError, ValueError):
         return False
 
@@ -74,11 +74,11 @@ def load(out: pathlib.Path) -> list[Run]:
         if not is_complete(d):
             continue
         rec = json.loads(run_json.read_text())
-        rows = read_csv(d / "metrics.csv")
+        rows = read_csv(d / RUN_FILES["metrics"])
         tasks = rec["tasks"] if d.parent.parent.name == SEQUENCE_DIR else [d.parent.parent.name]
         outputs = {}
-        if (d / "evaluations.json").exists():
-            outputs = dict(json.loads((d / "evaluations.json").read_text()))
+        if (d / RUN_FILES["evaluations"]).exists():
+            outputs = dict(json.loads((d / RUN_FILES["evaluations"]).read_text()))
         runs.append(Run(agent=d.parent.name, seed=int(d.name[4:]), tasks=tasks, steps=int(rec["steps"]), rows=rows,
                         wall_s=float(rec.get("wall_s") or num(rows[-1]["wall_s"])), dir=d, outputs=outputs))
     return runs

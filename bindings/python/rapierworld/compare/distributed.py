@@ -25,13 +25,13 @@ import threading
 import time
 
 from .jobs import MARKERS, complete_record, one_run, progress_fraction, resume_step
-from .schema import atomic_write
+from .schema import RUN_RECORD, atomic_write
 
 RAY_MISSING = ('the ray backend needs Ray: pip install "./bindings[ray]" (or pip install "ray>=2.9" tqdm) on the '
                "driver and on every node")
 MAX_RETRIES = 3        # Ray retries of a run whose worker died
 SYNC_S = 1.0           # how often a run's changed files are shipped to the driver
-FINAL = "run.json"     # written last by the driver: complete runs are skipped
+FINAL = RUN_RECORD     # written last by the driver: complete runs are skipped
 ATTEMPTS = "attempts.jsonl"  # the store's log of a run's attempts
 DRIVER_OWNED = (FINAL, ATTEMPTS)  # never shipped from a worker
 

@@ -13,12 +13,14 @@ import time
 
 import numpy as np
 
+from .baseline import STATE as SB3_STATE
 from .curves import is_complete
 from .presets import hasac_overrides
-from .schema import atomic_write, job_fingers, job_module_version
+from .schema import RUN_FILES, RUN_RECORD, atomic_write, job_fingers, job_module_version
 
 # The file whose presence says a run can resume, by engine; each is written after the files it depends on.
-MARKERS = {"sac": "checkpoint.safetensors", "hasac": "hasac/progress.json", "sb3": "sb3_state.json"}
+MARKERS = {"sac": RUN_FILES["checkpoint"], "hasac": f"{RUN_FILES['hasac_dir']}/{RUN_FILES['hasac_progress']}",
+           "sb3": SB3_STATE}
 
 
 # The instruction sets that pick gemm's fp32 kernels (AVX2 + FMA or AVX-512, which round differently) and the bf16
@@ -81,7 +83,7 @@ def progress_fraction(job: dict, d: pathlib.Path) -> float:
     """The fraction of a run's env steps done, from the last row of its metrics.csv in ``d`` (0 when none): its step
     within its task, and for a sequence run the tasks before it."""
     try:
-        with open(d / "metrics.csv", "rb") as f:
+        with open(d / RUN_FILES["metrics"], "rb") as f:
             header = f.readline().decode().strip().split(",")
             f.seek(max(0, f.seek(0, 2) - 4096))
             last = dict(zip(header, f.read().decode(errors="replace").strip().splitlines()[-1].split(",")))
@@ -175,7 +177,7 @@ def run_lock(d: pathlib.Path):
 def complete_record(d: pathlib.Path, record: dict) -> None:
     """Writes the run's run.json with ``complete: true``, atomically: the last file of a run, so that a run is
     skipped only when everything else of it is on disk."""
-    atomic_write(d / "run.json", json.dumps(dict(record, complete=True), indent=2))
+    atomic_write(d / RUN_RECORD, json.dumps(dict(record, complete=True), indent=2))
 
 
 def one_run(job: dict) -> dict:
@@ -185,10 +187,10 @@ def one_run(job: dict) -> dict:
     if is_complete(d):
         # finished since the study was planned (by another runner of a narrowed study, or copied in): a study run
         # over several sittings keeps it as it is rather than training it again over its files
-        return json.loads((d / "run.json").read_text())
+        return json.loads((d / RUN_RECORD).read_text())
     with run_lock(d):
         if is_complete(d):  # finished by the runner that held it until now
-            return json.loads((d / "run.json").read_text())
+            return json.loads((d / RUN_RECORD).read_text())
         if not job.get("resume"):
             # another runner may have got part-way since this one planned the run: go on from its checkpoint
             step = resume_step(job, d)
@@ -214,7 +216,7 @@ def _train(job: dict, d: pathlib.Path) -> dict:
         record["fingers"] = job_fingers(job)
         record["module_version"] = job_module_version(job)
     record.update({k: v for k, v in configs.items() if k != "sac" and v is not None})
-    (d / "run.json").write_text(json.dumps(record, indent=2))
+    (d / RUN_RECORD).write_text(json.dumps(record, indent=2))
     t, cpu = time.perf_counter(), time.process_time()
     if job["engine"] == "sb3":
         import torch

@@ -25,6 +25,7 @@ from statsmodels.stats.multitest import multipletests
 from . import metrics, stats
 from .curves import Curve, Run, curve
 from .results import StudyResult
+from .schema import RUN_RECORD
 
 ALPHA = 0.05
 PRIMARY_SCOPE = "mean over the tasks"
@@ -93,7 +94,7 @@ def holm(tests: list[Test]) -> list[Test]:
 def instruction_set(run: Run) -> str:
     """The widest SIMD set of the run's CPU (run.json's machine.cpu), as gemm picks its kernels."""
     try:
-        simd = json.loads((run.dir / "run.json").read_text())["machine"]["cpu"].get("simd", [])
+        simd = json.loads((run.dir / RUN_RECORD).read_text())["machine"]["cpu"].get("simd", [])
     except (OSError, KeyError, ValueError):
         return "unknown"
     return "avx512" if "avx512f" in simd else "avx2" if "avx2" in simd else "other" if simd else "unknown"

@@ -15,7 +15,7 @@ from . import metrics, stats
 from .continual import ContinualRow, continual_rows
 from .curves import AXES, Run, by_task_agent, curve, load, module_end, stage_start
 from .presets import budget_text
-from .schema import AGENT_KINDS, PRIMARY_TASK, study_setup
+from .schema import AGENT_KINDS, PRIMARY_TASK, STUDY_RECORD, study_setup
 
 BASELINE = "sac"  # transfer metrics and differences are against Rust SAC trained from scratch
 # The fidelity comparison: the same SAC on RapierWorld and on MuJoCo Meta-World (docs/studies/fidelity.md), as pairs
@@ -411,7 +411,7 @@ def study_result(out: pathlib.Path) -> StudyResult:
     runs = load(out)
     if not runs:
         raise FileNotFoundError(f"no complete runs under {out}")
-    study = study_setup(json.loads((out / "study.json").read_text())) if (out / "study.json").exists() else {}
+    study = study_setup(json.loads((out / STUDY_RECORD).read_text())) if (out / STUDY_RECORD).exists() else {}
     data = by_task_agent(runs)
     tasks = [t for t in study.get("tasks", []) if t in data] + [t for t in data if t not in study.get("tasks", [])]
     by_task = {task: task_result(task, data[task]) for task in tasks}

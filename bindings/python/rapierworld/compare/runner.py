@@ -15,7 +15,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from .curves import is_complete
 from .jobs import RunHeld, check, holder, one_run, progress_fraction, resume_step
 from .presets import agent_tasks, budget_text, estimate_hours, rate, task_steps
-from .schema import AGENT_KINDS, SEQUENCE_DIR
+from .schema import AGENT_KINDS, RUN_FILES, RUN_RECORD, SEQUENCE_DIR
 
 
 def run_dir(out: pathlib.Path, agent: str, seed: int, task: str | None) -> pathlib.Path:
@@ -72,7 +72,7 @@ def measured_rates(jobs: list[dict]) -> dict[str, float]:
         if not j["done"]:
             continue
         try:
-            wall = float(json.loads((pathlib.Path(j["dir"]) / "run.json").read_text())["wall_s"])
+            wall = float(json.loads((pathlib.Path(j["dir"]) / RUN_RECORD).read_text())["wall_s"])
         except (OSError, ValueError, KeyError, TypeError):
             continue
         if wall > 0:
@@ -235,7 +235,7 @@ def run_all(cfg: dict, out: pathlib.Path, jobs_in_parallel: int, log=print, back
             elif step is not None:
                 unit = "phases done" if j["engine"] == "hasac" else "env steps"
                 log(f"{j['run']}: resuming from its checkpoint at {step} {unit}")
-            elif (pathlib.Path(j["dir"]) / "metrics.csv").exists():
+            elif (pathlib.Path(j["dir"]) / RUN_FILES["metrics"]).exists():
                 log(f"{j['run']}: stopped before its first checkpoint, starts again from step 0")
         log(f"{head}, {jobs_in_parallel} parallel jobs of {threads} thread(s); estimated "
             f"{estimate_hours(cfg, jobs_in_parallel, todo):.2f} h at the rates measured on the project's 2-core machine")

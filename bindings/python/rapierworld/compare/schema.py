@@ -21,6 +21,12 @@ LEGACY_MODULE_VERSION = "v1"
 # window-close, drawer-open, drawer-close).
 EVAL_SEED: int = _native.EVAL_SEED
 CSV_COLUMNS: list[str] = _native.CSV_HEADER.split(",")
+# A run's files, as the agents crate names them (agents/src/run/files.rs), by what each holds; the sb3 arm writes the
+# same ones (metrics, config, summary)
+RUN_FILES: dict[str, str] = _native.RUN_FILES
+# The comparison's own records: a run's run.json (written last: a run that has it is complete) and a study's study.json
+RUN_RECORD = "run.json"
+STUDY_RECORD = "study.json"
 TASKS: tuple[str, ...] = tuple(_native.HASAC_TASKS)
 PRIMARY_TASK = "drawer-close"  # the paper's claim is strongest on the last task of the sequence
 PROTOCOLS = ("single", "sequence")
@@ -28,7 +34,7 @@ PROTOCOLS = ("single", "sequence")
 # "mt1" = the MT1 entry point of each simulator (RapierWorld/MT1, Meta-World/MT1), whose MT1_TASKS task vectors per seed
 # are the same on both.
 ENTRIES = ("task", "mt1")
-MT1_TASKS = 50
+MT1_TASKS: int = _native.MT1_TASKS
 
 
 @dataclass(frozen=True)
