@@ -777,3 +777,24 @@ def test_pre_registered_comparisons_match_hand_computed_values(tmp_path):
     del study["comparisons"]
     (out / "study.json").write_text(json.dumps(study))
     assert "## Pre-registered comparisons" not in report.render(report.study_result(out), [])
+
+
+COMMITTED_STUDIES = sorted(p.parent.name for p in (pathlib.Path(__file__).parent.parent / "docs" / "data").glob("*/report.md"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("study", COMMITTED_STUDIES)
+def test_every_committed_report_regenerates_identically(study, tmp_path):
+    # the reports docs/ quotes are what today's code computes from the committed raw metrics, byte for byte
+    import shutil
+
+    src = pathlib.Path(__file__).parent.parent / "docs" / "data" / study
+    shutil.copytree(src, tmp_path / study)
+    r = run_cli("report", str(tmp_path / study), timeout=600)
+    assert r.returncode == 0, r.stderr
+    for name in ("report.md", "report.json"):
+        assert (tmp_path / study / name).read_bytes() == (src / name).read_bytes(), f"{study}/{name} differs"
+
+
+def test_the_committed_studies_are_found():
+    assert {"sequence-quick", "sequence-solved", "fidelity", "fidelity-full"} <= set(COMMITTED_STUDIES)
