@@ -56,12 +56,12 @@ pub use train::{plan, train, train_on};
 #[doc(hidden)]
 pub use metrics::MetricsLog;
 #[doc(hidden)]
-pub use nn::{bf16, matmul, Adam, Layout, ScalarAdam, View};
+pub use nn::{bf16, matmul, Adam, Layout, View};
 #[doc(hidden)]
-pub use phase::{run_phase, Evaluations, PhaseConfig};
+pub use phase::{run_phase, PhaseConfig};
 #[doc(hidden)]
-pub use replay::{Batch, Replay, ReplayBuffer};
+pub use replay::{Batch, Replay};
 #[doc(hidden)]
-pub use sac::{init_rng, load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, HyperActor, Learner, Sac};
+pub use sac::{load_hyper_into, load_sac_into, save_actor, save_hyper, save_sac, HyperActor, Learner, Sac};
 #[doc(hidden)]
 pub use train::on_pool;

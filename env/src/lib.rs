@@ -45,14 +45,15 @@ pub use api::{BoxSpace, Env, Image, Obs, Step, StepInfo, ACT_DIM, OBS_DIM};
 pub use config::{EnvConfig, FingerModel, Module, ModuleVersion, PhysicsConfig, RewardMode, Task, ENV_DT, MAX_EPISODE_STEPS};
 pub use env::{nominal_start_hand, RapierWorldEnv};
 pub use error::{panic_to_error, EnvError};
-pub use fingers::{FingerLoad, Fingers, FINGER_FRICTION, FINGER_RANGE, TCP_BELOW_HAND};
+pub use fingers::{FingerLoad, Fingers, FINGER_RANGE};
 pub use modules::{handle_pose, reach_point, ModuleConstants, ModuleRewards, HANDLE_TOLERANCE, REACH_SUCCESS_RADIUS};
 pub use mt1::{mt1_task_vectors, MT1_TASKS};
 pub use reward::{metaworld_reward, RewardConstants, RewardInput};
 pub use rng::Rng;
 pub use rollout::{rollout, Rollout};
-pub use scene::{HAND_SAG, HARD_STOP_MARGIN};
-pub use scripted::{scripted_action, scripted_policy, scripted_reach_action};
+// `RapierWorldEnv::scene` is the physics state for inspection (tests, diagnostics): its types are exported with it
+pub use scene::{Articulation, ColliderKind, GripperContacts, Scene, HAND_SAG, HARD_STOP_MARGIN};
+pub use scripted::{scripted_action, scripted_policy};
 pub use vec_env::{VecEnv, VecStep};
 
 /// The README's Rust example, compiled and run as a doctest.
