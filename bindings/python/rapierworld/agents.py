@@ -14,6 +14,7 @@ docs/reference/agents.md and docs/design/hasac.md.
 
 from __future__ import annotations
 
+import inspect
 import json
 import os
 from typing import Any
@@ -87,58 +88,50 @@ def train(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, 
     return json.loads(_native.train_json(json.dumps(_spec(**locals()))))  # every argument, by name
 
 
-def check(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, *, module: str | None = None,
-          preset: str | None = None, sac: dict | None = None, hasac: dict | None = None, elite: dict | None = None,
-          eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
-          checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
-          progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None, label: str | None = None,
-          fingers: str = _native.DEFAULT_FINGERS, module_version: str = _native.DEFAULT_MODULE_VERSION) -> None:
-    """Checks what :func:`train` with these arguments would refuse before its first step (names, configs, budgets
-    on the evaluation grid, with the nearest valid budgets named), without training: raises the same
-    ``InvalidArgument``. A study checks every run with it before it starts any."""
-    _native.check_train_json(json.dumps(_spec(**locals())))  # every argument, by name
+def check(*args: Any, **kwargs: Any) -> None:
+    """Checks what :func:`train` with these arguments (its signature) would refuse before its first step (names,
+    configs, budgets on the evaluation grid, with the nearest valid budgets named), without training: raises the
+    same ``InvalidArgument``. A study checks every run with it before it starts any."""
+    _native.check_train_json(json.dumps(_spec(*args, **kwargs)))
 
 
-def _spec(agent: str, task: str, steps: int, seed: int, out: str | os.PathLike, *, module: str | None = None,
-          preset: str | None = None, sac: dict | None = None, hasac: dict | None = None, elite: dict | None = None,
-          eval_every: int = _DEFAULTS["eval_every"], eval_episodes: int = _DEFAULTS["eval_episodes"],
-          checkpoint_every: int = _DEFAULTS["checkpoint_every"], resume: bool = False, overwrite: bool = False,
-          progress: bool = True, success_threshold: float = _DEFAULTS["success_threshold"],
-          net_arch: list[int] | None = None, label: str | None = None, fingers: str | None = None,
-          module_version: str | None = None) -> dict:
-    """The TrainSpec (agents/src/spec.rs) of :func:`train`'s arguments, as a dict; bad arguments raise. ``fingers``
-    None leaves the spec without a finger model: an external env's (``SAC``) that is not one of RapierWorld's;
-    ``module_version`` None leaves it at v1 (the files' reading of no version), which only module envs see."""
+check.__signature__ = inspect.signature(train).replace(return_annotation=None)  # help(check) shows train's
 
-    if agent not in AGENTS:
-        raise InvalidArgument(f"unknown agent {agent!r}: expected one of {AGENTS}")
-    for name, v in (("steps", steps), ("seed", seed), ("eval_every", eval_every), ("eval_episodes", eval_episodes),
-                    ("checkpoint_every", checkpoint_every)):
-        if not isinstance(v, (int, np.integer)) or v < (0 if name == "seed" else 1):
-            raise InvalidArgument(f"{name} must be a {'non-negative' if name == 'seed' else 'positive'} integer, got {v!r}")
-    sac_cfg = sac_config(preset or "sb3", **(sac or {}))
+
+def _spec(*args: Any, **kwargs: Any) -> dict:
+    """The TrainSpec (agents/src/spec.rs) of :func:`train`'s arguments (bound to its signature, its defaults filled
+    in), as a dict; bad arguments raise. ``fingers=None`` leaves the spec without a finger model: an external env's
+    (``SAC``) that is not one of RapierWorld's; ``module_version=None`` leaves it at v1 (the files' reading of no
+    version), which only module envs see."""
+    bound = inspect.signature(train).bind(*args, **kwargs)  # a TypeError names an argument train has not
+    bound.apply_defaults()
+    a = bound.arguments
+    if a["agent"] not in AGENTS:
+        raise InvalidArgument(f"unknown agent {a['agent']!r}: expected one of {AGENTS}")
+    for name in ("steps", "seed", "eval_every", "eval_episodes", "checkpoint_every"):
+        v, least = a[name], 0 if name == "seed" else 1
+        if not isinstance(v, (int, np.integer)) or v < least:
+            raise InvalidArgument(f"{name} must be a {'non-negative' if least == 0 else 'positive'} integer, got {v!r}")
+    sac_cfg = sac_config(a["preset"] or "sb3", **(a["sac"] or {}))
+    net_arch = a["net_arch"]
     if net_arch is not None:
         if isinstance(net_arch, (str, bytes)) or not all(isinstance(w, (int, np.integer)) for w in net_arch):
             raise InvalidArgument(f"net_arch must be a list of layer widths such as [400, 300], got {net_arch!r}")
         sac_cfg["net_arch"] = [int(w) for w in net_arch]
     hasac_cfg = None
-    if hasac is not None or agent == "hasac":
-        hasac_cfg = hasac_config(**(hasac or {}))
+    if a["hasac"] is not None or a["agent"] == "hasac":
+        hasac_cfg = hasac_config(**(a["hasac"] or {}))
         hasac_cfg["sac"] = sac_cfg
     spec = {
-        "agent": agent, "task": task, "module": module, "steps": int(steps), "seed": int(seed),
-        "out": os.fspath(out), "preset": preset, "eval_every": int(eval_every), "eval_episodes": int(eval_episodes),
-        "checkpoint_every": int(checkpoint_every), "resume": bool(resume), "overwrite": bool(overwrite),
-        "progress": bool(progress),
-        "sac": sac_cfg, "hasac": hasac_cfg, "elite": elite, "success_threshold": float(success_threshold),
+        "agent": a["agent"], "task": a["task"], "module": a["module"], "steps": int(a["steps"]),
+        "seed": int(a["seed"]), "out": os.fspath(a["out"]), "preset": a["preset"], "eval_every": int(a["eval_every"]),
+        "eval_episodes": int(a["eval_episodes"]), "checkpoint_every": int(a["checkpoint_every"]),
+        "resume": bool(a["resume"]), "overwrite": bool(a["overwrite"]), "progress": bool(a["progress"]),
+        "sac": sac_cfg, "hasac": hasac_cfg, "elite": a["elite"], "success_threshold": float(a["success_threshold"]),
     }
-    if label is not None:
-        spec["label"] = str(label)
-    if fingers is not None:
-        spec["fingers"] = str(fingers)
-    if module_version is not None:
-        spec["module_version"] = str(module_version)
+    for key in ("label", "fingers", "module_version"):  # absent where None (see above)
+        if a[key] is not None:
+            spec[key] = str(a[key])
     return spec
 
 
@@ -315,7 +308,7 @@ class SAC:
                     sac=self.sac, net_arch=self.net_arch, eval_every=self.eval_freq,
                     eval_episodes=self.n_eval_episodes, checkpoint_every=self.checkpoint_every,
                     resume=resume and not self._overwrite, overwrite=self._overwrite, progress=progress,
-                    label=self.label, fingers=self.env.fingers)
+                    label=self.label, fingers=self.env.fingers, module_version=None)
 
     def learn(self, total_timesteps: int, callback: Any = None, log_interval: int = 4, tb_log_name: str = "SAC",
               reset_num_timesteps: bool = True, progress_bar: bool = False) -> SAC:
