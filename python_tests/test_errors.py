@@ -149,3 +149,13 @@ def test_native_functions_validate_their_inputs():
         _native.rollout("drawer-open", 0, np.zeros((3, 5), np.float32))
     with pytest.raises(ValueError, match="not finite"):
         _native.rollout("drawer-open", 0, np.full((3, 4), np.nan, np.float32))
+
+
+def test_the_native_config_takes_the_task_then_keywords_with_the_env_crates_defaults():
+    env = _native.Env(_native.EnvConfig("drawer-open"))
+    assert (env.task, env.module, env.fingers, env.module_version) == \
+        ("drawer-open", None, rapierworld.DEFAULT_FINGERS, rapierworld.DEFAULT_MODULE_VERSION)
+    with pytest.raises(TypeError):
+        _native.EnvConfig("drawer-open", "reach")  # a setting by position: which one would be ambiguous
+    with pytest.raises(rapierworld.InvalidArgument, match="horizon"):
+        _native.EnvConfig("drawer-open", horizon=0)

@@ -10,34 +10,47 @@ use rapierworld_env::{Env as _, EnvConfig, FingerModel, Module, ModuleVersion, P
 use crate::convert::{image, info_dict, parse, read_f32, Bounds};
 use crate::errors::{env_err, guarded, ResetNeeded};
 
-/// A checked env configuration: the one argument list of `Env` and `VecEnv` (the Python classes hold its defaults).
+/// A checked env configuration: the one argument list of `Env` and `VecEnv`. The task is positional, every setting
+/// a keyword with the env crate's default (`EnvConfig::for_task`) where it is left out.
 #[pyclass(module = "rapierworld._native", name = "EnvConfig", frozen)]
 pub(crate) struct PyEnvConfig(pub(crate) EnvConfig);
 
 #[pymethods]
 impl PyEnvConfig {
     #[new]
-    #[allow(clippy::too_many_arguments)] // Python's argument list: one per env setting, as the Python classes take them
+    #[pyo3(signature = (task, *, module=None, reward_mode=None, terminate_on_success=None, horizon=None,
+                        goal_observable=None, fingers=None, module_version=None))]
+    #[allow(clippy::too_many_arguments)] // keyword arguments, one per env setting, as the Python classes take them
     pub(crate) fn new(
         task: &str,
         module: Option<&str>,
-        reward_mode: &str,
-        terminate_on_success: bool,
-        horizon: u32,
-        goal_observable: bool,
-        fingers: &str,
-        module_version: &str,
+        reward_mode: Option<&str>,
+        terminate_on_success: Option<bool>,
+        horizon: Option<u32>,
+        goal_observable: Option<bool>,
+        fingers: Option<&str>,
+        module_version: Option<&str>,
     ) -> PyResult<Self> {
         guarded(|| {
-            let physics = PhysicsConfig::with_fingers(parse::<FingerModel>(fingers)?);
-            let config = EnvConfig::for_task(parse::<Task>(task)?)
-                .module(module.map(parse::<Module>).transpose()?)
-                .reward_mode(parse::<RewardMode>(reward_mode)?)
-                .terminate_on_success(terminate_on_success)
-                .horizon(horizon)
-                .goal_observable(goal_observable)
-                .physics(physics)
-                .module_version(parse::<ModuleVersion>(module_version)?);
+            let mut config = EnvConfig::for_task(parse::<Task>(task)?).module(module.map(parse::<Module>).transpose()?);
+            if let Some(mode) = reward_mode {
+                config = config.reward_mode(parse::<RewardMode>(mode)?);
+            }
+            if let Some(terminate) = terminate_on_success {
+                config = config.terminate_on_success(terminate);
+            }
+            if let Some(horizon) = horizon {
+                config = config.horizon(horizon);
+            }
+            if let Some(goal) = goal_observable {
+                config = config.goal_observable(goal);
+            }
+            if let Some(fingers) = fingers {
+                config = config.physics(PhysicsConfig::with_fingers(parse::<FingerModel>(fingers)?));
+            }
+            if let Some(version) = module_version {
+                config = config.module_version(parse::<ModuleVersion>(version)?);
+            }
             config.validate().map_err(env_err)?;
             Ok(Self(config))
         })

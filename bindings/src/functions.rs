@@ -4,7 +4,7 @@ use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedA
 use pyo3::prelude::*;
 
 use rapierworld_env::mt1_task_vectors;
-use rapierworld_env::{reach_point as module_reach_point, scripted_policy, FingerModel, Module, ModuleVersion, Task};
+use rapierworld_env::{reach_point as module_reach_point, scripted_policy, Module, ModuleVersion, Task};
 use rapierworld_env::{ACT_DIM, MAX_EPISODE_STEPS, OBS_DIM};
 
 use crate::convert::{f32_rows, parse, read_f32};
@@ -87,17 +87,7 @@ pub(crate) fn rollout<'py>(
             return Err(InvalidAction::new_err(format!("actions must have shape (T, 4), got {shape:?}")));
         }
         let acts: Vec<f32> = actions.as_array().iter().copied().collect();
-        let config = PyEnvConfig::new(
-            task,
-            module,
-            reward_mode,
-            false,
-            horizon,
-            true,
-            FingerModel::default().name(),
-            ModuleVersion::default().name(),
-        )?
-        .0;
+        let config = PyEnvConfig::new(task, module, Some(reward_mode), None, Some(horizon), None, None, None)?.0;
         let mut env = config.build().map_err(env_err)?;
         let r = py.detach(|| rapierworld_env::rollout(&mut env, seed, &acts)).map_err(env_err)?;
         Ok((

@@ -30,10 +30,12 @@ Info = dict[str, float | str | None]
 
 class EnvConfig:
     """A checked env configuration, the one argument list of ``Env`` and ``VecEnv`` (unknown names raise
-    ``InvalidArgument``)."""
+    ``InvalidArgument``): the task, then keywords, each the env crate's default where left out."""
 
-    def __init__(self, task: str, module: str | None, reward_mode: str, terminate_on_success: bool, horizon: int,
-                 goal_observable: bool, fingers: str, module_version: str) -> None: ...
+    def __init__(self, task: str, *, module: str | None = None, reward_mode: str | None = None,
+                 terminate_on_success: bool | None = None, horizon: int | None = None,
+                 goal_observable: bool | None = None, fingers: str | None = None,
+                 module_version: str | None = None) -> None: ...
 
 class Env:
     """One RapierWorld environment (Rust). Use ``rapierworld.RapierWorldEnv`` (a ``gymnasium.Env``) instead."""

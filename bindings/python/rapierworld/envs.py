@@ -233,15 +233,9 @@ class RapierWorldEnv(gym.Env):
         # the registered ids pass horizon=None (check_no_horizon refuses another): under gymnasium.make the episode
         # length is max_episode_steps alone (Gymnasium's TimeLimit truncates), the Rust env keeps no limit of its own
         self._env = _native.Env(_native.EnvConfig(
-            str(task),
-            None if module is None else str(module),
-            str(reward_mode),
-            bool(terminate_on_success),
-            UNBOUNDED if horizon is None else int(horizon),
-            bool(goal_observable),
-            str(fingers),
-            str(module_version),
-        ))
+            str(task), module=None if module is None else str(module), reward_mode=str(reward_mode),
+            terminate_on_success=bool(terminate_on_success), horizon=UNBOUNDED if horizon is None else int(horizon),
+            goal_observable=bool(goal_observable), fingers=str(fingers), module_version=str(module_version)))
         self.task = self._env.task
         self.module = self._env.module
         self.fingers = self._env.fingers

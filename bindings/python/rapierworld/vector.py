@@ -79,9 +79,10 @@ class RapierWorldVectorEnv(VectorEnv):
             raise InvalidArgument(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
         if num_threads is not None and (not isinstance(num_threads, (int, np.integer)) or num_threads < 1):
             raise InvalidArgument(f"num_threads must be a positive integer or None, got {num_threads!r}")
-        config = _native.EnvConfig(str(task), None if module is None else str(module), str(reward_mode),
-                                   bool(terminate_on_success), int(max_episode_steps), bool(goal_observable),
-                                   str(fingers), str(module_version))
+        config = _native.EnvConfig(
+            str(task), module=None if module is None else str(module), reward_mode=str(reward_mode),
+            terminate_on_success=bool(terminate_on_success), horizon=int(max_episode_steps),
+            goal_observable=bool(goal_observable), fingers=str(fingers), module_version=str(module_version))
         self._venv = _native.VecEnv(config, int(num_envs), 0 if num_threads is None else int(num_threads))
         self.task = self._venv.task
         check_id_task(id_task, self.task)
