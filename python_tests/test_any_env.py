@@ -217,6 +217,11 @@ def test_training_takes_the_gil_only_while_the_python_env_steps(tmp_path):
 def test_bad_arguments_are_refused_at_construction(tmp_path):
     with pytest.raises(InvalidArgument, match="ent_coef"):
         SAC("MlpPolicy", Toy(), eval_env=Toy(), ent_coef="sometimes")
+    # ent_coef's text reads as the CLI's --ent-coef (the agents crate's parser): a learned α must start above 0
+    with pytest.raises(InvalidArgument, match="ent_coef 'auto_-1': expected auto, auto_<init> or a positive number"):
+        SAC("MlpPolicy", Toy(), eval_env=Toy(), ent_coef="auto_-1")
+    m = SAC("MlpPolicy", Toy(), eval_env=Toy(), ent_coef="auto_0.2")
+    assert (m.sac["auto_entropy"], m.sac["ent_coef_init"]) == (True, 0.2)
     with pytest.raises(InvalidArgument, match="no spec"):
         SAC("MlpPolicy", Toy())
     env = Toy()

@@ -121,6 +121,23 @@ impl SacConfig {
         Self { net_arch: vec![256; 3], learning_rate: 1e-3, gamma: 0.98, ..Self::default() }
     }
 
+    /// stable-baselines3's `ent_coef` as text: `auto` (learned from the default initial value), `auto_<init>`
+    /// (learned from init) or a fixed positive number; returns (learned, initial or fixed value). The CLI's
+    /// `--ent-coef` and Python's `SAC(ent_coef=...)` read it with this.
+    pub fn parse_ent_coef(s: &str) -> Result<(bool, f64), String> {
+        let (auto, value) = match s.strip_prefix("auto") {
+            Some("") => return Ok((true, Self::default().ent_coef_init)),
+            Some(rest) => {
+                (true, rest.strip_prefix('_').ok_or(format!("'{s}': expected auto, auto_<init> or a positive number"))?)
+            }
+            None => (false, s),
+        };
+        match value.parse::<f64>() {
+            Ok(v) if v > 0.0 && v.is_finite() => Ok((auto, v)),
+            _ => Err(format!("'{s}': expected auto, auto_<init> or a positive number")),
+        }
+    }
+
     /// A named preset: "sb3" (the default) or "paper".
     pub fn preset(name: &str) -> Result<Self, AgentError> {
         match name {

@@ -35,6 +35,13 @@ pub(crate) fn sac_config_json(preset: &str) -> PyResult<String> {
     guarded(|| to_json(&rapierworld_agents::SacConfig::preset(preset).map_err(agent_err)?.to_json_every_field()))
 }
 
+/// stable-baselines3's `ent_coef` text (`auto`, `auto_<init>`, a number) as (learned, initial or fixed value), read
+/// as the CLI's `--ent-coef` reads it.
+#[pyfunction]
+pub(crate) fn parse_ent_coef(text: &str) -> PyResult<(bool, f64)> {
+    guarded(|| rapierworld_agents::SacConfig::parse_ent_coef(text).map_err(|m| InvalidArgument::new_err(format!("ent_coef {m}"))))
+}
+
 /// HASAC's default curriculum configuration, as JSON.
 #[pyfunction]
 pub(crate) fn hasac_config_json() -> PyResult<String> {

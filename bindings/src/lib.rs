@@ -22,8 +22,8 @@ use rapierworld_env::{
 };
 
 use agents::{
-    check_train_json, curve_metrics_json, curve_policy, fp32_peak, hasac_config_json, sac_config_json, sac_step_flops,
-    train_json, PyPolicy,
+    check_train_json, curve_metrics_json, curve_policy, fp32_peak, hasac_config_json, parse_ent_coef, sac_config_json,
+    sac_step_flops, train_json, PyPolicy,
 };
 use env::{PyEnv, PyEnvConfig};
 use errors::{_hold_gil_for_test, _panic_for_test};
@@ -88,6 +88,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_hold_gil_for_test, m)?)?;
     m.add_class::<PyPolicy>()?;
     m.add_function(wrap_pyfunction!(sac_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_ent_coef, m)?)?;
     m.add_function(wrap_pyfunction!(hasac_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(train_json, m)?)?;
     m.add_function(wrap_pyfunction!(train_external_json, m)?)?;

@@ -456,14 +456,13 @@ def sac_kwargs(config: dict) -> dict:
 
 
 def _ent_coef(ent_coef: str | float) -> tuple[bool, float]:
-    """stable-baselines3's ``ent_coef``: "auto" (learned, from the default initial value, 1.0), "auto_<init>" or a
-    fixed number."""
-    if isinstance(ent_coef, str) and (ent_coef == "auto" or ent_coef.startswith("auto_")):
-        try:
-            return True, _SB3["ent_coef_init"] if ent_coef == "auto" else float(ent_coef[5:])
-        except ValueError:
-            pass
-    elif isinstance(ent_coef, (int, float)) and not isinstance(ent_coef, bool):
+    """stable-baselines3's ``ent_coef``: text as the CLI's ``--ent-coef`` reads it ("auto": learned from the default
+    initial value, "auto_<init>", a positive number; the agents crate's ``SacConfig::parse_ent_coef``), or a fixed
+    number."""
+    if isinstance(ent_coef, str):
+        auto, value = _native.parse_ent_coef(ent_coef)
+        return auto, value
+    if isinstance(ent_coef, (int, float)) and not isinstance(ent_coef, bool):
         return False, float(ent_coef)
     raise InvalidArgument(f"ent_coef must be 'auto', 'auto_<init>' or a number, got {ent_coef!r}")
 

@@ -161,7 +161,7 @@ struct TrainArgs {
     target_entropy: Option<f64>,
     /// Override: the entropy coefficient α as stable-baselines3's ent_coef: `auto` (learned from 1.0, the default),
     /// `auto_<init>` (learned from init) or a fixed number.
-    #[arg(long, value_parser = parse_ent_coef)]
+    #[arg(long, value_parser = SacConfig::parse_ent_coef)]
     ent_coef: Option<(bool, f64)>,
     /// Override: a floor under the learned α (not in stable-baselines3; default none).
     #[arg(long)]
@@ -189,19 +189,6 @@ struct TrainArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-}
-
-/// stable-baselines3's `ent_coef`: (learned, initial or fixed value).
-fn parse_ent_coef(s: &str) -> Result<(bool, f64), String> {
-    let (auto, value) = match s.strip_prefix("auto") {
-        Some("") => (true, "1.0"),
-        Some(rest) => (true, rest.strip_prefix('_').ok_or("expected auto, auto_<init> or a number")?),
-        None => (false, s),
-    };
-    match value.parse::<f64>() {
-        Ok(v) if v > 0.0 && v.is_finite() => Ok((auto, v)),
-        _ => Err(format!("'{s}': expected auto, auto_<init> or a positive number")),
-    }
 }
 
 #[derive(Parser)]
