@@ -233,19 +233,19 @@ impl Learner {
         let n = b.rows;
         let par = self.cfg.parallel_critics;
         let critics_only = self.critic_warmup_left > 0;
-        let (al, cl, dims) = (&self.al, &self.cl, self.dims);
-        let w = &mut self.work;
+        let (actor_layout, critic_layout, dims) = (&self.al, &self.cl, self.dims);
+        let work = &mut self.work;
 
         // 1 and 3 (sampling part): a_π ~ π(·|s) and a' ~ π(·|s'), noise drawn in this order
         let actor = &self.actor;
         if critics_only {
-            w.next.draw(&mut self.rng, n, dims.act);
-            w.next.sample(al, actor, &b.next_obs);
+            work.next.draw(&mut self.rng, n, dims.act);
+            work.next.sample(actor_layout, actor, &b.next_obs);
         } else {
-            w.pi.draw(&mut self.rng, n, dims.act);
-            w.next.draw(&mut self.rng, n, dims.act);
-            let (pi, next) = (&mut w.pi, &mut w.next);
-            pair(par, || pi.sample(al, actor, &b.obs), || next.sample(al, actor, &b.next_obs));
+            work.pi.draw(&mut self.rng, n, dims.act);
+            work.next.draw(&mut self.rng, n, dims.act);
+            let (pi, next) = (&mut work.pi, &mut work.next);
+            pair(par, || pi.sample(actor_layout, actor, &b.obs), || next.sample(actor_layout, actor, &b.next_obs));
         }
 
         // 2. entropy coefficient (the value before its update is used below, as stable-baselines3)
@@ -253,51 +253,56 @@ impl Learner {
         let held = self.cfg.ent_coef_hold.is_some_and(|hold| self.updates < hold);
         if self.cfg.auto_entropy && !critics_only && !held {
             // d/d log α of −log α · mean(log π + H̄)
-            let g = entropy_gradient(w.pi.logp_mean(), self.cfg.target_entropy(dims.act));
-            if !g.is_finite() {
-                return Err(format!("entropy-coefficient gradient ({g})"));
+            let gradient = entropy_gradient(work.pi.logp_mean(), self.cfg.target_entropy(dims.act));
+            if !gradient.is_finite() {
+                return Err(format!("entropy-coefficient gradient ({gradient})"));
             }
-            self.log_alpha += self.alpha_opt.step(g);
+            self.log_alpha += self.alpha_opt.step(gradient);
             if let Some(floor) = self.cfg.ent_coef_min {
                 self.log_alpha = self.log_alpha.max(floor.ln());
             }
         }
 
-        // 3. soft Bellman target y = r + γ (1 − d) [min_i Q'_i(s', a') − α log π(a'|s')]
-        critic_rows(dims, &b.next_obs, &w.next.a, n, &mut w.x_next);
-        let [cw0, cw1] = &mut w.critics;
-        let [t0, t1] = &self.targets;
-        let xn = &w.x_next;
-        let (q0, q1) = pair(par, || cw0.target_q(cl, t0, xn, n), || cw1.target_q(cl, t1, xn, n));
-        w.y.resize(n, 0.0);
+        // 3. the soft Bellman target y = r + γ (1 − d) [min_i Q'_i(s', a') − α log π(a'|s')]
+        critic_rows(dims, &b.next_obs, &work.next.a, n, &mut work.x_next);
+        let [qf1_work, qf2_work] = &mut work.critics;
+        let [qf1_target, qf2_target] = &self.targets;
+        let next_rows = &work.x_next;
+        let (qf1_next_target, qf2_next_target) = pair(
+            par,
+            || qf1_work.target_q(critic_layout, qf1_target, next_rows, n),
+            || qf2_work.target_q(critic_layout, qf2_target, next_rows, n),
+        );
+        work.y.resize(n, 0.0);
         let gamma = self.cfg.gamma as f32;
         for r in 0..n {
-            let v = q0[r].min(q1[r]) - alpha as f32 * w.next.logp[r];
-            w.y[r] = b.reward[r] + (1.0 - b.done[r]) * gamma * v;
+            let soft_value = qf1_next_target[r].min(qf2_next_target[r]) - alpha as f32 * work.next.logp[r];
+            work.y[r] = b.reward[r] + (1.0 - b.done[r]) * gamma * soft_value;
         }
 
         // 4. the two critics, independent: one thread each
-        critic_rows(dims, &b.obs, &b.action, n, &mut w.x);
-        let (x, y) = (&w.x, &w.y);
-        let [c0, c1] = &mut self.critics;
-        let [o0, o1] = &mut self.critic_adams;
-        let [t0, t1] = &mut self.targets;
+        critic_rows(dims, &b.obs, &b.action, n, &mut work.x);
+        let (rows, target) = (&work.x, &work.y);
+        let [qf1, qf2] = &mut self.critics;
+        let [qf1_adam, qf2_adam] = &mut self.critic_adams;
+        let [qf1_target, qf2_target] = &mut self.targets;
         // 7 (done here, on the critic's thread: the critics do not change after their step). Polyak
         // averaging of the targets every `target_update_interval` gradient steps.
         let polyak = (self.updates + 1).is_multiple_of(self.cfg.target_update_interval as u64);
         let tau = self.cfg.tau as f32;
-        let step = |c: &mut Vec<f32>, t: &mut Vec<f32>, o: &mut Adam, cw: &mut CriticWork| {
-            let loss = cw.loss_grad(cl, c, x, y);
+        let step = |critic: &mut Vec<f32>, target_net: &mut Vec<f32>, adam: &mut Adam, critic_work: &mut CriticWork| {
+            let loss = critic_work.loss_grad(critic_layout, critic, rows, target);
             if loss.is_finite() {
-                o.step(c, &cw.grad);
+                adam.step(critic, &critic_work.grad);
                 if polyak {
-                    nn::polyak(t, c, tau);
+                    nn::polyak(target_net, critic, tau);
                 }
             }
             loss
         };
-        let (l0, l1) = pair(par, || step(c0, t0, o0, cw0), || step(c1, t1, o1, cw1));
-        let critic_loss = finite(l0 + l1, "critic loss")?;
+        let (qf1_loss, qf2_loss) =
+            pair(par, || step(qf1, qf1_target, qf1_adam, qf1_work), || step(qf2, qf2_target, qf2_adam, qf2_work));
+        let critic_loss = finite(qf1_loss + qf2_loss, "critic loss")?;
         if critics_only {
             self.critic_warmup_left -= 1;
             self.critic_only_updates += 1;
@@ -307,13 +312,14 @@ impl Learner {
 
         // 5. actor against the updated critics, with the sample of step 1
         let critics = [&self.critics[0][..], &self.critics[1][..]];
-        let (actor_loss, g) = w.pi.loss_grad(al, &self.actor, &b.obs, cl, critics, alpha as f32, par);
+        let (actor_loss, gradient) =
+            work.pi.loss_grad(actor_layout, &self.actor, &b.obs, critic_layout, critics, alpha as f32, par);
         let actor_loss = finite(actor_loss, "actor loss")?;
-        self.actor_adam.step_split(&mut self.actor, g, par);
+        self.actor_adam.step_split(&mut self.actor, gradient, par);
 
         // 6. HASAC's hyper-actor, same loss against the same critics
         let hyper_loss = match hyper {
-            Some(h) => Some(h.update(critics, cl, &b.obs, n, alpha, par)?),
+            Some(h) => Some(h.update(critics, critic_layout, &b.obs, n, alpha, par)?),
             None => None,
         };
 
